@@ -1,0 +1,41 @@
+# perch — learning to land a quadcopter on an inclined surface.
+# One library per top-level folder; one `perch` executable with subcommands.
+cmake_minimum_required(VERSION 3.22)
+project(perch VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PERCH_NATIVE "Compile for this machine's CPU (-march=native): AVX2/AVX-512 for the networks" ON)
+option(PERCH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(PERCH_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(PERCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PerchDependencies)
+include(PerchHelpers)
+
+# Where data files (airframes, gains, configs, models) live; compiled in as the default search root.
+set(PERCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(idl)
+add_subdirectory(physics)
+add_subdirectory(control)
+add_subdirectory(policy)
+add_subdirectory(training)
+add_subdirectory(viewer)
+add_subdirectory(twin)
+
+if(PERCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# perch_control: filled in by its issue.

@@ -1,0 +1,2 @@
+// Placeholder translation unit until the physics issue lands the TOML loader.
+#include "physics/airframe.h"

@@ -1,0 +1,1 @@
+# perch_policy: filled in by its issue.

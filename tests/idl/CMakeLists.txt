@@ -1,0 +1,1 @@
+perch_add_test(drone_state_idl_test SOURCES drone_state_idl_test.cpp LIBS perch_idl)

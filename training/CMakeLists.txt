@@ -1,0 +1,1 @@
+# perch_training: filled in by its issue.

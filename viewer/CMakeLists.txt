@@ -1,0 +1,1 @@
+# perch_viewer: filled in by its issue.
