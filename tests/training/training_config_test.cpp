@@ -1,0 +1,59 @@
+#include "training/training_config.h"
+
+#include <gtest/gtest.h>
+
+namespace perch::training {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_training_config(text, "t.toml");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrainingConfigTest, EmptyFileGivesTheDefaults) {
+  const TrainingConfig c = parse_training_config("", "t.toml");
+  EXPECT_EQ(c.schedule.updates, 51200);
+  EXPECT_EQ(c.her.strategy, HerStrategy::kFuture);
+  EXPECT_EQ(c.her.k, 4);
+  EXPECT_EQ(c.schedule.replay_capacity, 1000000);
+  EXPECT_EQ(c.td3.batch, 256);
+  EXPECT_EQ(c.demos.batch, 128);
+  EXPECT_DOUBLE_EQ(c.task.tolerance.position_m, 0.1);
+}
+
+TEST(TrainingConfigTest, RoundTripsThroughToToml) {
+  TrainingConfig c = parse_training_config("seed = 9\n[her]\nstrategy = \"final\"\nk = 2\n[task]\naction_scale_m = 1.5\n", "t.toml");
+  const TrainingConfig back = parse_training_config(to_toml(c), "round trip");
+  EXPECT_EQ(back.seed, 9u);
+  EXPECT_EQ(back.her.strategy, HerStrategy::kFinal);
+  EXPECT_EQ(back.her.k, 2);
+  EXPECT_DOUBLE_EQ(back.task.action_scale_m, 1.5);
+  EXPECT_EQ(to_toml(back), to_toml(c));
+}
+
+TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
+  EXPECT_NE(error_of("[td3]\ngamma = 1.5\n").find("td3.gamma"), std::string::npos);
+  EXPECT_NE(error_of("[td3]\ngamma = 1.5\n").find("1.5"), std::string::npos);
+  EXPECT_NE(error_of("[her]\nstrategy = \"end\"\n").find("her.strategy"), std::string::npos);
+  EXPECT_NE(error_of("[her]\nk = \"four\"\n").find("her.k must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("[task]\nnot_a_field = 1\n").find("unknown field task.not_a_field"), std::string::npos);
+  EXPECT_NE(error_of("[task]\npolicy_rate_hz = 33\n").find("task.policy_rate_hz"), std::string::npos);
+  EXPECT_NE(error_of("[network]\nhistory = 8\n").find("network.history"), std::string::npos);
+}
+
+TEST(TrainingConfigTest, RefusesToLoosenTheContract) {
+  EXPECT_NE(error_of("[tolerance]\nposition_m = 0.2\n").find("tolerance.position_m"), std::string::npos);
+  EXPECT_EQ(error_of("[tolerance]\nposition_m = 0.05\n"), "");
+}
+
+TEST(TrainingConfigTest, ShippedConfigsLoad) {
+  EXPECT_NO_THROW((void)load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml"));
+  EXPECT_THROW((void)load_training_config("/nonexistent.toml"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace perch::training

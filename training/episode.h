@@ -1,0 +1,53 @@
+#pragma once
+// One recorded episode, the unit the replay buffers store so that HER (Alg. 5) can relabel any
+// transition with a goal achieved later in the same episode.
+//
+// Layout (L = number of transitions): columns t = 0..L of `features` and `achieved_goal` are the
+// states s_0..s_L; column t of `action` is a_t, taken in s_t and leading to s_{t+1}. Features are
+// the goal-independent per-state quantities the observation is built from (see GoalTaskSpec), so a
+// relabelled goal only changes the goal-relative parts of the observation.
+
+#include <functional>
+
+#include <Eigen/Core>
+
+namespace perch::training {
+
+/// How an episode ended, which decides the bootstrap of its last transition.
+enum class EpisodeEnd {
+  kTerminal,    ///< a terminal state (forbidden sphere, camera contact, out of bounds): no bootstrap
+  kTruncated,   ///< the time limit: not a property of the state, bootstrapped (design.md §5)
+};
+
+struct Episode {
+  Eigen::MatrixXd features;       ///< feature_dim × (L+1)
+  Eigen::MatrixXd achieved_goal;  ///< goal_dim × (L+1): the goal each state achieves
+  Eigen::MatrixXd action;         ///< action_dim × L, each in [−1, 1]
+  Eigen::VectorXd goal;           ///< goal_dim: the goal the episode was flown toward
+  Eigen::VectorXd privileged;     ///< μ, the drawn dynamics (omniscient critic); may be empty
+  EpisodeEnd end = EpisodeEnd::kTruncated;
+
+  [[nodiscard]] int length() const { return static_cast<int>(action.cols()); }
+};
+
+/// What the buffers, HER and batch assembly need to know about a goal-conditioned task.
+struct GoalTaskSpec {
+  int feature_dim = 0;
+  int goal_dim = 0;
+  int obs_dim = 0;
+  int action_dim = 0;
+  int privileged_dim = 0;
+  /// Sparse reward r(achieved, desired) ∈ {0, 1} (eq. 6.1–6.2 for the landing task).
+  std::function<double(const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                       const Eigen::Ref<const Eigen::VectorXd>& desired)>
+      reward;
+  /// Observation of a state's features under a goal (goal-relative parts recomputed on relabel).
+  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& features,
+                     const Eigen::Ref<const Eigen::VectorXd>& goal, Eigen::Ref<Eigen::VectorXd> obs)>
+      observe;
+  /// Reaching the goal ends the episode: a transition with reward 1 is terminal (not
+  /// bootstrapped). The value then reads as the discounted probability of reaching the goal.
+  bool goal_is_terminal = true;
+};
+
+}  // namespace perch::training

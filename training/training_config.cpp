@@ -1,0 +1,253 @@
+#include "training/training_config.h"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+namespace perch::training {
+namespace {
+
+// One list of fields drives parsing, validation and writing, so they cannot drift apart
+// (style.md §10). Each field: section, key, reference, and a check returning an error or "".
+template <typename Visitor>
+void visit_fields(TrainingConfig& c, Visitor&& v) {
+  auto positive = [](double x) { return x > 0.0 ? "" : "must be > 0"; };
+  auto non_negative = [](double x) { return x >= 0.0 ? "" : "must be >= 0"; };
+  auto unit = [](double x) { return x >= 0.0 && x <= 1.0 ? "" : "must be in [0, 1]"; };
+  auto any = [](auto) { return ""; };
+  GoalTolerance contract;
+  // Tolerances may be tightened but never loosened past the evaluation contract (issue 5).
+  auto within = [](double limit) {
+    return [limit](double x) { return x > 0.0 && x <= limit ? "" : "must be in (0, contract value] (never loosened)"; };
+  };
+
+  v.field("", "seed", c.seed, any);
+  TaskConfig& t = c.task;
+  v.field("task", "airframe", t.airframe, [](const std::string& s) { return s.empty() ? "must not be empty" : ""; });
+  v.field("task", "physics_dt_s", t.physics_dt_s, [](double x) { return x > 0.0 && x <= 0.01 ? "" : "must be in (0, 0.01] s"; });
+  v.field("task", "policy_rate_hz", t.policy_rate_hz, positive);
+  v.field("task", "episode_time_s", t.episode_time_s, positive);
+  v.field("task", "action_scale_m", t.action_scale_m, positive);
+  v.field("task", "start_height_m", t.start_height_m, positive);
+  v.field("task", "start_jitter_m", t.start_jitter_m, non_negative);
+  v.field("task", "plate_offset_jitter_m", t.plate_offset_jitter_m, non_negative);
+  v.field("task", "angle_min_rad", t.angle_min_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
+  v.field("task", "angle_max_rad", t.angle_max_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
+  v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
+  v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
+  v.field("task", "demo_tilt_gain", t.demo_tilt_gain, non_negative);
+  v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
+  v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
+  v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));
+  v.field("tolerance", "z_axis", t.tolerance.z_axis, within(contract.z_axis));
+  v.field("tolerance", "angular_velocity_radps", t.tolerance.angular_velocity_radps, within(contract.angular_velocity_radps));
+
+  v.field("her", "strategy", c.her.strategy, any);
+  v.field("her", "k", c.her.k, [](int k) { return k >= 0 && k <= 16 ? "" : "must be in [0, 16]"; });
+
+  DemoConfig& d = c.demos;
+  v.field("demos", "episodes", d.episodes, [](int n) { return n >= 0 ? "" : "must be >= 0"; });
+  v.field("demos", "reset_probability", d.reset_probability, unit);
+  v.field("demos", "reset_near_goal_s", d.reset_near_goal_s, positive);
+  v.field("demos", "behaviour_cloning", d.behaviour_cloning, any);
+  v.field("demos", "lambda1", d.lambda1, non_negative);
+  v.field("demos", "lambda2", d.lambda2, non_negative);
+  v.field("demos", "batch", d.batch, [](int n) { return n >= 1 ? "" : "must be >= 1"; });
+
+  NetworkConfig& n = c.network;
+  v.field("network", "kind", n.kind, [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
+  v.field("network", "hidden", n.hidden, [](int h) { return h >= 1 && h <= 4096 ? "" : "must be in [1, 4096]"; });
+  v.field("network", "history", n.history, [](int h) { return h >= 1 && h <= 64 ? "" : "must be in [1, 64]"; });
+  v.field("network", "omniscient_critic", n.omniscient_critic, any);
+  v.field("network", "layer_norm", n.layer_norm, any);
+
+  Td3HyperParams& p = c.td3;
+  v.field("td3", "actor_lr", p.actor_lr, positive);
+  v.field("td3", "critic_lr", p.critic_lr, positive);
+  v.field("td3", "gamma", p.gamma, [](double x) { return x > 0.0 && x < 1.0 ? "" : "must be in (0, 1)"; });
+  v.field("td3", "tau", p.tau, [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  v.field("td3", "policy_delay", p.policy_delay, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
+  v.field("td3", "target_noise", p.target_noise, non_negative);
+  v.field("td3", "target_noise_clip", p.target_noise_clip, non_negative);
+  v.field("td3", "batch", p.batch, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
+
+  ExplorationConfig& e = c.exploration;
+  v.field("exploration", "action_noise", e.action_noise, non_negative);
+  v.field("exploration", "random_action_probability", e.random_action_probability, unit);
+  v.field("exploration", "parameter_noise", e.parameter_noise, any);
+  v.field("exploration", "parameter_noise_initial", e.parameter_noise_initial, positive);
+  v.field("exploration", "parameter_noise_alpha", e.parameter_noise_alpha, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
+  v.field("exploration", "parameter_noise_target", e.parameter_noise_target, positive);
+
+  ScheduleConfig& s = c.schedule;
+  auto pos64 = [](std::int64_t x) { return x >= 1 ? "" : "must be >= 1"; };
+  v.field("schedule", "updates", s.updates, [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; });
+  v.field("schedule", "env_steps_per_update", s.env_steps_per_update, positive);
+  v.field("schedule", "warmup_env_steps", s.warmup_env_steps, [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; });
+  v.field("schedule", "replay_capacity", s.replay_capacity, pos64);
+  v.field("schedule", "eval_every_updates", s.eval_every_updates, pos64);
+  v.field("schedule", "eval_episodes", s.eval_episodes, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
+  v.field("schedule", "checkpoint_every_updates", s.checkpoint_every_updates, pos64);
+  v.field("schedule", "threads", s.threads, [](int x) { return x == 1 || x == 2 ? "" : "must be 1 or 2"; });
+}
+
+std::string qualified(const std::string& section, const std::string& key) {
+  return section.empty() ? key : section + "." + key;
+}
+
+template <typename T>
+std::string as_text(const T& value) {
+  std::ostringstream os;
+  if constexpr (std::is_same_v<T, bool>) {
+    os << (value ? "true" : "false");
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    os << '"' << value << '"';
+  } else if constexpr (std::is_same_v<T, HerStrategy>) {
+    os << '"' << to_string(value) << '"';
+  } else if constexpr (std::is_floating_point_v<T>) {
+    os.precision(17);
+    os << value;
+    if (os.str().find_first_of(".eEn") == std::string::npos) os << ".0";
+  } else {
+    os << value;
+  }
+  return os.str();
+}
+
+struct Reader {
+  const toml::table& root;
+  std::string origin;
+  std::set<std::string> known;
+
+  template <typename T, typename Check>
+  void field(const std::string& section, const std::string& key, T& ref, Check check) {
+    const std::string name = qualified(section, key);
+    known.insert(name);
+    const toml::node* node = section.empty() ? root.get(key) : nullptr;
+    if (!section.empty()) {
+      if (const toml::table* tab = root[section].as_table()) node = tab->get(key);
+    }
+    if (node != nullptr) {
+      auto fail = [&](const std::string& what) {
+        std::ostringstream os;
+        os << origin << ": " << name << " " << what;
+        throw std::runtime_error(os.str());
+      };
+      if constexpr (std::is_same_v<T, bool>) {
+        auto v = node->value<bool>();
+        if (!v) fail("must be a boolean");
+        ref = *v;
+      } else if constexpr (std::is_same_v<T, std::string>) {
+        auto v = node->value<std::string>();
+        if (!v) fail("must be a string");
+        ref = *v;
+      } else if constexpr (std::is_same_v<T, HerStrategy>) {
+        auto v = node->value<std::string>();
+        if (!v) fail("must be a string");
+        try {
+          ref = parse_her_strategy(*v);
+        } catch (const std::invalid_argument&) {
+          fail("must be one of none|future|episode|final, got \"" + *v + "\"");
+        }
+      } else if constexpr (std::is_floating_point_v<T>) {
+        auto v = node->value<double>();
+        if (!v) fail("must be a number");
+        ref = *v;
+      } else {
+        auto v = node->value<std::int64_t>();
+        if (!v) fail("must be an integer");
+        if constexpr (std::is_same_v<T, std::uint64_t>) {
+          if (*v < 0) fail("must be >= 0, got " + std::to_string(*v));
+        }
+        ref = static_cast<T>(*v);
+      }
+    }
+    const std::string problem = check(ref);
+    if (!problem.empty()) {
+      throw std::runtime_error(origin + ": " + name + " " + problem + ", got " + as_text(ref));
+    }
+  }
+};
+
+struct Writer {
+  std::ostringstream out;
+  std::string current = "-";
+  template <typename T, typename Check>
+  void field(const std::string& section, const std::string& key, T& ref, Check) {
+    if (section != current) {
+      if (!section.empty()) out << "\n[" << section << "]\n";
+      current = section;
+    }
+    out << key << " = " << as_text(ref) << "\n";
+  }
+};
+
+void reject_unknown_keys(const toml::table& root, const std::set<std::string>& known,
+                         const std::string& origin) {
+  for (const auto& [key, node] : root) {
+    const std::string k{key.str()};
+    if (const toml::table* tab = node.as_table()) {
+      for (const auto& [sub, unused] : *tab) {
+        const std::string name = k + "." + std::string(sub.str());
+        if (!known.count(name)) throw std::runtime_error(origin + ": unknown field " + name);
+      }
+    } else if (!known.count(k)) {
+      throw std::runtime_error(origin + ": unknown field " + k);
+    }
+  }
+}
+
+}  // namespace
+
+TrainingConfig parse_training_config(const std::string& toml_text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << origin << ": TOML parse error at line " << e.source().begin.line << ": " << e.description();
+    throw std::runtime_error(os.str());
+  }
+  TrainingConfig config;
+  Reader reader{root, origin, {}};
+  visit_fields(config, reader);
+  reject_unknown_keys(root, reader.known, origin);
+  // Relations between fields, checked once here.
+  if (config.task.angle_min_rad > config.task.angle_max_rad) {
+    throw std::runtime_error(origin + ": task.angle_min_rad must be <= task.angle_max_rad, got " +
+                             as_text(config.task.angle_min_rad) + " > " + as_text(config.task.angle_max_rad));
+  }
+  const double steps = 1.0 / (config.task.policy_rate_hz * config.task.physics_dt_s);
+  if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
+    throw std::runtime_error(origin + ": task.policy_rate_hz must divide the physics rate 1/physics_dt_s, got " +
+                             as_text(config.task.policy_rate_hz) + " Hz with dt " + as_text(config.task.physics_dt_s) + " s");
+  }
+  if (config.network.kind == "mlp" && config.network.history != 1) {
+    throw std::runtime_error(origin + ": network.history must be 1 for network.kind = \"mlp\", got " +
+                             std::to_string(config.network.history));
+  }
+  return config;
+}
+
+TrainingConfig load_training_config(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("training config " + file.string() + ": cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_training_config(buffer.str(), file.string());
+}
+
+std::string to_toml(const TrainingConfig& config) {
+  TrainingConfig copy = config;
+  Writer writer;
+  writer.out << "# perch training config (every field; see training/training_config.h for units)\n";
+  visit_fields(copy, writer);
+  return writer.out.str();
+}
+
+}  // namespace perch::training

@@ -1,0 +1,110 @@
+#pragma once
+// Everything a training run is configured by, loaded from TOML (training/configs/*.toml). Every
+// field has a default, a unit and its source; load_training_config validates once and names the
+// offending field and value. The run directory stores the resolved config (to_toml) beside the
+// seed, so a run is reproducible from its folder alone.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "training/hindsight_relabel.h"
+#include "training/landing_goal.h"
+
+namespace perch::training {
+
+/// The landing task (design.md §5, thesis §6.1.3).
+struct TaskConfig {
+  std::string airframe = "x500";       ///< physics/airframes/<name>.toml
+  double physics_dt_s = 0.002;         ///< Bullet fixed step (design.md §3), s, (0, 0.01]
+  double policy_rate_hz = 50.0;        ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
+  double episode_time_s = 6.0;         ///< time limit (a truncation, bootstrapped), s, > 0
+  double action_scale_m = 1.0;         ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
+  double start_height_m = 1.6;         ///< start CoM height above the origin, m (hovering start)
+  double start_jitter_m = 0.1;         ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0
+  double plate_offset_jitter_m = 0.1;  ///< uniform ± in x and y of the pole base around (0, −2), m, ≥ 0
+  double angle_min_rad = 0.0;          ///< incline drawn uniformly in [min, max] per episode, rad
+  double angle_max_rad = 1.0471975511965976;  ///< π/3, the largest benchmark angle (design.md §8), rad
+  double forbidden_radius_m = 0.5;     ///< sphere under the landing point (thesis §6.1.3), m, > 0
+  double out_of_bounds_m = 20.0;       ///< distance from the start that terminates (thesis §6.1.3), m
+  double demo_tilt_gain = 0.0;         ///< demonstrator option, see demonstrations.h; 0 = position only
+  bool randomize_dynamics = false;     ///< draw μ per episode (thesis §3.1.1)
+  GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused
+};
+
+struct HerConfig {
+  HerStrategy strategy = HerStrategy::kFuture;  ///< none|future|episode|final (thesis §6.2.1)
+  int k = 4;                                    ///< relabelled goals per transition, [0, 16]
+};
+
+struct DemoConfig {
+  int episodes = 100;                 ///< demonstration episodes stored in R_D before training, ≥ 0 (0 = none)
+  double reset_probability = 0.5;     ///< training episodes that start from a demo state (§4.2.3), [0, 1]
+  double reset_near_goal_s = 1.5;     ///< demo reset states are drawn from the last this many seconds before the demo's end, s
+  bool behaviour_cloning = true;      ///< BC loss with Q-filter on demo samples (eq. 4.1–4.3)
+  double lambda1 = 1.0;               ///< weight of the policy gradient (eq. 4.2), ≥ 0
+  double lambda2 = 1.0 / 128.0;       ///< weight of the BC loss (eq. 4.2), ≥ 0; Nair et al. use 1/N_D
+  int batch = 128;                    ///< demo minibatch (Table A.1), ≥ 1
+};
+
+struct NetworkConfig {
+  std::string kind = "mlp";     ///< "mlp" (this issue) | "lstm" (eq. 5.1–5.8, later)
+  int hidden = 128;             ///< width of every hidden layer (Fig. B.1)
+  int history = 1;              ///< history window T of the sample layout (LSTM: 8, Table A.1), [1, 64]
+  bool omniscient_critic = false;  ///< the critic sees μ (thesis §3.1.2)
+  bool layer_norm = true;       ///< layer-normalized actor for parameter noise (Appendix B.2)
+};
+
+/// TD3 hyper-parameters (Alg. 4, Table A.1), mapped onto the NN engineer's Td3Config.
+struct Td3HyperParams {
+  double actor_lr = 1e-3;       ///< Adam step size of the actor
+  double critic_lr = 1e-3;      ///< Adam step size of the critics
+  double gamma = 0.99;          ///< discount, (0, 1)
+  double tau = 5e-3;            ///< target (Polyak) rate, (0, 1]
+  int policy_delay = 2;         ///< actor updates every d critic updates (Alg. 4)
+  double target_noise = 0.2;    ///< target policy smoothing σ̃
+  double target_noise_clip = 0.5;  ///< clip c on the smoothing noise
+  int batch = 256;              ///< replay minibatch (Table A.1)
+};
+
+struct ExplorationConfig {
+  double action_noise = 0.2;          ///< Gaussian action noise σ on a ∈ [−1,1]² (Table A.1: 0.2)
+  double random_action_probability = 0.0;  ///< uniform random actions, as in Andrychowicz et al., [0, 1]
+  bool parameter_noise = true;        ///< perturbed actor per episode (Appendix B.2)
+  double parameter_noise_initial = 0.05;  ///< σ_0 of the perturbation, > 0
+  double parameter_noise_alpha = 1.01;    ///< α of eq. B.1, > 1
+  double parameter_noise_target = 0.2;    ///< δ of eq. B.1: target action-space distance, > 0
+};
+
+struct ScheduleConfig {
+  std::int64_t updates = 51200;            ///< Q-function updates (the thesis budget)
+  double env_steps_per_update = 2.0;       ///< policy steps collected per critic update, > 0
+  std::int64_t warmup_env_steps = 2000;    ///< policy steps collected before the first update
+  std::int64_t replay_capacity = 1000000;  ///< transitions in R (Table A.1)
+  std::int64_t eval_every_updates = 5120;  ///< progress evaluation period (success at π/8, π/4)
+  int eval_episodes = 20;                  ///< episodes per angle in a progress evaluation
+  std::int64_t checkpoint_every_updates = 5120;
+  int threads = 2;                         ///< 1: sequential; 2: rollouts overlapped with updates
+};
+
+struct TrainingConfig {
+  std::uint64_t seed = 1;
+  TaskConfig task;
+  HerConfig her;
+  DemoConfig demos;
+  NetworkConfig network;
+  Td3HyperParams td3;
+  ExplorationConfig exploration;
+  ScheduleConfig schedule;
+};
+
+/// Parses and validates a TOML file; missing fields keep their defaults, unknown keys and bad
+/// values throw std::runtime_error naming file, field and value.
+[[nodiscard]] TrainingConfig load_training_config(const std::filesystem::path& file);
+/// The same from TOML text (`origin` names it in errors).
+[[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text,
+                                                   const std::string& origin);
+/// The full resolved config as TOML text (every field), readable by parse_training_config.
+[[nodiscard]] std::string to_toml(const TrainingConfig& config);
+
+}  // namespace perch::training
