@@ -1,5 +1,8 @@
+# perch_physics: airframes, rotor/drag model, the Bullet twin with the inclined camera, the landing
+# judge and dynamics randomization. No DDS (design.md §1).
 add_library(perch_physics STATIC
   airframe.cpp
+  rotor_model.cpp
 )
 target_include_directories(perch_physics PUBLIC ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch_physics PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")

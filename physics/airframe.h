@@ -48,7 +48,15 @@ struct Airframe {
   std::vector<FootSpec> feet;
   double arm_length_m = 0.0;        ///< for rendering; derived from rotor positions if 0
   double rotor_radius_m = 0.0;      ///< for rendering
+
+  // Contact material of the drone's shapes. Bullet multiplies the two bodies' coefficients, so with
+  // the default 1.0 the scene's friction and restitution (SceneParams) are the effective ones.
+  double contact_friction = 1.0;     ///< Coulomb friction factor, dimensionless, ≥ 0
+  double contact_restitution = 1.0;  ///< restitution factor, dimensionless, in [0, 1]
 };
+
+/// Checks every field; throws std::runtime_error "airframe <where>: <field> must be ..., got <v>".
+void validate_airframe(const Airframe& airframe, const std::string& where);
 
 }  // namespace perch::physics
 
@@ -58,7 +66,11 @@ namespace perch::physics {
 /// and the bad value, e.g. "airframe x500.toml: mass_kg must be > 0 kg, got -2".
 [[nodiscard]] Airframe load_airframe(const std::filesystem::path& file);
 
-/// Loads a shipped airframe by name ("x500", "crazyflie2") from physics/airframes/.
+/// Loads a shipped airframe by name ("x500", "crazyflie2") from physics/airframes/ (under
+/// PERCH_SOURCE_DIR, or $PERCH_AIRFRAME_DIR when set). Throws, listing the known names, if absent.
 [[nodiscard]] Airframe load_airframe_by_name(const std::string& name);
+
+/// The folder load_airframe_by_name reads: $PERCH_AIRFRAME_DIR, else PERCH_SOURCE_DIR/physics/airframes.
+[[nodiscard]] std::filesystem::path airframe_directory();
 
 }  // namespace perch::physics
