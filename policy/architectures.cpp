@@ -1,0 +1,51 @@
+#include "policy/architectures.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace perch::policy {
+
+void validate(const PolicyDims& d) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("policy dims: " + what); };
+  if (d.goal_dim < 0) fail("goal_dim must be >= 0, got " + std::to_string(d.goal_dim));
+  if (d.obs_dim < 1) fail("obs_dim must be >= 1, got " + std::to_string(d.obs_dim));
+  if (d.act_dim < 1) fail("act_dim must be >= 1, got " + std::to_string(d.act_dim));
+  if (d.privileged_dim < 0)
+    fail("privileged_dim must be >= 0, got " + std::to_string(d.privileged_dim));
+  if (d.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(d.hidden));
+  if (d.window < 1) fail("window must be >= 1, got " + std::to_string(d.window));
+  if (!d.recurrent && d.window != 1)
+    fail("window must be 1 for the MLP networks, got " + std::to_string(d.window));
+}
+
+NetworkSpec actor_spec(const PolicyDims& d) {
+  validate(d);
+  NetworkSpec s;
+  s.step_input_dim = d.goal_dim + d.obs_dim;  // [g, s_t, a_{t−1}]
+  s.goal_dim = d.goal_dim;
+  s.late_input_dim = 0;
+  s.hidden = d.hidden;
+  s.output_dim = d.act_dim;
+  s.window = d.window;
+  s.recurrent = d.recurrent;
+  s.layer_norm = true;
+  s.head = Head::kTanh;
+  return s;
+}
+
+NetworkSpec critic_spec(const PolicyDims& d) {
+  validate(d);
+  NetworkSpec s;
+  s.step_input_dim = d.goal_dim + d.obs_dim + d.privileged_dim;  // [g, s_t, a_{t−1}, μ]
+  s.goal_dim = d.goal_dim;
+  s.late_input_dim = d.act_dim;  // a_t
+  s.hidden = d.hidden;
+  s.output_dim = 1;
+  s.window = d.window;
+  s.recurrent = d.recurrent;
+  s.layer_norm = false;
+  s.head = Head::kLinear;
+  return s;
+}
+
+}  // namespace perch::policy

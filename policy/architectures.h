@@ -1,0 +1,33 @@
+#pragma once
+// The actor and critic of Fig. B.1 (and their MLP variants of the same width) as NetworkSpecs.
+//
+//   actor  per-step input [g, s_t, a_{t−1}]      → FC-128 → LN → ReLU → LSTM-128 | FC-128 → LN → ReLU
+//                                                 → FC-128 → LN → ReLU → tanh head (act_dim)
+//   critic per-step input [g, s_t, a_{t−1}, μ], late input a_t
+//                                                 → FC-128 → ReLU → LSTM-128 | FC-128 → ReLU
+//                                                 → [·, a_t] → FC-128 → ReLU → linear head (1)
+//
+// μ (the dynamics parameters) is seen only by the critic: the omniscient critic (thesis §3.1.1).
+// LayerNorm only in the actor, where parameter-space noise needs it (Appendix B.2).
+
+#include "policy/network.h"
+
+namespace perch::policy {
+
+/// Sizes of the learning problem. obs_dim already includes a_{t−1}.
+struct PolicyDims {
+  int goal_dim = 12;       ///< g = [p, ṗ, z-axis, ω] (design §5): 12
+  int obs_dim = 0;         ///< s_t plus a_{t−1}, per step, ≥ 1
+  int act_dim = 2;         ///< a ∈ [−1, 1]^act_dim (§6.1.3: 2)
+  int privileged_dim = 0;  ///< μ, critic only, ≥ 0
+  int hidden = 128;        ///< Fig. B.1: 128
+  int window = 8;          ///< T (Table A.1 "Recurrent Steps": 8); must be 1 when !recurrent
+  bool recurrent = true;   ///< LSTM (Fig. B.1) or the MLP variant
+};
+
+/// Throws std::invalid_argument naming the bad field and value.
+void validate(const PolicyDims& dims);
+NetworkSpec actor_spec(const PolicyDims& dims);
+NetworkSpec critic_spec(const PolicyDims& dims);
+
+}  // namespace perch::policy

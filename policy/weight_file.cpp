@@ -1,0 +1,185 @@
+#include "policy/weight_file.h"
+
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+namespace perch::policy {
+
+static_assert(std::endian::native == std::endian::little,
+              "weight files are little-endian and written by memcpy");
+
+namespace {
+
+constexpr std::size_t kHeaderBytes = 60;   // magic 8, version 4, arch size 4, arch 36, count 8
+constexpr std::uint32_t kArchBytes = 36;   // nine 32-bit fields
+
+std::array<std::uint32_t, 256> make_crc_table() {
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t n = 0; n < 256; ++n) {
+    std::uint32_t c = n;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    table[n] = c;
+  }
+  return table;
+}
+
+template <class T>
+void put(std::vector<std::uint8_t>& out, T value) {
+  std::uint8_t bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.insert(out.end(), bytes, bytes + sizeof(T));
+}
+
+template <class T>
+T get(const std::vector<std::uint8_t>& in, std::size_t offset) {
+  T value;
+  std::memcpy(&value, in.data() + offset, sizeof(T));
+  return value;
+}
+
+std::string describe(const NetworkSpec& s) {
+  return "step_input_dim " + std::to_string(s.step_input_dim) + ", goal_dim " +
+         std::to_string(s.goal_dim) + ", late_input_dim " + std::to_string(s.late_input_dim) +
+         ", hidden " + std::to_string(s.hidden) + ", output_dim " + std::to_string(s.output_dim) +
+         ", window " + std::to_string(s.window) + ", recurrent " + std::to_string(s.recurrent) +
+         ", layer_norm " + std::to_string(s.layer_norm) + ", head " +
+         std::to_string(static_cast<std::uint32_t>(s.head));
+}
+
+}  // namespace
+
+std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
+  static const std::array<std::uint32_t, 256> table = make_crc_table();
+  crc = ~crc;
+  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
+}
+
+std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<float>& params) {
+  validate(spec);
+  std::vector<std::uint8_t> out;
+  out.reserve(kHeaderBytes + 4 * static_cast<std::size_t>(params.size()) + 4);
+  out.insert(out.end(), kWeightFileMagic, kWeightFileMagic + 8);
+  put<std::uint32_t>(out, kWeightFileVersion);
+  put<std::uint32_t>(out, kArchBytes);
+  put<std::int32_t>(out, spec.step_input_dim);
+  put<std::int32_t>(out, spec.goal_dim);
+  put<std::int32_t>(out, spec.late_input_dim);
+  put<std::int32_t>(out, spec.hidden);
+  put<std::int32_t>(out, spec.output_dim);
+  put<std::int32_t>(out, spec.window);
+  put<std::uint32_t>(out, spec.recurrent ? 1u : 0u);
+  put<std::uint32_t>(out, spec.layer_norm ? 1u : 0u);
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(spec.head));
+  put<std::uint64_t>(out, static_cast<std::uint64_t>(params.size()));
+  const auto* p = reinterpret_cast<const std::uint8_t*>(params.data());
+  out.insert(out.end(), p, p + 4 * static_cast<std::size_t>(params.size()));
+  put<std::uint32_t>(out, crc32(out.data(), out.size()));
+  return out;
+}
+
+Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string& source,
+                          NetworkSpec& spec, const NetworkSpec* expected) {
+  auto fail = [&](const std::string& what) { throw WeightFileError(source + ": " + what); };
+  if (in.size() < 8 || std::memcmp(in.data(), kWeightFileMagic, 8) != 0)
+    fail("not a perch weight file (bad magic; expected \"PERCHNN\\0\")");
+  if (in.size() < kHeaderBytes + 4)
+    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " +
+         std::to_string(kHeaderBytes + 4) + "-byte header and checksum");
+  const auto version = get<std::uint32_t>(in, 8);
+  if (version != kWeightFileVersion)
+    fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+         std::to_string(kWeightFileVersion) + ")");
+  const auto arch_bytes = get<std::uint32_t>(in, 12);
+  if (arch_bytes != kArchBytes)
+    fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " +
+         std::to_string(kArchBytes));
+  const auto count = get<std::uint64_t>(in, 52);
+  if (count > (in.size() - kHeaderBytes) / 4)
+    fail("truncated: header announces " + std::to_string(count) + " parameters (" +
+         std::to_string(kHeaderBytes + 4 * count + 4) + " bytes) but the file has " +
+         std::to_string(in.size()) + " bytes");
+  const std::size_t expected_size = kHeaderBytes + 4 * count + 4;
+  if (in.size() < expected_size)
+    fail("truncated: expected " + std::to_string(expected_size) + " bytes, got " +
+         std::to_string(in.size()));
+  if (in.size() > expected_size)
+    fail("trailing data: expected " + std::to_string(expected_size) + " bytes, got " +
+         std::to_string(in.size()));
+  const auto stored_crc = get<std::uint32_t>(in, expected_size - 4);
+  const auto actual_crc = crc32(in.data(), expected_size - 4);
+  if (stored_crc != actual_crc)
+    fail("checksum mismatch (stored CRC-32 " + std::to_string(stored_crc) + ", computed " +
+         std::to_string(actual_crc) + "): the file is corrupted");
+
+  spec.step_input_dim = get<std::int32_t>(in, 16);
+  spec.goal_dim = get<std::int32_t>(in, 20);
+  spec.late_input_dim = get<std::int32_t>(in, 24);
+  spec.hidden = get<std::int32_t>(in, 28);
+  spec.output_dim = get<std::int32_t>(in, 32);
+  spec.window = get<std::int32_t>(in, 36);
+  const auto recurrent = get<std::uint32_t>(in, 40);
+  const auto layer_norm = get<std::uint32_t>(in, 44);
+  const auto head = get<std::uint32_t>(in, 48);
+  if (recurrent > 1 || layer_norm > 1)
+    fail("invalid architecture: recurrent and layer_norm must be 0 or 1, got " +
+         std::to_string(recurrent) + " and " + std::to_string(layer_norm));
+  spec.recurrent = recurrent == 1;
+  spec.layer_norm = layer_norm == 1;
+  spec.head = static_cast<Head>(head);
+  try {
+    validate(spec);
+  } catch (const std::invalid_argument& e) {
+    fail(std::string("invalid architecture: ") + e.what());
+  }
+  if (expected && !(spec == *expected))
+    fail("wrong architecture: file has {" + describe(spec) + "}, expected {" +
+         describe(*expected) + "}");
+  const Network<float> shape(spec, 1);
+  if (static_cast<std::uint64_t>(shape.layout().size()) != count)
+    fail("parameter count " + std::to_string(count) + " does not match the architecture {" +
+         describe(spec) + "}, which has " + std::to_string(shape.layout().size()));
+
+  Vec<float> params(static_cast<Eigen::Index>(count));
+  std::memcpy(params.data(), in.data() + kHeaderBytes, 4 * count);
+  for (Eigen::Index i = 0; i < params.size(); ++i) {
+    if (!std::isfinite(params[i]))
+      fail("non-finite parameter at index " + std::to_string(i) + " (value " +
+           std::to_string(params[i]) + ")");
+  }
+  return params;
+}
+
+namespace {
+
+std::vector<std::uint8_t> read_file(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw WeightFileError(path.string() + ": cannot open for reading");
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f),
+                                   std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+void save_weights(const Network<float>& net, const std::filesystem::path& path) {
+  const std::vector<std::uint8_t> bytes = encode_weights(net.spec(), net.params());
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw WeightFileError(path.string() + ": cannot open for writing");
+  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!f) throw WeightFileError(path.string() + ": write failed");
+}
+
+void load_weights(const std::filesystem::path& path, Network<float>& net) {
+  NetworkSpec spec;
+  net.params() = decode_weights(read_file(path), path.string(), spec, &net.spec());
+}
+
+Vec<float> read_weights(const std::filesystem::path& path, NetworkSpec& spec_out) {
+  return decode_weights(read_file(path), path.string(), spec_out, nullptr);
+}
+
+}  // namespace perch::policy

@@ -1,0 +1,126 @@
+#pragma once
+// The TD3 learner (Fujimoto et al. 2018; thesis Alg. 4) with demonstrations: twin critics with
+// clipped double-Q targets and target smoothing, a delayed deterministic actor step with the
+// behaviour-cloning loss and Q-filter (eq. 4.1–4.3), Polyak targets. The critics see the
+// privileged dynamics parameters μ (omniscient critic); the actor does not.
+//
+// A "Q-function update" (the thesis' budget unit) is one call of update(): one gradient step of
+// both critics on one minibatch (batch ∪ demo batch).
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "policy/adam.h"
+#include "policy/architectures.h"
+#include "policy/matrix.h"
+#include "policy/network.h"
+#include "training/td3_config.h"
+
+namespace perch::training {
+
+using policy::Mat;
+
+/// One minibatch of transitions, one column per sample (B = number of samples).
+///
+/// History windows are explicit and time-major: obs has T column blocks of width B, block t holds
+/// step t of every sample, and the window ends at the transition's time (block T−1 is s_t, with
+/// a_{t−1} inside it). next_obs is the window ending one step later (block T−1 is s_{t+1}).
+/// Windows that would reach before the episode start repeat the episode's first step (the same
+/// padding PolicyInference uses). For the MLP, T = 1.
+struct Td3Batch {
+  Mat<float> obs;         ///< obs_dim × B·T
+  Mat<float> next_obs;    ///< obs_dim × B·T
+  Mat<float> goal;        ///< goal_dim × B (the goal, relabelled by HER where it applies)
+  Mat<float> action;      ///< act_dim × B, a_t ∈ [−1, 1]
+  Mat<float> reward;      ///< 1 × B, r_t (eq. 6.1–6.2)
+  Mat<float> bootstrap;   ///< 1 × B: 0 where s_{t+1} is terminal, 1 otherwise (time-limit
+                          ///< truncations bootstrap)
+  Mat<float> privileged;  ///< privileged_dim × B, μ of the episode
+
+  Eigen::Index size() const { return goal.cols(); }
+  /// Allocates every field for batch samples of these dims (contents undefined).
+  void resize(const policy::PolicyDims& dims, int batch);
+};
+
+/// What one update did.
+struct Td3Stats {
+  double critic_loss = 0.0;      ///< mean over both critics of mean (Q − y)²
+  double q_mean = 0.0;           ///< mean Q1(s, a) over the critic batch
+  bool actor_updated = false;    ///< this update ran the delayed actor step
+  double actor_q = 0.0;          ///< mean Q1(s, π(s)) (when actor_updated)
+  double bc_loss = 0.0;          ///< Σ over passing demos of ‖π(s) − a_demo‖² (when actor_updated)
+  int bc_active = 0;             ///< demos that passed the Q-filter (when actor_updated)
+  std::uint64_t flops = 0;       ///< matrix-product FLOPs of this update
+};
+
+class Td3 {
+ public:
+  Td3(const Td3Config& config, const policy::PolicyDims& dims, std::uint64_t seed);
+  ~Td3();
+
+  const Td3Config& config() const { return config_; }
+  const policy::PolicyDims& dims() const { return dims_; }
+
+  /// One Q-function update: both critics step on batch ∪ demo_batch; every policy_delay-th call
+  /// also the actor (on batch ∪ demo_batch, BC on demo_batch) and the Polyak target step.
+  /// demo_batch may be null. Batches must have the configured dims and at most
+  /// batch_size / demo_batch_size samples (throws std::invalid_argument otherwise).
+  Td3Stats update(const Td3Batch& batch, const Td3Batch* demo_batch);
+
+  /// Deterministic actor: obs (obs_dim × B·T), goal (goal_dim × B) → action (act_dim × B).
+  /// B ≤ batch_size + demo_batch_size.
+  void act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
+  /// Same for one sample: obs (obs_dim × T), goal (goal_dim) → action (act_dim).
+  void act_one(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
+
+  /// Critic targets y = r + γ·bootstrap·min_j Q'_j(s', clip(π'(s') + ε)) (Alg. 4) for batch ∪
+  /// demo_batch, 1 × B_total. Draws the smoothing noise from this learner's RNG.
+  void compute_targets(const Td3Batch& batch, const Td3Batch* demo_batch, Mat<float>& y);
+  /// eq. 4.3's indicator 1{Q1(s, a_demo) > Q1(s, π(s))} per demo sample, with the current nets.
+  std::vector<bool> q_filter(const Td3Batch& demo_batch);
+
+  /// Parameter-space noise (App. B.2): perturbed ← actor + σ·N(0, 1) (LayerNorm untouched).
+  void perturb_actor(double sigma, std::mt19937_64& rng);
+  /// The perturbed actor's action, same shapes as act().
+  void act_perturbed(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
+  /// eq. B.2 distance between the clean and perturbed actor on these samples.
+  double perturbation_distance(const Mat<float>& obs, const Mat<float>& goal);
+
+  /// Writes actor.pnw, critic1.pnw, critic2.pnw and their targets (actor_target.pnw, ...) into
+  /// dir (created). Adam moments are not saved: a resumed run restarts them.
+  void save(const std::filesystem::path& dir) const;
+  /// Reads what save() wrote; throws policy::WeightFileError naming the file and the problem.
+  void load(const std::filesystem::path& dir);
+
+  policy::Network<float>& actor() { return *actor_; }
+  policy::Network<float>& critic1() { return *critic1_; }
+  policy::Network<float>& critic2() { return *critic2_; }
+  policy::Network<float>& actor_target() { return *actor_target_; }
+  policy::Network<float>& critic1_target() { return *critic1_target_; }
+  policy::Network<float>& critic2_target() { return *critic2_target_; }
+  std::int64_t updates() const { return updates_; }
+
+ private:
+  struct Workspace;
+
+  int window() const { return dims_.window; }
+  void check_batch(const Td3Batch& b, int max_size, const char* name) const;
+  void assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next);
+  void actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats);
+  std::uint64_t total_flops() const;
+
+  Td3Config config_;
+  policy::PolicyDims dims_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<policy::Network<float>> actor_, critic1_, critic2_;
+  std::unique_ptr<policy::Network<float>> actor_target_, critic1_target_, critic2_target_;
+  std::unique_ptr<policy::Network<float>> actor_perturbed_;
+  std::unique_ptr<policy::Adam<float>> actor_opt_, critic1_opt_, critic2_opt_;
+  std::unique_ptr<Workspace> ws_;
+  std::int64_t updates_ = 0;
+};
+
+}  // namespace perch::training
