@@ -2,6 +2,13 @@
 # profiles (XML) the participants load at start.
 set(PERCH_IDL_FILES
   DroneState.idl
+  RotorCommand.idl
+  PositionSetpoint.idl
+  LandingGoal.idl
+  TwinControl.idl
+  EpisodeEvent.idl
+  EpisodeStep.idl
+  PolicyWeights.idl
 )
 set(PERCH_QOS_PROFILES ${CMAKE_CURRENT_SOURCE_DIR}/qos_profiles.xml CACHE INTERNAL "")
 

@@ -1,11 +1,317 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- QoS profiles for perch participants (Fast DDS 2.9 XML). Loaded at start by every participant. -->
+<!--
+  QoS profiles for perch participants (Fast DDS 2.9 XML), loaded at start by every participant
+  (twin/dds_participant.cpp; override the file with PERCH_QOS_FILE). docs/dds.md explains each
+  profile and which topic uses it.
+
+  Transports: shared memory between processes of one host, and UDPv4 bound to loopback only, so a
+  test or a set of participants never reaches the network. Discovery goes to the loopback
+  initial peers (participant ids 0..maxInitialPeersRange-1) instead of multicast, which loopback
+  interfaces in containers often lack. For several hosts, copy this file and widen the UDP
+  interface list and the initial peers (docs/dds.md).
+-->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>perch_shm</transport_id>
+        <type>SHM</type>
+        <!-- 4 MiB segment: a policy weights blob (~100 kB) and deep episode-step queues fit. -->
+        <segment_size>4194304</segment_size>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>perch_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <!-- Up to 32 participants per domain on this host find each other through the initial peers. -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
     <participant profile_name="perch_participant" is_default_profile="true">
       <rtps>
         <name>perch</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>perch_shm</transport_id>
+          <transport_id>perch_udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <!-- A participant that dies is dropped after 3 s without its announcements. -->
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
       </rtps>
     </participant>
+
+    <!--
+      Lockstep: drone state, rotor command and position setpoint. Reliable, synchronous publication
+      (the sample leaves in the write() call: lowest latency), a 1 ms heartbeat so a lost packet is
+      repaired at once. History: transient-local, the last 64 samples. The lockstep protocol has at
+      most one unacknowledged sample per topic (the twin waits for command k before it publishes
+      state k+1), so 64 never overflows: nothing is lost, nothing reordered. Transient-local closes
+      the discovery race (a reader matched a moment after the write still gets the sample) and
+      lets a participant that restarts pick up the step the others are waiting on.
+    -->
+    <data_writer profile_name="lockstep_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>1</sec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>1000000</nanosec>
+        </heartbeatPeriod>
+        <nackResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </nackResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="lockstep_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <times>
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!--
+      Telemetry from a real drone (the bridge) and real-time twin state for viewers: best effort,
+      the newest sample only. A late or lost sample is replaced by the next one.
+    -->
+    <data_writer profile_name="telemetry_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="telemetry_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!--
+      Latched: landing goal, twin control, policy weights. Reliable, transient-local, the last
+      sample kept, so a participant that (re)starts late still receives the current one.
+    -->
+    <data_writer profile_name="latched_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="latched_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!--
+      Episode stream (twin -> trainers): reliable, keep-all and deep, so a trainer that falls behind
+      slows the twins down (the writer blocks up to 5 s) instead of losing steps.
+    -->
+    <data_writer profile_name="stream_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>65536</max_samples>
+          <allocated_samples>1024</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>5</sec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>10000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="stream_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>65536</max_samples>
+          <allocated_samples>1024</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
   </profiles>
 </dds>

@@ -10,3 +10,15 @@ add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
 target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch PRIVATE PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")
 target_link_libraries(perch PRIVATE CLI11::CLI11 perch_physics)
+
+# DDS glue shared by every participant (twin/dds_*, episode streaming): RAII entities, ROS 2
+# names, QoS profiles, WaitSet shutdown. Only participants and tests link it, never an algorithm.
+add_library(perch_dds STATIC
+  dds_names.cpp
+  dds_participant.cpp
+  dds_waiter.cpp
+  episode_stream.cpp
+)
+target_include_directories(perch_dds PUBLIC ${PERCH_SOURCE_DIR})
+target_compile_definitions(perch_dds PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")
+target_link_libraries(perch_dds PUBLIC perch_idl spdlog::spdlog Threads::Threads)

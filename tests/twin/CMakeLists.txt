@@ -1,1 +1,3 @@
-# tests for twin
+# tests for twin: DDS names, episode streaming, participants across processes (budget ≤ 120 s).
+perch_add_test(dds_names_test SOURCES dds_names_test.cpp LIBS perch_dds TIMEOUT 30)
+perch_add_test(episode_stream_test SOURCES episode_stream_test.cpp LIBS perch_dds TIMEOUT 60)

@@ -1,0 +1,69 @@
+#pragma once
+// RAII ownership of the Fast DDS entities of one perch participant (style.md §9): the domain
+// participant with its publisher and subscriber, the topics, and typed writers and readers
+// (dds_endpoint.h). Entities are created in a fixed order (QoS profiles, participant, publisher,
+// subscriber, then types and topics on demand) and every creation is checked; a failed
+// constructor throws naming what failed and leaks nothing, and destruction runs in reverse.
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace perch::twin {
+
+/// The QoS file participants load: $PERCH_QOS_FILE if set, else idl/qos_profiles.xml of the source
+/// tree this binary was built from.
+[[nodiscard]] std::filesystem::path default_qos_file();
+
+struct DdsParticipantOptions {
+  int domain_id = 0;                 ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
+  std::string name = "perch";        ///< participant name, shown by discovery tools
+  std::filesystem::path qos_file = default_qos_file();  ///< Fast DDS XML profiles (idl/qos_profiles.xml)
+};
+
+class DdsParticipant {
+ public:
+  /// Loads the QoS profiles (once per process and file) and creates the participant, one publisher
+  /// and one subscriber. Throws std::runtime_error naming the file, domain or entity that failed.
+  explicit DdsParticipant(const DdsParticipantOptions& options);
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+
+  /// The topic `name` of type `PubSubType` (a fastddsgen *_PubSubType), created on first use and
+  /// owned by this participant. Throws when the name is already used with another type.
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic& topic(const std::string& name) {
+    PubSubType probe;
+    return topic_of_type(name, probe.getName(),
+                         [] { return eprosima::fastdds::dds::TypeSupport(new PubSubType()); });
+  }
+
+  [[nodiscard]] eprosima::fastdds::dds::DomainParticipant& participant() { return *participant_; }
+  [[nodiscard]] eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  [[nodiscard]] eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  [[nodiscard]] int domain_id() const { return domain_id_; }
+  [[nodiscard]] const std::string& name() const { return name_; }
+
+ private:
+  eprosima::fastdds::dds::Topic& topic_of_type(
+      const std::string& name, const std::string& type_name,
+      eprosima::fastdds::dds::TypeSupport (*make_type)());
+  void destroy() noexcept;
+
+  int domain_id_ = 0;
+  std::string name_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace perch::twin

@@ -1,0 +1,64 @@
+#pragma once
+// Blocking waits for participants: a Fast DDS WaitSet over reader conditions, endpoint events and
+// a shutdown guard condition (style.md §9: shut down through a guard condition, never work in a
+// signal handler). SIGINT/SIGTERM are blocked in every thread and received by one thread with
+// sigwait(), which only triggers the guard condition.
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+
+namespace perch::twin {
+
+/// Turns SIGINT/SIGTERM into a guard condition. Construct it first in a participant's command,
+/// before any DDS entity exists, so that every thread inherits the blocked signal mask. One per
+/// process at a time.
+class ShutdownSignal {
+ public:
+  ShutdownSignal();
+  ~ShutdownSignal();
+  ShutdownSignal(const ShutdownSignal&) = delete;
+  ShutdownSignal& operator=(const ShutdownSignal&) = delete;
+
+  /// Triggered by a signal or by request().
+  [[nodiscard]] eprosima::fastdds::dds::GuardCondition& condition() { return condition_; }
+  [[nodiscard]] bool requested() const { return requested_.load(); }
+  /// The signal that ended the process (0 if none: request() or still running).
+  [[nodiscard]] int signal_number() const { return signal_.load(); }
+  /// Asks for shutdown from the program itself (e.g. a TwinControl SHUTDOWN).
+  void request();
+
+ private:
+  eprosima::fastdds::dds::GuardCondition condition_;
+  std::atomic<bool> requested_{false};
+  std::atomic<int> signal_{0};
+  std::thread waiter_;
+};
+
+/// Unblocks the signals ShutdownSignal blocks; call in a forked child before exec.
+void unblock_shutdown_signals();
+
+/// A WaitSet with the conditions a participant's loop waits on.
+class DdsWaiter {
+ public:
+  DdsWaiter() = default;
+  ~DdsWaiter();
+  DdsWaiter(const DdsWaiter&) = delete;
+  DdsWaiter& operator=(const DdsWaiter&) = delete;
+
+  /// Attaches a condition (throws if DDS refuses). Detached again on destruction.
+  void attach(eprosima::fastdds::dds::Condition& condition);
+  /// Blocks until one attached condition triggers or `timeout` passes. Returns false on timeout.
+  [[nodiscard]] bool wait(std::chrono::nanoseconds timeout);
+
+ private:
+  eprosima::fastdds::dds::WaitSet waitset_;
+  std::vector<eprosima::fastdds::dds::Condition*> attached_;
+  eprosima::fastdds::dds::ConditionSeq active_;
+};
+
+}  // namespace perch::twin
