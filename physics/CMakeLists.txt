@@ -2,7 +2,14 @@
 # judge and dynamics randomization. No DDS (design.md §1).
 add_library(perch_physics STATIC
   airframe.cpp
+  bullet_world.cpp
+  drag_model.cpp
+  drop_scenario.cpp
+  dynamics_params.cpp
+  landing_judge.cpp
   rotor_model.cpp
+  scene.cpp
+  twin.cpp
 )
 target_include_directories(perch_physics PUBLIC ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch_physics PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")

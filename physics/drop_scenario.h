@@ -1,0 +1,52 @@
+#pragma once
+// The scripted feet-first touchdown behind `perch drop`: no controller, only physics.
+//
+// The drone is placed above the plate, aligned with it (z_B = plate normal), its feet `height_m`
+// above the surface, moving toward it at `speed_mps`, with every rotor at a thrust just under
+// hover along the normal (thrust_fraction × m g cos θ). Aligned with an incline, the thrust has no
+// component along the plate, so gravity's m g sin θ pulls the drone downhill; the script starts it
+// downhill of the plate centre with the uphill velocity that this pull brings to zero exactly at
+// touchdown (the "swing" of thesis §6.2). The twin idles the motors at touchdown; the judge
+// decides the rest.
+
+#include "physics/airframe.h"
+#include "physics/landing_judge.h"
+#include "physics/rigid_body_state.h"
+#include "physics/scene.h"
+#include "physics/twin.h"
+
+namespace perch::physics {
+
+struct DropSpec {
+  double height_m = 0.3;          ///< start clearance of the lowest foot above the plate, along its normal, m, ≥ 0
+  double speed_mps = 0.2;         ///< initial approach speed along −normal, m/s, ≥ 0
+  double thrust_fraction = 0.9;   ///< total thrust / (m g cos θ), in [0, 1)
+  double settle_time_s = 3.0;     ///< simulated time allowed after the planned touchdown, s, > 0
+};
+
+struct DropPlan {
+  RigidBodyState s0;                   ///< initial state
+  Eigen::VectorXd rotor_speed_radps;   ///< constant rotor speeds until touchdown
+  double planned_touchdown_time_s = 0; ///< from the closed-form motion, s
+  double planned_touchdown_speed_mps = 0;  ///< along the normal, s
+};
+
+struct DropResult {
+  DropPlan plan;
+  JudgeReport report;
+  RigidBodyState final_state;
+  uint64_t steps = 0;
+};
+
+/// Distance from the CoM to the lowest point of the feet along −z_B, m.
+[[nodiscard]] double foot_clearance_below_com_m(const Airframe& airframe);
+
+/// The initial state and rotor speeds for `spec` on the twin's current plate and airframe.
+/// Throws std::invalid_argument naming a bad field (e.g. thrust_fraction ≥ 1, or a drop that
+/// never reaches the plate).
+[[nodiscard]] DropPlan plan_drop(const Twin& twin, const DropSpec& spec);
+
+/// Resets the twin to the plan and steps until the judge decides or the time runs out.
+[[nodiscard]] DropResult run_drop(Twin& twin, const DropSpec& spec);
+
+}  // namespace perch::physics

@@ -1,0 +1,80 @@
+#pragma once
+// Dynamics parameters μ (thesis §3.1.1, design.md §3): the per-episode perturbation of the
+// airframe and of the observation channel. μ is data: drawn from ranges with a passed-in RNG,
+// applied to a nominal Airframe, and recorded with the episode (to_vector / names) for the
+// omniscient critic (thesis §4, eq. 5.x: Q(s | {g, μ}, a, h)).
+
+#include <array>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "physics/airframe.h"
+
+namespace perch::physics {
+
+struct DynamicsParams {
+  /// Use the airframe's own motor time constant (motor_time_constant_s < 0 means "nominal").
+  static constexpr double kNominalMotorTimeConstant = -1.0;
+
+  double mass_scale = 1.0;                                    ///< × m, dimensionless, > 0
+  Eigen::Vector3d inertia_scale = Eigen::Vector3d::Ones();    ///< × I_xx, I_yy, I_zz, dimensionless, > 0
+  double thrust_coefficient_scale = 1.0;                      ///< × k_f, dimensionless, > 0
+  double moment_coefficient_scale = 1.0;                      ///< × k_m, dimensionless, ≥ 0
+  double drag_scale = 1.0;                                    ///< × (A C_d) on all axes, dimensionless, ≥ 0
+  double motor_time_constant_s = kNominalMotorTimeConstant;   ///< s, ≥ 0; < 0 keeps the airframe's
+
+  // Observation channel (applied by whoever builds observations, e.g. ObservationModel; the
+  // twin's state() is always the truth).
+  double position_noise_std_m = 0.0;       ///< σ of white noise on p_WB_W, m
+  double velocity_noise_std_mps = 0.0;     ///< σ of white noise on v_WB_W, m/s
+  double attitude_noise_std_rad = 0.0;     ///< σ of a small random rotation applied to q_WB, per axis, rad
+  double rate_noise_std_radps = 0.0;       ///< σ of white noise on w_WB_B, rad/s
+  int latency_steps = 0;                   ///< observation delay in physics steps, ≥ 0
+
+  /// The fields above in declaration order, the inertia as three entries (13 values).
+  [[nodiscard]] std::vector<double> to_vector() const;
+  /// Names matching to_vector(), e.g. "mass_scale", "inertia_scale_x", ..., "latency_steps".
+  [[nodiscard]] static const std::vector<std::string>& names();
+};
+
+/// A closed interval [lo, hi] for a uniform draw; lo == hi fixes the value.
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+/// Ranges for draw_dynamics. Defaults: mass and inertia ±10 % (the thesis' randomized runs used
+/// 90 % of mass and inertia, §6.2), rotor constants ±5 % (propeller-to-propeller spread), drag
+/// ×[0.5, 1.5] (the drag areas are estimates), motor lag 10–40 ms, observation noise up to the
+/// σ of a consumer IMU-fused state estimate (1 cm, 5 cm/s, 0.01 rad, 0.05 rad/s), latency 0–2 steps.
+struct RandomizationRanges {
+  Range mass_scale{0.9, 1.1};
+  Range inertia_scale{0.9, 1.1};          ///< drawn independently per axis
+  Range thrust_coefficient_scale{0.95, 1.05};
+  Range moment_coefficient_scale{0.95, 1.05};
+  Range drag_scale{0.5, 1.5};
+  Range motor_time_constant_s{0.01, 0.04};
+  Range position_noise_std_m{0.0, 0.01};
+  Range velocity_noise_std_mps{0.0, 0.05};
+  Range attitude_noise_std_rad{0.0, 0.01};
+  Range rate_noise_std_radps{0.0, 0.05};
+  int latency_steps_min = 0;
+  int latency_steps_max = 2;
+
+  /// Ranges that always draw the nominal μ (DynamicsParams{}): no randomization.
+  [[nodiscard]] static RandomizationRanges none();
+  /// Throws std::invalid_argument naming the range if lo > hi or a value is out of its domain.
+  void validate() const;
+};
+
+/// Draws μ uniformly from the ranges, consuming the RNG in a fixed order (same seed → same μ).
+[[nodiscard]] DynamicsParams draw_dynamics(const RandomizationRanges& ranges, std::mt19937_64& rng);
+
+/// The effective airframe under μ: scaled mass, inertia, k_f, k_m, drag areas, and the motor lag.
+/// Throws std::invalid_argument if μ is out of its domain (e.g. mass_scale ≤ 0).
+[[nodiscard]] Airframe apply(const Airframe& nominal, const DynamicsParams& mu);
+
+}  // namespace perch::physics
