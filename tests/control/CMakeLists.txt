@@ -1,1 +1,3 @@
-# tests for control
+# tests for control: one line per test file (cmake/PerchHelpers.cmake).
+perch_add_test(motor_allocation_test SOURCES motor_allocation_test.cpp LIBS perch_control TIMEOUT 60)
+perch_add_test(policy_action_test SOURCES policy_action_test.cpp LIBS perch_control TIMEOUT 60)
