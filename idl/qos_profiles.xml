@@ -232,7 +232,7 @@
           <kind>TRANSIENT_LOCAL</kind>
         </durability>
         <publishMode>
-          <kind>ASYNCHRONOUS</kind>
+          <kind>SYNCHRONOUS</kind>
         </publishMode>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

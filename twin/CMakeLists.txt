@@ -16,9 +16,18 @@ target_link_libraries(perch PRIVATE CLI11::CLI11 perch_physics)
 add_library(perch_dds STATIC
   dds_names.cpp
   dds_participant.cpp
+  dds_convert.cpp
   dds_waiter.cpp
   episode_stream.cpp
 )
 target_include_directories(perch_dds PUBLIC ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch_dds PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")
-target_link_libraries(perch_dds PUBLIC perch_idl spdlog::spdlog Threads::Threads)
+target_link_libraries(perch_dds PUBLIC perch_idl perch_control spdlog::spdlog Threads::Threads)
+
+# The participants (twin, control, policy): DDS glue around the algorithm libraries.
+add_library(perch_participants STATIC
+  control_participant.cpp
+  twin_participant.cpp
+)
+target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control)
+target_link_libraries(perch PRIVATE perch_participants)

@@ -1,0 +1,44 @@
+// `perch control`: the geometric controller as a DDS participant (control_participant.h).
+#include <CLI/CLI.hpp>
+
+#include "twin/command_registry.h"
+#include "twin/control_participant.h"
+#include "twin/dds_waiter.h"
+
+namespace perch::twin {
+namespace {
+
+void setup(CLI::App& sub) {
+  auto o = std::make_shared<ControlParticipantOptions>();
+  auto source = std::make_shared<std::string>("goal");
+  auto offset = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 0.0});
+  auto realtime = std::make_shared<bool>(false);
+  sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
+  sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
+  sub.add_option("--airframe", o->airframe, "Airframe and gains (control/gains/<name>.toml)")->capture_default_str();
+  sub.add_option("--setpoint", *source, "goal (fly to the landing goal) or policy (PositionSetpoint_ topic)")
+      ->check(CLI::IsMember({"goal", "policy"}))
+      ->capture_default_str();
+  sub.add_option("--policy-period", o->policy_period_steps, "Physics steps per policy tick")->capture_default_str();
+  sub.add_option("--dt", o->dt_s, "The twin's physics step, s")->capture_default_str();
+  sub.add_option("--goal-offset", *offset, "goal setpoints: offset x,y,z added to the goal, m")
+      ->delimiter(',')
+      ->expected(3)
+      ->capture_default_str();
+  sub.add_flag("--realtime", *realtime, "Real-time twin: answer only the newest state, hold the newest setpoint");
+  sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
+      ->capture_default_str();
+  sub.callback([o, source, offset, realtime] {
+    o->source = *source == "policy" ? SetpointSource::kPolicy : SetpointSource::kGoal;
+    o->goal_offset_W = Eigen::Vector3d((*offset)[0], (*offset)[1], (*offset)[2]);
+    o->lockstep = !*realtime;
+    o->validate();
+    ShutdownSignal shutdown;
+    cli::command_exit_code() = run_control_participant(*o, shutdown);
+  });
+}
+
+const cli::CommandRegistrar reg{"control", "Geometric controller as a DDS participant", &setup};
+
+}  // namespace
+}  // namespace perch::twin
