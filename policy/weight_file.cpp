@@ -27,11 +27,15 @@ std::array<std::uint32_t, 256> make_crc_table() {
   return table;
 }
 
+void put_bytes(std::vector<std::uint8_t>& out, const void* data, std::size_t size) {
+  const std::size_t at = out.size();
+  out.resize(at + size);
+  std::memcpy(out.data() + at, data, size);
+}
+
 template <class T>
 void put(std::vector<std::uint8_t>& out, T value) {
-  std::uint8_t bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.insert(out.end(), bytes, bytes + sizeof(T));
+  put_bytes(out, &value, sizeof(T));
 }
 
 template <class T>
@@ -63,7 +67,7 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
   validate(spec);
   std::vector<std::uint8_t> out;
   out.reserve(kHeaderBytes + 4 * static_cast<std::size_t>(params.size()) + 4);
-  out.insert(out.end(), kWeightFileMagic, kWeightFileMagic + 8);
+  put_bytes(out, kWeightFileMagic, 8);
   put<std::uint32_t>(out, kWeightFileVersion);
   put<std::uint32_t>(out, kArchBytes);
   put<std::int32_t>(out, spec.step_input_dim);
@@ -76,8 +80,7 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
   put<std::uint32_t>(out, spec.layer_norm ? 1u : 0u);
   put<std::uint32_t>(out, static_cast<std::uint32_t>(spec.head));
   put<std::uint64_t>(out, static_cast<std::uint64_t>(params.size()));
-  const auto* p = reinterpret_cast<const std::uint8_t*>(params.data());
-  out.insert(out.end(), p, p + 4 * static_cast<std::size_t>(params.size()));
+  put_bytes(out, params.data(), 4 * static_cast<std::size_t>(params.size()));
   put<std::uint32_t>(out, crc32(out.data(), out.size()));
   return out;
 }

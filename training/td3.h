@@ -109,6 +109,9 @@ class Td3 {
   int window() const { return dims_.window; }
   void check_batch(const Td3Batch& b, int max_size, const char* name) const;
   void assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next);
+  void assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal);
+  // π(s), Q1(s, a_data) and Q1(s, π(s)) for the first n assembled samples (workspace q_data, q_pi).
+  void evaluate_actor(int n);
   void actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats);
   std::uint64_t total_flops() const;
 

@@ -1,1 +1,11 @@
-# tests for policy
+# tests for policy (gradient checks in double precision, optimizers, weight files, inference)
+foreach(t adam architectures concat dense layer_norm lstm network param_noise polyak
+          policy_inference relu tanh weight_file)
+  perch_add_test(${t}_test SOURCES ${t}_test.cpp LIBS perch_policy TIMEOUT 120 LABELS policy)
+  # GCC 12 warns inside its own AVX-512 intrinsics under Eigen (GCC bug 105593, a false positive).
+  target_compile_options(${t}_test PRIVATE -Wno-maybe-uninitialized)
+endforeach()
+# training/td3 is built here from its source until the training library lists td3.cpp.
+perch_add_test(td3_test SOURCES ${PROJECT_SOURCE_DIR}/tests/training/td3_test.cpp
+               ${PROJECT_SOURCE_DIR}/training/td3.cpp LIBS perch_policy TIMEOUT 120 LABELS training)
+target_compile_options(td3_test PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,44 @@
+#pragma once
+// Counts heap allocations of the calling thread while armed, by interposing glibc's malloc
+// family in the test executable (Eigen allocates through std::malloc, operator new too).
+// Include in exactly one translation unit of a test executable.
+
+#include <cstddef>
+
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t n, std::size_t size);
+extern "C" void* __libc_realloc(void* p, std::size_t size);
+extern "C" void* __libc_memalign(std::size_t alignment, std::size_t size);
+
+namespace perch::policy::testing {
+inline thread_local bool malloc_armed = false;
+inline thread_local long malloc_count = 0;
+
+/// Allocations made by the calling thread while f() runs.
+template <class F>
+long count_allocations(F&& f) {
+  malloc_count = 0;
+  malloc_armed = true;
+  f();
+  malloc_armed = false;
+  return malloc_count;
+}
+}  // namespace perch::policy::testing
+
+extern "C" void* malloc(std::size_t size) {
+  if (perch::policy::testing::malloc_armed) ++perch::policy::testing::malloc_count;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  if (perch::policy::testing::malloc_armed) ++perch::policy::testing::malloc_count;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, std::size_t size) {
+  if (perch::policy::testing::malloc_armed) ++perch::policy::testing::malloc_count;
+  return __libc_realloc(p, size);
+}
+extern "C" int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  if (perch::policy::testing::malloc_armed) ++perch::policy::testing::malloc_count;
+  *out = __libc_memalign(alignment, size);
+  return *out ? 0 : 12;  // ENOMEM
+}

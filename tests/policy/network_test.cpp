@@ -1,0 +1,150 @@
+#include "policy/network.h"
+
+#include <gtest/gtest.h>
+
+#include "gradient_check.h"
+#include "malloc_counter.h"
+#include "policy/adam.h"
+#include "policy/architectures.h"
+
+namespace perch::policy {
+namespace {
+
+PolicyDims small_dims(bool recurrent) {
+  PolicyDims d;
+  d.goal_dim = 3;
+  d.obs_dim = 4;
+  d.act_dim = 2;
+  d.privileged_dim = 2;
+  d.hidden = 6;
+  d.window = recurrent ? 5 : 1;
+  d.recurrent = recurrent;
+  return d;
+}
+
+// Whole-network check: parameters through backward(), the late input through
+// backward_late_input(), for L = Σ w ∘ y.
+void check_network_gradients(const NetworkSpec& spec, std::uint64_t seed) {
+  constexpr int kBatch = 3;
+  Network<double> net(spec, kBatch);
+  std::mt19937_64 rng(seed);
+  net.init(rng);
+  // Larger head weights than the ±3e-3 init so every layer's gradient is well above round-off.
+  net.params() += testing::random_matrix(static_cast<int>(net.params().size()), 1, rng, 0.3);
+  Mat<double> x = testing::random_matrix(spec.step_input_dim, spec.window * kBatch, rng);
+  Mat<double> late = testing::random_matrix(spec.late_input_dim, kBatch, rng);
+  const Mat<double> w = testing::random_matrix(spec.output_dim, kBatch, rng);
+  Mat<double> y(spec.output_dim, kBatch), d_late(spec.late_input_dim, kBatch);
+  auto loss = [&] {
+    net.forward(x, late, kBatch, y);
+    return (w.array() * y.array()).sum();
+  };
+  loss();
+  net.zero_grads();
+  net.backward(w);
+  const Vec<double> g_analytic = net.grads();
+  const Vec<double> num_p = testing::numeric_gradient(net.params().data(), net.params().size(), loss);
+  EXPECT_LT(testing::relative_error(g_analytic, num_p), testing::kTolerance);
+  if (spec.late_input_dim > 0) {
+    loss();
+    net.zero_grads();
+    net.backward_late_input(w, d_late);
+    EXPECT_EQ(net.grads().norm(), 0.0);  // input-only backward leaves parameters alone
+    const Vec<double> d_late_analytic = d_late.reshaped();
+    const Vec<double> num_l = testing::numeric_gradient(late.data(), late.size(), loss);
+    EXPECT_LT(testing::relative_error(d_late_analytic, num_l), testing::kTolerance);
+  }
+}
+
+TEST(Network, RecurrentActorGradients) {
+  check_network_gradients(actor_spec(small_dims(true)), 20);
+}
+TEST(Network, RecurrentCriticGradients) {
+  check_network_gradients(critic_spec(small_dims(true)), 21);
+}
+TEST(Network, MlpActorGradients) { check_network_gradients(actor_spec(small_dims(false)), 22); }
+TEST(Network, MlpCriticGradients) { check_network_gradients(critic_spec(small_dims(false)), 23); }
+
+TEST(Network, InitIsDeterministicInTheSeed) {
+  const NetworkSpec spec = actor_spec(small_dims(true));
+  Network<float> a(spec, 2), b(spec, 2), c(spec, 2);
+  std::mt19937_64 r1(42), r2(42), r3(43);
+  a.init(r1);
+  b.init(r2);
+  c.init(r3);
+  EXPECT_EQ(a.params(), b.params());
+  EXPECT_NE(a.params(), c.params());
+}
+
+TEST(Network, RejectsBadSpecNamingTheField) {
+  NetworkSpec spec = actor_spec(small_dims(false));
+  spec.window = 4;  // an MLP with a window
+  try {
+    Network<float> net(spec, 1);
+    FAIL() << "accepted window 4 for an MLP";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("window"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Network, ForwardAndBackwardDoNotAllocate) {
+  for (bool recurrent : {false, true}) {
+    PolicyDims d = small_dims(recurrent);
+    d.hidden = 128;
+    d.window = recurrent ? 8 : 1;
+    const NetworkSpec spec = critic_spec(d);
+    constexpr int kBatch = 384;
+    Network<float> net(spec, kBatch);
+    std::mt19937_64 rng(5);
+    net.init(rng);
+    const Mat<float> x = Mat<float>::Random(spec.step_input_dim, spec.window * kBatch);
+    const Mat<float> late = Mat<float>::Random(spec.late_input_dim, kBatch);
+    Mat<float> y(1, kBatch), dy = Mat<float>::Ones(1, kBatch), d_late(spec.late_input_dim, kBatch);
+    net.forward(x, late, kBatch, y);  // warm-up (lazy statics)
+    const long allocations = testing::count_allocations([&] {
+      net.forward(x, late, kBatch, y);
+      net.backward(dy);
+      net.backward_late_input(dy, d_late);
+      net.forward(x.leftCols(spec.window * 100), late.leftCols(100), 100, y.leftCols(100));
+    });
+    EXPECT_EQ(allocations, 0) << (recurrent ? "recurrent" : "mlp");
+  }
+}
+
+TEST(Network, MlpFitsRegressionTarget) {
+  // Smoke: y = sin(x0) · cos(x1) on 256 points; Adam should cut the mean squared error 100×.
+  NetworkSpec spec;
+  spec.step_input_dim = 2;
+  spec.hidden = 32;
+  spec.output_dim = 1;
+  constexpr int kBatch = 256;
+  Network<float> net(spec, kBatch);
+  std::mt19937_64 rng(7);
+  net.init(rng);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  Mat<float> x(2, kBatch), target(1, kBatch);
+  for (int i = 0; i < kBatch; ++i) {
+    x(0, i) = u(rng);
+    x(1, i) = u(rng);
+    target(0, i) = std::sin(x(0, i)) * std::cos(x(1, i));
+  }
+  Adam<float> adam(AdamConfig{.learning_rate = 3e-3}, net.params().size());
+  const Mat<float> none(0, kBatch);
+  Mat<float> y(1, kBatch), dy(1, kBatch);
+  auto mse = [&] {
+    net.forward(x, none, kBatch, y);
+    return (y - target).squaredNorm() / kBatch;
+  };
+  const float initial = mse();
+  for (int step = 0; step < 3000; ++step) {
+    mse();
+    dy = 2.0f * (y - target) / kBatch;
+    net.zero_grads();
+    net.backward(dy);
+    adam.step(net.params(), net.grads());
+  }
+  EXPECT_LT(mse(), initial / 100.0f) << "initial " << initial;
+}
+
+}  // namespace
+}  // namespace perch::policy

@@ -1,0 +1,125 @@
+#include "policy/weight_file.h"
+
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "policy/architectures.h"
+
+namespace perch::policy {
+namespace {
+
+PolicyDims dims() {
+  PolicyDims d;
+  d.goal_dim = 3;
+  d.obs_dim = 4;
+  d.act_dim = 2;
+  d.privileged_dim = 1;
+  d.hidden = 8;
+  d.window = 3;
+  return d;
+}
+
+std::vector<std::uint8_t> valid_bytes(Network<float>& net) {
+  std::mt19937_64 rng(3);
+  net.init(rng);
+  return encode_weights(net.spec(), net.params());
+}
+
+void reseal(std::vector<std::uint8_t>& bytes) {
+  const std::uint32_t crc = crc32(bytes.data(), bytes.size() - 4);
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+}
+
+std::string error_of(const std::vector<std::uint8_t>& bytes, const NetworkSpec* expected) {
+  NetworkSpec spec;
+  try {
+    decode_weights(bytes, "test.pnw", spec, expected);
+  } catch (const WeightFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(WeightFile, Crc32MatchesTheStandardCheckValue) {
+  const char* s = "123456789";
+  EXPECT_EQ(crc32(reinterpret_cast<const std::uint8_t*>(s), 9), 0xCBF43926u);
+}
+
+TEST(WeightFile, RoundTripThroughAFile) {
+  Network<float> a(actor_spec(dims()), 1), b(actor_spec(dims()), 1);
+  std::mt19937_64 rng(1);
+  a.init(rng);
+  const auto path = std::filesystem::temp_directory_path() / "perch_weight_file_test.pnw";
+  save_weights(a, path);
+  load_weights(path, b);
+  EXPECT_EQ(a.params(), b.params());
+  NetworkSpec spec;
+  EXPECT_EQ(read_weights(path, spec), a.params());
+  EXPECT_EQ(spec, a.spec());
+  std::filesystem::remove(path);
+}
+
+TEST(WeightFile, EachCorruptionHasItsOwnMessage) {
+  Network<float> net(critic_spec(dims()), 1);
+  const std::vector<std::uint8_t> good = valid_bytes(net);
+  ASSERT_EQ(error_of(good, &net.spec()), "");
+
+  auto bad_magic = good;
+  bad_magic[0] = 'X';
+  EXPECT_NE(error_of(bad_magic, nullptr).find("bad magic"), std::string::npos);
+
+  auto bad_version = good;
+  bad_version[8] = 9;
+  reseal(bad_version);
+  EXPECT_NE(error_of(bad_version, nullptr).find("unsupported format version 9"), std::string::npos);
+
+  auto truncated = good;
+  truncated.resize(good.size() - 10);
+  EXPECT_NE(error_of(truncated, nullptr).find("truncated"), std::string::npos);
+  auto header_only = good;
+  header_only.resize(30);
+  EXPECT_NE(error_of(header_only, nullptr).find("truncated"), std::string::npos);
+
+  auto flipped = good;
+  flipped[100] ^= 0x01;
+  EXPECT_NE(error_of(flipped, nullptr).find("checksum mismatch"), std::string::npos);
+
+  auto nan = good;
+  const float q = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(nan.data() + 60 + 4 * 5, &q, 4);
+  reseal(nan);
+  EXPECT_NE(error_of(nan, nullptr).find("non-finite parameter at index 5"), std::string::npos);
+
+  Network<float> actor(actor_spec(dims()), 1);
+  const std::string wrong = error_of(good, &actor.spec());
+  EXPECT_NE(wrong.find("wrong architecture"), std::string::npos) << wrong;
+
+  auto invalid = good;
+  const std::int32_t zero_hidden = 0;
+  std::memcpy(invalid.data() + 28, &zero_hidden, 4);
+  reseal(invalid);
+  EXPECT_NE(error_of(invalid, nullptr).find("invalid architecture"), std::string::npos);
+
+  auto trailing = good;
+  trailing.push_back(0);
+  EXPECT_NE(error_of(trailing, nullptr).find("trailing data"), std::string::npos);
+
+  // Every message names the source.
+  EXPECT_EQ(error_of(flipped, nullptr).rfind("test.pnw: ", 0), 0u);
+}
+
+TEST(WeightFile, MissingFileSaysSo) {
+  Network<float> net(actor_spec(dims()), 1);
+  try {
+    load_weights("/nonexistent/perch.pnw", net);
+    FAIL();
+  } catch (const WeightFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace perch::policy

@@ -1,0 +1,224 @@
+#include "training/td3.h"
+
+#include <gtest/gtest.h>
+
+#include "../policy/malloc_counter.h"
+#include "policy/weight_file.h"
+
+namespace perch::training {
+namespace {
+
+policy::PolicyDims dims(bool recurrent) {
+  policy::PolicyDims d;
+  d.goal_dim = 3;
+  d.obs_dim = 5;
+  d.act_dim = 2;
+  d.privileged_dim = 2;
+  d.hidden = 16;
+  d.window = recurrent ? 3 : 1;
+  d.recurrent = recurrent;
+  return d;
+}
+
+Td3Config small_config() {
+  Td3Config c;
+  c.batch_size = 8;
+  c.demo_batch_size = 16;
+  return c;
+}
+
+Td3Batch random_batch(const policy::PolicyDims& d, int n, std::mt19937_64& rng) {
+  Td3Batch b;
+  b.resize(d, n);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (Mat<float>* m : {&b.obs, &b.next_obs, &b.goal, &b.privileged})
+    for (Eigen::Index i = 0; i < m->size(); ++i) m->data()[i] = g(rng);
+  for (Eigen::Index i = 0; i < b.action.size(); ++i) b.action.data()[i] = u(rng);
+  for (Eigen::Index i = 0; i < n; ++i) b.reward(0, i) = (i % 3 == 0) ? 1.0f : 0.0f;
+  b.bootstrap.setOnes();
+  return b;
+}
+
+// Inputs of the critic and actor for a single batch, assembled independently of Td3.
+void inputs(const policy::PolicyDims& d, const Td3Batch& b, bool next, Mat<float>& actor_in,
+            Mat<float>& critic_in) {
+  const Eigen::Index n = b.size();
+  const Mat<float>& obs = next ? b.next_obs : b.obs;
+  actor_in.resize(d.goal_dim + d.obs_dim, n * d.window);
+  critic_in.resize(d.goal_dim + d.obs_dim + d.privileged_dim, n * d.window);
+  for (int t = 0; t < d.window; ++t)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Index c = t * n + j;
+      actor_in.col(c) << b.goal.col(j), obs.col(c);
+      critic_in.col(c) << b.goal.col(j), obs.col(c), b.privileged.col(j);
+    }
+}
+
+TEST(Td3, QFilterKeepsADemoOnlyWhereItsActionScoresHigher) {
+  for (bool recurrent : {false, true}) {
+    const auto d = dims(recurrent);
+    Td3 td3(small_config(), d, 1);
+    std::mt19937_64 rng(2);
+    const Td3Batch demo = random_batch(d, 16, rng);
+    const std::vector<bool> mask = td3.q_filter(demo);
+
+    Mat<float> ai, ci, pi(2, 16), q_demo(1, 16), q_pi(1, 16), none(0, 16);
+    inputs(d, demo, false, ai, ci);
+    td3.actor().forward(ai, none, 16, pi);
+    td3.critic1().forward(ci, demo.action, 16, q_demo);
+    td3.critic1().forward(ci, pi, 16, q_pi);
+    int passing = 0;
+    for (int j = 0; j < 16; ++j) {
+      EXPECT_EQ(mask[j], q_demo(0, j) > q_pi(0, j)) << "sample " << j;
+      passing += mask[j];
+    }
+    // Random demo actions against an untrained actor: both outcomes occur.
+    EXPECT_GT(passing, 0);
+    EXPECT_LT(passing, 16);
+  }
+}
+
+TEST(Td3, DemosFailingTheQFilterGiveNoBehaviourCloningGradient) {
+  const auto d = dims(false);
+  Td3Config c = small_config();
+  c.policy_delay = 1;
+  c.lambda_actor = 0.0;   // the actor moves only through the BC term
+  c.lambda_bc = 1.0;
+  c.critic_lr = 1e-12;    // critics effectively frozen, so the filter's verdict is stable
+  std::mt19937_64 rng(3);
+  const Td3Batch batch = random_batch(d, 8, rng);
+  Td3Batch demo = random_batch(d, 16, rng);
+
+  // Make every demo action worse than π(s) under Q1: of π(s) ± 0.3 keep the lower-valued one.
+  Td3 probe(c, d, 7);
+  Mat<float> ai, ci, pi(2, 16), plus(2, 16), minus(2, 16), q_plus(1, 16), q_minus(1, 16),
+      none(0, 16);
+  inputs(d, demo, false, ai, ci);
+  probe.actor().forward(ai, none, 16, pi);
+  plus = (pi.array() + 0.3f).min(1.0f);
+  minus = (pi.array() - 0.3f).max(-1.0f);
+  probe.critic1().forward(ci, plus, 16, q_plus);
+  probe.critic1().forward(ci, minus, 16, q_minus);
+  for (int j = 0; j < 16; ++j) demo.action.col(j) = q_plus(0, j) < q_minus(0, j) ? plus.col(j) : minus.col(j);
+  {
+    const std::vector<bool> mask = probe.q_filter(demo);
+    for (int j = 0; j < 16; ++j) ASSERT_FALSE(mask[j]) << "sample " << j;
+  }
+
+  // Filtered: no demo passes, the actor does not move.
+  Td3 filtered(c, d, 7);
+  const policy::Vec<float> before = filtered.actor().params();
+  const Td3Stats s1 = filtered.update(batch, &demo);
+  EXPECT_TRUE(s1.actor_updated);
+  EXPECT_EQ(s1.bc_active, 0);
+  EXPECT_EQ((filtered.actor().params() - before).norm(), 0.0f);
+
+  // Unfiltered (plain eq. 4.1): the same demos pull the actor.
+  c.q_filter = false;
+  Td3 unfiltered(c, d, 7);
+  const Td3Stats s2 = unfiltered.update(batch, &demo);
+  EXPECT_EQ(s2.bc_active, 16);
+  EXPECT_GT(s2.bc_loss, 0.0);
+  EXPECT_GT((unfiltered.actor().params() - before).norm(), 0.0f);
+}
+
+TEST(Td3, TerminalTargetsStopAtTheRewardTruncatedOnesBootstrap) {
+  for (bool recurrent : {false, true}) {
+    const auto d = dims(recurrent);
+    Td3Config c = small_config();
+    c.target_noise = 0.0;  // deterministic targets to compare against
+    Td3 td3(c, d, 4);
+    std::mt19937_64 rng(5);
+    Td3Batch truncated = random_batch(d, 8, rng);  // time-limit ends: bootstrap = 1
+    Td3Batch terminal = truncated;
+    terminal.bootstrap.setZero();
+
+    Mat<float> y_trunc, y_term;
+    td3.compute_targets(truncated, nullptr, y_trunc);
+    td3.compute_targets(terminal, nullptr, y_term);
+    EXPECT_EQ(y_term, terminal.reward);
+
+    Mat<float> ai, ci, a_next(2, 8), q1(1, 8), q2(1, 8), none(0, 8);
+    inputs(d, truncated, true, ai, ci);
+    td3.actor_target().forward(ai, none, 8, a_next);
+    td3.critic1_target().forward(ci, a_next, 8, q1);
+    td3.critic2_target().forward(ci, a_next, 8, q2);
+    for (int j = 0; j < 8; ++j) {
+      const float expected = truncated.reward(0, j) + 0.99f * std::min(q1(0, j), q2(0, j));
+      EXPECT_NEAR(y_trunc(0, j), expected, 1e-6f);
+      EXPECT_NE(y_trunc(0, j), y_term(0, j));
+    }
+  }
+}
+
+TEST(Td3, CriticLossFallsOnAFixedBatchAndFlopsAreCounted) {
+  for (bool recurrent : {false, true}) {
+    const auto d = dims(recurrent);
+    Td3 td3(small_config(), d, 6);
+    std::mt19937_64 rng(7);
+    Td3Batch batch = random_batch(d, 8, rng);
+    batch.bootstrap.setZero();  // targets are the rewards: plain regression
+    const Td3Batch demo = random_batch(d, 16, rng);
+    double first = 0.0, last = 0.0;
+    for (int k = 0; k < 300; ++k) {
+      const Td3Stats s = td3.update(batch, &demo);
+      EXPECT_EQ(s.actor_updated, k % 2 == 1);
+      EXPECT_GT(s.flops, 0u);
+      if (k == 0) first = s.critic_loss;
+      last = s.critic_loss;
+    }
+    EXPECT_LT(last, first / 5.0) << (recurrent ? "recurrent" : "mlp");
+    EXPECT_EQ(td3.updates(), 300);
+  }
+}
+
+TEST(Td3, SaveLoadRoundTripAndPerturbation) {
+  const auto d = dims(true);
+  Td3 a(small_config(), d, 8), b(small_config(), d, 9);
+  const auto dir = std::filesystem::temp_directory_path() / "perch_td3_test";
+  a.save(dir);
+  b.load(dir);
+  EXPECT_EQ(a.actor().params(), b.actor().params());
+  EXPECT_EQ(a.critic2_target().params(), b.critic2_target().params());
+  std::filesystem::remove_all(dir);
+
+  std::mt19937_64 rng(10);
+  const Td3Batch batch = random_batch(d, 8, rng);
+  EXPECT_EQ(a.perturbation_distance(batch.obs, batch.goal), 0.0);
+  a.perturb_actor(0.5, rng);
+  EXPECT_GT(a.perturbation_distance(batch.obs, batch.goal), 0.0);
+}
+
+TEST(Td3, UpdateDoesNotAllocate) {
+  for (bool recurrent : {false, true}) {
+    const auto d = dims(recurrent);
+    Td3 td3(small_config(), d, 12);
+    std::mt19937_64 rng(13);
+    const Td3Batch batch = random_batch(d, 8, rng), demo = random_batch(d, 16, rng);
+    (void)td3.update(batch, &demo);
+    const long allocations = policy::testing::count_allocations([&] {
+      for (int k = 0; k < 4; ++k) (void)td3.update(batch, &demo);  // critic and actor steps
+    });
+    EXPECT_EQ(allocations, 0) << (recurrent ? "recurrent" : "mlp");
+  }
+}
+
+TEST(Td3, RejectsABatchOfWrongShapeNamingTheField) {
+  const auto d = dims(false);
+  Td3 td3(small_config(), d, 1);
+  std::mt19937_64 rng(11);
+  Td3Batch batch = random_batch(d, 8, rng);
+  batch.privileged.resize(5, 8);
+  try {
+    td3.update(batch, nullptr);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("batch.privileged is 5x8, expected 2x8"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace perch::training

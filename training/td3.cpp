@@ -1,0 +1,367 @@
+#include "training/td3.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "policy/param_noise.h"
+#include "policy/polyak.h"
+#include "policy/weight_file.h"
+
+namespace perch::training {
+
+using policy::Network;
+
+void validate(const Td3Config& c) {
+  auto fail = [](const std::string& what, double v) {
+    throw std::invalid_argument("td3 config: " + what + ", got " + std::to_string(v));
+  };
+  if (!(c.actor_lr > 0)) fail("actor_lr must be > 0", c.actor_lr);
+  if (!(c.critic_lr > 0)) fail("critic_lr must be > 0", c.critic_lr);
+  if (!(c.gamma >= 0 && c.gamma <= 1)) fail("gamma must be in [0, 1]", c.gamma);
+  if (!(c.tau > 0 && c.tau <= 1)) fail("tau must be in (0, 1]", c.tau);
+  if (c.policy_delay < 1) fail("policy_delay must be >= 1", c.policy_delay);
+  if (!(c.target_noise >= 0)) fail("target_noise must be >= 0", c.target_noise);
+  if (!(c.target_noise_clip >= 0)) fail("target_noise_clip must be >= 0", c.target_noise_clip);
+  if (c.batch_size < 1) fail("batch_size must be >= 1", c.batch_size);
+  if (c.demo_batch_size < 0) fail("demo_batch_size must be >= 0", c.demo_batch_size);
+  if (!(c.lambda_actor >= 0)) fail("lambda_actor must be >= 0", c.lambda_actor);
+  if (!(c.lambda_bc >= 0)) fail("lambda_bc must be >= 0", c.lambda_bc);
+  if (!(c.weight_decay >= 0)) fail("weight_decay must be >= 0", c.weight_decay);
+  if (!(c.max_grad_norm >= 0)) fail("max_grad_norm must be >= 0", c.max_grad_norm);
+}
+
+void Td3Batch::resize(const policy::PolicyDims& d, int batch) {
+  const Eigen::Index bt = static_cast<Eigen::Index>(batch) * d.window;
+  obs.resize(d.obs_dim, bt);
+  next_obs.resize(d.obs_dim, bt);
+  goal.resize(d.goal_dim, batch);
+  action.resize(d.act_dim, batch);
+  reward.resize(1, batch);
+  bootstrap.resize(1, batch);
+  privileged.resize(d.privileged_dim, batch);
+}
+
+/// Preallocated matrices of one update, for at most batch_size + demo_batch_size samples.
+struct Td3::Workspace {
+  Mat<float> actor_in, critic_in;  // step inputs, time-major windows of the combined batch
+  Mat<float> no_late;              // 0 × B: the actor has no late input
+  Mat<float> actions;              // act × B: a_t of batch ∪ demo
+  Mat<float> reward, bootstrap;    // 1 × B
+  Mat<float> next_action;          // act × B: smoothed target action
+  Mat<float> q1_next, q2_next, y;  // 1 × B
+  Mat<float> q, dq;                // 1 × B
+  Mat<float> pi, d_pi;             // act × B
+  Mat<float> q_data, q_pi;         // 1 × B: Q1(s, a) and Q1(s, π(s)) in the actor step
+  Mat<float> pi_perturbed;         // act × B
+};
+
+Td3::Td3(const Td3Config& config, const policy::PolicyDims& dims, std::uint64_t seed)
+    : config_((validate(config), config)), dims_((policy::validate(dims), dims)), rng_(seed) {
+  const int max_b = config.batch_size + config.demo_batch_size;
+  const policy::NetworkSpec a = policy::actor_spec(dims);
+  const policy::NetworkSpec c = policy::critic_spec(dims);
+  actor_ = std::make_unique<Network<float>>(a, max_b);
+  critic1_ = std::make_unique<Network<float>>(c, max_b);
+  critic2_ = std::make_unique<Network<float>>(c, max_b);
+  actor_target_ = std::make_unique<Network<float>>(a, max_b);
+  critic1_target_ = std::make_unique<Network<float>>(c, max_b);
+  critic2_target_ = std::make_unique<Network<float>>(c, max_b);
+  actor_perturbed_ = std::make_unique<Network<float>>(a, max_b);
+  // Alg. 4: random critics and actor, targets start as copies.
+  actor_->init(rng_);
+  critic1_->init(rng_);
+  critic2_->init(rng_);
+  actor_target_->copy_params_from(*actor_);
+  critic1_target_->copy_params_from(*critic1_);
+  critic2_target_->copy_params_from(*critic2_);
+  actor_perturbed_->copy_params_from(*actor_);
+
+  policy::AdamConfig actor_adam{.learning_rate = config.actor_lr,
+                                .weight_decay = config.weight_decay,
+                                .max_grad_norm = config.max_grad_norm};
+  policy::AdamConfig critic_adam = actor_adam;
+  critic_adam.learning_rate = config.critic_lr;
+  actor_opt_ = std::make_unique<policy::Adam<float>>(actor_adam, actor_->params().size());
+  critic1_opt_ = std::make_unique<policy::Adam<float>>(critic_adam, critic1_->params().size());
+  critic2_opt_ = std::make_unique<policy::Adam<float>>(critic_adam, critic2_->params().size());
+
+  ws_ = std::make_unique<Workspace>();
+  Workspace& w = *ws_;
+  const Eigen::Index tb = static_cast<Eigen::Index>(max_b) * dims.window;
+  w.actor_in.resize(a.step_input_dim, tb);
+  w.critic_in.resize(c.step_input_dim, tb);
+  w.no_late.resize(0, max_b);
+  w.actions.resize(dims.act_dim, max_b);
+  w.reward.resize(1, max_b);
+  w.bootstrap.resize(1, max_b);
+  w.next_action.resize(dims.act_dim, max_b);
+  w.q1_next.resize(1, max_b);
+  w.q2_next.resize(1, max_b);
+  w.y.resize(1, max_b);
+  w.q.resize(1, max_b);
+  w.dq.resize(1, max_b);
+  w.pi.resize(dims.act_dim, max_b);
+  w.d_pi.resize(dims.act_dim, max_b);
+  w.q_data.resize(1, max_b);
+  w.q_pi.resize(1, max_b);
+  w.pi_perturbed.resize(dims.act_dim, max_b);
+}
+
+Td3::~Td3() = default;
+
+void Td3::check_batch(const Td3Batch& b, int max_size, const char* name) const {
+  const Eigen::Index n = b.size();
+  const Eigen::Index nt = n * window();
+  auto fail = [&](const std::string& field, Eigen::Index r, Eigen::Index c, Eigen::Index er,
+                  Eigen::Index ec) {
+    throw std::invalid_argument("td3: " + std::string(name) + "." + field + " is " +
+                                std::to_string(r) + "x" + std::to_string(c) + ", expected " +
+                                std::to_string(er) + "x" + std::to_string(ec));
+  };
+  if (n > max_size)
+    throw std::invalid_argument("td3: " + std::string(name) + " has " + std::to_string(n) +
+                                " samples, more than the configured " + std::to_string(max_size));
+  auto check = [&](const Mat<float>& m, const char* field, Eigen::Index r, Eigen::Index c) {
+    if (m.rows() != r || m.cols() != c) fail(field, m.rows(), m.cols(), r, c);
+  };
+  check(b.goal, "goal", dims_.goal_dim, n);
+  check(b.obs, "obs", dims_.obs_dim, nt);
+  check(b.next_obs, "next_obs", dims_.obs_dim, nt);
+  check(b.action, "action", dims_.act_dim, n);
+  check(b.reward, "reward", 1, n);
+  check(b.bootstrap, "bootstrap", 1, n);
+  check(b.privileged, "privileged", dims_.privileged_dim, n);
+}
+
+void Td3::assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next) {
+  Workspace& w = *ws_;
+  const int G = dims_.goal_dim, O = dims_.obs_dim, P = dims_.privileged_dim;
+  const Eigen::Index nb = batch.size();
+  const Eigen::Index nd = demo ? demo->size() : 0;
+  const Eigen::Index n = nb + nd;
+  // Window block t of the combined batch = [block t of batch | block t of demo], per part:
+  // actor rows [g; obs_t], critic rows [g; obs_t; μ] (the goal and μ repeat on every step).
+  auto put = [&](const Td3Batch& b, Eigen::Index col0) {
+    const Eigen::Index m = b.size();
+    const Mat<float>& obs = next ? b.next_obs : b.obs;
+    for (int t = 0; t < window(); ++t) {
+      const Eigen::Index dst = t * n + col0;
+      w.actor_in.block(0, dst, G, m) = b.goal;
+      w.actor_in.block(G, dst, O, m) = obs.middleCols(t * m, m);
+      w.critic_in.block(0, dst, G + O, m) = w.actor_in.block(0, dst, G + O, m);
+      if (P > 0) w.critic_in.block(G + O, dst, P, m) = b.privileged;
+    }
+    w.actions.middleCols(col0, m) = b.action;
+    w.reward.middleCols(col0, m) = b.reward;
+    w.bootstrap.middleCols(col0, m) = b.bootstrap;
+  };
+  put(batch, 0);
+  if (demo) put(*demo, nb);
+}
+
+std::uint64_t Td3::total_flops() const {
+  return actor_->flops() + critic1_->flops() + critic2_->flops() + actor_target_->flops() +
+         critic1_target_->flops() + critic2_target_->flops() + actor_perturbed_->flops();
+}
+
+void Td3::compute_targets(const Td3Batch& batch, const Td3Batch* demo, Mat<float>& y) {
+  check_batch(batch, config_.batch_size, "batch");
+  if (demo) check_batch(*demo, config_.demo_batch_size, "demo_batch");
+  Workspace& w = *ws_;
+  const int n = static_cast<int>(batch.size() + (demo ? demo->size() : 0));
+  const Eigen::Index tn = static_cast<Eigen::Index>(n) * window();
+  assemble_inputs(batch, demo, true);
+  // Target policy smoothing: ã = clip(π'(s') + clip(N(0, σ̃), −c, c), −1, 1) (Alg. 4).
+  auto a_next = w.next_action.leftCols(n);
+  actor_target_->forward(w.actor_in.leftCols(tn), w.no_late.leftCols(n), n, a_next);
+  if (config_.target_noise > 0) {
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(config_.target_noise));
+    const float c = static_cast<float>(config_.target_noise_clip);
+    for (Eigen::Index i = 0; i < a_next.size(); ++i)
+      a_next.data()[i] += std::clamp(noise(rng_), -c, c);
+  }
+  a_next = a_next.cwiseMax(-1.0f).cwiseMin(1.0f);
+  // Clipped double-Q: y = r + γ · bootstrap · min(Q1', Q2') (Alg. 4); bootstrap = 0 at terminals.
+  critic1_target_->forward(w.critic_in.leftCols(tn), a_next, n, w.q1_next.leftCols(n));
+  critic2_target_->forward(w.critic_in.leftCols(tn), a_next, n, w.q2_next.leftCols(n));
+  y.resize(1, n);
+  y = w.reward.leftCols(n) + static_cast<float>(config_.gamma) *
+                                 w.bootstrap.leftCols(n).cwiseProduct(
+                                     w.q1_next.leftCols(n).cwiseMin(w.q2_next.leftCols(n)));
+}
+
+Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
+  const std::uint64_t flops0 = total_flops();
+  Td3Stats stats;
+  Workspace& w = *ws_;
+  compute_targets(batch, demo_batch, w.y);
+  const int n = static_cast<int>(w.y.cols());
+  const Eigen::Index tn = static_cast<Eigen::Index>(n) * window();
+  assemble_inputs(batch, demo_batch, false);
+
+  // Critic step on batch ∪ demo batch: L = N⁻¹ Σ (y − Q(s, a))² for each critic.
+  auto q = w.q.leftCols(n);
+  auto dq = w.dq.leftCols(n);
+  const auto y = w.y.leftCols(n);
+  double loss_sum = 0.0;
+  Network<float>* critics[2] = {critic1_.get(), critic2_.get()};
+  policy::Adam<float>* opts[2] = {critic1_opt_.get(), critic2_opt_.get()};
+  for (int j = 0; j < 2; ++j) {
+    critics[j]->zero_grads();
+    critics[j]->forward(w.critic_in.leftCols(tn), w.actions.leftCols(n), n, q);
+    if (j == 0) stats.q_mean = q.mean();
+    dq = q - y;
+    loss_sum += dq.squaredNorm() / n;
+    dq *= 2.0f / static_cast<float>(n);
+    critics[j]->backward(dq);
+    opts[j]->step(critics[j]->params(), critics[j]->grads());
+  }
+  stats.critic_loss = loss_sum / 2.0;
+  ++updates_;
+
+  // Delayed actor step and target update (Alg. 4: every d-th critic step).
+  if (updates_ % config_.policy_delay == 0) {
+    actor_step(batch, demo_batch, stats);
+    const float tau = static_cast<float>(config_.tau);
+    policy::polyak_update(critic1_->params(), tau, critic1_target_->params());
+    policy::polyak_update(critic2_->params(), tau, critic2_target_->params());
+    policy::polyak_update(actor_->params(), tau, actor_target_->params());
+  }
+  stats.flops = total_flops() - flops0;
+  return stats;
+}
+
+void Td3::evaluate_actor(int n) {
+  Workspace& w = *ws_;
+  const Eigen::Index tn = static_cast<Eigen::Index>(n) * window();
+  // π(s), then one critic-1 trunk pass shared by Q1(s, a_data) and Q1(s, π(s)); the last head
+  // pass is π(s), which the backward uses.
+  actor_->forward(w.actor_in.leftCols(tn), w.no_late.leftCols(n), n, w.pi.leftCols(n));
+  critic1_->forward_trunk(w.critic_in.leftCols(tn), n);
+  critic1_->forward_head(w.actions.leftCols(n), w.q_data.leftCols(n));
+  critic1_->forward_head(w.pi.leftCols(n), w.q_pi.leftCols(n));
+}
+
+void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats) {
+  Workspace& w = *ws_;
+  const Eigen::Index nb = batch.size();
+  const Eigen::Index nd = demo ? demo->size() : 0;
+  const int n = static_cast<int>(nb + nd);
+  actor_->zero_grads();
+  evaluate_actor(n);
+  stats.actor_updated = true;
+  stats.actor_q = w.q_pi.leftCols(n).mean();
+
+  // eq. 4.2, first term: −λ1 · mean Q1(s, π(s)) over batch ∪ demo batch; dQ/da from the critic.
+  auto d_pi = w.d_pi.leftCols(n);
+  w.dq.leftCols(n).setConstant(static_cast<float>(-config_.lambda_actor / n));
+  critic1_->backward_late_input(w.dq.leftCols(n), d_pi);
+
+  // eq. 4.3: λ2 · Σ_demo 1{Q(s, a_demo) > Q(s, π(s))} ‖π(s) − a_demo‖².
+  const float lambda_bc = static_cast<float>(config_.lambda_bc);
+  double bc_loss = 0.0;
+  int active = 0;
+  for (Eigen::Index j = nb; j < n; ++j) {
+    const bool pass = !config_.q_filter || w.q_data(0, j) > w.q_pi(0, j);
+    if (!pass) continue;
+    ++active;
+    const auto diff = w.pi.col(j) - w.actions.col(j);
+    bc_loss += diff.squaredNorm();
+    d_pi.col(j) += 2.0f * lambda_bc * diff;
+  }
+  stats.bc_loss = bc_loss;
+  stats.bc_active = active;
+
+  actor_->backward(d_pi);
+  actor_opt_->step(actor_->params(), actor_->grads());
+}
+
+std::vector<bool> Td3::q_filter(const Td3Batch& demo_batch) {
+  check_batch(demo_batch, config_.batch_size + config_.demo_batch_size, "demo_batch");
+  const int n = static_cast<int>(demo_batch.size());
+  assemble_inputs(demo_batch, nullptr, false);
+  evaluate_actor(n);
+  std::vector<bool> mask(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) mask[static_cast<std::size_t>(j)] = ws_->q_data(0, j) > ws_->q_pi(0, j);
+  return mask;
+}
+
+namespace {
+
+void act_with(Network<float>& net, const Mat<float>& actor_in, const Mat<float>& no_late, int n,
+              int window, Mat<float>& action, int act_dim) {
+  action.resize(act_dim, n);
+  net.forward(actor_in.leftCols(static_cast<Eigen::Index>(n) * window), no_late.leftCols(n), n,
+              action);
+}
+
+}  // namespace
+
+void Td3::assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal) {
+  const Eigen::Index n = goal.cols();
+  const int max_b = config_.batch_size + config_.demo_batch_size;
+  if (n < 1 || n > max_b || goal.rows() != dims_.goal_dim || obs.rows() != dims_.obs_dim ||
+      obs.cols() != n * window())
+    throw std::invalid_argument("td3 act: obs " + std::to_string(obs.rows()) + "x" +
+                                std::to_string(obs.cols()) + " and goal " +
+                                std::to_string(goal.rows()) + "x" + std::to_string(goal.cols()) +
+                                " do not fit obs_dim " + std::to_string(dims_.obs_dim) +
+                                ", goal_dim " + std::to_string(dims_.goal_dim) + ", window " +
+                                std::to_string(window()) + ", at most " + std::to_string(max_b) +
+                                " samples");
+  const int G = dims_.goal_dim, O = dims_.obs_dim;
+  for (int t = 0; t < window(); ++t) {
+    ws_->actor_in.block(0, t * n, G, n) = goal;
+    ws_->actor_in.block(G, t * n, O, n) = obs.middleCols(t * n, n);
+  }
+}
+
+void Td3::act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
+  assemble_actor_only(obs, goal);
+  act_with(*actor_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()), window(), action,
+           dims_.act_dim);
+}
+
+void Td3::act_one(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
+  act(obs, goal, action);
+}
+
+void Td3::perturb_actor(double sigma, std::mt19937_64& rng) {
+  policy::perturb(*actor_, static_cast<float>(sigma), rng, *actor_perturbed_);
+}
+
+void Td3::act_perturbed(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
+  assemble_actor_only(obs, goal);
+  act_with(*actor_perturbed_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()),
+           window(), action, dims_.act_dim);
+}
+
+double Td3::perturbation_distance(const Mat<float>& obs, const Mat<float>& goal) {
+  Mat<float> clean, noisy;
+  act(obs, goal, clean);
+  act_perturbed(obs, goal, noisy);
+  return policy::action_distance<float>(clean, noisy);
+}
+
+namespace {
+constexpr const char* kFiles[6] = {"actor.pnw",        "critic1.pnw",        "critic2.pnw",
+                                   "actor_target.pnw", "critic1_target.pnw", "critic2_target.pnw"};
+}  // namespace
+
+void Td3::save(const std::filesystem::path& dir) const {
+  std::filesystem::create_directories(dir);
+  const Network<float>* nets[6] = {actor_.get(),        critic1_.get(),        critic2_.get(),
+                                   actor_target_.get(), critic1_target_.get(), critic2_target_.get()};
+  for (int i = 0; i < 6; ++i) policy::save_weights(*nets[i], dir / kFiles[i]);
+}
+
+void Td3::load(const std::filesystem::path& dir) {
+  Network<float>* nets[6] = {actor_.get(),        critic1_.get(),        critic2_.get(),
+                             actor_target_.get(), critic1_target_.get(), critic2_target_.get()};
+  for (int i = 0; i < 6; ++i) policy::load_weights(dir / kFiles[i], *nets[i]);
+  actor_perturbed_->copy_params_from(*actor_);
+}
+
+}  // namespace perch::training
