@@ -1,2 +1,8 @@
 # tests for bench
 perch_add_benchmark(dds_bench SOURCES dds_bench.cpp LIBS perch_dds)
+# TD3 update of perch's networks vs Eigen's GEMM (td3.cpp listed until perch_training has it).
+perch_add_benchmark(nn_bench SOURCES nn_bench.cpp ${PROJECT_SOURCE_DIR}/training/td3.cpp
+                    LIBS perch_policy)
+if(TARGET nn_bench)
+  target_compile_options(nn_bench PRIVATE -Wno-maybe-uninitialized)  # GCC bug 105593
+endif()
