@@ -25,6 +25,8 @@ struct Episode {
   Eigen::MatrixXd action;         ///< action_dim × L, each in [−1, 1]
   Eigen::VectorXd goal;           ///< goal_dim: the goal the episode was flown toward
   Eigen::VectorXd privileged;     ///< μ, the drawn dynamics (omniscient critic); may be empty
+  Eigen::VectorXd context;        ///< what else rebuilds the episode's world (task-defined, e.g.
+                                  ///< incline and plate offset), for resets to demo states
   EpisodeEnd end = EpisodeEnd::kTruncated;
 
   [[nodiscard]] int length() const { return static_cast<int>(action.cols()); }

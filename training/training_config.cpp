@@ -35,12 +35,13 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "action_scale_m", t.action_scale_m, positive);
   v.field("task", "start_height_m", t.start_height_m, positive);
   v.field("task", "start_jitter_m", t.start_jitter_m, non_negative);
-  v.field("task", "plate_offset_jitter_m", t.plate_offset_jitter_m, non_negative);
   v.field("task", "angle_min_rad", t.angle_min_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
   v.field("task", "angle_max_rad", t.angle_max_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
   v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
   v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
-  v.field("task", "demo_tilt_gain", t.demo_tilt_gain, non_negative);
+  v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
+  v.field("task", "max_tilt_rad", t.max_tilt_rad, [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
+  v.field("task", "run_on_s", t.run_on_s, positive);
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
   v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));

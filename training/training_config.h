@@ -20,14 +20,16 @@ struct TaskConfig {
   double policy_rate_hz = 50.0;        ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
   double episode_time_s = 6.0;         ///< time limit (a truncation, bootstrapped), s, > 0
   double action_scale_m = 1.0;         ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
-  double start_height_m = 1.6;         ///< start CoM height above the origin, m (hovering start)
-  double start_jitter_m = 0.1;         ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0
-  double plate_offset_jitter_m = 0.1;  ///< uniform ± in x and y of the pole base around (0, −2), m, ≥ 0
+  double start_height_m = 1.8;         ///< start CoM height above the origin, m (hovering start)
+  double start_jitter_m = 0.2;         ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0;
+                                       ///< with the pole fixed at y = −2 this is also the goal offset
   double angle_min_rad = 0.0;          ///< incline drawn uniformly in [min, max] per episode, rad
   double angle_max_rad = 1.0471975511965976;  ///< π/3, the largest benchmark angle (design.md §8), rad
   double forbidden_radius_m = 0.5;     ///< sphere under the landing point (thesis §6.1.3), m, > 0
   double out_of_bounds_m = 20.0;       ///< distance from the start that terminates (thesis §6.1.3), m
-  double demo_tilt_gain = 0.0;         ///< demonstrator option, see demonstrations.h; 0 = position only
+  double demo_hover_above_m = 0.05;    ///< the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
+  double max_tilt_rad = 1.2;           ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
+  double run_on_s = 4.0;               ///< benchmark: time after the policy's time limit for touchdown and rest, s, > 0
   bool randomize_dynamics = false;     ///< draw μ per episode (thesis §3.1.1)
   GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused
 };

@@ -1,0 +1,90 @@
+// TD3 + HER end to end on the point-mass problem (a known answer), and the trainer's bookkeeping.
+#include "training/trainer.h"
+
+#include <chrono>
+
+#include <gtest/gtest.h>
+
+#include "tests/training/point_mass_env.h"
+
+namespace perch::training {
+namespace {
+
+TrainingConfig point_mass_config() {
+  TrainingConfig c;
+  c.seed = 3;
+  c.network.hidden = 64;
+  c.td3.batch = 128;
+  c.demos.episodes = 0;
+  c.her.strategy = HerStrategy::kFuture;
+  c.exploration.parameter_noise = false;
+  c.exploration.action_noise = 0.2;
+  c.exploration.random_action_probability = 0.2;
+  c.schedule.warmup_env_steps = 500;
+  c.schedule.env_steps_per_update = 1.0;
+  c.schedule.threads = 1;
+  c.td3.gamma = 0.95;
+  return c;
+}
+
+double success_rate(Trainer& trainer, int episodes) {
+  testing::PointMassEnv env;
+  std::mt19937_64 rng(12345);
+  ActorRunner runner(trainer.snapshot(), ExplorationNoise{}, rng);
+  int hits = 0;
+  for (int i = 0; i < episodes; ++i) {
+    runner.reset();
+    const ActionSource source = [&](GoalEnv&, const Eigen::VectorXd& g, const Eigen::VectorXd& o) {
+      return runner.act(g, o, rng);
+    };
+    hits += run_episode(env, env.sample_start(rng, -1.0), source).goal_reached;
+  }
+  return static_cast<double>(hits) / episodes;
+}
+
+TEST(TrainerTest, Td3WithHerSolvesThePointMass) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });
+  const double before = success_rate(trainer, 200);
+  trainer.run(3000, nullptr, 500, [&](const TrainerStatus& st) {
+    std::printf("  %lld updates: success %.3f, train goal rate %.2f, critic loss %.4f, Q %.3f\n",
+                static_cast<long long>(st.updates), success_rate(trainer, 100), st.recent_goal_rate,
+                st.mean_critic_loss, st.mean_q);
+  });
+  const double after = success_rate(trainer, 200);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("point mass: success %.3f → %.3f in %.1f s, %lld env steps\n", before, after, seconds,
+              static_cast<long long>(trainer.status().env_steps));
+  EXPECT_GE(after, 0.95);
+  EXPECT_LT(seconds, 60.0);
+}
+
+TEST(TrainerTest, DemonstrationsFillAnUnoverwrittenBufferAndOverlappedRunsCount) {
+  TrainingConfig c = point_mass_config();
+  c.demos.episodes = 10;
+  c.demos.reset_probability = 0.5;
+  c.schedule.threads = 2;
+  c.schedule.replay_capacity = 300;  // the main buffer overflows many times
+  Trainer trainer(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  const std::int64_t demo = trainer.collect_demonstrations();
+  EXPECT_GT(demo, 0);
+  int calls = 0;
+  trainer.run(400, nullptr, 100, [&](const TrainerStatus& s) {
+    ++calls;
+    EXPECT_EQ(s.demo_transitions, demo);
+  });
+  EXPECT_EQ(trainer.status().updates, 400);
+  EXPECT_GE(trainer.status().env_steps, c.schedule.warmup_env_steps + 400);
+  EXPECT_EQ(trainer.status().demo_transitions, demo);
+  EXPECT_EQ(calls, 4);  // at 100, 200, 300 and 400 (no empty final report)
+}
+
+TEST(TrainerTest, StopFlagEndsTheRunEarly) {
+  std::atomic<bool> stop{true};
+  Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });
+  trainer.run(1000, &stop, 100, nullptr);
+  EXPECT_EQ(trainer.status().updates, 0);
+}
+
+}  // namespace
+}  // namespace perch::training

@@ -1,0 +1,43 @@
+#include "training/batch_assembly.h"
+
+#include <algorithm>
+
+namespace perch::training {
+
+void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i,
+                  int batch_size, Td3Batch& batch) {
+  const Episode& ep = *tr.ref.episode;
+  Eigen::VectorXd obs(spec.obs_dim);
+  // Time-major window ending at s_t (obs) and at s_{t+1} (next_obs); before the episode start the
+  // first step repeats (the padding PolicyInference uses).
+  for (int tau = 0; tau < window; ++tau) {
+    const int col = tau * batch_size + i;
+    const int step = std::max(0, tr.ref.t - (window - 1) + tau);
+    spec.observe(ep.features.col(step), tr.goal, obs);
+    batch.obs.col(col) = obs.cast<float>();
+    const int next_step = std::max(0, tr.ref.t + 1 - (window - 1) + tau);
+    spec.observe(ep.features.col(next_step), tr.goal, obs);
+    batch.next_obs.col(col) = obs.cast<float>();
+  }
+  batch.goal.col(i) = tr.goal.cast<float>();
+  batch.action.col(i) = ep.action.col(tr.ref.t).cast<float>();
+  batch.reward(0, i) = static_cast<float>(tr.reward);
+  batch.bootstrap(0, i) = static_cast<float>(tr.bootstrap);
+  if (batch.privileged.rows() > 0) batch.privileged.col(i) = ep.privileged.cast<float>();
+}
+
+BatchStats assemble_batch(const GoalTaskSpec& spec, const HerParams& her, const ReplayBuffer& buffer,
+                          const policy::PolicyDims& dims, int count, std::mt19937_64& rng, Td3Batch& batch) {
+  if (batch.size() != count || batch.obs.rows() != dims.obs_dim) batch.resize(dims, count);
+  BatchStats stats;
+  for (int i = 0; i < count; ++i) {
+    const RelabelledTransition tr = relabel(spec, her, buffer.sample(rng), rng);
+    write_sample(spec, tr, dims.window, i, count, batch);
+    stats.relabelled += tr.relabelled;
+    stats.rewarded += tr.reward > 0.5;
+    stats.terminal += tr.bootstrap < 0.5;
+  }
+  return stats;
+}
+
+}  // namespace perch::training

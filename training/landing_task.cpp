@@ -1,0 +1,211 @@
+#include "training/landing_task.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace perch::training {
+namespace {
+
+physics::RigidBodyState state_from_features(const Eigen::Ref<const Eigen::VectorXd>& f) {
+  physics::RigidBodyState s;
+  s.p_WB_W = f.segment<3>(LandingFeatures::kPosition);
+  s.v_WB_W = f.segment<3>(LandingFeatures::kVelocity);
+  s.q_WB = Eigen::Quaterniond(f[LandingFeatures::kQuaternion], f[LandingFeatures::kQuaternion + 1],
+                              f[LandingFeatures::kQuaternion + 2], f[LandingFeatures::kQuaternion + 3])
+               .normalized();
+  s.w_WB_B = f.segment<3>(LandingFeatures::kAngularVelocity);
+  return s;
+}
+
+// Inverse of physics::DynamicsParams::to_vector (same order), for resets to recorded episodes.
+physics::DynamicsParams dynamics_from_vector(const Eigen::VectorXd& v) {
+  physics::DynamicsParams mu;
+  mu.mass_scale = v[0];
+  mu.inertia_scale = v.segment<3>(1);
+  mu.thrust_coefficient_scale = v[4];
+  mu.moment_coefficient_scale = v[5];
+  mu.drag_scale = v[6];
+  mu.motor_time_constant_s = v[7];
+  mu.position_noise_std_m = v[8];
+  mu.velocity_noise_std_mps = v[9];
+  mu.attitude_noise_std_rad = v[10];
+  mu.rate_noise_std_radps = v[11];
+  mu.latency_steps = static_cast<int>(std::lround(v[12]));
+  return mu;
+}
+
+}  // namespace
+
+std::vector<double> benchmark_angles() {
+  std::vector<double> angles;
+  for (int i = 0; i <= 6; ++i) angles.push_back(i * M_PI / 16.0);
+  return angles;
+}
+
+LandingTask::LandingTask(const TaskConfig& task, Mode mode)
+    : task_(task),
+      mode_(mode),
+      airframe_(physics::load_airframe_by_name(task.airframe)),
+      controller_params_(control::load_controller_params_by_name(task.airframe)),
+      ranges_(task.randomize_dynamics ? physics::RandomizationRanges{} : physics::RandomizationRanges::none()) {
+  // The learning action needs tilts up to the steepest benchmark plate (π/3): the shipped gains'
+  // 0.6 rad limit is for ordinary flight, so the task sets its own (TaskConfig::max_tilt_rad).
+  controller_params_.max_tilt_rad = task.max_tilt_rad;
+  controller_params_.validate("landing task controller");
+  action_params_.scale_m = task.action_scale_m;
+  control::validate(action_params_);
+  physics_steps_per_action_ =
+      std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
+  max_steps_ = std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)));
+  physics::TwinOptions options;
+  options.dt_s = task.physics_dt_s;
+  options.judge.out_of_bounds_m = task.out_of_bounds_m;
+  options.time_limit_s = task.episode_time_s + task.run_on_s;
+  options.motor_idle_after_touchdown = true;
+  if (mode == Mode::kBenchmark) {
+    // The benchmark flies the policy to the first contact and then lets the judge watch the rest.
+    max_steps_ += static_cast<int>(std::lround(task.run_on_s * task.policy_rate_hz));
+  }
+  twin_ = std::make_unique<physics::Twin>(airframe_, physics::SceneParams{}, options);
+  controller_ = std::make_unique<control::GeometricController>(airframe_, controller_params_);
+  // CoM above the plate surface when the feet rest on it with z_B along the normal.
+  double lowest = 0.0;
+  for (const physics::FootSpec& foot : airframe_.feet) lowest = std::min(lowest, foot.p_BF_B.z() - foot.radius_m);
+  com_above_plate_m_ = -lowest;
+
+  spec_.feature_dim = LandingFeatures::kDim;
+  spec_.goal_dim = GoalLayout::kDim;
+  spec_.obs_dim = kLandingObsDim;
+  spec_.action_dim = 2;
+  spec_.privileged_dim = static_cast<int>(physics::DynamicsParams::names().size());
+  const GoalTolerance tolerance = task.tolerance;
+  spec_.reward = [tolerance](const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                             const Eigen::Ref<const Eigen::VectorXd>& desired) {
+    return sparse_reward(achieved, desired, tolerance);
+  };
+  spec_.observe = [](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
+                     Eigen::Ref<Eigen::VectorXd> obs) {
+    const physics::RigidBodyState s = state_from_features(f);
+    const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
+    obs.segment<3>(0) = s.p_WB_W - g.segment<3>(GoalLayout::kPosition);
+    obs.segment<3>(3) = s.v_WB_W;
+    obs.segment<3>(6) = R_WB.col(2);
+    obs.segment<3>(9) = R_WB.col(1);
+    obs.segment<3>(12) = s.w_WB_B;
+    obs.segment<2>(15) = f.segment<2>(LandingFeatures::kPrevAction);
+  };
+  spec_.goal_is_terminal = true;
+}
+
+LandingTask::~LandingTask() = default;
+
+Goal LandingTask::goal_for_angle(double angle_rad) const {
+  physics::SceneParams scene = twin_->scene();
+  scene.plate_angle_rad = angle_rad;
+  const physics::PlateFrame plate = physics::plate_frame(scene);
+  Goal g = Goal::Zero();
+  g.segment<3>(GoalLayout::kPosition) = plate.p_WP_W + com_above_plate_m_ * plate.normal_W();
+  g.segment<3>(GoalLayout::kZAxis) = plate.normal_W();
+  return g;
+}
+
+EpisodeStart LandingTask::sample_start(std::mt19937_64& rng, double angle_rad) {
+  EpisodeStart start;
+  const double angle =
+      angle_rad >= 0.0 ? angle_rad : std::uniform_real_distribution<double>(task_.angle_min_rad, task_.angle_max_rad)(rng);
+  std::uniform_real_distribution<double> jitter(-task_.start_jitter_m, task_.start_jitter_m);
+  const Eigen::Vector3d p0(jitter(rng), jitter(rng), task_.start_height_m + jitter(rng));
+  const physics::DynamicsParams mu = physics::draw_dynamics(ranges_, rng);
+  start.context = Eigen::VectorXd::Constant(1, angle);
+  const std::vector<double> mu_vec = mu.to_vector();
+  start.privileged = Eigen::Map<const Eigen::VectorXd>(mu_vec.data(), static_cast<Eigen::Index>(mu_vec.size()));
+  start.goal = goal_for_angle(angle);
+  start.features = Eigen::VectorXd::Zero(LandingFeatures::kDim);
+  start.features.segment<3>(LandingFeatures::kPosition) = p0;
+  start.features[LandingFeatures::kQuaternion] = 1.0;  // level, at rest
+  return start;
+}
+
+void LandingTask::reset(const EpisodeStart& start) {
+  angle_rad_ = start.context[0];
+  twin_->set_plate_angle(angle_rad_);
+  physics::DynamicsParams mu;
+  if (start.privileged.size() == static_cast<Eigen::Index>(physics::DynamicsParams::names().size())) {
+    mu = dynamics_from_vector(start.privileged);
+  }
+  const physics::RigidBodyState s0 = state_from_features(start.features);
+  twin_->reset(s0, mu);
+  controller_->reset();
+  goal_ = start.goal;
+  p_start_W_ = s0.p_WB_W;
+  a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
+  camera_touched_ = false;
+}
+
+bool LandingTask::in_forbidden_sphere(const Eigen::Vector3d& p_W) const {
+  // thesis §6.1.3 / Fig. 6.3: a sphere of radius R under the landing point, tangent to it.
+  const physics::PlateFrame plate = twin_->plate();
+  const Eigen::Vector3d centre = plate.p_WP_W - task_.forbidden_radius_m * plate.normal_W();
+  return (p_W - centre).norm() < task_.forbidden_radius_m;
+}
+
+StepStatus LandingTask::step(const Eigen::VectorXd& action) {
+  const Eigen::Vector2d a = control::clip_action(Eigen::Vector2d(action[0], action[1]));
+  a_prev_ = a;
+  // §6.1.3: the action becomes a position setpoint at the policy tick, held until the next one.
+  const control::PositionSetpoint setpoint = control::action_to_setpoint(a, twin_->state(), action_params_);
+  const double dt = twin_->options().dt_s;
+  for (int k = 0; k < physics_steps_per_action_; ++k) {
+    const control::ControlOutput out = controller_->update(twin_->state(), setpoint, dt);
+    const physics::StepStatus status = twin_->step(out.rotor_speed_radps);
+    if (status == physics::StepStatus::kDiverged || status == physics::StepStatus::kRejectedCommand) {
+      return StepStatus::kTerminal;
+    }
+    camera_touched_ = camera_touched_ || twin_->camera_contact();
+    if (mode_ == Mode::kBenchmark) {
+      if (status == physics::StepStatus::kEnded) return StepStatus::kTerminal;
+      continue;
+    }
+    // Learning rollouts end at any contact, in the forbidden sphere and out of bounds.
+    const Eigen::Vector3d& p = twin_->state().p_WB_W;
+    if (twin_->contacts().any() || status == physics::StepStatus::kEnded || in_forbidden_sphere(p) ||
+        (p - p_start_W_).norm() > task_.out_of_bounds_m) {
+      return StepStatus::kTerminal;
+    }
+  }
+  return StepStatus::kRunning;
+}
+
+Eigen::VectorXd LandingTask::demonstrator_action() {
+  // A stable, non-optimized demonstrator (design.md §4): steer the position error toward a point
+  // above the goal, high enough that level feet clear the inclined plate, ignoring the tilt,
+  // velocity and rate goals. At angle 0 it reaches the goal; elsewhere it hovers near it.
+  const physics::RigidBodyState& s = twin_->state();
+  double half_span = 0.0;
+  for (const physics::FootSpec& foot : airframe_.feet) half_span = std::max(half_span, std::abs(foot.p_BF_B.y()));
+  const Eigen::Vector3d target = goal_.segment<3>(GoalLayout::kPosition) +
+                                 Eigen::Vector3d(0, 0, task_.demo_hover_above_m + half_span * std::tan(angle_rad_));
+  const Eigen::Vector3d e_p = s.p_WB_W - target;
+  Eigen::VectorXd a(2);
+  a << e_p.y() / action_params_.scale_m, e_p.z() / action_params_.scale_m;
+  // A gentle demonstrator: at most half the action range.
+  return a.cwiseMax(-0.5).cwiseMin(0.5);
+}
+
+Eigen::VectorXd LandingTask::features() const {
+  const physics::RigidBodyState& s = twin_->state();
+  Eigen::VectorXd f(LandingFeatures::kDim);
+  f.segment<3>(LandingFeatures::kPosition) = s.p_WB_W;
+  f.segment<3>(LandingFeatures::kVelocity) = s.v_WB_W;
+  f[LandingFeatures::kQuaternion] = s.q_WB.w();
+  f[LandingFeatures::kQuaternion + 1] = s.q_WB.x();
+  f[LandingFeatures::kQuaternion + 2] = s.q_WB.y();
+  f[LandingFeatures::kQuaternion + 3] = s.q_WB.z();
+  f.segment<3>(LandingFeatures::kAngularVelocity) = s.w_WB_B;
+  f.segment<2>(LandingFeatures::kPrevAction) = a_prev_;
+  return f;
+}
+
+Eigen::VectorXd LandingTask::achieved_goal() const { return training::achieved_goal(twin_->state()); }
+
+}  // namespace perch::training

@@ -1,0 +1,96 @@
+#pragma once
+// The goal-conditioned landing task (design.md §5, thesis §6.1.3) on the physics twin and the
+// geometric PD controller.
+//
+//   action      a ∈ [−1, 1]² → e_p = [x, s·a0, s·a1] (control/policy_action.h), held as a position
+//               setpoint for the physics steps of one policy period (50 Hz over 2 ms by default)
+//   goal        g = [p_g, ṗ_g = 0, z_g = plate normal, ω_g = 0]; p_g is the CoM when the feet rest
+//               on the plate centre with z_B along the normal (from plate_frame and the airframe's feet)
+//   observation s = [p − p_g (3), v_WB_W (3), z_B in W (3), y_B in W (3), w_WB_B (3), a_{t−1} (2)]
+//               = 17 values; the goal is a separate network input (td3.h)
+//   features    [p (3), v (3), q_WB (w, x, y, z) (4), ω (3), a_{t−1} (2)] = 15: the goal-free state
+//               the observation is rebuilt from when HER relabels, and a demo state resets from
+//   context     [plate angle (rad)]
+//   start       hovering at rest at (0, 0, start_height) ± start_jitter per axis; pole at y = −2
+//   terminal    (learning rollouts) the forbidden sphere of radius R tangent under the landing
+//               point (centre p_P − R·n), any camera contact, 20 m from the start, a diverged step
+//   benchmark   (Mode::kBenchmark) nothing but the twin's judge ends an episode: the policy flies
+//               until the first contact, the twin idles the motors after a feet-first touchdown,
+//               and the judge decides landed / crashed / slid off / tipped over / timeout.
+
+#include <memory>
+#include <random>
+
+#include "control/geometric_controller.h"
+#include "control/policy_action.h"
+#include "physics/airframe.h"
+#include "physics/dynamics_params.h"
+#include "physics/twin.h"
+#include "training/goal_env.h"
+#include "training/landing_goal.h"
+#include "training/training_config.h"
+
+namespace perch::training {
+
+/// Feature layout of the landing task (Episode::features rows).
+struct LandingFeatures {
+  static constexpr int kPosition = 0;
+  static constexpr int kVelocity = 3;
+  static constexpr int kQuaternion = 6;  ///< w, x, y, z
+  static constexpr int kAngularVelocity = 10;
+  static constexpr int kPrevAction = 13;
+  static constexpr int kDim = 15;
+};
+inline constexpr int kLandingObsDim = 17;
+
+class LandingTask final : public GoalEnv {
+ public:
+  enum class Mode { kLearning, kBenchmark };
+
+  LandingTask(const TaskConfig& task, Mode mode);
+  ~LandingTask() override;
+
+  const GoalTaskSpec& spec() const override { return spec_; }
+  int max_steps() const override { return max_steps_; }
+  EpisodeStart sample_start(std::mt19937_64& rng, double angle_rad) override;
+  void reset(const EpisodeStart& start) override;
+  StepStatus step(const Eigen::VectorXd& action) override;
+  Eigen::VectorXd demonstrator_action() override;
+  Eigen::VectorXd features() const override;
+  Eigen::VectorXd achieved_goal() const override;
+
+  /// The goal of an incline (p_g from the plate and the feet, z_g the plate normal, ṗ_g = ω_g = 0).
+  [[nodiscard]] Goal goal_for_angle(double angle_rad) const;
+  [[nodiscard]] const physics::Twin& twin() const { return *twin_; }
+  [[nodiscard]] const Goal& goal() const { return goal_; }
+  /// The camera was touched during the episode (in benchmark mode the episode goes on).
+  [[nodiscard]] bool camera_touched() const { return camera_touched_; }
+
+ private:
+  [[nodiscard]] bool in_forbidden_sphere(const Eigen::Vector3d& p_W) const;
+
+  TaskConfig task_;
+  Mode mode_;
+  GoalTaskSpec spec_;
+  physics::Airframe airframe_;
+  control::GeometricControllerParams controller_params_;
+  control::PolicyActionParams action_params_;
+  std::unique_ptr<physics::Twin> twin_;
+  std::unique_ptr<control::GeometricController> controller_;
+  physics::RandomizationRanges ranges_;
+  int physics_steps_per_action_ = 1;
+  int max_steps_ = 1;
+  double com_above_plate_m_ = 0.0;  // CoM height over the plate surface with the feet on it, m
+
+  // Episode state.
+  Goal goal_ = Goal::Zero();
+  double angle_rad_ = 0.0;
+  Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
+  bool camera_touched_ = false;
+};
+
+/// Benchmark angles of design.md §8: {0, π/16, π/8, 3π/16, π/4, 5π/16, π/3}.
+[[nodiscard]] std::vector<double> benchmark_angles();
+
+}  // namespace perch::training

@@ -1,0 +1,290 @@
+#include "training/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include "policy/architectures.h"
+#include "policy/param_noise.h"
+#include "training/batch_assembly.h"
+
+namespace perch::training {
+
+policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& config) {
+  policy::PolicyDims dims;
+  dims.goal_dim = spec.goal_dim;
+  dims.obs_dim = spec.obs_dim;
+  dims.act_dim = spec.action_dim;
+  dims.privileged_dim = config.network.omniscient_critic ? spec.privileged_dim : 0;
+  dims.hidden = config.network.hidden;
+  dims.recurrent = config.network.kind == "lstm";
+  dims.window = config.network.history;
+  return dims;
+}
+
+Td3Config td3_config(const TrainingConfig& config) {
+  Td3Config c;
+  c.actor_lr = config.td3.actor_lr;
+  c.critic_lr = config.td3.critic_lr;
+  c.gamma = config.td3.gamma;
+  c.tau = config.td3.tau;
+  c.policy_delay = config.td3.policy_delay;
+  c.target_noise = config.td3.target_noise;
+  c.target_noise_clip = config.td3.target_noise_clip;
+  c.batch_size = config.td3.batch;
+  c.demo_batch_size = config.demos.episodes > 0 ? config.demos.batch : 0;
+  c.lambda_actor = config.demos.lambda1;
+  c.lambda_bc = config.demos.behaviour_cloning ? config.demos.lambda2 : 0.0;
+  c.q_filter = true;
+  return c;
+}
+
+// State shared between the learner and the rollout thread.
+struct Trainer::Shared {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<RolloutResult> finished;  // episodes the learner has not stored yet
+  ActorSnapshot snapshot;              // latest published actor
+  std::atomic<std::int64_t> env_steps{0};
+  std::atomic<std::int64_t> updates{0};
+  std::atomic<double> sigma{0.0};
+  std::atomic<bool> done{false};
+};
+
+Trainer::Trainer(const TrainingConfig& config, EnvFactory make_env)
+    : config_(config),
+      make_env_(std::move(make_env)),
+      env_(make_env_()),
+      spec_(env_->spec()),
+      dims_(policy_dims(spec_, config)),
+      replay_(config.schedule.replay_capacity, /*overwrite=*/true),
+      her_{config.her.strategy, config.her.k},
+      rng_(config.seed),
+      sigma_(config.exploration.parameter_noise ? config.exploration.parameter_noise_initial : 0.0),
+      shared_(std::make_unique<Shared>()) {
+  td3_ = std::make_unique<Td3>(td3_config(config), dims_, config.seed * 7919 + 17);
+  publish_snapshot();
+}
+
+Trainer::~Trainer() = default;
+
+ActorSnapshot Trainer::snapshot() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->snapshot;
+}
+
+void Trainer::publish_snapshot() {
+  ActorSnapshot s{td3_->actor().spec(), td3_->actor().params()};
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  shared_->snapshot = std::move(s);
+}
+
+void Trainer::restore(std::int64_t updates, std::int64_t env_steps, double parameter_noise_sigma) {
+  status_.updates = updates;
+  status_.env_steps = env_steps;
+  sigma_ = parameter_noise_sigma;
+  publish_snapshot();
+}
+
+std::int64_t Trainer::collect_demonstrations() {
+  if (config_.demos.episodes <= 0) return 0;
+  std::mt19937_64 demo_rng(config_.seed * 104729 + 3);
+  std::vector<Episode> episodes;
+  std::int64_t total = 0;
+  const ActionSource demonstrator = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return env.demonstrator_action();
+  };
+  for (int i = 0; i < config_.demos.episodes; ++i) {
+    RolloutResult r = run_episode(*env_, env_->sample_start(demo_rng, -1.0), demonstrator);
+    total += r.episode.length();
+    episodes.push_back(std::move(r.episode));
+  }
+  // R_D holds exactly the demonstrations and is never overwritten (thesis §4.2.1).
+  demos_ = std::make_unique<ReplayBuffer>(std::max<std::int64_t>(total, 1), /*overwrite=*/false);
+  for (Episode& ep : episodes) {
+    if (!demos_->add(std::move(ep))) throw std::logic_error("demo buffer sized too small");
+  }
+  status_.demo_transitions = demos_->size();
+  return demos_->size();
+}
+
+EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng) {
+  // §4.2.3: some episodes start from a demonstration state near its end (close to the goal).
+  if (demos_ && demos_->episodes() > 0 &&
+      std::bernoulli_distribution(config_.demos.reset_probability)(rng)) {
+    std::uniform_int_distribution<std::int64_t> pick_ep(0, demos_->episodes() - 1);
+    const Episode& demo = demos_->episode(pick_ep(rng));
+    const int window = std::max(
+        1, static_cast<int>(config_.demos.reset_near_goal_s * config_.task.policy_rate_hz));
+    std::uniform_int_distribution<int> pick_t(std::max(0, demo.length() - window), demo.length() - 1);
+    const int t = pick_t(rng);
+    return {demo.context, demo.privileged, demo.goal, demo.features.col(t)};
+  }
+  return env.sample_start(rng, -1.0);
+}
+
+RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
+                                       std::mt19937_64& rng) {
+  ExplorationNoise noise;
+  noise.action_noise = config_.exploration.action_noise;
+  noise.random_action_probability = config_.exploration.random_action_probability;
+  noise.parameter_noise_sigma = sigma;
+  ActorRunner runner(snapshot, noise, rng);
+  const EpisodeStart start = draw_start(env, rng);
+  const ActionSource source = [&](GoalEnv&, const Eigen::VectorXd& goal, const Eigen::VectorXd& obs) {
+    return runner.act(goal, obs, rng);
+  };
+  return run_episode(env, start, source);
+}
+
+void Trainer::add_episode(RolloutResult result) {
+  status_.env_steps += result.episode.length();
+  status_.episodes += 1;
+  recent_goal_.push_back(result.goal_reached);
+  if (recent_goal_.size() > 100) recent_goal_.pop_front();
+  (void)replay_.add(std::move(result.episode));
+}
+
+void Trainer::adapt_parameter_noise() {
+  // eq. B.1–B.2: measure the action distance of a perturbed actor on replay states, adapt σ.
+  if (!config_.exploration.parameter_noise || replay_.size() == 0) return;
+  td3_->perturb_actor(sigma_, rng_);
+  const double d = td3_->perturbation_distance(batch_.obs, batch_.goal);
+  const double alpha = config_.exploration.parameter_noise_alpha;
+  sigma_ = d <= config_.exploration.parameter_noise_target ? sigma_ * alpha : sigma_ / alpha;
+}
+
+void Trainer::learn_step(std::mt19937_64& rng) {
+  (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch, rng, batch_);
+  const Td3Batch* demo = nullptr;
+  if (demos_ && demos_->size() > 0) {
+    (void)assemble_batch(spec_, her_, *demos_, dims_, config_.demos.batch, rng, demo_batch_);
+    demo = &demo_batch_;
+  }
+  const Td3Stats stats = td3_->update(batch_, demo);
+  status_.updates += 1;
+  status_.last = stats;
+  sum_critic_loss_ += stats.critic_loss;
+  sum_q_ += stats.q_mean;
+  n_updates_acc_ += 1;
+  if (stats.actor_updated && demo != nullptr) {
+    bc_active_acc_ += stats.bc_active;
+    bc_total_acc_ += demo->size();
+  }
+}
+
+void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
+                  std::int64_t every_updates, const std::function<void(const TrainerStatus&)>& every) {
+  const auto stopped = [&] { return stop != nullptr && stop->load(); };
+  const auto allowed_env_steps = [&](std::int64_t updates) {
+    return config_.schedule.warmup_env_steps +
+           static_cast<std::int64_t>(config_.schedule.env_steps_per_update * static_cast<double>(updates));
+  };
+  const auto report = [&] {
+    if (n_updates_acc_ == 0) return;  // nothing new since the last report
+    status_.parameter_noise_sigma = sigma_;
+    status_.recent_goal_rate = recent_goal_.empty()
+        ? 0.0
+        : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
+    status_.mean_critic_loss = n_updates_acc_ ? sum_critic_loss_ / n_updates_acc_ : 0.0;
+    status_.mean_q = n_updates_acc_ ? sum_q_ / n_updates_acc_ : 0.0;
+    status_.bc_active_fraction = bc_total_acc_ ? static_cast<double>(bc_active_acc_) / bc_total_acc_ : 0.0;
+    if (every) every(status_);
+    sum_critic_loss_ = sum_q_ = 0.0;
+    n_updates_acc_ = bc_active_acc_ = bc_total_acc_ = 0;
+  };
+  std::int64_t next_report = (status_.updates / every_updates + 1) * every_updates;
+
+  if (config_.schedule.threads == 1) {
+    // One thread: collect whole episodes until the step budget allows the next update.
+    while (status_.updates < updates_target && !stopped()) {
+      if (status_.env_steps < allowed_env_steps(status_.updates) || replay_.size() == 0) {
+        add_episode(collect_episode(*env_, shared_->snapshot, sigma_, rng_));
+        continue;
+      }
+      learn_step(rng_);
+      if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
+      if (status_.updates % 100 == 0) adapt_parameter_noise();
+      if (status_.updates >= next_report) {
+        report();
+        next_report += every_updates;
+      }
+    }
+    report();
+    return;
+  }
+
+  // Two threads: rollouts overlapped with updates.
+  Shared& sh = *shared_;
+  sh.done = false;
+  sh.env_steps = status_.env_steps;
+  sh.updates = status_.updates;
+  sh.sigma = sigma_;
+  std::mt19937_64 rollout_rng(config_.seed * 15485863 + 11 + static_cast<std::uint64_t>(status_.updates));
+  std::unique_ptr<GoalEnv> rollout_env = make_env_();
+  std::thread rollout([&] {
+    while (!sh.done) {
+      {
+        std::unique_lock<std::mutex> lock(sh.mutex);
+        // Run up to one episode ahead of the learner so it rarely waits for data.
+        sh.cv.wait(lock, [&] {
+          return sh.done || sh.env_steps < allowed_env_steps(sh.updates) + rollout_env->max_steps();
+        });
+        if (sh.done) break;
+      }
+      const ActorSnapshot snap = snapshot();
+      RolloutResult r = collect_episode(*rollout_env, snap, sh.sigma, rollout_rng);
+      const std::int64_t n = r.episode.length();
+      {
+        std::lock_guard<std::mutex> lock(sh.mutex);
+        sh.finished.push_back(std::move(r));
+        sh.env_steps += n;
+      }
+      sh.cv.notify_all();
+    }
+  });
+  while (status_.updates < updates_target && !stopped()) {
+    {
+      std::unique_lock<std::mutex> lock(sh.mutex);
+      // Wait for data when the updates have run ahead of the collected steps.
+      sh.cv.wait_for(lock, std::chrono::milliseconds(50), [&] {
+        return !sh.finished.empty() ||
+               (replay_.size() > 0 && status_.env_steps >= allowed_env_steps(status_.updates));
+      });
+      while (!sh.finished.empty()) {
+        RolloutResult r = std::move(sh.finished.front());
+        sh.finished.pop_front();
+        add_episode(std::move(r));
+      }
+    }
+    if (replay_.size() == 0 || status_.env_steps < allowed_env_steps(status_.updates)) continue;
+    learn_step(rng_);
+    sh.updates = status_.updates;
+    sh.cv.notify_all();
+    if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
+    if (status_.updates % 100 == 0) {
+      adapt_parameter_noise();
+      sh.sigma = sigma_;
+    }
+    if (status_.updates >= next_report) {
+      report();
+      next_report += every_updates;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(sh.mutex);
+    sh.done = true;
+  }
+  sh.cv.notify_all();
+  rollout.join();
+  // Episodes finished after the last update still count as collected data.
+  while (!sh.finished.empty()) {
+    add_episode(std::move(sh.finished.front()));
+    sh.finished.pop_front();
+  }
+  report();
+}
+
+}  // namespace perch::training

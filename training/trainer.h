@@ -1,0 +1,101 @@
+#pragma once
+// The training loop of thesis §5.1 (Fig. 5.1): TD3 (Alg. 4) on minibatches from R with HER
+// (Alg. 5), demonstrations in R_D with BC + Q-filter (eq. 4.1–4.3), episodes that start from
+// demonstration states some of the time (§4.2.3), Gaussian action noise and adaptive
+// parameter-space noise (Appendix B.2).
+//
+// With schedule.threads = 2 the rollouts run on a second thread, overlapped with the updates: the
+// rollout thread flies the latest published actor snapshot and hands finished episodes over a
+// queue; the learner drains the queue into R between updates. The two throttle each other so the
+// collected policy steps track warmup + env_steps_per_update · updates (whole episodes at a time).
+// threads = 1 interleaves the same work on one thread and is bit-for-bit reproducible from the
+// seed; threads = 2 is not (the episode/update interleaving depends on timing).
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <random>
+
+#include "training/goal_env.h"
+#include "training/replay_buffer.h"
+#include "training/rollout.h"
+#include "training/td3.h"
+#include "training/training_config.h"
+
+namespace perch::training {
+
+/// Counters of a run so far.
+struct TrainerStatus {
+  std::int64_t updates = 0;           ///< Q-function updates done
+  std::int64_t env_steps = 0;         ///< policy steps collected (demos excluded)
+  std::int64_t episodes = 0;          ///< training episodes collected
+  std::int64_t demo_transitions = 0;  ///< transitions in R_D
+  double recent_goal_rate = 0.0;      ///< goal reached in the last 100 training episodes
+  double parameter_noise_sigma = 0.0; ///< current σ of eq. B.1
+  Td3Stats last;                      ///< the latest update's numbers
+  double mean_critic_loss = 0.0;      ///< since the previous callback
+  double mean_q = 0.0;                ///< since the previous callback
+  double bc_active_fraction = 0.0;    ///< Q-filter pass rate since the previous callback
+};
+
+/// Policy dims of a task under a config (MLP or LSTM window, μ only with the omniscient critic).
+[[nodiscard]] policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& config);
+/// The Td3Config a training config asks for.
+[[nodiscard]] Td3Config td3_config(const TrainingConfig& config);
+
+class Trainer {
+ public:
+  using EnvFactory = std::function<std::unique_ptr<GoalEnv>()>;
+
+  Trainer(const TrainingConfig& config, EnvFactory make_env);
+  ~Trainer();
+
+  /// Fills R_D with demonstrator episodes (config.demos.episodes) and returns the transitions.
+  std::int64_t collect_demonstrations();
+
+  /// Runs until `updates_target` updates, or until *stop turns true (checked between updates and
+  /// episodes). Calls `every(status)` on the learner thread each `every_updates` updates (and at
+  /// the end, when updates happened since the last call); it may read the actor (snapshot()) and save.
+  void run(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+           const std::function<void(const TrainerStatus&)>& every);
+
+  [[nodiscard]] ActorSnapshot snapshot() const;
+  [[nodiscard]] Td3& td3() { return *td3_; }
+  [[nodiscard]] const TrainerStatus& status() const { return status_; }
+  /// Restores counters and σ from a checkpoint (weights via td3().load()).
+  void restore(std::int64_t updates, std::int64_t env_steps, double parameter_noise_sigma);
+  [[nodiscard]] const GoalTaskSpec& spec() const { return spec_; }
+
+ private:
+  struct Shared;
+  [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng);
+  [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot,
+                                              double sigma, std::mt19937_64& rng);
+  void learn_step(std::mt19937_64& rng);
+  void adapt_parameter_noise();
+  void publish_snapshot();
+  void add_episode(RolloutResult result);
+
+  TrainingConfig config_;
+  EnvFactory make_env_;
+  std::unique_ptr<GoalEnv> env_;  // the learner thread's env (demos, threads = 1 rollouts)
+  GoalTaskSpec spec_;
+  policy::PolicyDims dims_;
+  std::unique_ptr<Td3> td3_;
+  ReplayBuffer replay_;
+  std::unique_ptr<ReplayBuffer> demos_;
+  HerParams her_;
+  Td3Batch batch_, demo_batch_;
+  std::mt19937_64 rng_;
+  double sigma_;
+  TrainerStatus status_;
+  std::unique_ptr<Shared> shared_;
+  // Accumulators between callbacks.
+  double sum_critic_loss_ = 0.0, sum_q_ = 0.0;
+  std::int64_t n_updates_acc_ = 0, bc_active_acc_ = 0, bc_total_acc_ = 0;
+  std::deque<bool> recent_goal_;  // goal reached, last 100 training episodes
+};
+
+}  // namespace perch::training
