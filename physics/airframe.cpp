@@ -1,6 +1,8 @@
 #include "physics/airframe.h"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -36,7 +38,6 @@ class Reader {
       : table_(table), where_(std::move(where)), prefix_(std::move(prefix)) {}
 
   double number(const std::string& key, std::optional<double> fallback = std::nullopt) {
-    used_.insert(key);
     const toml::node* node = table_.get(key);
     if (node == nullptr) {
       if (fallback) return *fallback;
@@ -48,7 +49,6 @@ class Reader {
   }
 
   std::string text(const std::string& key) {
-    used_.insert(key);
     const toml::node* node = table_.get(key);
     if (node == nullptr) fail(where_, prefix_ + key, "is required (a string)", "nothing");
     const std::optional<std::string> v = node->value<std::string>();
@@ -57,7 +57,6 @@ class Reader {
   }
 
   Eigen::Vector3d vector3(const std::string& key, std::optional<Eigen::Vector3d> fallback = std::nullopt) {
-    used_.insert(key);
     const toml::node* node = table_.get(key);
     if (node == nullptr) {
       if (fallback) return *fallback;
@@ -81,7 +80,6 @@ class Reader {
   }
 
   const toml::array* array_of_tables(const std::string& key) {
-    used_.insert(key);
     const toml::node* node = table_.get(key);
     if (node == nullptr) fail(where_, prefix_ + key, "is required (an array of tables [[" + key + "]])", "nothing");
     const toml::array* array = node->as_array();
@@ -91,10 +89,12 @@ class Reader {
     return array;
   }
 
-  void reject_unknown_keys() const {
+  /// Checked before reading, so a misspelt key is reported as such, not as a missing one.
+  void reject_unknown_keys(std::initializer_list<const char*> known) const {
     for (const auto& [key, node] : table_) {
-      if (used_.count(std::string(key.str())) == 0) {
-        fail(where_, prefix_ + std::string(key.str()), "is not a known field (typo?)", "it");
+      const std::string k(key.str());
+      if (std::none_of(known.begin(), known.end(), [&](const char* n) { return k == n; })) {
+        fail(where_, prefix_ + k, "is not a known field (typo?)", "it");
       }
     }
   }
@@ -109,7 +109,6 @@ class Reader {
   const toml::table& table_;
   std::string where_;
   std::string prefix_;
-  std::set<std::string> used_;
 };
 
 }  // namespace
@@ -199,6 +198,11 @@ Airframe load_airframe(const std::filesystem::path& file) {
   }
 
   Reader r(root, where, "");
+  r.reject_unknown_keys({"name", "source", "mass_kg", "inertia_diag_kgm2", "thrust_coefficient",
+                         "moment_coefficient", "rotor_speed_min_radps", "rotor_speed_max_radps",
+                         "motor_time_constant_s", "air_density_kgpm3", "drag_area_m2", "drag_coefficient",
+                         "body_half_extents_m", "arm_length_m", "rotor_radius_m", "contact_friction",
+                         "contact_restitution", "rotors", "feet"});
   Airframe a;
   a.name = r.text("name");
   a.source = r.text("source");
@@ -221,24 +225,23 @@ Airframe load_airframe(const std::filesystem::path& file) {
   const toml::array* rotors = r.array_of_tables("rotors");
   for (size_t i = 0; i < rotors->size(); ++i) {
     Reader rr(*rotors->get(i)->as_table(), where, "rotors[" + std::to_string(i) + "].");
+    rr.reject_unknown_keys({"p_BR_B_m", "yaw_sign"});
     RotorSpec rotor;
     rotor.p_BR_B = rr.vector3("p_BR_B_m");
     const double sign = rr.number("yaw_sign");
     if (sign != 1.0 && sign != -1.0) fail(where, "rotors[" + std::to_string(i) + "].yaw_sign", "must be +1 or -1", str(sign));
     rotor.yaw_sign = static_cast<int>(sign);
-    rr.reject_unknown_keys();
     a.rotors.push_back(rotor);
   }
   const toml::array* feet = r.array_of_tables("feet");
   for (size_t i = 0; i < feet->size(); ++i) {
     Reader fr(*feet->get(i)->as_table(), where, "feet[" + std::to_string(i) + "].");
+    fr.reject_unknown_keys({"p_BF_B_m", "radius_m"});
     FootSpec foot;
     foot.p_BF_B = fr.vector3("p_BF_B_m");
     foot.radius_m = fr.number("radius_m");
-    fr.reject_unknown_keys();
     a.feet.push_back(foot);
   }
-  r.reject_unknown_keys();
 
   if (a.arm_length_m == 0.0) {
     for (const RotorSpec& rotor : a.rotors) a.arm_length_m = std::max(a.arm_length_m, rotor.p_BR_B.head<2>().norm());

@@ -94,6 +94,9 @@ BulletWorld::BulletWorld(const Airframe& airframe, const SceneParams& scene) : s
   info.m_angularDamping = 0.0;
   drone_ = std::make_unique<btRigidBody>(info);
   drone_->setActivationState(DISABLE_DEACTIVATION);
+  // Bullet would add its own (implicit) gyroscopic term by default; the twin applies eq. 1.13's
+  // −ω × Iω explicitly, so Bullet's is switched off to count it once.
+  drone_->setFlags(0);
   drone_->setUserIndex(kDroneIndex);
   world_->addRigidBody(drone_.get());
   set_mass_properties(airframe.mass_kg, airframe.inertia_diag_kgm2);

@@ -13,7 +13,7 @@ double foot_clearance_below_com_m(const Airframe& airframe) {
   return lowest;
 }
 
-DropPlan plan_drop(const Twin& twin, const DropSpec& spec) {
+DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const DropSpec& spec) {
   auto bad = [](const std::string& field, double v, const std::string& rule) {
     throw std::invalid_argument("drop: " + field + " must be " + rule + ", got " + std::to_string(v));
   };
@@ -22,9 +22,10 @@ DropPlan plan_drop(const Twin& twin, const DropSpec& spec) {
   if (!(spec.thrust_fraction >= 0.0 && spec.thrust_fraction < 1.0)) bad("thrust_fraction", spec.thrust_fraction, "in [0, 1)");
   if (!(spec.settle_time_s > 0.0)) bad("settle_time_s", spec.settle_time_s, "> 0 s");
 
-  const Airframe& a = twin.airframe();
-  const PlateFrame plate = twin.plate();
-  const double theta = twin.scene().plate_angle_rad;
+  validate_scene(scene);
+  const Airframe& a = airframe;
+  const PlateFrame plate = plate_frame(scene);
+  const double theta = scene.plate_angle_rad;
   const double g = kGravityMps2;
 
   // Normal motion: d(t) = h − v0 t − ½ a_n t², a_n = (1 − f) g cos θ toward the plate.
@@ -69,10 +70,10 @@ DropPlan plan_drop(const Twin& twin, const DropSpec& spec) {
   return plan;
 }
 
-DropResult run_drop(Twin& twin, const DropSpec& spec) {
+DropResult run_drop(Twin& twin, const DropSpec& spec, const DynamicsParams& mu) {
   DropResult result;
-  result.plan = plan_drop(twin, spec);
-  twin.reset(result.plan.s0, twin.dynamics(), result.plan.rotor_speed_radps);
+  result.plan = plan_drop(apply(twin.nominal_airframe(), mu), twin.scene(), spec);
+  twin.reset(result.plan.s0, mu, result.plan.rotor_speed_radps);
   const double t_end = std::min(result.plan.planned_touchdown_time_s + spec.settle_time_s, twin.options().time_limit_s);
   StepStatus status = StepStatus::kRunning;
   while (status == StepStatus::kRunning && twin.time_s() < t_end - 1e-9) {

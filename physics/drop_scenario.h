@@ -41,12 +41,13 @@ struct DropResult {
 /// Distance from the CoM to the lowest point of the feet along −z_B, m.
 [[nodiscard]] double foot_clearance_below_com_m(const Airframe& airframe);
 
-/// The initial state and rotor speeds for `spec` on the twin's current plate and airframe.
-/// Throws std::invalid_argument naming a bad field (e.g. thrust_fraction ≥ 1, or a drop that
-/// never reaches the plate).
-[[nodiscard]] DropPlan plan_drop(const Twin& twin, const DropSpec& spec);
+/// The initial state and rotor speeds for `spec` with the (effective) airframe over the scene's
+/// plate. Throws std::invalid_argument naming a bad field (e.g. thrust_fraction ≥ 1) or a swing
+/// that would start under the ground.
+[[nodiscard]] DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const DropSpec& spec);
 
-/// Resets the twin to the plan and steps until the judge decides or the time runs out.
-[[nodiscard]] DropResult run_drop(Twin& twin, const DropSpec& spec);
+/// Plans for apply(twin's nominal airframe, mu) and the twin's plate, resets the twin to the plan
+/// with μ, and steps until the judge decides or the time runs out.
+[[nodiscard]] DropResult run_drop(Twin& twin, const DropSpec& spec, const DynamicsParams& mu = {});
 
 }  // namespace perch::physics
