@@ -6,3 +6,5 @@ perch_add_benchmark(nn_bench SOURCES nn_bench.cpp ${PROJECT_SOURCE_DIR}/training
 if(TARGET nn_bench)
   target_compile_options(nn_bench PRIVATE -Wno-maybe-uninitialized)  # GCC bug 105593
 endif()
+# Physics twin step vs a bare Bullet step of the same world (issue 2).
+perch_add_benchmark(physics_bench SOURCES physics_bench.cpp LIBS perch_physics)
