@@ -70,6 +70,8 @@ DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const Dro
   return plan;
 }
 
+DropPlan plan_drop(const Twin& twin, const DropSpec& spec) { return plan_drop(twin.airframe(), twin.scene(), spec); }
+
 DropResult run_drop(Twin& twin, const DropSpec& spec, const DynamicsParams& mu) {
   DropResult result;
   result.plan = plan_drop(apply(twin.nominal_airframe(), mu), twin.scene(), spec);

@@ -46,6 +46,9 @@ struct DropResult {
 /// that would start under the ground.
 [[nodiscard]] DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const DropSpec& spec);
 
+/// The same for the twin's current effective airframe (its last reset's μ) and plate.
+[[nodiscard]] DropPlan plan_drop(const Twin& twin, const DropSpec& spec);
+
 /// Plans for apply(twin's nominal airframe, mu) and the twin's plate, resets the twin to the plan
 /// with μ, and steps until the judge decides or the time runs out.
 [[nodiscard]] DropResult run_drop(Twin& twin, const DropSpec& spec, const DynamicsParams& mu = {});
