@@ -7,6 +7,7 @@ add_library(perch_physics STATIC
   drop_scenario.cpp
   dynamics_params.cpp
   landing_judge.cpp
+  observation_model.cpp
   rotor_model.cpp
   scene.cpp
   twin.cpp

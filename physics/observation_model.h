@@ -1,0 +1,34 @@
+#pragma once
+// The observation channel of μ (thesis §3.1.1): what a state estimator would hand the policy —
+// the true state delayed by latency_steps physics steps, plus white noise on position, velocity,
+// attitude and rate. The twin's state() stays the truth; training and the twin participant pass
+// it through this model when μ asks for noise or latency.
+
+#include <random>
+#include <vector>
+
+#include "physics/dynamics_params.h"
+#include "physics/rigid_body_state.h"
+
+namespace perch::physics {
+
+class ObservationModel {
+ public:
+  /// Takes μ's noise and latency and fills the delay line with s0 (so the first observations
+  /// are the initial state, as a freshly started estimator would report). Allocates.
+  void reset(const DynamicsParams& mu, const RigidBodyState& s0);
+
+  /// Pushes this step's true state and returns the observation: the state latency_steps steps
+  /// ago, with noise. Draws exactly 12 standard normals from rng per call (whatever μ), so the
+  /// RNG stream does not depend on μ. No allocation.
+  [[nodiscard]] RigidBodyState observe(const RigidBodyState& truth, std::mt19937_64& rng);
+
+  [[nodiscard]] int latency_steps() const { return static_cast<int>(delay_line_.size()) - 1; }
+
+ private:
+  DynamicsParams mu_;
+  std::vector<RigidBodyState> delay_line_;  // ring buffer of latency_steps + 1 states
+  size_t head_ = 0;                          // slot of the newest state
+};
+
+}  // namespace perch::physics
