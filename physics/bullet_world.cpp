@@ -22,6 +22,19 @@ btTransform bt(const Eigen::Isometry3d& X) {
 // a margin of at most 2 mm (and at most a fifth of the smallest half size) keeps shapes true.
 double margin_for(const Eigen::Vector3d& half_extents) { return std::min(0.002, 0.2 * half_extents.minCoeff()); }
 
+// Static shapes with padded AABBs (see bullet_world.h).
+template <class Shape>
+class PaddedAabb : public Shape {
+ public:
+  using Shape::Shape;
+  void getAabb(const btTransform& X, btVector3& aabb_min, btVector3& aabb_max) const override {
+    Shape::getAabb(X, aabb_min, aabb_max);
+    const btVector3 pad(kStaticAabbPad_m, kStaticAabbPad_m, kStaticAabbPad_m);
+    aabb_min -= pad;
+    aabb_max += pad;
+  }
+};
+
 // Which scene part a collision object is (btCollisionObject user index); the drone is −1.
 constexpr int kDroneIndex = -1;
 
@@ -55,25 +68,25 @@ BulletWorld::BulletWorld(const Airframe& airframe, const SceneParams& scene) : s
                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
   };
   const ScenePrimitive& g = prims[static_cast<int>(ScenePrimitive::Role::kGround)];
-  ground_shape_ = std::make_unique<btBoxShape>(btVector3(g.half_extents_m.x(), g.half_extents_m.y(), 0.5));
+  ground_shape_ = std::make_unique<PaddedAabb<btBoxShape>>(btVector3(g.half_extents_m.x(), g.half_extents_m.y(), 0.5));
   ground_shape_->setMargin(0.002);
   add_static(ground_, ground_shape_.get(), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)),
              g.role, scene_.ground_friction, scene_.ground_restitution);
 
   const ScenePrimitive& pole = prims[static_cast<int>(ScenePrimitive::Role::kPole)];
-  pole_shape_ = std::make_unique<btCylinderShapeZ>(bt(pole.half_extents_m));
+  pole_shape_ = std::make_unique<PaddedAabb<btCylinderShapeZ>>(bt(pole.half_extents_m));
   pole_shape_->setMargin(margin_for(pole.half_extents_m));
   add_static(pole_, pole_shape_.get(), bt(pole.X_WS), pole.role, scene_.structure_friction,
              scene_.structure_restitution);
 
   const ScenePrimitive& housing = prims[static_cast<int>(ScenePrimitive::Role::kHousing)];
-  housing_shape_ = std::make_unique<btBoxShape>(bt(housing.half_extents_m));
+  housing_shape_ = std::make_unique<PaddedAabb<btBoxShape>>(bt(housing.half_extents_m));
   housing_shape_->setMargin(margin_for(housing.half_extents_m));
   add_static(housing_, housing_shape_.get(), bt(housing.X_WS), housing.role, scene_.structure_friction,
              scene_.structure_restitution);
 
   const ScenePrimitive& plate = prims[static_cast<int>(ScenePrimitive::Role::kPlate)];
-  plate_shape_ = std::make_unique<btBoxShape>(bt(plate.half_extents_m));
+  plate_shape_ = std::make_unique<PaddedAabb<btBoxShape>>(bt(plate.half_extents_m));
   plate_shape_->setMargin(margin_for(plate.half_extents_m));
   add_static(plate_, plate_shape_.get(), bt(plate.X_WS), plate.role, scene_.plate_friction, scene_.plate_restitution);
 

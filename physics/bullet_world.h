@@ -6,6 +6,11 @@
 // Choices for speed and determinism: one btDbvtBroadphase, static scene parts as plain collision
 // objects, the ground a finite box (no infinite plane, so no ground pair while flying high),
 // stepSimulation(dt, 0) (one fixed step, no sub-steps, no interpolation), no deactivation.
+// The static shapes report AABBs padded by kStaticAabbPad_m: Bullet's compound algorithm drops a
+// child's contact manifold whenever the child's AABB stops overlapping the other shape's, and a
+// foot resting exactly on a face has AABBs that merely touch, so without the pad resting contacts
+// vanish for single steps (losing warm starting and kicking a light drone). The pad changes only
+// culling, never the contact geometry.
 
 #include <cstdint>
 #include <memory>
@@ -32,6 +37,9 @@ class btSequentialImpulseConstraintSolver;
 class btSphereShape;
 
 namespace perch::physics {
+
+/// AABB pad of the static scene shapes, m (see above).
+inline constexpr double kStaticAabbPad_m = 0.005;
 
 class BulletWorld {
  public:
@@ -79,10 +87,10 @@ class BulletWorld {
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;
 
-  std::unique_ptr<btBoxShape> ground_shape_;
-  std::unique_ptr<btCylinderShapeZ> pole_shape_;
-  std::unique_ptr<btBoxShape> housing_shape_;
-  std::unique_ptr<btBoxShape> plate_shape_;
+  std::unique_ptr<btCollisionShape> ground_shape_;
+  std::unique_ptr<btCollisionShape> pole_shape_;
+  std::unique_ptr<btCollisionShape> housing_shape_;
+  std::unique_ptr<btCollisionShape> plate_shape_;
   std::unique_ptr<btCollisionObject> ground_;
   std::unique_ptr<btCollisionObject> pole_;
   std::unique_ptr<btCollisionObject> housing_;
