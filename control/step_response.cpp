@@ -114,6 +114,7 @@ StepResponseMetrics measure_step_response(const physics::Airframe& airframe, con
       ever_inside = true;
     }
     m.final_speed_mps = s.v_WB_W.norm();
+    m.final_position_error_m = (s.p_WB_W - sp.p_des_W).norm();
   }
   m.rise_time_s = (spec.step != 0.0 && t10 >= 0.0 && t90 >= 0.0) ? t90 - t10 : -1.0;
   m.settling_time_s = (m.finite && ever_inside) ? last_outside_s : -1.0;

@@ -45,6 +45,7 @@ struct StepResponseMetrics {
   double max_tilt_rad = 0.0;         ///< largest angle between z_B and z_W after t = 0, rad
   double max_abs_yaw_rad = 0.0;      ///< largest |yaw| (heading of x_B about z_W) for position steps, rad
   double final_speed_mps = 0.0;      ///< |v| at the end, m/s
+  double final_position_error_m = 0.0;  ///< |p − p_des| at the end, all axes, m
   bool finite = true;                ///< every state and rotor command stayed finite
   [[nodiscard]] bool settled() const { return settling_time_s >= 0.0; }
 };
