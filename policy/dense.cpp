@@ -31,9 +31,9 @@ void Dense<S>::init(std::mt19937_64& rng, S scale) {
 
 template <class S>
 void Dense<S>::forward(CRef<S> x, MRef<S> y) const {
-  // y = W x, then the bias broadcast over the batch columns.
-  y.noalias() = W_ * x;
-  y.colwise() += b_.col(0);
+  // Bias broadcast first, then accumulate W x: Eigen's `y = W x` would zero y before the product.
+  y.colwise() = b_.col(0);
+  y.noalias() += W_ * x;
 }
 
 template <class S>

@@ -92,7 +92,7 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
   d_a3_.resize(H, B);
   d_pre3_.resize(H, spec.layer_norm ? B : 0);
   d_joined_.resize(H + L, B);
-  d_a2_.resize(H, spec.recurrent ? TB : B);
+  d_a2_.resize(H, spec.recurrent ? 0 : B);
   d_pre2_.resize(H, spec.layer_norm && !spec.recurrent ? B : 0);
   d_a1_.resize(H, TB);
   d_pre1_.resize(H, spec.layer_norm ? TB : 0);
@@ -225,10 +225,7 @@ void Network<S>::backward(CRef<S> dy) {
   head_backward(dy, true);
   // Layer 2: the gradient reaches only the last step's output z.
   if (l2_lstm_) {
-    auto d_h = d_a2_.leftCols(n);
-    d_h.leftCols(n - B).setZero();
-    d_h.rightCols(B) = d_joined_.topRows(H).leftCols(B);
-    l2_lstm_->backward(a1_.leftCols(n), a2_.leftCols(n), d_h, d_a1_.leftCols(n));
+    l2_lstm_->backward(d_joined_.topRows(H).leftCols(B), d_a1_.leftCols(n));
     flops_ += l2_lstm_->backward_flops(spec_.window, B);
   } else {
     auto d_a2 = d_a2_.leftCols(B);

@@ -108,7 +108,7 @@ class Network {
   Mat<S> pre3_, a3_;   // hidden × B
   Mat<S> y_;           // output × B
   // Gradients of the activations.
-  Mat<S> d_y_, d_a3_, d_pre3_, d_joined_, d_a2_, d_pre2_, d_a1_, d_pre1_, d_x_;
+  Mat<S> d_y_, d_a3_, d_pre3_, d_joined_, d_a2_, d_pre2_, d_a1_, d_pre1_;
 
   std::uint64_t flops_ = 0;
 };
