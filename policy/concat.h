@@ -19,13 +19,16 @@ void concat_rows(std::initializer_list<CRef<S>> parts, MRef<S> out) {
   }
 }
 
-/// Feeds a per-sample input (dim × B) to every step of a time-major window: writes it into rows
-/// [row, row + dim) of each of the `steps` column blocks of out (features × steps·B).
+/// Feeds a per-sample input (dim × m) to every step of a time-major window whose step blocks are
+/// block_width columns wide: writes it into rows [row, row + dim) and columns
+/// [t·block_width + col, t·block_width + col + m) for t = 0 … steps−1. (col and block_width let
+/// two batches share one window: batch at col 0, demo batch at col = batch size.)
 template <class S>
-void broadcast_over_steps(CRef<S> per_sample, int steps, Eigen::Index row, MRef<S> out) {
-  const Eigen::Index batch = per_sample.cols();
+void broadcast_over_steps(CRef<S> per_sample, int steps, Eigen::Index block_width,
+                          Eigen::Index col, Eigen::Index row, MRef<S> out) {
+  const Eigen::Index m = per_sample.cols();
   for (int t = 0; t < steps; ++t) {
-    out.block(row, t * batch, per_sample.rows(), batch) = per_sample;
+    out.block(row, t * block_width + col, per_sample.rows(), m) = per_sample;
   }
 }
 

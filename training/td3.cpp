@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "policy/concat.h"
 #include "policy/param_noise.h"
 #include "policy/polyak.h"
 #include "policy/weight_file.h"
@@ -146,12 +147,13 @@ void Td3::assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next
   auto put = [&](const Td3Batch& b, Eigen::Index col0) {
     const Eigen::Index m = b.size();
     const Mat<float>& obs = next ? b.next_obs : b.obs;
+    policy::broadcast_over_steps<float>(b.goal, window(), n, col0, 0, w.actor_in);
+    policy::broadcast_over_steps<float>(b.goal, window(), n, col0, 0, w.critic_in);
+    if (P > 0)
+      policy::broadcast_over_steps<float>(b.privileged, window(), n, col0, G + O, w.critic_in);
     for (int t = 0; t < window(); ++t) {
-      const Eigen::Index dst = t * n + col0;
-      w.actor_in.block(0, dst, G, m) = b.goal;
-      w.actor_in.block(G, dst, O, m) = obs.middleCols(t * m, m);
-      w.critic_in.block(0, dst, G + O, m) = w.actor_in.block(0, dst, G + O, m);
-      if (P > 0) w.critic_in.block(G + O, dst, P, m) = b.privileged;
+      w.actor_in.block(G, t * n + col0, O, m) = obs.middleCols(t * m, m);
+      w.critic_in.block(G, t * n + col0, O, m) = obs.middleCols(t * m, m);
     }
     w.actions.middleCols(col0, m) = b.action;
     w.reward.middleCols(col0, m) = b.reward;
@@ -312,10 +314,8 @@ void Td3::assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal) {
                                 std::to_string(window()) + ", at most " + std::to_string(max_b) +
                                 " samples");
   const int G = dims_.goal_dim, O = dims_.obs_dim;
-  for (int t = 0; t < window(); ++t) {
-    ws_->actor_in.block(0, t * n, G, n) = goal;
-    ws_->actor_in.block(G, t * n, O, n) = obs.middleCols(t * n, n);
-  }
+  policy::broadcast_over_steps<float>(goal, window(), n, 0, 0, ws_->actor_in);
+  for (int t = 0; t < window(); ++t) ws_->actor_in.block(G, t * n, O, n) = obs.middleCols(t * n, n);
 }
 
 void Td3::act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {

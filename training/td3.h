@@ -6,6 +6,10 @@
 //
 // A "Q-function update" (the thesis' budget unit) is one call of update(): one gradient step of
 // both critics on one minibatch (batch ∪ demo batch).
+//
+// Not thread-safe: act() and update() share the networks' activation caches and workspaces, so a
+// rollout thread should act on its own copy of the actor (PolicyInference or a Network with
+// copy_params_from(actor())). update() allocates nothing after construction.
 
 #include <cstdint>
 #include <filesystem>
