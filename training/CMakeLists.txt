@@ -3,10 +3,12 @@
 add_library(perch_training STATIC
   batch_assembly.cpp
   hindsight_relabel.cpp
+  landing_benchmark.cpp
   landing_goal.cpp
   landing_task.cpp
   replay_buffer.cpp
   rollout.cpp
+  run_directory.cpp
   td3.cpp
   trainer.cpp
   training_config.cpp
@@ -14,4 +16,4 @@ add_library(perch_training STATIC
 target_include_directories(perch_training PUBLIC ${PERCH_SOURCE_DIR})
 target_link_libraries(perch_training
   PUBLIC perch_physics perch_control perch_policy Eigen3::Eigen Threads::Threads
-  PRIVATE tomlplusplus::tomlplusplus)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

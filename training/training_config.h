@@ -19,7 +19,7 @@ struct TaskConfig {
   double physics_dt_s = 0.002;         ///< Bullet fixed step (design.md §3), s, (0, 0.01]
   double policy_rate_hz = 50.0;        ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
   double episode_time_s = 6.0;         ///< time limit (a truncation, bootstrapped), s, > 0
-  double action_scale_m = 1.0;         ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
+  double action_scale_m = 2.0;         ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
   double start_height_m = 1.8;         ///< start CoM height above the origin, m (hovering start)
   double start_jitter_m = 0.2;         ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0;
                                        ///< with the pole fixed at y = −2 this is also the goal offset

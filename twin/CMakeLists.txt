@@ -9,7 +9,8 @@ file(GLOB PERCH_COMMAND_SOURCES CONFIGURE_DEPENDS
 add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
 target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch PRIVATE PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")
-target_link_libraries(perch PRIVATE CLI11::CLI11 perch_physics)
+target_link_libraries(perch PRIVATE CLI11::CLI11 perch_physics perch_viewer)
+target_link_libraries(perch PRIVATE perch_training)  # perch train, perch eval
 
 # DDS glue shared by every participant (twin/dds_*, episode streaming): RAII entities, ROS 2
 # names, QoS profiles, WaitSet shutdown. Only participants and tests link it, never an algorithm.
@@ -26,6 +27,7 @@ target_link_libraries(perch_dds PUBLIC perch_idl perch_control spdlog::spdlog Th
 
 # The participants (twin, control, policy): DDS glue around the algorithm libraries.
 add_library(perch_participants STATIC
+  child_process.cpp
   control_participant.cpp
   twin_participant.cpp
 )

@@ -1,5 +1,7 @@
 #include "training/training_config.h"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 namespace perch::training {
@@ -51,7 +53,14 @@ TEST(TrainingConfigTest, RefusesToLoosenTheContract) {
 }
 
 TEST(TrainingConfigTest, ShippedConfigsLoad) {
-  EXPECT_NO_THROW((void)load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml"));
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(PERCH_SOURCE_DIR) + "/training/configs")) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW((void)load_training_config(entry.path())) << entry.path();
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 6);
+  EXPECT_EQ(load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml").schedule.updates, 51200);
   EXPECT_THROW((void)load_training_config("/nonexistent.toml"), std::runtime_error);
 }
 

@@ -1,0 +1,46 @@
+#pragma once
+// The landing benchmark of design.md §8: per incline angle, N episodes from fixed evaluation seeds
+// (goal drawn as in training), the deterministic policy, and each episode run on in the twin to
+// the judge's verdict. Reports the goal-reached rate (the sparse goal of eq. 6.1–6.2 hit at any
+// step before the first contact), the landed rate (the judge says landed), success (both), and
+// touchdown speed and tilt error.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "training/rollout.h"
+#include "training/training_config.h"
+
+namespace perch::training {
+
+struct AngleResult {
+  double angle_rad = 0.0;
+  int episodes = 0;
+  double goal_reached_rate = 0.0;   ///< sparse goal hit at any step before the first contact
+  double landed_rate = 0.0;         ///< the landing judge said landed
+  double success_rate = 0.0;        ///< both (design.md §8's success)
+  double touchdown_speed_mps = -1.0;  ///< mean |v| at the first feet-first touchdown (−1: none)
+  double tilt_error_rad = -1.0;       ///< mean angle(z_B, plate normal) at that touchdown (−1: none)
+  int touchdowns = 0;                 ///< episodes with a feet-first touchdown
+  double min_goal_distance_ratio = 0.0;  ///< mean over episodes of min_t max_k |k_g − k|/ε_k (< 1: reached)
+  std::vector<int> outcome_counts;    ///< per physics::Outcome value
+};
+
+struct BenchmarkOptions {
+  std::vector<double> angles_rad;  ///< default: the seven benchmark angles
+  int episodes = 100;
+  std::uint64_t seed = 20260101;   ///< episode i of angle j uses seed + 1000·j + i
+  int threads = 2;                 ///< episodes split over this many threads (1 or 2)
+};
+
+/// Runs the benchmark for an actor under the task config (randomize_dynamics as configured).
+[[nodiscard]] std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,
+                                                     const BenchmarkOptions& options);
+
+/// The table for people.
+[[nodiscard]] std::string format_table(const std::vector<AngleResult>& results);
+/// `{"angles": [{"angle_rad", "episodes", "goal_reached_rate", "landed_rate", ...}, ...]}`.
+[[nodiscard]] std::string to_json(const std::vector<AngleResult>& results);
+
+}  // namespace perch::training
