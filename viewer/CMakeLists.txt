@@ -1,15 +1,18 @@
 # perch_viewer: off-screen rendering (OSMesa), PNG/animation output, filmstrips, training plots and
 # the episode file format. Depends on physics types only (no DDS).
 add_library(perch_viewer STATIC
+  animation.cpp
   camera.cpp
   canvas.cpp
   episode_file.cpp
+  episode_recorder.cpp
+  episode_view.cpp
   filmstrip.cpp
   image.cpp
   scene_renderer.cpp
   training_plot.cpp
 )
 target_include_directories(perch_viewer PUBLIC ${PERCH_SOURCE_DIR})
-target_link_libraries(perch_viewer PUBLIC perch_physics PRIVATE PkgConfig::OSMESA PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(perch_viewer PUBLIC perch_physics PRIVATE PkgConfig::OSMESA PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 kernels (-march=native).
 target_compile_options(perch_viewer PRIVATE -Wno-maybe-uninitialized)

@@ -8,3 +8,5 @@ if(TARGET nn_bench)
 endif()
 # Physics twin step vs a bare Bullet step of the same world (issue 2).
 perch_add_benchmark(physics_bench SOURCES physics_bench.cpp LIBS perch_physics)
+# Off-screen render of one 640x480 frame, MSAA on and off, vs clear + readback only (issue 7).
+perch_add_benchmark(viewer_bench SOURCES viewer_bench.cpp LIBS perch_viewer)
