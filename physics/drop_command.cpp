@@ -63,16 +63,16 @@ void setup(CLI::App& sub) {
       ->check(CLI::Range(-1.5707, 1.5707));
   sub.add_option("--height", opt->spec.height_m, "start clearance of the feet above the plate, m")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 10.0));
   sub.add_option("--speed", opt->spec.speed_mps, "initial speed toward the plate along its normal, m/s")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 20.0));
   sub.add_option("--thrust-fraction", opt->spec.thrust_fraction, "thrust / (m g cos angle) until touchdown, [0, 1)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.999999));
   sub.add_option("--friction", opt->plate_friction, "plate friction coefficient (rubber pad 1.2)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 10.0));
   sub.callback([opt] { run(*opt); });
 }
 
