@@ -116,7 +116,8 @@ TrainingCurves parse_metrics_csv(std::string_view text, const std::string& sourc
     for (std::size_t i = 0; i < columns.size(); ++i) {
       const std::string& cell = cells[columns[i]];
       double v = std::numeric_limits<double>::quiet_NaN();
-      if (!cell.empty() && (!parse_number(cell, v) || v < 0.0 || v > 1.0)) {
+      const bool missing = cell.empty() || cell == "nan" || cell == "NaN" || cell == "-nan";
+      if (!missing && (!parse_number(cell, v) || v < 0.0 || v > 1.0)) {
         fail(where + ", column " + header[columns[i]] + ": success must be in [0, 1], got \"" + cell + "\"");
       }
       c.success[i].push_back(v);

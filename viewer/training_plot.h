@@ -5,7 +5,7 @@
 // metrics.csv (the contract with training/, documented in docs/viewer.md): a header row, then one
 // row per evaluation. Column `q_updates` (integer ≥ 0, non-decreasing) must come first; every
 // column named `success_<angle_rad>` (decimal radians, e.g. success_0.392699) is one curve with
-// values in [0, 1]; an empty cell is a missing point; other columns are ignored.
+// values in [0, 1]; an empty cell (or nan) is a missing point; other columns are ignored.
 
 #include <filesystem>
 #include <string>

@@ -27,6 +27,7 @@ TEST(TrainingPlot, ParsesTheDocumentedColumns) {
   EXPECT_DOUBLE_EQ(c.angles_rad[1], 0.785398);
   EXPECT_EQ(c.success[0], (std::vector<double>{0.0, 0.5, 1.0}));
   EXPECT_TRUE(std::isnan(c.success[1][1]));  // empty cell = missing point
+  EXPECT_TRUE(std::isnan(parse_metrics_csv("q_updates,success_0\n0,nan\n").success[0][0]));
 }
 
 TEST(TrainingPlot, CurvesSitWhereTheDataSays) {
