@@ -10,3 +10,5 @@ endif()
 perch_add_benchmark(physics_bench SOURCES physics_bench.cpp LIBS perch_physics)
 # Off-screen render of one 640x480 frame, MSAA on and off, vs clear + readback only (issue 7).
 perch_add_benchmark(viewer_bench SOURCES viewer_bench.cpp LIBS perch_viewer)
+# Closed-loop step (geometric controller + twin) vs the bare twin step (issue 3).
+perch_add_benchmark(control_bench SOURCES control_bench.cpp LIBS perch_control)

@@ -10,6 +10,7 @@
 
 #include "control/closed_loop.h"
 #include "physics/airframe.h"
+#include "physics/drag_model.h"
 #include "physics/rotor_model.h"
 #include "physics/scene.h"
 
@@ -64,6 +65,28 @@ TEST_P(PerAirframe, PositionErrorTiltsTowardTheTarget) {
   EXPECT_NEAR(out.e_R.y(), 0.0, 1e-12);
   EXPECT_NEAR(out.e_R.z(), 0.0, 1e-12);
   EXPECT_LT(out.tau_B.x(), 0.0);  // eq. 1.20: τ = −K_r e_R
+}
+
+// Given a drone tilted and flying fast exactly on its reference (no errors), then F_des is the
+// gravity compensation minus the twin's drag model at that velocity (eq. 1.16 with eq. 1.4–1.5),
+// and without drag compensation only gravity.
+TEST_P(PerAirframe, DragCompensationCancelsTheTwinsDrag) {
+  physics::RigidBodyState s = hover_at(Eigen::Vector3d(0.0, 0.0, 2.0));
+  s.v_WB_W = Eigen::Vector3d(1.0, -6.0, 2.0);
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1.0, 0.5, 0.0).normalized()));
+  PositionSetpoint sp;
+  sp.p_des_W = s.p_WB_W;
+  sp.v_des_W = s.v_WB_W;
+  GeometricControllerParams gains = gains_;
+  gains.max_tilt_rad = 1.5;  // keep the tilt limit out of the comparison
+  const Eigen::Vector3d gravity(0.0, 0.0, airframe_.mass_kg * physics::kGravityMps2);
+  const Eigen::Vector3d drag = physics::drag_force_W(airframe_, s.q_WB, s.v_WB_W);
+  ASSERT_GT(drag.norm(), 1e-3 * gravity.norm());  // the comparison must see the drag
+  ControlOutput out = GeometricController(airframe_, gains).update(s, sp, kDt);
+  EXPECT_LT((out.f_des_W - (gravity - drag)).norm(), 1e-12 * gravity.norm());
+  gains.drag_compensation = false;
+  out = GeometricController(airframe_, gains).update(s, sp, kDt);
+  EXPECT_LT((out.f_des_W - gravity).norm(), 1e-12 * gravity.norm());
 }
 
 // Given a heading reference turning at a constant rate, when the controller runs on a level,
