@@ -55,9 +55,9 @@ TEST_F(SceneRendererTest, DronePartsAppearWhereTheProjectionSays) {
   cam.target_W = scene.drone.p_WB_W;
   cam.fov_y_rad = 0.5;
 
-  // Given yaw 0 and yaw 90°, when rendered from above, then each rotor disc's centre shows its
+  // Given yaw 0, 0.5 rad (not a symmetry of the X-quad) and 90°, when rendered from above, then each rotor disc's centre shows its
   // spin colour, the body centre is body blue, and a point beside the drone is sky.
-  for (const double yaw : {0.0, M_PI / 2}) {
+  for (const double yaw : {0.0, 0.5, M_PI / 2}) {
     SCOPED_TRACE("yaw " + std::to_string(yaw));
     scene.drone.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
     const Image img = renderer_->render(scene, cam);
