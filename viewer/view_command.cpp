@@ -70,7 +70,8 @@ Eigen::Vector3d vec3(const std::vector<double>& v, const char* name) {
   return {v[0], v[1], v[2]};
 }
 
-// A scripted drop (physics/drop_scenario.h) simulated in the twin and recorded at every step.
+// A scripted drop (physics/drop_scenario.h, default DropSpec) simulated in the twin: run_drop's
+// loop with a recorder keeping every 5th physics step (10 ms at the default 2 ms step).
 viewer::EpisodeRecord simulate_drop(const physics::Airframe& airframe, double angle_rad) {
   physics::SceneParams scene;
   scene.plate_angle_rad = angle_rad;
