@@ -2,6 +2,7 @@
 perch_add_test(airframe_test SOURCES airframe_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(bullet_world_test SOURCES bullet_world_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(drag_model_test SOURCES drag_model_test.cpp LIBS perch_physics TIMEOUT 60)
+perch_add_test(drop_scenario_test SOURCES drop_scenario_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(dynamics_params_test SOURCES dynamics_params_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(landing_judge_test SOURCES landing_judge_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(observation_model_test SOURCES observation_model_test.cpp LIBS perch_physics TIMEOUT 60)
