@@ -257,28 +257,30 @@
     </data_reader>
 
     <!--
-      Episode stream (twin -> trainers): reliable, keep-all and deep, so a trainer that falls behind
-      slows the twins down (the writer blocks up to 5 s) instead of losing steps.
+      Episode stream (twin -> trainers): reliable, transient-local, the last 32768 samples (65 s of
+      2 ms steps). Transient-local because discovery is asymmetric: a volatile trainer that matches
+      a twin's writer a moment after the twin matched it would skip what was written in between
+      (the first steps of the first episode). A trainer more than 32768 samples behind loses the
+      oldest; the collector detects that as a gap and drops the episode (counted, logged).
     -->
     <data_writer profile_name="stream_writer">
       <topic>
         <historyQos>
-          <kind>KEEP_ALL</kind>
+          <kind>KEEP_LAST</kind>
+          <depth>32768</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>65536</max_samples>
+          <max_samples>32768</max_samples>
+          <max_samples_per_instance>32768</max_samples_per_instance>
           <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
           <kind>RELIABLE</kind>
-          <max_blocking_time>
-            <sec>5</sec>
-          </max_blocking_time>
         </reliability>
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
         <publishMode>
           <kind>SYNCHRONOUS</kind>
@@ -296,10 +298,12 @@
     <data_reader profile_name="stream_reader">
       <topic>
         <historyQos>
-          <kind>KEEP_ALL</kind>
+          <kind>KEEP_LAST</kind>
+          <depth>32768</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>65536</max_samples>
+          <max_samples>32768</max_samples>
+          <max_samples_per_instance>32768</max_samples_per_instance>
           <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -308,7 +312,7 @@
           <kind>RELIABLE</kind>
         </reliability>
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -1,7 +1,9 @@
 #include "twin/dds_waiter.h"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <stdexcept>
 
@@ -27,6 +29,7 @@ sigset_t shutdown_signals() {
 }  // namespace
 
 ShutdownSignal::ShutdownSignal() {
+  if (pipe2(wake_pipe_, O_CLOEXEC) != 0) throw std::runtime_error("cannot create the shutdown wake-up pipe");
   const sigset_t set = shutdown_signals();
   if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) {
     throw std::runtime_error("cannot block SIGINT/SIGTERM for the shutdown thread");
@@ -45,10 +48,15 @@ ShutdownSignal::ShutdownSignal() {
 ShutdownSignal::~ShutdownSignal() {
   pthread_kill(waiter_.native_handle(), SIGUSR2);
   waiter_.join();
+  close(wake_pipe_[0]);
+  close(wake_pipe_[1]);
 }
 
 void ShutdownSignal::request() {
-  requested_.store(true);
+  if (!requested_.exchange(true)) {
+    const char byte = 1;
+    (void)!write(wake_pipe_[1], &byte, 1);
+  }
   condition_.set_trigger_value(true);
 }
 

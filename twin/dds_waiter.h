@@ -31,8 +31,11 @@ class ShutdownSignal {
   [[nodiscard]] int signal_number() const { return signal_.load(); }
   /// Asks for shutdown from the program itself (e.g. a TwinControl SHUTDOWN).
   void request();
+  /// Becomes readable once shutdown is requested: for poll()-based loops (perch launch).
+  [[nodiscard]] int wake_fd() const { return wake_pipe_[0]; }
 
  private:
+  int wake_pipe_[2] = {-1, -1};
   eprosima::fastdds::dds::GuardCondition condition_;
   std::atomic<bool> requested_{false};
   std::atomic<int> signal_{0};

@@ -45,6 +45,15 @@ bool EpisodeStreamWriter::publish_end(EpisodeEventMsg& event) {
   return events_.write(event);
 }
 
+bool EpisodeStreamWriter::wait_delivered(std::chrono::milliseconds timeout) {
+  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+  const eprosima::fastrtps::Duration_t t(static_cast<int32_t>(s.count()),
+                                         static_cast<uint32_t>((timeout - s).count() * 1000000));
+  using eprosima::fastrtps::types::ReturnCode_t;
+  return steps_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK &&
+         events_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
+}
+
 namespace {
 
 template <std::size_t N>

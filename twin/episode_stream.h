@@ -6,6 +6,7 @@
 // and hands out each finished episode exactly once, with its steps 0..n-1 each exactly once and
 // in order; duplicates, gaps and malformed samples are rejected, logged and counted.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -38,8 +39,11 @@ class EpisodeStreamWriter {
   [[nodiscard]] bool publish_step(EpisodeStepMsg& step);
   /// EPISODE_FINISHED: `event` carries the outcome fields; kind, twin_ns and episode_id are set here.
   [[nodiscard]] bool publish_end(EpisodeEventMsg& event);
-  /// Trainers currently matched (steps writer).
-  [[nodiscard]] int matched_trainers() const { return steps_.matched_readers(); }
+  /// Blocks until every matched trainer acknowledged everything published (or `timeout`):
+  /// call before the participant goes away, or a sample still being repaired is lost.
+  [[nodiscard]] bool wait_delivered(std::chrono::milliseconds timeout);
+  /// Trainers currently matched on both the step and the event topic.
+  [[nodiscard]] int matched_trainers() const { return std::min(steps_.matched_readers(), events_.matched_readers()); }
 
  private:
   std::string twin_ns_;

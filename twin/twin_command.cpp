@@ -31,6 +31,9 @@ void setup(CLI::App& sub) {
   sub.add_option("--expect-readers", o->expected_readers,
                  "drone_state readers to wait for before an episode (2 with a policy)")
       ->capture_default_str();
+  sub.add_option("--expect-trainers", o->expected_trainers,
+                 "Episode-stream trainers to wait for before an episode")
+      ->capture_default_str();
   sub.add_option("--discovery-timeout", o->discovery_timeout_s, "Give up waiting for the set after this, s")
       ->capture_default_str();
   sub.add_option("--lockstep-timeout", o->lockstep_timeout_s, "Abort when a step's command takes longer, s")

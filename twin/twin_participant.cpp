@@ -36,6 +36,8 @@ void TwinParticipantOptions::validate() const {
   if (episodes < 0) bad("episodes must be >= 0, got " + std::to_string(episodes));
   if (!start_p_WB_W.allFinite()) bad("start position must be finite");
   if (expected_readers < 1) bad("expected readers must be >= 1, got " + std::to_string(expected_readers));
+  if (expected_trainers < 0) bad("expected trainers must be >= 0, got " + std::to_string(expected_trainers));
+  if (expected_trainers > 0 && !stream_episodes) bad("expected trainers need the episode stream (drop --no-stream)");
   if (!(discovery_timeout_s > 0)) bad("discovery timeout must be > 0 s, got " + std::to_string(discovery_timeout_s));
   if (!(lockstep_timeout_s > 0)) bad("lockstep timeout must be > 0 s, got " + std::to_string(lockstep_timeout_s));
   if (!(realtime_rate > 0 && realtime_rate <= 100)) bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
@@ -87,7 +89,15 @@ class TwinRunner {
     waiter_.attach(control_.data_condition());
     waiter_.attach(shutdown_.condition());
     rotor_count_ = twin_.nominal_airframe().rotors.size();
+    rtt_us_.reserve(static_cast<std::size_t>(o.physics.time_limit_s / o.physics.dt_s) + 16);
     command_ = twin_.rotor_speeds();
+  }
+
+  // Before the participant is destroyed: let trainers receive (and repair) the whole stream.
+  void flush_stream() {
+    if (stream_ && stream_->matched_trainers() > 0 && !stream_->wait_delivered(std::chrono::milliseconds(5000))) {
+      spdlog::warn("twin {}: episode stream not acknowledged by every trainer within 5 s", o_.ns);
+    }
   }
 
   int run(std::vector<TwinEpisodeSummary>* summaries) {
@@ -146,12 +156,15 @@ class TwinRunner {
     w.attach(commands_.events_condition());
     w.attach(shutdown_.condition());
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.discovery_timeout_s));
-    while (state_writer_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1) {
+    const auto trainers = [&] { return stream_ ? stream_->matched_trainers() : 0; };
+    while (state_writer_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1 ||
+           trainers() < o_.expected_trainers) {
       if (shutdown_.requested()) return false;
       if (Clock::now() > deadline) {
-        spdlog::error("twin {}: discovery timeout: {} of {} drone_state readers and {} rotor_command writers after {} s",
+        spdlog::error("twin {}: discovery timeout: {} of {} drone_state readers, {} rotor_command writers, {} of {} "
+                      "trainers after {} s",
                       o_.ns, state_writer_.matched_readers(), o_.expected_readers, commands_.matched_writers(),
-                      o_.discovery_timeout_s);
+                      trainers(), o_.expected_trainers, o_.discovery_timeout_s);
         return false;
       }
       state_writer_.events_condition().set_trigger_value(false);
@@ -373,10 +386,14 @@ class TwinRunner {
 
   int run_lockstep() {
     RotorCommandMsg cmd;
+    rtt_us_.clear();
+    const auto episode_start = Clock::now();
     for (;;) {
+      const auto t_out = Clock::now();
       publish_state(msg::TWIN_MODE_LOCKSTEP);
       switch (wait_command(twin_.step_index(), cmd)) {
         case Wait::kGot:
+          rtt_us_.push_back(std::chrono::duration<float, std::micro>(Clock::now() - t_out).count());
           break;
         case Wait::kTimeout:
           spdlog::error("twin {}: no rotor_command for step {} within {} s: aborting (is the control participant up?)",
@@ -393,10 +410,23 @@ class TwinRunner {
       record_step(&cmd);
       const physics::StepStatus st = twin_.step(command_);
       if (ended(st)) {
+        log_lockstep_timing(Clock::now() - episode_start);
         finish(outcome_of(st));
         return 0;
       }
     }
+  }
+
+  // One line the benchmark (tests/bench/dds_bench.cpp) parses: steps/s and the state → command
+  // round trip (publish of state k to the arrival of command k) percentiles.
+  void log_lockstep_timing(Clock::duration wall) {
+    if (rtt_us_.empty()) return;
+    std::vector<float> sorted = rtt_us_;
+    std::sort(sorted.begin(), sorted.end());
+    const auto pct = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+    const double seconds = std::chrono::duration<double>(wall).count();
+    spdlog::info("twin {}: lockstep timing: steps={} wall_s={:.4f} steps_per_s={:.1f} rtt_p50_us={:.2f} rtt_p99_us={:.2f}",
+                 o_.ns, rtt_us_.size(), seconds, static_cast<double>(rtt_us_.size()) / seconds, pct(0.50), pct(0.99));
   }
 
   // Real time: takes every fresh command, keeps the newest. Returns true if one was accepted.
@@ -530,6 +560,7 @@ class TwinRunner {
   DroneStateMsg state_msg_;
   EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
+  std::vector<float> rtt_us_;  // lockstep: state k out → command k in, µs, per step
   // Real time: newest accepted command and when it arrived.
   RotorCommandMsg last_cmd_;
   bool has_cmd_ = false;
@@ -542,7 +573,9 @@ int run_twin_participant(const TwinParticipantOptions& options, ShutdownSignal& 
                          std::vector<TwinEpisodeSummary>* summaries) {
   options.validate();
   TwinRunner runner(options, shutdown);
-  return runner.run(summaries);
+  const int rc = runner.run(summaries);
+  runner.flush_stream();
+  return rc;
 }
 
 }  // namespace perch::twin

@@ -45,6 +45,8 @@ struct TwinParticipantOptions {
   /// Before each self-driven episode, wait until this many readers have matched drone_state
   /// (the control participant, plus a policy when one is in the set), s.
   int expected_readers = 1;
+  /// ... and until this many trainers have matched the episode stream (0: do not wait).
+  int expected_trainers = 0;
   double discovery_timeout_s = 15.0; ///< give up (exit code 3) if they do not appear, s
   double lockstep_timeout_s = 10.0;  ///< lockstep: abort the episode if command k takes longer, s
 

@@ -1,5 +1,8 @@
 # tests for bench
-perch_add_benchmark(dds_bench SOURCES dds_bench.cpp LIBS perch_dds)
+perch_add_benchmark(dds_bench SOURCES dds_bench.cpp LIBS perch_participants)
+if(TARGET dds_bench)
+  add_dependencies(dds_bench perch)  # BM_DdsLockstepStep runs <build>/twin/perch
+endif()
 # TD3 update of perch's networks vs Eigen's GEMM (td3.cpp listed until perch_training has it).
 perch_add_benchmark(nn_bench SOURCES nn_bench.cpp ${PROJECT_SOURCE_DIR}/training/td3.cpp
                     LIBS perch_policy)

@@ -1,9 +1,15 @@
-// DDS benchmarks (design.md §9): a raw DDS ping-pong between two processes (the baseline: what
-// the transport and QoS cost on this machine) and BM_DdsLockstepStep, physics steps through the
-// twin and control participants in separate processes under lockstep.
+// DDS benchmarks (design.md §9):
+//   BM_InProcessStep     — baseline: one physics step + controller update in one process
+//                          (control/closed_loop.h), no DDS;
+//   BM_DdsPingPong       — baseline: a raw DDS ping-pong of the same two message types with the
+//                          same QoS between two processes (what transport + QoS cost here);
+//   BM_DdsLockstepStep   — physics steps/s through `perch twin` ↔ `perch control` in separate
+//                          processes under lockstep (the twin measures the state→command round
+//                          trip of every step and prints it; parsed here).
+// A summary after the table gives lockstep vs ping-pong and vs in-process.
 //
-//   build/tests/bench/dds_bench                     # both, with the table of counters
-//   build/tests/bench/dds_bench --benchmark_filter=PingPong
+//   build/tests/bench/dds_bench
+//   build/tests/bench/dds_bench --benchmark_filter=Lockstep
 //
 // The ping-pong peer is this binary itself, re-executed with --echo <domain> (it has its own
 // main for that reason).
@@ -20,15 +26,20 @@
 
 #include <benchmark/benchmark.h>
 
+#include "control/closed_loop.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
 #include "twin/dds_endpoint.h"
 #include "twin/dds_names.h"
+#include "twin/child_process.h"
 #include "twin/dds_waiter.h"
+#include "twin/twin_participant.h"
 
 namespace {
 
 using namespace std::chrono_literals;
+namespace control = perch::control;
+namespace physics = perch::physics;
 using perch::twin::DdsParticipant;
 using perch::twin::DdsReader;
 using perch::twin::DdsWaiter;
@@ -137,10 +148,75 @@ void BM_DdsPingPong(benchmark::State& bench) {
   int status = 0;
   waitpid(echo, &status, 0);
   bench.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(rtt_us.size()), benchmark::Counter::kIsRate);
+  double total_us = 0;
+  for (double v : rtt_us) total_us += v;
+  if (!rtt_us.empty()) g_pingpong_rate = 1e6 * static_cast<double>(rtt_us.size()) / total_us;
   bench.counters["rtt_p50_us"] = percentile(rtt_us, 0.50);
   bench.counters["rtt_p99_us"] = percentile(rtt_us, 0.99);
 }
 BENCHMARK(BM_DdsPingPong)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+
+double g_pingpong_rate = 0, g_lockstep_rate = 0, g_inprocess_rate = 0;
+
+void BM_InProcessStep(benchmark::State& bench) {
+  control::ClosedLoopOptions options;
+  options.physics_steps_per_policy_step = 1;
+  physics::TwinOptions twin_options;
+  twin_options.time_limit_s = 1e9;
+  control::ClosedLoop loop(physics::load_airframe_by_name("x500"), physics::SceneParams{},
+                           control::load_controller_params_by_name("x500"), options, twin_options);
+  physics::RigidBodyState s0;
+  s0.p_WB_W = {0.0, 0.0, 2.5};
+  loop.reset(s0);
+  control::PositionSetpoint sp;
+  sp.p_des_W = perch::twin::landing_point(loop.twin()) + Eigen::Vector3d(0.0, 0.0, 1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : bench) benchmark::DoNotOptimize(loop.step(sp));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bench.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
+  g_inprocess_rate = static_cast<double>(bench.iterations()) / seconds;
+}
+BENCHMARK(BM_InProcessStep)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->UseRealTime();
+
+// Reads "key=value" from the twin's timing line.
+double field(const std::string& log, const std::string& key) {
+  const auto at = log.rfind(key + "=");
+  if (at == std::string::npos) return 0.0;
+  return std::atof(log.c_str() + at + key.size() + 1);
+}
+
+std::string perch_binary() {
+  // The bench lives in <build>/tests/bench; perch in <build>/twin.
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string self(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
+  return self.substr(0, self.rfind("/tests/bench/")) + "/twin/perch";
+}
+
+// One lockstep episode of 10 s simulated time (5,000 steps), the control participant holding a
+// point 1 m above the landing point so nothing ends the episode early.
+void BM_DdsLockstepStep(benchmark::State& bench) {
+  const std::string domain = std::to_string(random_domain());
+  const std::string perch = perch_binary();
+  for (auto _ : bench) {
+    perch::twin::ChildProcess control({perch, "control", "--ns", kNs, "--domain", domain, "--goal-offset", "0,0,1"});
+    perch::twin::ChildProcess twin({perch, "twin", "--ns", kNs, "--domain", domain, "--episodes", "1",
+                                    "--time-limit", "10", "--no-stream"});
+    const auto rc = twin.wait_for(std::chrono::seconds(120));
+    const std::string log = twin.drain_output();
+    if (!rc || *rc != 0) {
+      bench.SkipWithError(("perch twin failed: " + log).c_str());
+      break;
+    }
+    const double wall = field(log, "wall_s");
+    bench.SetIterationTime(wall);
+    bench.counters["steps_per_s"] = field(log, "steps_per_s");
+    bench.counters["rtt_p50_us"] = field(log, "rtt_p50_us");
+    bench.counters["rtt_p99_us"] = field(log, "rtt_p99_us");
+    g_lockstep_rate = field(log, "steps_per_s");
+  }
+}
+BENCHMARK(BM_DdsLockstepStep)->Unit(benchmark::kMillisecond)->Iterations(1)->UseManualTime();
 
 }  // namespace
 
@@ -149,5 +225,9 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  std::printf("\nsummary: lockstep %.0f steps/s; ping-pong %.0f round trips/s; in-process %.0f steps/s\n",
+              g_lockstep_rate, g_pingpong_rate, g_inprocess_rate);
+  if (g_pingpong_rate > 0) std::printf("lockstep / ping-pong = %.2f\n", g_lockstep_rate / g_pingpong_rate);
+  if (g_inprocess_rate > 0) std::printf("lockstep / in-process = %.3f\n", g_lockstep_rate / g_inprocess_rate);
   return 0;
 }

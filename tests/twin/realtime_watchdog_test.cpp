@@ -1,0 +1,79 @@
+// Real-time clock and watchdog (design.md §6): killing the control participant puts the twin in
+// its safe state (TWIN_MODE_SAFE, a controlled descent) within the command timeout plus one
+// physics step and the DDS delivery; restarting control resumes normal flight.
+#include <gtest/gtest.h>
+
+#include "perch_msgs/DroneStatePubSubTypes.h"
+#include "tests/twin/participant_test_support.h"
+#include "twin/dds_convert.h"
+#include "twin/dds_endpoint.h"
+#include "twin/dds_waiter.h"
+#include "twin/dds_names.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+namespace msg = perch_msgs::msg::dds_;
+using Clock = std::chrono::steady_clock;
+
+// Newest drone state mode as the test sees it, and when it first saw a given mode.
+class ModeWatcher {
+ public:
+  explicit ModeWatcher(DdsParticipant& p) : reader_(p, set_topic("rtw", kDroneStateTopic), "telemetry_reader") {
+    waiter_.attach(reader_.data_condition());
+  }
+  /// Waits until a state with `mode` arrives; returns when it was seen, or nullopt on timeout.
+  std::optional<Clock::time_point> wait_mode(std::uint8_t mode, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    DroneStateMsg s;
+    while (Clock::now() < deadline) {
+      while (reader_.take(s) == TakeResult::kSample) {
+        last_ = s;
+        if (s.twin_mode() == mode) return Clock::now();
+      }
+      (void)waiter_.wait(20ms);
+    }
+    return std::nullopt;
+  }
+  const DroneStateMsg& last() const { return last_; }
+
+ private:
+  DdsReader<msg::DroneState_PubSubType> reader_;
+  DdsWaiter waiter_;
+  DroneStateMsg last_;
+};
+
+TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
+  constexpr double kCommandTimeoutS = 0.1;
+  DdsParticipant observer({test::test_domain_id(), "test_observer"});
+  ModeWatcher watcher(observer);
+  auto control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
+  auto twin = test::start_perch({"twin", "--ns", "rtw", "--clock", "realtime", "--episodes", "1",
+                                 "--start", "0,0,6", "--time-limit", "60", "--no-stream",
+                                 "--command-timeout", std::to_string(kCommandTimeoutS)});
+  ASSERT_TRUE(watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) << twin->drain_output();
+  // Fly normally for a moment, then crash the controller.
+  ASSERT_FALSE(watcher.wait_mode(msg::TWIN_MODE_SAFE, 500ms)) << "safe state while control is up";
+  const auto killed = Clock::now();
+  control->kill_now();
+  const auto safe = watcher.wait_mode(msg::TWIN_MODE_SAFE, 3s);
+  ASSERT_TRUE(safe.has_value()) << twin->drain_output();
+  const double trip_s = std::chrono::duration<double>(*safe - killed).count();
+  // Stated bound (docs/dds.md): command timeout + 50 ms (one step, delivery, scheduling).
+  EXPECT_LT(trip_s, kCommandTimeoutS + 0.05) << "watchdog tripped after " << trip_s << " s";
+  // Controlled descent: moving down, not falling.
+  ASSERT_TRUE(watcher.wait_mode(msg::TWIN_MODE_SAFE, 500ms));
+  EXPECT_LT(watcher.last().v_WB_W()[2], 0.0);
+  EXPECT_GT(watcher.last().v_WB_W()[2], -1.5);
+
+  control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
+  ASSERT_TRUE(watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) << control->drain_output();
+  twin->terminate();
+  const std::string log = twin->drain_output();
+  EXPECT_NE(log.find("safe state"), std::string::npos) << log;
+  EXPECT_NE(log.find("resumed"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace perch::twin
