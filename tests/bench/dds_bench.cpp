@@ -13,6 +13,7 @@
 //
 // The ping-pong peer is this binary itself, re-executed with --echo <domain> (it has its own
 // main for that reason).
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,6 +50,9 @@ using StatePST = perch_msgs::msg::dds_::DroneState_PubSubType;
 using CommandPST = perch_msgs::msg::dds_::RotorCommand_PubSubType;
 
 constexpr const char* kNs = "bench";
+
+// Rates measured in this run, for the summary printed after the table.
+double g_pingpong_rate = 0, g_lockstep_rate = 0, g_inprocess_rate = 0;
 
 // The echo peer: answers every DroneState_ of step k with a RotorCommand_ of step k, until a
 // state with step == UINT64_MAX arrives.
@@ -144,9 +148,15 @@ void BM_DdsPingPong(benchmark::State& bench) {
     }
     state.step(UINT64_MAX);
     (void)states.write(state);
+    (void)states.raw().wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
+  // The echo ends on the stop sample; if it was lost, do not wait for its 10 s timeout.
   int status = 0;
-  waitpid(echo, &status, 0);
+  for (int i = 0; i < 200 && waitpid(echo, &status, WNOHANG) == 0; ++i) usleep(10000);
+  if (waitpid(echo, &status, WNOHANG) == 0) {
+    kill(echo, SIGKILL);
+    waitpid(echo, &status, 0);
+  }
   bench.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(rtt_us.size()), benchmark::Counter::kIsRate);
   double total_us = 0;
   for (double v : rtt_us) total_us += v;
@@ -156,7 +166,6 @@ void BM_DdsPingPong(benchmark::State& bench) {
 }
 BENCHMARK(BM_DdsPingPong)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 
-double g_pingpong_rate = 0, g_lockstep_rate = 0, g_inprocess_rate = 0;
 
 void BM_InProcessStep(benchmark::State& bench) {
   control::ClosedLoopOptions options;
