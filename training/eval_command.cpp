@@ -47,11 +47,14 @@ std::vector<double> parse_angles(const std::string& text) {
   return out;
 }
 
-// The task config that trained these weights: --config, else the run's config.toml beside or above
-// the weights file (RUN/final/actor.pnw), else the default.
+// The task config that trained these weights: --config, else NAME.config.toml beside NAME.pnw, else
+// the run's config.toml beside or above the weights file (RUN/final/actor.pnw), else the default.
 TaskConfig task_for(const EvalOptions& o) {
   if (!o.config.empty()) return load_training_config(o.config).task;
   const fs::path w = fs::absolute(o.weights);
+  // A shipped model: policy/models/NAME.pnw beside NAME.config.toml.
+  const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
+  if (fs::exists(beside)) return load_training_config(beside).task;
   for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
     if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml").task;
     if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml").task;

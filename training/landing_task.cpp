@@ -37,9 +37,7 @@ physics::DynamicsParams dynamics_from_vector(const Eigen::VectorXd& v) {
 }  // namespace
 
 std::vector<double> benchmark_angles() {
-  std::vector<double> angles;
-  for (int i = 0; i <= 6; ++i) angles.push_back(i * M_PI / 16.0);
-  return angles;
+  return {0.0, M_PI / 16.0, M_PI / 8.0, 3.0 * M_PI / 16.0, M_PI / 4.0, 5.0 * M_PI / 16.0, M_PI / 3.0};
 }
 
 LandingTask::LandingTask(const TaskConfig& task, Mode mode)

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_task.h"
 #include "training/run_directory.h"
@@ -54,6 +55,25 @@ struct TrainOptions {
   bool quiet = false;
 };
 
+// Reads a checkpoint's six networks into the learner. Copies into the existing parameter vectors
+// (a copy assignment keeps their buffers, which the layers view) instead of Td3::load, whose
+// `net.params() = decode_weights(...)` move-assigns a new buffer and leaves those views dangling
+// (reported to the NN engineer; the crash showed up on the first update after a resume).
+void load_checkpoint(Td3& td3, const fs::path& dir) {
+  const std::pair<const char*, perch::policy::Network<float>*> nets[] = {
+      {"actor.pnw", &td3.actor()},               {"critic1.pnw", &td3.critic1()},
+      {"critic2.pnw", &td3.critic2()},           {"actor_target.pnw", &td3.actor_target()},
+      {"critic1_target.pnw", &td3.critic1_target()}, {"critic2_target.pnw", &td3.critic2_target()}};
+  for (const auto& [file, net] : nets) {
+    perch::policy::NetworkSpec spec;
+    const perch::policy::Vec<float> params = perch::policy::read_weights(dir / file, spec);
+    if (!(spec == net->spec()) || params.size() != net->params().size()) {
+      throw std::runtime_error("checkpoint " + (dir / file).string() + ": network shape differs from the run's config");
+    }
+    net->params() = params;
+  }
+}
+
 std::string command_line(const TrainOptions& o) {
   std::ostringstream os;
   os << "perch train";
@@ -92,7 +112,7 @@ void run_train(const TrainOptions& o) {
   CheckpointState state;
   fs::path ckpt;
   if (resuming && run->latest_checkpoint(ckpt, state)) {
-    trainer.td3().load(ckpt);
+    load_checkpoint(trainer.td3(), ckpt);
     trainer.restore(state.updates, state.env_steps, state.parameter_noise_sigma);
     std::printf("resumed %s at %lld updates\n", ckpt.string().c_str(), static_cast<long long>(state.updates));
   }

@@ -84,6 +84,8 @@ void Trainer::publish_snapshot() {
 void Trainer::restore(std::int64_t updates, std::int64_t env_steps, double parameter_noise_sigma) {
   status_.updates = updates;
   status_.env_steps = env_steps;
+  resume_updates_ = updates;
+  resume_env_steps_ = env_steps;
   sigma_ = parameter_noise_sigma;
   publish_snapshot();
 }
@@ -178,9 +180,11 @@ void Trainer::learn_step(std::mt19937_64& rng) {
 void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
                   std::int64_t every_updates, const std::function<void(const TrainerStatus&)>& every) {
   const auto stopped = [&] { return stop != nullptr && stop->load(); };
+  // Counted from the restore point: a resumed run has an empty R and warms it up again.
   const auto allowed_env_steps = [&](std::int64_t updates) {
-    return config_.schedule.warmup_env_steps +
-           static_cast<std::int64_t>(config_.schedule.env_steps_per_update * static_cast<double>(updates));
+    return resume_env_steps_ + config_.schedule.warmup_env_steps +
+           static_cast<std::int64_t>(config_.schedule.env_steps_per_update *
+                                     static_cast<double>(updates - resume_updates_));
   };
   const auto report = [&] {
     if (n_updates_acc_ == 0) return;  // nothing new since the last report

@@ -95,6 +95,7 @@ class Trainer {
   // Accumulators between callbacks.
   double sum_critic_loss_ = 0.0, sum_q_ = 0.0;
   std::int64_t n_updates_acc_ = 0, bc_active_acc_ = 0, bc_total_acc_ = 0;
+  std::int64_t resume_updates_ = 0, resume_env_steps_ = 0;  // counters at restore()
   std::deque<bool> recent_goal_;  // goal reached, last 100 training episodes
 };
 
