@@ -47,25 +47,10 @@ std::vector<double> parse_angles(const std::string& text) {
   return out;
 }
 
-// The task config that trained these weights: --config, else NAME.config.toml beside NAME.pnw, else
-// the run's config.toml beside or above the weights file (RUN/final/actor.pnw), else the default.
-TaskConfig task_for(const EvalOptions& o) {
-  if (!o.config.empty()) return load_training_config(o.config).task;
-  const fs::path w = fs::absolute(o.weights);
-  // A shipped model: policy/models/NAME.pnw beside NAME.config.toml.
-  const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
-  if (fs::exists(beside)) return load_training_config(beside).task;
-  for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
-    if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml").task;
-    if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml").task;
-  }
-  return TaskConfig{};
-}
-
 void run_eval(const EvalOptions& o) {
   ActorSnapshot actor;
   actor.params = perch::policy::read_weights(o.weights, actor.spec);
-  TaskConfig task = task_for(o);
+  TaskConfig task = task_config_for_weights(o.weights, o.config);
   // The benchmark's tolerances are the contract, whatever the training config tightened.
   task.tolerance = GoalTolerance{};
   if (o.randomize) task.randomize_dynamics = true;

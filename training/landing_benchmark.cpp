@@ -14,24 +14,22 @@ namespace {
 
 constexpr int kOutcomes = static_cast<int>(physics::Outcome::kTimeout) + 1;
 
-struct EpisodeResult {
-  bool goal_reached = false;
-  physics::JudgeReport report;
-  double min_ratio = 0.0;
-};
+}  // namespace
 
-EpisodeResult run_one(LandingTask& task, const TaskConfig& config, const ActorSnapshot& actor,
-                      double angle, std::uint64_t seed) {
+BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& config, const ActorSnapshot& actor,
+                                       double angle, std::uint64_t seed, const BenchmarkObserver& observer) {
   std::mt19937_64 rng(seed);
   const EpisodeStart start = task.sample_start(rng, angle);
   ActorRunner runner(actor, ExplorationNoise{}, rng);
   task.reset(start);
-  EpisodeResult r;
+  if (observer) observer(task);
+  BenchmarkEpisode r;
   r.min_ratio = goal_distance_ratio(task.achieved_goal(), start.goal, config.tolerance);
   Eigen::VectorXd obs(task.spec().obs_dim);
   for (int t = 0; t < task.max_steps(); ++t) {
     task.spec().observe(task.features(), start.goal, obs);
     const StepStatus status = task.step(runner.act(start.goal, obs, rng));
+    if (observer) observer(task);
     // The goal counts only while flying (before the first contact).
     if (!task.camera_touched() && !task.twin().judge().touched_down) {
       const double ratio = goal_distance_ratio(task.achieved_goal(), start.goal, config.tolerance);
@@ -44,7 +42,18 @@ EpisodeResult run_one(LandingTask& task, const TaskConfig& config, const ActorSn
   return r;
 }
 
-}  // namespace
+TaskConfig task_config_for_weights(const std::filesystem::path& weights, const std::filesystem::path& config_override) {
+  namespace fs = std::filesystem;
+  if (!config_override.empty()) return load_training_config(config_override).task;
+  const fs::path w = fs::absolute(weights);
+  const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
+  if (fs::exists(beside)) return load_training_config(beside).task;
+  for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
+    if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml").task;
+    if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml").task;
+  }
+  return TaskConfig{};
+}
 
 std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,
                                        const BenchmarkOptions& options) {
@@ -52,13 +61,13 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
   const int threads = std::max(1, std::min(options.threads, 2));
   std::vector<AngleResult> results;
   for (std::size_t j = 0; j < angles.size(); ++j) {
-    std::vector<EpisodeResult> episodes(static_cast<std::size_t>(options.episodes));
+    std::vector<BenchmarkEpisode> episodes(static_cast<std::size_t>(options.episodes));
     // Episodes are independent (own seed, own twin per thread): split them over the threads.
     const auto work = [&](int part) {
       LandingTask env(task, LandingTask::Mode::kBenchmark);
       for (int i = part; i < options.episodes; i += threads) {
         episodes[static_cast<std::size_t>(i)] =
-            run_one(env, task, actor, angles[j], options.seed + 1000 * j + static_cast<std::uint64_t>(i));
+            run_benchmark_episode(env, task, actor, angles[j], options.seed + 1000 * j + static_cast<std::uint64_t>(i));
       }
     };
     std::vector<std::thread> pool;
@@ -72,7 +81,7 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
     a.outcome_counts.assign(kOutcomes, 0);
     int reached = 0, landed = 0, both = 0;
     double speed = 0.0, tilt = 0.0, ratio = 0.0;
-    for (const EpisodeResult& e : episodes) {
+    for (const BenchmarkEpisode& e : episodes) {
       const bool is_landed = e.report.outcome == physics::Outcome::kLanded;
       reached += e.goal_reached;
       landed += is_landed;

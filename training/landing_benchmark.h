@@ -6,9 +6,13 @@
 // touchdown speed and tilt error.
 
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "physics/landing_judge.h"
+#include "training/landing_task.h"
 #include "training/rollout.h"
 #include "training/training_config.h"
 
@@ -33,6 +37,27 @@ struct BenchmarkOptions {
   std::uint64_t seed = 20260101;   ///< episode i of angle j uses seed + 1000·j + i
   int threads = 2;                 ///< episodes split over this many threads (1 or 2)
 };
+
+/// One benchmark episode: how close it came to the goal and what the judge said.
+struct BenchmarkEpisode {
+  bool goal_reached = false;     ///< sparse goal hit at some step before the first contact
+  physics::JudgeReport report;   ///< the twin's landing judge at the end
+  double min_ratio = 0.0;        ///< min over steps of max_k |k_g − k|/ε_k
+};
+
+/// Called after the reset and after every policy step (e.g. to record the episode for the viewer).
+using BenchmarkObserver = std::function<void(const LandingTask& task)>;
+
+/// Runs one benchmark episode on `task` (Mode::kBenchmark) from the start drawn with `seed`.
+[[nodiscard]] BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& config,
+                                                     const ActorSnapshot& actor, double angle_rad,
+                                                     std::uint64_t seed, const BenchmarkObserver& observer = {});
+
+/// The task config that trained a weights file: `config_override` if given, else NAME.config.toml
+/// beside NAME.pnw (a shipped model), else the run's config.toml beside or above the weights file
+/// (RUN/final/actor.pnw), else the defaults.
+[[nodiscard]] TaskConfig task_config_for_weights(const std::filesystem::path& weights,
+                                                 const std::filesystem::path& config_override = {});
 
 /// Runs the benchmark for an actor under the task config (randomize_dynamics as configured).
 [[nodiscard]] std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,

@@ -71,4 +71,17 @@ std::vector<std::size_t> filmstrip_steps(const EpisodeRecord& e, int count) {
   return out;
 }
 
+Image render_filmstrip(const EpisodeRecord& episode, const physics::Airframe& airframe,
+                       const RendererParams& frame_params, const CameraOverride& camera, int count,
+                       const FilmstripParams& params) {
+  EpisodeView view(episode, airframe, frame_params, camera);
+  std::vector<Image> frames;
+  std::vector<std::string> labels;
+  for (const std::size_t k : filmstrip_steps(episode, count)) {
+    frames.push_back(view.render_step(k));
+    labels.push_back(view.label(k));
+  }
+  return make_filmstrip(frames, labels, params);
+}
+
 }  // namespace perch::viewer

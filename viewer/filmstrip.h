@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "physics/airframe.h"
 #include "viewer/episode_file.h"
+#include "viewer/episode_view.h"
 #include "viewer/image.h"
 
 namespace perch::viewer {
@@ -28,5 +30,11 @@ struct FilmstripParams {
 /// the touchdown step (if any) replacing the nearest one; sorted, without duplicates (so fewer than
 /// `count` for very short episodes). Throws std::invalid_argument for count < 1.
 [[nodiscard]] std::vector<std::size_t> filmstrip_steps(const EpisodeRecord& episode, int count);
+
+/// Renders the `count` frames of filmstrip_steps(episode, count) at `frame_params` size, labelled
+/// by EpisodeView::label, and lays them out with make_filmstrip.
+[[nodiscard]] Image render_filmstrip(const EpisodeRecord& episode, const physics::Airframe& airframe,
+                                     const RendererParams& frame_params, const CameraOverride& camera,
+                                     int count, const FilmstripParams& params = {});
 
 }  // namespace perch::viewer

@@ -239,18 +239,12 @@ void run_view(const ViewOptions& o) {
   }
   if (filmstrip) {
     // Half-size frames keep an 8-frame sheet near 1300 px wide at the default 640×480.
-    viewer::EpisodeView view(episode, airframe, {std::max(16, o.width / 2), std::max(16, o.height / 2), o.msaa},
-                             camera);
-    std::vector<viewer::Image> frames;
-    std::vector<std::string> labels;
-    for (const std::size_t k : viewer::filmstrip_steps(episode, o.frames)) {
-      frames.push_back(view.render_step(k));
-      labels.push_back(view.label(k));
-    }
     viewer::FilmstripParams fp;
     fp.columns = o.columns;
     fp.label_scale = o.width >= 640 ? 2 : 1;
-    write(viewer::make_filmstrip(frames, labels, fp), out / "filmstrip.png");
+    write(viewer::render_filmstrip(episode, airframe, {std::max(16, o.width / 2), std::max(16, o.height / 2), o.msaa},
+                                   camera, o.frames, fp),
+          out / "filmstrip.png");
   }
   if (o.animation) {
     // Real time at animation_fps: one frame per 1/fps s of episode time, at most kMaxFrames

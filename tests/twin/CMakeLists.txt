@@ -7,3 +7,13 @@ perch_add_test(realtime_watchdog_test SOURCES realtime_watchdog_test.cpp LIBS pe
 add_dependencies(realtime_watchdog_test perch)
 perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_participants TIMEOUT 90)
 add_dependencies(launch_command_test perch)
+
+# `perch demo` (the README's main job) end to end: the shipped policy flies its default approach,
+# the judge's verdict is printed and the episode file and both pictures are written. The outcome
+# itself is the policy's business (docs/results.md); the test checks the wiring.
+add_test(NAME perch_demo_smoke
+         COMMAND ${CMAKE_COMMAND} -E env
+                 sh -c "rm -rf demo_smoke && $<TARGET_FILE:perch> demo --out demo_smoke && test -s demo_smoke/episode.json && test -s demo_smoke/touchdown.png && test -s demo_smoke/filmstrip.png")
+set_tests_properties(perch_demo_smoke PROPERTIES TIMEOUT 60)
+add_test(NAME perch_demo_bad_angle COMMAND perch demo --angle 2.0 --no-render --out demo_bad)
+set_tests_properties(perch_demo_bad_angle PROPERTIES PASS_REGULAR_EXPRESSION "--angle must be in \\[0, pi/2\\) rad, got 2")
