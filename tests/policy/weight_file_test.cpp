@@ -56,6 +56,14 @@ TEST(WeightFile, RoundTripThroughAFile) {
   save_weights(a, path);
   load_weights(path, b);
   EXPECT_EQ(a.params(), b.params());
+  // The loaded network computes with the loaded weights (its layers view the params buffer; a
+  // load that swapped the buffer out from under them once left them on the old, freed one).
+  const NetworkSpec& s = a.spec();
+  Mat<float> x = Mat<float>::Random(s.step_input_dim, s.window), late(s.late_input_dim, 1);
+  Mat<float> ya(s.output_dim, 1), yb(s.output_dim, 1);
+  a.forward(x, late, 1, ya);
+  b.forward(x, late, 1, yb);
+  EXPECT_EQ(ya, yb);
   NetworkSpec spec;
   EXPECT_EQ(read_weights(path, spec), a.params());
   EXPECT_EQ(spec, a.spec());
