@@ -51,6 +51,9 @@ struct Trainer::Shared {
   std::atomic<std::int64_t> updates{0};
   std::atomic<double> sigma{0.0};
   std::atomic<bool> done{false};
+  // The learner's replay buffer is empty (a resumed run starts with an empty R): collect even
+  // when the step budget says the rollouts are ahead, or both threads would wait for each other.
+  std::atomic<bool> replay_empty{false};
 };
 
 Trainer::Trainer(const TrainingConfig& config, EnvFactory make_env)
@@ -234,7 +237,8 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
         std::unique_lock<std::mutex> lock(sh.mutex);
         // Run up to one episode ahead of the learner so it rarely waits for data.
         sh.cv.wait(lock, [&] {
-          return sh.done || sh.env_steps < allowed_env_steps(sh.updates) + rollout_env->max_steps();
+          return sh.done || sh.replay_empty ||
+                 sh.env_steps < allowed_env_steps(sh.updates) + rollout_env->max_steps();
         });
         if (sh.done) break;
       }
@@ -262,7 +266,9 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
         sh.finished.pop_front();
         add_episode(std::move(r));
       }
+      sh.replay_empty = replay_.size() == 0;
     }
+    if (sh.replay_empty) sh.cv.notify_all();
     if (replay_.size() == 0 || status_.env_steps < allowed_env_steps(status_.updates)) continue;
     learn_step(rng_);
     sh.updates = status_.updates;

@@ -5,6 +5,8 @@ perch_add_test(twin_participant_test SOURCES twin_participant_test.cpp LIBS perc
 add_dependencies(twin_participant_test perch)
 perch_add_test(realtime_watchdog_test SOURCES realtime_watchdog_test.cpp LIBS perch_participants TIMEOUT 90)
 add_dependencies(realtime_watchdog_test perch)
+# Wall-clock watchdog: run alone, so a neighbouring multi-process test cannot starve its processes.
+set_tests_properties(realtime_watchdog_test PROPERTIES RUN_SERIAL TRUE)
 perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_participants TIMEOUT 90)
 add_dependencies(launch_command_test perch)
 
