@@ -67,7 +67,9 @@ TEST(ClosedLoop, PolicyRateAndHeldSetpoint) {
     EXPECT_EQ(r.action, clip_action(wiggle(r.state, r.time_s)));
     const PositionSetpoint sp = action_to_setpoint(r.action, r.state, options.action);
     EXPECT_EQ(r.setpoint.p_des_W, sp.p_des_W);
-    if (k > 0) EXPECT_EQ(r.state.p_WB_W, records[k - 1].next_state.p_WB_W);
+    if (k > 0) {
+      EXPECT_EQ(r.state.p_WB_W, records[k - 1].next_state.p_WB_W);
+    }
   }
   EXPECT_NEAR(loop.twin().time_s(), 1.0, 1e-12);
 }

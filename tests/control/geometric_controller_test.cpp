@@ -228,7 +228,9 @@ TEST_P(PerAirframe, HoverHoldWithinOneCentimetreAfterThreeSeconds) {
   const int n3 = static_cast<int>(std::lround(3.0 / kDt));
   for (int k = 0; k < 2 * n3; ++k) {
     const PolicyStepRecord r = loop.step(sp);
-    if (k >= n3) ASSERT_LT((r.next_state.p_WB_W - sp.p_des_W).norm(), 0.01) << "t = " << (k + 1) * kDt;
+    if (k >= n3) {
+      ASSERT_LT((r.next_state.p_WB_W - sp.p_des_W).norm(), 0.01) << "t = " << (k + 1) * kDt;
+    }
   }
 }
 
