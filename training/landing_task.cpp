@@ -52,6 +52,10 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   controller_params_.validate("landing task controller");
   action_params_.scale_m = task.action_scale_m;
   control::validate(action_params_);
+  demonstrator_ = control::Demonstrator(direct_demonstrator_params(), action_params_);
+  for (const physics::FootSpec& foot : airframe_.feet) {
+    feet_half_span_m_ = std::max(feet_half_span_m_, std::abs(foot.p_BF_B.y()));
+  }
   physics_steps_per_action_ =
       std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
   max_steps_ = std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)));
@@ -138,6 +142,12 @@ void LandingTask::reset(const EpisodeStart& start) {
   p_start_W_ = s0.p_WB_W;
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
   camera_touched_ = false;
+  // The demonstrator's target: above the goal, high enough that level feet clear the inclined
+  // plate. A direct demonstrator draws nothing from the generator.
+  std::mt19937_64 no_draws;
+  demonstrator_.reset(goal_.segment<3>(GoalLayout::kPosition) +
+                          Eigen::Vector3d(0, 0, task_.demo_hover_above_m + feet_half_span_m_ * std::tan(angle_rad_)),
+                      no_draws);
 }
 
 bool LandingTask::in_forbidden_sphere(const Eigen::Vector3d& p_W) const {
@@ -175,19 +185,12 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
 }
 
 Eigen::VectorXd LandingTask::demonstrator_action() {
-  // A stable, non-optimized demonstrator (design.md §4): steer the position error toward a point
-  // above the goal, high enough that level feet clear the inclined plate, ignoring the tilt,
-  // velocity and rate goals. At angle 0 it reaches the goal; elsewhere it hovers near it.
-  const physics::RigidBodyState& s = twin_->state();
-  double half_span = 0.0;
-  for (const physics::FootSpec& foot : airframe_.feet) half_span = std::max(half_span, std::abs(foot.p_BF_B.y()));
-  const Eigen::Vector3d target = goal_.segment<3>(GoalLayout::kPosition) +
-                                 Eigen::Vector3d(0, 0, task_.demo_hover_above_m + half_span * std::tan(angle_rad_));
-  const Eigen::Vector3d e_p = s.p_WB_W - target;
-  Eigen::VectorXd a(2);
-  a << e_p.y() / action_params_.scale_m, e_p.z() / action_params_.scale_m;
-  // A gentle demonstrator: at most half the action range.
-  return a.cwiseMax(-0.5).cwiseMin(0.5);
+  // A stable, non-optimized demonstrator (design.md §4, control/demonstrator.h): steer the position
+  // error toward the point above the goal set in reset(), ignoring the tilt, velocity and rate
+  // goals. At angle 0 it reaches the goal; elsewhere it hovers near it. A gentle one: at most half
+  // the action range.
+  const Eigen::Vector2d a = demonstrator_.act(twin_->state()).cwiseMax(-0.5).cwiseMin(0.5);
+  return Eigen::VectorXd(a);
 }
 
 Eigen::VectorXd LandingTask::features() const {

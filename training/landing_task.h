@@ -21,6 +21,7 @@
 #include <memory>
 #include <random>
 
+#include "control/demonstrator.h"
 #include "control/geometric_controller.h"
 #include "control/policy_action.h"
 #include "physics/airframe.h"
@@ -68,6 +69,12 @@ class LandingTask final : public GoalEnv {
 
  private:
   [[nodiscard]] bool in_forbidden_sphere(const Eigen::Vector3d& p_W) const;
+  [[nodiscard]] static control::DemonstratorParams direct_demonstrator_params() {
+    control::DemonstratorParams p;
+    p.kind = control::DemonstratorParams::Kind::kDirect;
+    p.gain = 1.0;
+    return p;
+  }
 
   TaskConfig task_;
   Mode mode_;
@@ -77,6 +84,9 @@ class LandingTask final : public GoalEnv {
   control::PolicyActionParams action_params_;
   std::unique_ptr<physics::Twin> twin_;
   std::unique_ptr<control::GeometricController> controller_;
+  /// control's direct demonstrator, aimed each episode at a point above the goal (reset()).
+  control::Demonstrator demonstrator_{direct_demonstrator_params()};
+  double feet_half_span_m_ = 0.0;  // largest |y| of a foot in B, m
   physics::RandomizationRanges ranges_;
   int physics_steps_per_action_ = 1;
   int max_steps_ = 1;
