@@ -152,6 +152,24 @@ void Trainer::add_episode(RolloutResult result) {
   (void)replay_.add(std::move(result.episode));
 }
 
+void Trainer::add_external_episode(Episode episode, bool goal_reached) {
+  add_episode(RolloutResult{std::move(episode), goal_reached});
+}
+
+std::int64_t Trainer::update_external(std::int64_t n) {
+  std::int64_t done = 0;
+  for (; done < n && replay_.size() > 0; ++done) {
+    learn_step(rng_);
+    if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
+    if (status_.updates % 100 == 0) adapt_parameter_noise();
+  }
+  status_.parameter_noise_sigma = sigma_;
+  status_.recent_goal_rate = recent_goal_.empty()
+      ? 0.0
+      : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
+  return done;
+}
+
 void Trainer::adapt_parameter_noise() {
   // eq. B.1–B.2: measure the action distance of a perturbed actor on replay states, adapt σ.
   if (!config_.exploration.parameter_noise || replay_.size() == 0) return;

@@ -61,6 +61,14 @@ class Trainer {
   void run(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
            const std::function<void(const TrainerStatus&)>& every);
 
+  /// Episodes flown elsewhere (twin/dds_train.h: twin sets over DDS; TD3 is off-policy): stores
+  /// one in R as a training episode, counted in env_steps, episodes and the recent goal rate.
+  void add_external_episode(Episode episode, bool goal_reached);
+  /// Up to `n` updates on R (and R_D) exactly as run() does them (snapshot every policy_delay,
+  /// parameter noise adapted every 100 updates), without collecting anything. Does nothing while
+  /// R is empty. Returns the updates done.
+  std::int64_t update_external(std::int64_t n);
+
   [[nodiscard]] ActorSnapshot snapshot() const;
   [[nodiscard]] Td3& td3() { return *td3_; }
   [[nodiscard]] const TrainerStatus& status() const { return status_; }
