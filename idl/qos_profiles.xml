@@ -214,6 +214,54 @@
     </data_reader>
 
     <!--
+      PX4 (the real-drone bridge, docs/px4.md). PX4's uxrce_dds_client creates its writers
+      (fmu/out/*) best effort, transient-local, keep last, and its readers (fmu/in/*) best effort,
+      volatile, keep last, all with DDS's default liveliness (infinite lease). A reader that asks for
+      a finite liveliness lease (telemetry_reader's 0.5 s) does not match such a writer, so the
+      bridge reads PX4's topics with px4_reader (no lease asked). px4_writer mirrors PX4's writers
+      (the tests' fake PX4 uses it); the bridge writes fmu/in/* with telemetry_writer (volatile,
+      best effort: compatible with PX4's readers).
+    -->
+    <data_writer profile_name="px4_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="px4_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>8</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!--
       Latched: landing goal, twin control, policy weights. Reliable, transient-local, the last
       sample kept, so a participant that (re)starts late still receives the current one.
     -->
