@@ -20,10 +20,11 @@ add_library(perch_dds STATIC
   dds_convert.cpp
   dds_waiter.cpp
   episode_stream.cpp
+  policy_weights_message.cpp
 )
 target_include_directories(perch_dds PUBLIC ${PERCH_SOURCE_DIR})
 target_compile_definitions(perch_dds PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE_DIR}")
-target_link_libraries(perch_dds PUBLIC perch_idl perch_control spdlog::spdlog Threads::Threads)
+target_link_libraries(perch_dds PUBLIC perch_idl perch_control perch_policy spdlog::spdlog Threads::Threads)
 
 # The participants (twin, control, policy): DDS glue around the algorithm libraries.
 add_library(perch_participants STATIC
@@ -33,3 +34,12 @@ add_library(perch_participants STATIC
 )
 target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control)
 target_link_libraries(perch PRIVATE perch_participants)
+
+# The DDS trainer (`perch train-dds`, dds_train.h): episode stream → replay rows → TD3 updates →
+# weights on rt/perch/policy_weights. DDS glue around perch_training, which stays DDS-free.
+add_library(perch_dds_train STATIC
+  dds_episode_source.cpp
+  dds_train.cpp
+)
+target_link_libraries(perch_dds_train PUBLIC perch_dds perch_training)
+target_link_libraries(perch PRIVATE perch_dds_train)

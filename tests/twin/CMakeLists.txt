@@ -1,5 +1,6 @@
 # tests for twin: DDS names, episode streaming, participants across processes (budget ≤ 120 s).
 perch_add_test(dds_names_test SOURCES dds_names_test.cpp LIBS perch_dds TIMEOUT 30)
+perch_add_test(policy_weights_message_test SOURCES policy_weights_message_test.cpp LIBS perch_dds TIMEOUT 30)
 perch_add_test(episode_stream_test SOURCES episode_stream_test.cpp LIBS perch_dds TIMEOUT 60)
 perch_add_test(twin_participant_test SOURCES twin_participant_test.cpp LIBS perch_participants TIMEOUT 120)
 add_dependencies(twin_participant_test perch)
@@ -19,3 +20,6 @@ add_test(NAME perch_demo_smoke
 set_tests_properties(perch_demo_smoke PROPERTIES TIMEOUT 60)
 add_test(NAME perch_demo_bad_angle COMMAND perch demo --angle 2.0 --no-render --out demo_bad)
 set_tests_properties(perch_demo_bad_angle PROPERTIES PASS_REGULAR_EXPRESSION "--angle must be in \\[0, pi/2\\) rad, got 2")
+# The DDS trainer: episode source unit tests, and two twin sets → trainer → weights end to end.
+perch_add_test(dds_train_test SOURCES dds_train_test.cpp LIBS perch_dds_train perch_participants TIMEOUT 60)
+add_dependencies(dds_train_test perch)
