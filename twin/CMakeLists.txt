@@ -31,8 +31,10 @@ add_library(perch_participants STATIC
   child_process.cpp
   control_participant.cpp
   twin_participant.cpp
+  policy_participant.cpp
+  landing_task_episode.cpp
 )
-target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control)
+target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control perch_training)
 target_link_libraries(perch PRIVATE perch_participants)
 
 # The DDS trainer (`perch train-dds`, dds_train.h): episode stream → replay rows → TD3 updates →

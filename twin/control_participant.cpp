@@ -1,6 +1,7 @@
 #include "twin/control_participant.h"
 
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <optional>
@@ -32,9 +33,21 @@ void ControlParticipantOptions::validate() const {
   if (!(dt_s > 0)) bad("dt must be > 0 s, got " + std::to_string(dt_s));
   if (!goal_offset_W.allFinite()) bad("goal offset must be finite");
   if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
+  if (max_tilt_rad && !(*max_tilt_rad > 0 && *max_tilt_rad < M_PI / 2))
+    bad("max tilt must be in (0, pi/2) rad, got " + std::to_string(*max_tilt_rad));
 }
 
 namespace {
+
+// The airframe's gains, with the task's tilt limit if one is given (as LandingTask does).
+control::GeometricControllerParams controller_params(const ControlParticipantOptions& o) {
+  control::GeometricControllerParams p = control::load_controller_params_by_name(o.airframe);
+  if (o.max_tilt_rad) {
+    p.max_tilt_rad = *o.max_tilt_rad;
+    p.validate("control participant controller");
+  }
+  return p;
+}
 
 class ControlRunner {
  public:
@@ -42,7 +55,7 @@ class ControlRunner {
       : o_(o),
         shutdown_(shutdown),
         airframe_(physics::load_airframe_by_name(o.airframe)),
-        controller_(airframe_, control::load_controller_params_by_name(o.airframe)),
+        controller_(airframe_, controller_params(o)),
         dds_({o.domain_id, "perch_control_" + o.ns}),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),

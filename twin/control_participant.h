@@ -12,6 +12,7 @@
 // is answered (older ones are stale by the time they are read).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -32,6 +33,9 @@ struct ControlParticipantOptions {
   bool lockstep = true;              ///< answer every state in order and wait for policy setpoints
   Eigen::Vector3d goal_offset_W = Eigen::Vector3d::Zero();  ///< goal source: p_des = goal + this, m
   double wait_timeout_s = 10.0;      ///< lockstep: give up waiting for a goal or setpoint, s (exit 2)
+  /// Overrides the gains' tilt limit, rad, (0, π/2): the landing task sets its own
+  /// (TaskConfig::max_tilt_rad, see LandingTask's constructor).
+  std::optional<double> max_tilt_rad;
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;

@@ -1,9 +1,12 @@
-// `perch launch`: starts one or more twin sets (twin + control) as child processes,
-// prefixes and collects their logs, and stops them all on Ctrl-C or when one fails.
+// `perch launch`: starts one or more twin sets (twin + control, + policy with --policy) as child
+// processes, prefixes and collects their logs, and stops them all on Ctrl-C or when one fails.
 //
 // Exit code: 0 when every set's twin finished its episodes; 10 + i when process #i (the
 // numbering printed at start) failed first; 130 on Ctrl-C / SIGTERM; 1 on bad input.
-// A set ends with its twin: when the twin exits 0, the set's control is stopped.
+// A set ends with its twin: when the twin exits 0, the set's control (and policy) is stopped.
+// With a policy (weights file) a set is: control --setpoint policy, policy --weights, and a twin
+// that waits for both readers (--expect-readers 2); all three fly the task that trained the
+// weights (--task-of-weights: airframe, dt, policy rate, tilt limit, benchmark starts).
 #include <poll.h>
 #include <signal.h>
 #include <unistd.h>
@@ -34,9 +37,10 @@ struct SetSpec {
   int episodes = 1;                     ///< self-driven episodes of its twin, ≥ 1
   std::uint64_t seed = 1;               ///< seed of its first episode
   std::string clock = "lockstep";       ///< lockstep | realtime
-  std::string policy;                   ///< weights for a policy participant: rejected until one exists
+  std::string policy;                   ///< weights for a policy participant ("": goal setpoints, no policy)
   std::vector<std::string> twin_args;   ///< extra arguments for `perch twin`
   std::vector<std::string> control_args;
+  std::vector<std::string> policy_args;  ///< extra arguments for `perch policy`
 };
 
 struct LaunchSpec {
@@ -60,6 +64,7 @@ std::vector<std::string> string_array(toml::node_view<const toml::node> node, co
 // Launch file:  domain = 17
 //               [[set]]  ns = "twin0"  episodes = 2  seed = 1  clock = "lockstep"
 //                        twin_args = ["--time-limit", "5"]  control_args = [...]
+//                        policy = "policy/models/landing_mlp_seed1.pnw"  policy_args = [...]
 LaunchSpec load_launch_file(const std::filesystem::path& file) {
   toml::table t;
   try {
@@ -83,6 +88,7 @@ LaunchSpec load_launch_file(const std::filesystem::path& file) {
     set.policy = (*s)["policy"].value_or(std::string());
     set.twin_args = string_array((*s)["twin_args"], where + ".twin_args");
     set.control_args = string_array((*s)["control_args"], where + ".control_args");
+    set.policy_args = string_array((*s)["policy_args"], where + ".policy_args");
     spec.sets.push_back(set);
   }
   return spec;
@@ -101,11 +107,8 @@ void validate(const LaunchSpec& spec) {
     if (s.clock != "lockstep" && s.clock != "realtime") {
       throw std::invalid_argument("launch: set " + s.ns + ": clock must be lockstep or realtime, got '" + s.clock + "'");
     }
-    // Partial (issue 6): the policy participant (`perch policy`) is not written yet, so a set
-    // cannot have one; the topics and the control side (`--setpoint policy`) exist.
-    if (!s.policy.empty()) {
-      throw std::invalid_argument("launch: set " + s.ns + ": policy '" + s.policy +
-                                  "': the policy participant is not implemented yet");
+    if (!s.policy.empty() && !std::filesystem::is_regular_file(s.policy)) {
+      throw std::invalid_argument("launch: set " + s.ns + ": policy weights file '" + s.policy + "' does not exist");
     }
   }
 }
@@ -149,14 +152,24 @@ int run_launch(const LaunchSpec& spec) {
   for (std::size_t i = 0; i < spec.sets.size(); ++i) {
     const SetSpec& s = spec.sets[i];
     const bool realtime = s.clock == "realtime";
+    const bool with_policy = !s.policy.empty();
     std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain};
     if (realtime) control.push_back("--realtime");
+    if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
     control.insert(control.end(), s.control_args.begin(), s.control_args.end());
     procs.push_back({s.ns + "/control", i, false, nullptr});
     procs.back().child = std::make_unique<ChildProcess>(control);
+    if (with_policy) {
+      std::vector<std::string> policy{perch, "policy", "--ns", s.ns, "--domain", domain, "--weights", s.policy,
+                                      "--clock", s.clock};
+      policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
+      procs.push_back({s.ns + "/policy", i, false, nullptr});
+      procs.back().child = std::make_unique<ChildProcess>(policy);
+    }
     std::vector<std::string> twin{perch, "twin", "--ns", s.ns, "--domain", domain, "--clock", s.clock,
                                   "--episodes", std::to_string(s.episodes), "--seed", std::to_string(s.seed),
-                                  "--expect-readers", "1"};
+                                  "--expect-readers", with_policy ? "2" : "1"};
+    if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
     twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
     procs.push_back({s.ns + "/twin", i, true, nullptr});
     procs.back().child = std::make_unique<ChildProcess>(twin);
@@ -245,7 +258,9 @@ void setup(CLI::App& sub) {
   sub.add_option("--episodes", set->episodes, "Episodes per set")->capture_default_str();
   sub.add_option("--seed", set->seed, "Seed of set 0's first episode (set i: seed + 1000 i)")->capture_default_str();
   sub.add_option("--clock", set->clock, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
-  sub.add_option("--policy", set->policy, "Weights for a policy participant per set (not implemented yet: rejected)");
+  sub.add_option("--policy", set->policy,
+                 "Weights file: each set gets a policy participant flying them (control --setpoint policy; all "
+                 "three fly the task that trained them)");
   sub.add_option("--twin-args", set->twin_args, "Extra arguments for every `perch twin` (e.g. \"--time-limit=2\")")
       ->delimiter(' ');
   sub.callback([spec, file, namespaces, set] {
@@ -264,7 +279,7 @@ void setup(CLI::App& sub) {
   });
 }
 
-const cli::CommandRegistrar reg{"launch", "Start twin sets (twin + control) as child processes", &setup};
+const cli::CommandRegistrar reg{"launch", "Start twin sets (twin + control [+ policy]) as child processes", &setup};
 
 }  // namespace
 }  // namespace perch::twin

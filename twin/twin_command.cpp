@@ -6,6 +6,7 @@
 #include "twin/command_registry.h"
 #include "twin/dds_waiter.h"
 #include "twin/twin_participant.h"
+#include "training/landing_benchmark.h"
 
 namespace perch::twin {
 namespace {
@@ -14,6 +15,8 @@ void setup(CLI::App& sub) {
   auto o = std::make_shared<TwinParticipantOptions>();
   auto clock = std::make_shared<std::string>("lockstep");
   auto start = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 2.5});
+  auto task_config = std::make_shared<std::string>();
+  auto task_weights = std::make_shared<std::string>();
   sub.add_option("--ns", o->ns, "Namespace of this twin set: topics rt/<ns>/perch/...")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
   sub.add_option("--airframe", o->airframe, "Airframe name (physics/airframes/<name>.toml)")->capture_default_str();
@@ -43,7 +46,19 @@ void setup(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--safe-descent", o->safe_descent_mps, "Real time: safe-state descent speed, m/s")->capture_default_str();
   sub.add_flag("!--no-stream", o->stream_episodes, "Do not stream episode steps to trainers");
-  sub.callback([o, clock, start] {
+  sub.add_option("--task-config", *task_config,
+                 "Fly benchmark episodes of the landing task of this training config TOML (airframe, dt, time "
+                 "limit from it, overriding those options): episode i starts as run_benchmark_episode with seed+i "
+                 "at --plate-angle (< 0: drawn), motors cut at the goal (commit_at_goal)")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--task-of-weights", *task_weights,
+                 "Like --task-config, with the config that trained these weights (NAME.config.toml beside NAME.pnw)")
+      ->check(CLI::ExistingFile);
+  sub.callback([o, clock, start, task_config, task_weights] {
+    if (!task_config->empty() || !task_weights->empty()) {
+      o->with_task(task_config->empty() ? training::task_config_for_weights(*task_weights)
+                                        : training::load_training_config(*task_config).task);
+    }
     o->clock = *clock == "realtime" ? TwinClock::kRealtime : TwinClock::kLockstep;
     o->start_p_WB_W = Eigen::Vector3d((*start)[0], (*start)[1], (*start)[2]);
     o->validate();

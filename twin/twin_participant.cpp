@@ -21,6 +21,7 @@
 #include "twin/dds_names.h"
 #include "twin/dds_waiter.h"
 #include "twin/episode_stream.h"
+#include "twin/landing_task_episode.h"
 
 namespace perch::twin {
 
@@ -45,6 +46,12 @@ void TwinParticipantOptions::validate() const {
   if (!(safe_descent_mps > 0)) bad("safe descent speed must be > 0 m/s, got " + std::to_string(safe_descent_mps));
 }
 
+void TwinParticipantOptions::with_task(const training::TaskConfig& task_config) {
+  task = task_config;
+  airframe = task_config.airframe;
+  physics = task_twin_options(task_config);
+}
+
 Eigen::Vector3d landing_point(const physics::Twin& twin) {
   // Body origin height above the plate when every foot touches it with z_B along the normal.
   double clearance_m = 0.0;
@@ -67,6 +74,8 @@ struct EpisodeSpec {
   std::optional<double> plate_angle_rad;
   // Goal; when absent, the landing point of the plate with z along its normal, at rest.
   std::optional<msg::LandingGoal_> goal;
+  std::optional<physics::DynamicsParams> mu;  // given μ (task episodes) instead of a draw
+  std::optional<training::Goal> commit_goal;  // task episodes: the perch commit's goal
 };
 
 enum class Wait { kGot, kTimeout, kShutdown, kInterrupted };
@@ -133,7 +142,8 @@ class TwinRunner {
  private:
   static physics::Twin make_twin(const TwinParticipantOptions& o) {
     physics::SceneParams scene;
-    scene.plate_angle_rad = o.plate_angle_rad;
+    // Task episodes set their plate at each reset, on a twin built level as LandingTask's is.
+    scene.plate_angle_rad = o.task ? 0.0 : o.plate_angle_rad;
     return physics::Twin(physics::load_airframe_by_name(o.airframe), scene, o.physics);
   }
 
@@ -145,6 +155,22 @@ class TwinRunner {
     s.seed = o_.seed + static_cast<std::uint64_t>(i);
     s.randomize = o_.randomize_dynamics;
     s.s0.p_WB_W = o_.start_p_WB_W;
+    if (o_.task) {
+      // The benchmark episode's start (twin/landing_task_episode.h).
+      const TaskEpisodeStart t = task_episode_start(*o_.task, o_.plate_angle_rad, s.seed);
+      s.s0 = t.s0;
+      s.mu = t.mu;
+      s.plate_angle_rad = t.plate_angle_rad;
+      s.max_steps = t.max_physics_steps;
+      msg::LandingGoal_ g;
+      using G = training::GoalLayout;
+      g.p_W({t.goal[G::kPosition], t.goal[G::kPosition + 1], t.goal[G::kPosition + 2]});
+      g.v_W({t.goal[G::kVelocity], t.goal[G::kVelocity + 1], t.goal[G::kVelocity + 2]});
+      g.z_axis_W({t.goal[G::kZAxis], t.goal[G::kZAxis + 1], t.goal[G::kZAxis + 2]});
+      g.w_B({t.goal[G::kAngularVelocity], t.goal[G::kAngularVelocity + 1], t.goal[G::kAngularVelocity + 2]});
+      s.goal = g;
+      s.commit_goal = t.goal;
+    }
     return s;
   }
 
@@ -177,12 +203,15 @@ class TwinRunner {
   void start_episode(const EpisodeSpec& spec) {
     if (spec.plate_angle_rad) twin_.set_plate_angle(*spec.plate_angle_rad);
     physics::DynamicsParams mu;
-    if (spec.randomize) {
+    if (spec.mu) {
+      mu = *spec.mu;
+    } else if (spec.randomize) {
       std::mt19937_64 rng(spec.seed);
       mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
     }
     twin_.reset(spec.s0, mu);
     safe_controller_.reset();
+    commit_ = spec.commit_goal && o_.task ? PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe()) : PerchCommit();
     episode_id_ = spec.episode_id;
     max_steps_ = spec.max_steps;
     command_ = twin_.rotor_speeds();
@@ -273,6 +302,12 @@ class TwinRunner {
     spdlog::info("twin {}: episode {} finished after {} steps ({:.3f} s): {} ({}), touchdown {:.3f} m/s, tilt {:.3f} rad",
                  o_.ns, episode_id_, twin_.step_index(), twin_.time_s(), outcome, j.detail, j.touchdown_speed_mps,
                  j.tilt_error_rad);
+    // Exact (hex) final state, for comparisons with in-process episodes (policy_participant_test).
+    const physics::RigidBodyState& s = twin_.state();
+    spdlog::info("twin {}: episode {} final state p {:a} {:a} {:a} v {:a} {:a} {:a} q {:a} {:a} {:a} {:a} w {:a} {:a} {:a}",
+                 o_.ns, episode_id_, s.p_WB_W.x(), s.p_WB_W.y(), s.p_WB_W.z(), s.v_WB_W.x(), s.v_WB_W.y(),
+                 s.v_WB_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.w_WB_B.x(), s.w_WB_B.y(),
+                 s.w_WB_B.z());
   }
 
   // TwinControl: RESET queues (or interrupts with) a new episode; SHUTDOWN ends the process.
@@ -407,8 +442,10 @@ class TwinRunner {
       }
       command_ = Eigen::Map<const Eigen::VectorXd>(cmd.rotor_speed_radps().data(),
                                                    static_cast<Eigen::Index>(cmd.rotor_speed_radps().size()));
+      if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
       record_step(&cmd);
       const physics::StepStatus st = twin_.step(command_);
+      commit_.after_step(twin_);
       if (ended(st)) {
         log_lockstep_timing(Clock::now() - episode_start);
         finish(outcome_of(st));
@@ -514,8 +551,10 @@ class TwinRunner {
                                                      static_cast<Eigen::Index>(last_cmd_.rotor_speed_radps().size()));
         applied = &last_cmd_;
       }
+      if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
       record_step(applied);
       const physics::StepStatus st = twin_.step(command_);
+      commit_.after_step(twin_);
       publish_state(safe ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);
       if (ended(st)) {
         finish(outcome_of(st));
@@ -542,6 +581,7 @@ class TwinRunner {
   ShutdownSignal& shutdown_;
   physics::Twin twin_;
   control::GeometricController safe_controller_;
+  PerchCommit commit_;  // task episodes: LandingTask's perch commit (inactive otherwise)
   DdsParticipant dds_;
   DdsWriter<msg::DroneState_PubSubType> state_writer_;
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;

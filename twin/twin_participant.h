@@ -14,12 +14,14 @@
 //               to idle after touchdown. A fresh command ends the safe state ("resumed").
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "physics/twin.h"
+#include "training/training_config.h"
 
 namespace perch::twin {
 
@@ -56,8 +58,18 @@ struct TwinParticipantOptions {
 
   bool stream_episodes = true;       ///< publish EpisodeStep_/EpisodeEvent_ for trainers
 
+  /// Fly the landing task of a training config (`perch twin --task-config`,
+  /// twin/landing_task_episode.h): self-driven episode i starts as run_benchmark_episode's with
+  /// seed + i at plate_angle_rad (< 0: drawn from the task's range), and with commit_at_goal the
+  /// motors go to idle once the goal is reached in flight. Use with_task() to set the airframe
+  /// and physics options from it too.
+  std::optional<training::TaskConfig> task;
+
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
+  /// Sets `task` and what LandingTask's constructor derives from it: airframe, physics dt, time
+  /// limit (episode time + run-on), judge out-of-bounds distance, motors idle after touchdown.
+  void with_task(const training::TaskConfig& task_config);
 };
 
 /// How one episode ended, as the twin saw it.

@@ -10,6 +10,10 @@ add_dependencies(realtime_watchdog_test perch)
 set_tests_properties(realtime_watchdog_test PROPERTIES RUN_SERIAL TRUE)
 perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_participants TIMEOUT 90)
 add_dependencies(launch_command_test perch)
+# The policy participant: a benchmark episode over DDS (twin + control + policy) equals the in-process
+# one; weights over DDS checked by version, architecture and checksum.
+perch_add_test(policy_participant_test SOURCES policy_participant_test.cpp LIBS perch_participants TIMEOUT 120)
+add_dependencies(policy_participant_test perch)
 
 # `perch demo` (the README's main job) end to end: the shipped policy flies its default approach,
 # the judge's verdict is printed and the episode file and both pictures are written. The outcome
