@@ -170,8 +170,9 @@ class ControlRunner {
       setpoint_.v_des_W = Eigen::Vector3d(goal_->v_W()[0], goal_->v_W()[1], goal_->v_W()[2]);
       setpoint_step_ = 0;
       has_setpoint_ = true;
-    } else if (k % static_cast<std::uint64_t>(o_.policy_period_steps) == 0 || (!has_setpoint_ && !o_.lockstep)) {
-      // Policy tick: the setpoint of this very step (lockstep) or the newest one (real time).
+    } else if (k % static_cast<std::uint64_t>(o_.policy_period_steps) == 0 || !o_.lockstep) {
+      // Policy tick: the setpoint of this very step (lockstep); in real time, at every step, the
+      // newest one that has arrived (a setpoint late for its tick is used as soon as it is here).
       const auto key = std::make_pair(episode_id_, k);
       if (o_.lockstep) {
         const bool ok = wait_until([&] { return setpoints_by_step_.count(key) != 0; }, "position setpoint", k);
@@ -183,7 +184,7 @@ class ControlRunner {
         setpoint_ = setpoint(it->second);
         setpoint_step_ = it->second.step();
         has_setpoint_ = true;
-        next_tick_ = k + 1;
+        next_tick_ = it->second.step() + 1;  // lockstep: k + 1
         setpoints_by_step_.erase(setpoints_by_step_.begin(), std::next(it));
       }
     }

@@ -4,7 +4,8 @@
 //     state at every policy tick, the same step count, outcome and final state, bit for bit;
 //   - weights over DDS: the wrong architecture, a version that is not newer, a corrupted blob
 //     (and a NaN state) are rejected with a logged reason and no crash; a good newer version is
-//     picked up (the setpoints carry it).
+//     picked up (the setpoints carry it); `perch policy --publish-weights` delivers a file;
+//   - `perch launch --policy` flies a set of three (the demo's episode: landed, 1515 steps).
 #include "twin/policy_participant.h"
 
 #include <cmath>
@@ -279,6 +280,20 @@ TEST(PolicyParticipant, PublisherDeliversAFileAndBadInputIsNamed) {
   ASSERT_TRUE(bad_rc.has_value());
   EXPECT_NE(*bad_rc, 0);
   EXPECT_NE(bad_log.find("/nonexistent/w.pnw"), std::string::npos) << bad_log;
+}
+
+TEST(PolicyParticipant, LaunchWithPolicyFliesTheSet) {
+  // `perch launch --policy`: control (policy setpoints) + policy + twin (2 readers) per set.
+  auto launch = test::start_perch({"launch", "--ns", "lpa", "--seed", "20260106", "--policy", kWeights,
+                                   "--twin-args=--plate-angle " + exact(M_PI / 8.0)});
+  const auto rc = launch->wait_for(60s);
+  const std::string log = launch->drain_output();
+  ASSERT_TRUE(rc.has_value()) << log;
+  EXPECT_EQ(*rc, 0) << log;
+  EXPECT_NE(log.find("launch: process #1 lpa/policy"), std::string::npos) << log;
+  EXPECT_NE(log.find("[lpa/policy]"), std::string::npos) << log;
+  EXPECT_NE(log.find("twin lpa: episode 1 finished after 1515 steps (3.030 s): landed"), std::string::npos) << log;
+  EXPECT_NE(log.find("launch: every set finished"), std::string::npos) << log;
 }
 
 }  // namespace
