@@ -91,6 +91,18 @@ class PolicyRunner {
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_writer"),
         reject_log_("policy " + o.ns) {
     actor_.params = policy::read_weights(o.weights, actor_.spec);
+    // The actor must take the task's goal and observation and give its action (training/td3.h).
+    const training::GoalTaskSpec& t = task_.spec();
+    if (actor_.spec.goal_dim != t.goal_dim || actor_.spec.step_input_dim - actor_.spec.goal_dim != t.obs_dim ||
+        actor_.spec.output_dim != t.action_dim || actor_.spec.late_input_dim != 0) {
+      throw std::runtime_error("policy: " + o.weights + " is not an actor of this landing task: goal " +
+                               std::to_string(actor_.spec.goal_dim) + " + observation " +
+                               std::to_string(actor_.spec.step_input_dim - actor_.spec.goal_dim) + " inputs → " +
+                               std::to_string(actor_.spec.output_dim) + " actions (late input " +
+                               std::to_string(actor_.spec.late_input_dim) + "), the task needs " +
+                               std::to_string(t.goal_dim) + " + " + std::to_string(t.obs_dim) + " → " +
+                               std::to_string(t.action_dim) + " (late input 0)");
+    }
     runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
     version_ = o.weights_version;
     // The same derivation as LandingTask's constructor (physics steps per action).

@@ -5,7 +5,7 @@
 //   - weights over DDS: the wrong architecture, a version that is not newer, a corrupted blob
 //     (and a NaN state) are rejected with a logged reason and no crash; a good newer version is
 //     picked up (the setpoints carry it); `perch policy --publish-weights` delivers a file;
-//   - `perch launch --policy` flies a set of three (the demo's episode: landed, 1515 steps).
+//   - `perch launch --policy` flies a set of three (the in-process episode's step count and outcome).
 #include "twin/policy_participant.h"
 
 #include <cmath>
@@ -283,7 +283,16 @@ TEST(PolicyParticipant, PublisherDeliversAFileAndBadInputIsNamed) {
 }
 
 TEST(PolicyParticipant, LaunchWithPolicyFliesTheSet) {
-  // `perch launch --policy`: control (policy setpoints) + policy + twin (2 readers) per set.
+  // `perch launch --policy`: control (policy setpoints) + policy + twin (2 readers) per set,
+  // flying the in-process benchmark episode of seed 20260106 at π/8.
+  const training::TaskConfig task = training::task_config_for_weights(kWeights);
+  training::ActorSnapshot actor;
+  actor.params = policy::read_weights(kWeights, actor.spec);
+  training::LandingTask env(task, training::LandingTask::Mode::kBenchmark);
+  const training::BenchmarkEpisode local = training::run_benchmark_episode(env, task, actor, M_PI / 8.0, 20260106);
+  const std::string finished = "twin lpa: episode 1 finished after " + std::to_string(env.twin().step_index()) +
+                               " steps";
+  const std::string outcome = std::string(physics::to_string(local.report.outcome)) + " (";
   auto launch = test::start_perch({"launch", "--ns", "lpa", "--seed", "20260106", "--policy", kWeights,
                                    "--twin-args=--plate-angle " + exact(M_PI / 8.0)});
   const auto rc = launch->wait_for(60s);
@@ -292,7 +301,9 @@ TEST(PolicyParticipant, LaunchWithPolicyFliesTheSet) {
   EXPECT_EQ(*rc, 0) << log;
   EXPECT_NE(log.find("launch: process #1 lpa/policy"), std::string::npos) << log;
   EXPECT_NE(log.find("[lpa/policy]"), std::string::npos) << log;
-  EXPECT_NE(log.find("twin lpa: episode 1 finished after 1515 steps (3.030 s): landed"), std::string::npos) << log;
+  const std::size_t at = log.find(finished);
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_NE(log.find("): " + outcome, at), std::string::npos) << log;
   EXPECT_NE(log.find("launch: every set finished"), std::string::npos) << log;
 }
 
