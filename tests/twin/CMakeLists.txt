@@ -13,6 +13,7 @@ add_dependencies(launch_command_test perch)
 # The policy participant: a benchmark episode over DDS (twin + control + policy) equals the in-process
 # one; weights over DDS checked by version, architecture and checksum.
 perch_add_test(policy_participant_test SOURCES policy_participant_test.cpp LIBS perch_participants TIMEOUT 120)
+perch_add_test(landing_task_episode_test SOURCES landing_task_episode_test.cpp LIBS perch_participants TIMEOUT 30)
 add_dependencies(policy_participant_test perch)
 
 # `perch demo` (the README's main job) end to end: the shipped policy flies its default approach,
