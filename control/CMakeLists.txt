@@ -4,6 +4,7 @@
 add_library(perch_control STATIC
   closed_loop.cpp
   demonstrator.cpp
+  perching_demonstrator.cpp
   geometric_controller.cpp
   motor_allocation.cpp
   policy_action.cpp

@@ -1,4 +1,5 @@
-// `perch eval`: the landing benchmark (design.md §8) on an actor weights file.
+// `perch eval`: the landing benchmark (design.md §8) on an actor weights file, or on the task's
+// demonstrator (`--demonstrator`), the baseline the policy learns from.
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -22,6 +23,7 @@ struct EvalOptions {
   std::string angles;
   std::int64_t seed = 20260101;
   bool json = false;
+  bool demonstrator = false;
   bool randomize = false;
   int threads = 2;
 };
@@ -48,9 +50,13 @@ std::vector<double> parse_angles(const std::string& text) {
 }
 
 void run_eval(const EvalOptions& o) {
+  if (o.weights.empty() == !o.demonstrator) {
+    throw std::runtime_error("perch eval: give exactly one of --weights FILE or --demonstrator");
+  }
   ActorSnapshot actor;
-  actor.params = perch::policy::read_weights(o.weights, actor.spec);
-  TaskConfig task = task_config_for_weights(o.weights, o.config);
+  if (!o.demonstrator) actor.params = perch::policy::read_weights(o.weights, actor.spec);
+  TaskConfig task = o.demonstrator ? (o.config.empty() ? TaskConfig{} : load_training_config(o.config).task)
+                                   : task_config_for_weights(o.weights, o.config);
   // The benchmark's tolerances are the contract, whatever the training config tightened.
   task.tolerance = GoalTolerance{};
   if (o.randomize) task.randomize_dynamics = true;
@@ -59,11 +65,12 @@ void run_eval(const EvalOptions& o) {
   bo.episodes = o.episodes;
   bo.seed = static_cast<std::uint64_t>(o.seed);
   bo.threads = o.threads;
-  const std::vector<AngleResult> results = run_benchmark(task, actor, bo);
+  const std::vector<AngleResult> results = run_benchmark(task, o.demonstrator ? nullptr : &actor, bo);
   if (o.json) {
     std::printf("%s\n", to_json(results).c_str());
   } else {
-    std::printf("landing benchmark: %s, %d episodes per angle, seed %lld, dynamics %s\n", o.weights.c_str(),
+    std::printf("landing benchmark: %s, %d episodes per angle, seed %lld, dynamics %s\n",
+                o.demonstrator ? ("the " + task.demonstrator + " demonstrator").c_str() : o.weights.c_str(),
                 o.episodes, static_cast<long long>(o.seed), task.randomize_dynamics ? "randomized" : "nominal");
     std::printf("%s", format_table(results).c_str());
   }
@@ -71,7 +78,9 @@ void run_eval(const EvalOptions& o) {
 
 void setup(CLI::App& sub) {
   auto o = std::make_shared<EvalOptions>();
-  sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->required()->check(CLI::ExistingFile);
+  sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->check(CLI::ExistingFile);
+  sub.add_flag("--demonstrator", o->demonstrator,
+               "fly the task's demonstrator instead of a policy (task from --config, else the defaults)");
   sub.add_option("--config", o->config, "task config TOML (default: the run's config.toml next to the weights)")
       ->check(CLI::ExistingFile);
   sub.add_option("--episodes", o->episodes, "episodes per angle")->check(CLI::Range(1, 100000));

@@ -16,11 +16,13 @@ constexpr int kOutcomes = static_cast<int>(physics::Outcome::kTimeout) + 1;
 
 }  // namespace
 
-BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& config, const ActorSnapshot& actor,
-                                       double angle, std::uint64_t seed, const BenchmarkObserver& observer) {
-  std::mt19937_64 rng(seed);
-  const EpisodeStart start = task.sample_start(rng, angle);
-  ActorRunner runner(actor, ExplorationNoise{}, rng);
+namespace {
+
+// One benchmark episode flown by `act` (the actor or the demonstrator).
+template <typename ActFn>
+BenchmarkEpisode fly_benchmark_episode(LandingTask& task, const TaskConfig& config, double angle,
+                                       std::mt19937_64& rng, const EpisodeStart& start, ActFn&& act,
+                                       const BenchmarkObserver& observer) {
   task.reset(start);
   if (observer) observer(task);
   BenchmarkEpisode r;
@@ -28,7 +30,7 @@ BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& conf
   Eigen::VectorXd obs(task.spec().obs_dim);
   for (int t = 0; t < task.max_steps(); ++t) {
     task.spec().observe(task.features(), start.goal, obs);
-    const StepStatus status = task.step(runner.act(start.goal, obs, rng));
+    const StepStatus status = task.step(act(start.goal, obs, rng));
     if (observer) observer(task);
     // The goal counts only while flying (before the first contact).
     if (!task.camera_touched() && !task.twin().judge().touched_down) {
@@ -38,8 +40,32 @@ BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& conf
     }
     if (status == StepStatus::kTerminal) break;
   }
+  (void)angle;
   r.report = task.twin().judge();
   return r;
+}
+
+}  // namespace
+
+BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& config, const ActorSnapshot& actor,
+                                       double angle, std::uint64_t seed, const BenchmarkObserver& observer) {
+  std::mt19937_64 rng(seed);
+  const EpisodeStart start = task.sample_start(rng, angle);
+  ActorRunner runner(actor, ExplorationNoise{}, rng);
+  return fly_benchmark_episode(
+      task, config, angle, rng, start,
+      [&](const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& g) { return runner.act(goal, obs, g); },
+      observer);
+}
+
+BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& config, double angle,
+                                          std::uint64_t seed, const BenchmarkObserver& observer) {
+  std::mt19937_64 rng(seed);
+  const EpisodeStart start = task.sample_start(rng, angle);
+  return fly_benchmark_episode(
+      task, config, angle, rng, start,
+      [&](const Eigen::VectorXd&, const Eigen::VectorXd&, std::mt19937_64&) { return task.demonstrator_action(); },
+      observer);
 }
 
 TaskConfig task_config_for_weights(const std::filesystem::path& weights, const std::filesystem::path& config_override) {
@@ -55,7 +81,7 @@ TaskConfig task_config_for_weights(const std::filesystem::path& weights, const s
   return TaskConfig{};
 }
 
-std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,
+std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot* actor,
                                        const BenchmarkOptions& options) {
   const std::vector<double> angles = options.angles_rad.empty() ? benchmark_angles() : options.angles_rad;
   const int threads = std::max(1, std::min(options.threads, 2));
@@ -66,8 +92,9 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
     const auto work = [&](int part) {
       LandingTask env(task, LandingTask::Mode::kBenchmark);
       for (int i = part; i < options.episodes; i += threads) {
-        episodes[static_cast<std::size_t>(i)] =
-            run_benchmark_episode(env, task, actor, angles[j], options.seed + 1000 * j + static_cast<std::uint64_t>(i));
+        const std::uint64_t seed = options.seed + 1000 * j + static_cast<std::uint64_t>(i);
+        episodes[static_cast<std::size_t>(i)] = actor != nullptr ? run_benchmark_episode(env, task, *actor, angles[j], seed)
+                                                                 : run_demonstrator_episode(env, task, angles[j], seed);
       }
     };
     std::vector<std::thread> pool;
@@ -106,6 +133,11 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
     results.push_back(a);
   }
   return results;
+}
+
+std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,
+                                       const BenchmarkOptions& options) {
+  return run_benchmark(task, &actor, options);
 }
 
 std::string format_table(const std::vector<AngleResult>& results) {

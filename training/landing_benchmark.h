@@ -53,6 +53,10 @@ using BenchmarkObserver = std::function<void(const LandingTask& task)>;
                                                      const ActorSnapshot& actor, double angle_rad,
                                                      std::uint64_t seed, const BenchmarkObserver& observer = {});
 
+/// The same episode (same seed, same start) flown by the task's demonstrator instead of an actor.
+[[nodiscard]] BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& config, double angle_rad,
+                                                        std::uint64_t seed, const BenchmarkObserver& observer = {});
+
 /// The task config that trained a weights file: `config_override` if given, else NAME.config.toml
 /// beside NAME.pnw (a shipped model), else the run's config.toml beside or above the weights file
 /// (RUN/final/actor.pnw), else the defaults.
@@ -61,6 +65,10 @@ using BenchmarkObserver = std::function<void(const LandingTask& task)>;
 
 /// Runs the benchmark for an actor under the task config (randomize_dynamics as configured).
 [[nodiscard]] std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot& actor,
+                                                     const BenchmarkOptions& options);
+/// actor == nullptr: the task's demonstrator flies the benchmark (its own success rates, for
+/// comparison with the policies learned from it).
+[[nodiscard]] std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot* actor,
                                                      const BenchmarkOptions& options);
 
 /// The table for people.

@@ -53,6 +53,14 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   action_params_.scale_m = task.action_scale_m;
   control::validate(action_params_);
   demonstrator_ = control::Demonstrator(direct_demonstrator_params(), action_params_);
+  if (task.demonstrator == "perching") {
+    control::PerchingDemonstratorParams demo;
+    demo.duration_s = task.demo_duration_s;
+    demo.braking_thrust_ratio = task.demo_braking_thrust_ratio;
+    demo.lead_s = task.demo_lead_s;
+    perching_ = std::make_unique<control::PerchingDemonstrator>(demo, controller_params_, airframe_.mass_kg,
+                                                                action_params_);
+  }
   for (const physics::FootSpec& foot : airframe_.feet) {
     feet_half_span_m_ = std::max(feet_half_span_m_, std::abs(foot.p_BF_B.y()));
   }
@@ -69,6 +77,8 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
     max_steps_ += static_cast<int>(std::lround(task.run_on_s * task.policy_rate_hz));
   }
   twin_ = std::make_unique<physics::Twin>(airframe_, physics::SceneParams{}, options);
+  idle_command_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe_.rotors.size()),
+                                            airframe_.rotor_speed_min_radps);
   controller_ = std::make_unique<control::GeometricController>(airframe_, controller_params_);
   // CoM above the plate surface when the feet rest on it with z_B along the normal.
   double lowest = 0.0;
@@ -142,7 +152,12 @@ void LandingTask::reset(const EpisodeStart& start) {
   p_start_W_ = s0.p_WB_W;
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
   camera_touched_ = false;
-  // The demonstrator's target: above the goal, high enough that level feet clear the inclined
+  committed_ = false;
+  steps_ = 0;
+  if (perching_) {
+    perching_->reset(s0.p_WB_W, goal_.segment<3>(GoalLayout::kPosition), goal_.segment<3>(GoalLayout::kZAxis));
+  }
+  // The hover demonstrator's target: above the goal, high enough that level feet clear the inclined
   // plate. A direct demonstrator draws nothing from the generator.
   std::mt19937_64 no_draws;
   demonstrator_.reset(goal_.segment<3>(GoalLayout::kPosition) +
@@ -163,9 +178,11 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   // §6.1.3: the action becomes a position setpoint at the policy tick, held until the next one.
   const control::PositionSetpoint setpoint = control::action_to_setpoint(a, twin_->state(), action_params_);
   const double dt = twin_->options().dt_s;
+  ++steps_;
   for (int k = 0; k < physics_steps_per_action_; ++k) {
     const control::ControlOutput out = controller_->update(twin_->state(), setpoint, dt);
-    const physics::StepStatus status = twin_->step(out.rotor_speed_radps);
+    // After the perch commit the motors are cut: the drone drops onto the plate.
+    const physics::StepStatus status = committed_ ? twin_->step(idle_command_) : twin_->step(out.rotor_speed_radps);
     if (status == physics::StepStatus::kDiverged || status == physics::StepStatus::kRejectedCommand) {
       return StepStatus::kTerminal;
     }
@@ -181,10 +198,19 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
       return StepStatus::kTerminal;
     }
   }
+  // The perch commit (benchmark): the goal is checked once per policy step, as the benchmark does.
+  if (mode_ == Mode::kBenchmark && task_.commit_at_goal && !committed_ && !camera_touched_ &&
+      !twin_->judge().touched_down && sparse_reward(achieved_goal(), goal_, task_.tolerance) > 0.5) {
+    committed_ = true;
+  }
   return StepStatus::kRunning;
 }
 
 Eigen::VectorXd LandingTask::demonstrator_action() {
+  if (perching_) {
+    // The planned flare (control/perching_demonstrator.h), at the time of this policy step.
+    return Eigen::VectorXd(perching_->act(twin_->state(), steps_ / task_.policy_rate_hz));
+  }
   // A stable, non-optimized demonstrator (design.md §4, control/demonstrator.h): steer the position
   // error toward the point above the goal set in reset(), ignoring the tilt, velocity and rate
   // goals. At angle 0 it reaches the goal; elsewhere it hovers near it. A gentle one: at most half

@@ -15,13 +15,18 @@
 //   terminal    (learning rollouts) the forbidden sphere of radius R tangent under the landing
 //               point (centre p_P − R·n), any camera contact, 20 m from the start, a diverged step
 //   benchmark   (Mode::kBenchmark) nothing but the twin's judge ends an episode: the policy flies
-//               until the first contact, the twin idles the motors after a feet-first touchdown,
-//               and the judge decides landed / crashed / slid off / tipped over / timeout.
+//               until the sparse goal is first reached in flight, then (TaskConfig::commit_at_goal)
+//               the motors are cut to idle — the perch commit — or, without the commit, until the
+//               first contact; the twin idles the motors after a feet-first touchdown, and the
+//               judge decides landed / crashed / slid off / tipped over / timeout.
+//   demos       TaskConfig::demonstrator: "perching" (control/perching_demonstrator.h, a planned
+//               flare that reaches the whole goal) or "hover" (control/demonstrator.h, kDirect).
 
 #include <memory>
 #include <random>
 
 #include "control/demonstrator.h"
+#include "control/perching_demonstrator.h"
 #include "control/geometric_controller.h"
 #include "control/policy_action.h"
 #include "physics/airframe.h"
@@ -66,6 +71,8 @@ class LandingTask final : public GoalEnv {
   [[nodiscard]] const Goal& goal() const { return goal_; }
   /// The camera was touched during the episode (in benchmark mode the episode goes on).
   [[nodiscard]] bool camera_touched() const { return camera_touched_; }
+  /// Benchmark: the sparse goal was reached in flight and the motors were cut (commit_at_goal).
+  [[nodiscard]] bool committed() const { return committed_; }
 
  private:
   [[nodiscard]] bool in_forbidden_sphere(const Eigen::Vector3d& p_W) const;
@@ -86,8 +93,11 @@ class LandingTask final : public GoalEnv {
   std::unique_ptr<control::GeometricController> controller_;
   /// control's direct demonstrator, aimed each episode at a point above the goal (reset()).
   control::Demonstrator demonstrator_{direct_demonstrator_params()};
+  /// The perching demonstrator (TaskConfig::demonstrator == "perching"), planned in reset().
+  std::unique_ptr<control::PerchingDemonstrator> perching_;
   double feet_half_span_m_ = 0.0;  // largest |y| of a foot in B, m
   physics::RandomizationRanges ranges_;
+  Eigen::VectorXd idle_command_;  // every rotor at its minimum speed (the perch commit)
   int physics_steps_per_action_ = 1;
   int max_steps_ = 1;
   double com_above_plate_m_ = 0.0;  // CoM height over the plate surface with the feet on it, m
@@ -98,6 +108,8 @@ class LandingTask final : public GoalEnv {
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
   bool camera_touched_ = false;
+  bool committed_ = false;
+  int steps_ = 0;  // policy steps since reset
 };
 
 /// Benchmark angles of design.md §8: {0, π/16, π/8, 3π/16, π/4, 5π/16, π/3}.

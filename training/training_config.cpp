@@ -39,8 +39,13 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "angle_max_rad", t.angle_max_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
   v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
   v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
+  v.field("task", "demonstrator", t.demonstrator, [](const std::string& s) { return s == "perching" || s == "hover" ? "" : "must be \"perching\" or \"hover\""; });
+  v.field("task", "demo_duration_s", t.demo_duration_s, positive);
+  v.field("task", "demo_braking_thrust_ratio", t.demo_braking_thrust_ratio, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
+  v.field("task", "demo_lead_s", t.demo_lead_s, non_negative);
   v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
   v.field("task", "max_tilt_rad", t.max_tilt_rad, [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
+  v.field("task", "commit_at_goal", t.commit_at_goal, any);
   v.field("task", "run_on_s", t.run_on_s, positive);
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));

@@ -15,7 +15,8 @@ namespace perch::training {
 
 /// The landing task (design.md §5, thesis §6.1.3).
 struct TaskConfig {
-  std::string airframe = "x500";       ///< physics/airframes/<name>.toml
+  std::string airframe = "x500_perch"; ///< physics/airframes/<name>.toml (the x500 with a perching gear: its
+                                       ///< stock skids tip over on plates steeper than 30°)
   double physics_dt_s = 0.002;         ///< Bullet fixed step (design.md §3), s, (0, 0.01]
   double policy_rate_hz = 50.0;        ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
   double episode_time_s = 6.0;         ///< time limit (a truncation, bootstrapped), s, > 0
@@ -27,8 +28,19 @@ struct TaskConfig {
   double angle_max_rad = 1.0471975511965976;  ///< π/3, the largest benchmark angle (design.md §8), rad
   double forbidden_radius_m = 0.5;     ///< sphere under the landing point (thesis §6.1.3), m, > 0
   double out_of_bounds_m = 20.0;       ///< distance from the start that terminates (thesis §6.1.3), m
-  double demo_hover_above_m = 0.05;    ///< the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
+  /// Demonstrator of R_D: "perching" (control/perching_demonstrator.h: plans a flare that reaches
+  /// the whole goal) or "hover" (control/demonstrator.h kDirect: hovers above the goal position).
+  std::string demonstrator = "perching";
+  double demo_duration_s = 2.5;        ///< perching: start-to-goal time T of the plan, s, > 0
+  double demo_braking_thrust_ratio = 1.4;  ///< perching: thrust at the goal / (m g), > 1
+  double demo_lead_s = 0.08;           ///< perching: feed-forward lead on the planned acceleration, s, ≥ 0
+  double demo_hover_above_m = 0.05;    ///< hover: the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
   double max_tilt_rad = 1.2;           ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
+  /// Benchmark: the first time the sparse goal is reached in flight, the motors are cut to idle
+  /// (the perch commit: at the goal the feet are within the position tolerance of the plate, at
+  /// rest, aligned with it), so the drone drops the last centimetres feet first and the judge
+  /// decides. false: the policy keeps flying until the first contact.
+  bool commit_at_goal = true;
   double run_on_s = 4.0;               ///< benchmark: time after the policy's time limit for touchdown and rest, s, > 0
   bool randomize_dynamics = false;     ///< draw μ per episode (thesis §3.1.1)
   GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused

@@ -18,7 +18,7 @@ TaskConfig quick_task() {
 // The goal is the CoM with the feet resting on the plate, z_B along its normal.
 TEST(LandingTaskTest, GoalPutsTheFeetOnThePlate) {
   LandingTask task(quick_task(), LandingTask::Mode::kLearning);
-  const physics::Airframe airframe = physics::load_airframe_by_name("x500");
+  const physics::Airframe airframe = physics::load_airframe_by_name(quick_task().airframe);
   for (double angle : benchmark_angles()) {
     const Goal g = task.goal_for_angle(angle);
     physics::SceneParams scene;
@@ -51,9 +51,11 @@ TEST(LandingTaskTest, ObservationIsGoalRelative) {
   EXPECT_NEAR(obs.segment<3>(6).z(), 1.0, 1e-12);  // starts level
 }
 
-// The demonstrator flies to just above the goal position; on a flat plate that is the goal.
-TEST(LandingTaskTest, DemonstratorReachesTheFlatGoalAndHoversNearTiltedOnes) {
-  LandingTask task(quick_task(), LandingTask::Mode::kLearning);
+// The hover demonstrator flies to just above the goal position; on a flat plate that is the goal.
+TEST(LandingTaskTest, HoverDemonstratorReachesTheFlatGoalAndHoversNearTiltedOnes) {
+  TaskConfig config = quick_task();
+  config.demonstrator = "hover";
+  LandingTask task(config, LandingTask::Mode::kLearning);
   const ActionSource demo = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
     return env.demonstrator_action();
   };
@@ -66,6 +68,48 @@ TEST(LandingTaskTest, DemonstratorReachesTheFlatGoalAndHoversNearTiltedOnes) {
   EXPECT_EQ(steep.episode.length(), task.max_steps());
   const Eigen::Vector3d p_end = steep.episode.achieved_goal.col(steep.episode.length()).head<3>();
   EXPECT_LT((p_end - task.goal_for_angle(M_PI / 4).head<3>()).norm(), 0.3);
+}
+
+// The perching demonstrator (the default) reaches the whole goal — position, rest, tilt, rate —
+// on the benchmark's target inclines, without touching the camera first.
+TEST(LandingTaskTest, PerchingDemonstratorReachesTiltedGoals) {
+  LandingTask task(quick_task(), LandingTask::Mode::kLearning);
+  const ActionSource demo = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return env.demonstrator_action();
+  };
+  std::mt19937_64 rng(5);
+  for (double angle : {0.0, M_PI / 8, M_PI / 4}) {
+    for (int i = 0; i < 3; ++i) {
+      const RolloutResult r = run_episode(task, task.sample_start(rng, angle), demo);
+      EXPECT_TRUE(r.goal_reached) << "angle " << angle << " episode " << i;
+      EXPECT_FALSE(task.camera_touched()) << "angle " << angle << " episode " << i;
+    }
+  }
+}
+
+// Benchmark mode with the perch commit: once the goal is reached in flight the motors are cut,
+// the drone drops onto the plate and the judge decides (landed for the demonstrator at π/4,
+// which the stock x500 skids could not hold); without the commit nothing is cut.
+TEST(LandingTaskTest, BenchmarkCommitCutsTheMotorsAtTheGoal) {
+  for (bool commit : {true, false}) {
+    TaskConfig config = quick_task();
+    config.commit_at_goal = commit;
+    LandingTask task(config, LandingTask::Mode::kBenchmark);
+    std::mt19937_64 rng(6);
+    task.reset(task.sample_start(rng, M_PI / 4));
+    bool reached = false;
+    for (int t = 0; t < task.max_steps(); ++t) {
+      const bool was_committed = task.committed();
+      const StepStatus st = task.step(task.demonstrator_action());
+      reached = reached || task.committed();
+      // One policy step (20 ms, motor lag 12.5 ms) after the commit the rotors have spun down
+      // from the ~900 rad/s of the braking thrust, whatever the demonstrator asks.
+      if (was_committed) EXPECT_LT(task.twin().rotor_speeds().maxCoeff(), 0.3 * task.twin().airframe().rotor_speed_max_radps);
+      if (st == StepStatus::kTerminal) break;
+    }
+    EXPECT_EQ(reached, commit);
+    if (commit) EXPECT_EQ(task.twin().judge().outcome, physics::Outcome::kLanded);
+  }
 }
 
 TEST(LandingTaskTest, ForbiddenSphereAndContactTerminateLearningRollouts) {
