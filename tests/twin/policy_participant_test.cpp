@@ -2,7 +2,7 @@
 //   - twin + control + policy, three processes under lockstep, fly one seeded benchmark episode of
 //     the shipped model exactly as the in-process training::run_benchmark_episode does: the same
 //     state at every policy tick, the same step count, outcome and final state, bit for bit;
-//   - weights over DDS: the wrong architecture, a version that is not newer, a corrupted blob
+//   - weights over DDS: the wrong architecture, an equal and a lower version, a corrupted blob
 //     (and a NaN state) are rejected with a logged reason and no crash; a good newer version is
 //     picked up (the setpoints carry it); `perch policy --publish-weights` delivers a file;
 //   - `perch launch --policy` flies a set of three (the in-process episode's step count and outcome).
@@ -248,6 +248,14 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   EXPECT_EQ(sp->step(), 2u * static_cast<std::uint64_t>(period));
   EXPECT_EQ(sp->weights_version(), 7u);
 
+  // A lower version after it is refused: the setpoints keep version 7.
+  fake.publish_weights(to_message(spec, params, 3));
+  fake.publish_state(1, 3 * static_cast<std::uint64_t>(period), s, rotors);
+  sp = fake.next_setpoint(20s);
+  ASSERT_TRUE(sp.has_value()) << policy->drain_output();
+  EXPECT_EQ(sp->step(), 3u * static_cast<std::uint64_t>(period));
+  EXPECT_EQ(sp->weights_version(), 7u);
+
   // Still alive: it ends on SIGTERM (exit 128 + 15), not by a crash; every reason was logged.
   std::string log;
   ASSERT_TRUE(output_contains(*policy, log, "weights version 7 accepted", 10s)) << log;
@@ -258,6 +266,8 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   EXPECT_NE(log.find("policy_weights version 1 rejected: version 1 is not newer than the running version 1"),
             std::string::npos) << log;
   EXPECT_NE(log.find("policy_weights version 6 rejected: blob of version 6: checksum mismatch"), std::string::npos) << log;
+  EXPECT_NE(log.find("policy_weights version 3 rejected: version 3 is not newer than the running version 7"),
+            std::string::npos) << log;
   EXPECT_NE(log.find("drone_state step " + std::to_string(period) + ": p_WB_W[0] is nan"), std::string::npos) << log;
 }
 
