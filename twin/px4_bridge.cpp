@@ -1,5 +1,6 @@
 #include "twin/px4_bridge.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -41,6 +42,7 @@ void Px4BridgeOptions::validate() const {
   if (!(heartbeat_rate_hz >= 10.0 && heartbeat_rate_hz <= 200.0)) {
     bad("--heartbeat-rate must be in [10, 200] Hz, got " + std::to_string(heartbeat_rate_hz));
   }
+  if (!(step_dt_s > 0.0 && step_dt_s <= 0.1)) bad("--step-dt must be in (0, 0.1] s, got " + std::to_string(step_dt_s));
   if (rotor_count < 1 || rotor_count > 8) bad("--rotors must be in 1..8, got " + std::to_string(rotor_count));
   if (px4_system_id < 1 || px4_system_id > 255) {
     bad("--px4-system-id must be in 1..255, got " + std::to_string(px4_system_id));
@@ -157,8 +159,14 @@ class BridgeRunner {
       }
       if (!t0_us_) t0_us_ = o.timestamp_sample_us;
       to_msg(s, state_msg_);
-      state_msg_.step(forwarded_states_);
-      state_msg_.time_s(px4::seconds_between(*t0_us_, o.timestamp_sample_us));
+      const double time_s = px4::seconds_between(*t0_us_, o.timestamp_sample_us);
+      // The twin's step index for this drone time; strictly increasing even if PX4's clock jumps back.
+      const double k = std::max(0.0, std::round(time_s / o_.step_dt_s));
+      std::uint64_t step = static_cast<std::uint64_t>(k);
+      if (forwarded_states_ > 0 && step <= last_step_) step = last_step_ + 1;
+      last_step_ = step;
+      state_msg_.step(step);
+      state_msg_.time_s(time_s);
       state_msg_.twin_mode(safe_ ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);
       if (const std::string why = check(state_msg_, static_cast<std::size_t>(o_.rotor_count)); !why.empty()) {
         odometry_rejects_.reject("converted drone_state: " + why);  // cannot happen after the checks above
@@ -308,6 +316,7 @@ class BridgeRunner {
   bool safe_ = false;      // the heartbeat was stopped: DroneState_ says TWIN_MODE_SAFE
   bool commanded_ = false;
   std::uint64_t forwarded_states_ = 0;
+  std::uint64_t last_step_ = 0;  // step of the last forwarded DroneState_
   std::uint64_t forwarded_setpoints_ = 0;
   std::uint64_t heartbeats_ = 0;
   std::uint64_t heartbeats_since_on_ = 0;

@@ -38,6 +38,10 @@ struct Px4BridgeOptions {
   double heartbeat_rate_hz = 20.0;   ///< OffboardControlMode_ rate while fresh, Hz, [10, 200]
   px4::WorldAlignment alignment;     ///< where PX4's local NED origin sits in perch's world
   std::uint64_t episode_id = 1;      ///< episode id stamped on every DroneState_ (one flight)
+  /// DroneState_.step = round(time_s / step_dt): the twin's physics-step index for the same drone
+  /// time, so consumers that count steps (the policy ticks every N steps) keep the twin's time base
+  /// whatever PX4's odometry rate. Steps strictly increase; gaps are normal. s, (0, 0.1].
+  double step_dt_s = 0.002;
   int rotor_count = 4;               ///< length of DroneState_.rotor_speed_radps (zeros: not measured)
   bool arm_and_offboard = false;     ///< send VehicleCommand_ offboard mode + arm once heartbeats flow
   int px4_system_id = 1;             ///< MAV_SYS_ID of the vehicle (VehicleCommand_ target), 1..255

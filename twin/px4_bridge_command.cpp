@@ -34,6 +34,9 @@ void setup(CLI::App& sub) {
                  "Rotation of ENU axes onto perch's world axes about up, rad, [-pi, pi] (0: perch's x is east)")
       ->capture_default_str();
   sub.add_option("--episode", o->episode_id, "Episode id stamped on every drone_state (one flight)")->capture_default_str();
+  sub.add_option("--step-dt", o->step_dt_s,
+                 "drone_state step = round(time / this): the twin's physics step, so the policy ticks on drone time, s")
+      ->capture_default_str();
   sub.add_option("--rotors", o->rotor_count,
                  "Length of drone_state's rotor speeds (sent as zeros: PX4 odometry has no rotor speeds), 1..8")
       ->capture_default_str();

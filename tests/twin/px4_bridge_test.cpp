@@ -172,8 +172,10 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   EXPECT_EQ(s.episode_id(), 1u);
   EXPECT_EQ(s.rotor_speed_radps().size(), 4u);
   EXPECT_FALSE(s.in_contact());
-  // Steps count up; time follows PX4's timestamp_sample (10 ms apart here).
-  EXPECT_EQ(log.states[1].step(), log.states[0].step() + 1);
+  // Time follows PX4's timestamp_sample (10 ms apart here); the step is the twin's physics step
+  // (2 ms) for that time: 5 steps per sample.
+  EXPECT_EQ(log.states[0].step(), 0u);
+  EXPECT_EQ(log.states[1].step(), static_cast<std::uint64_t>(std::llround(log.states[1].time_s() / 0.002)));
   const double dt_s = log.states[1].time_s() - log.states[0].time_s();  // 0.01 unless a sample was lost
   EXPECT_GT(dt_s, 0.0);
   EXPECT_NEAR(std::remainder(dt_s, 0.01), 0.0, 1e-9);
@@ -201,7 +203,8 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
     EXPECT_TRUE(std::abs(y - 0.0) < 1e-9 || std::abs(y - 2.0) < 1e-9) << "step " << st.step() << " y " << y;
   }
   for (std::size_t i = 1; i < log.states.size(); ++i) {
-    EXPECT_EQ(log.states[i].step(), log.states[i - 1].step() + 1) << "a rejected sample must not take a step";
+    EXPECT_GT(log.states[i].step(), log.states[i - 1].step());
+    EXPECT_GT(log.states[i].time_s(), log.states[i - 1].time_s());
   }
   ASSERT_FALSE(bridge->poll().has_value()) << "the bridge died on malformed odometry";
   const std::string out = wait_output(*bridge);
