@@ -312,5 +312,42 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   EXPECT_NE(out.find("offboard heartbeat resumed"), std::string::npos) << out;
 }
 
+// The whole real-drone chain minus PX4 itself: fake PX4 odometry → bridge → `perch policy` (the
+// shipped actor, real time) → bridge → TrajectorySetpoint_ + heartbeat at the fake PX4. Checks the
+// wiring (QoS, namespaces, goal, rotor count, step time base), not the flight.
+TEST(Px4Bridge, ThePolicyParticipantFliesThroughTheBridge) {
+  DdsParticipant p({test::test_domain_id(), "test_px4_bridge_policy"});
+  FakePx4 px4(p, "");
+  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb2", "--goal", "0,-1.9,1.85", "--plate-angle", "0.3927"});
+  auto policy = test::start_perch({"policy", "--ns", "pb2", "--clock", "realtime", "--weights",
+                                   std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw"});
+  ASSERT_TRUE(test::eventually([&] { return px4.matched(); }, 20s)) << wait_output(*bridge);
+  // Hovering 2 m up at the origin, heading east (perch yaw 0), at rest.
+  auto hover = known_odometry(1'000'000);
+  hover.position({0.0f, 0.0f, -2.0f});
+  hover.velocity({0.0f, 0.0f, 0.0f});
+  hover.angular_velocity({0.0f, 0.0f, 0.0f});
+  px4.start(hover);
+  FakePx4::Received rx;
+  const bool flowing = test::eventually([&] {
+    px4.drain(rx);
+    return rx.heartbeats.size() >= 5 && !rx.trajectory.empty();
+  }, 30s);
+  px4.stop();
+  const std::string policy_log = policy->terminate() >= 0 ? policy->drain_output() : "";
+  const std::string bridge_log = wait_output(*bridge);
+  ASSERT_TRUE(flowing) << "bridge:\n" << bridge_log << "\npolicy:\n" << policy_log;
+  const px4msg::TrajectorySetpoint_& t = rx.trajectory.back().second;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(std::isfinite(t.position()[i])) << i;
+    EXPECT_TRUE(std::isfinite(t.velocity()[i])) << i;
+    EXPECT_TRUE(std::isnan(t.acceleration()[i])) << i;
+  }
+  // The policy's action moves the setpoint by at most the action scale around the drone (§6.1.3).
+  EXPECT_LT(std::abs(t.position()[2] + 2.0f), 1.5f) << t.position()[2];
+  EXPECT_EQ(policy_log.find("rejected sample"), std::string::npos) << policy_log;  // states and goal accepted
+  EXPECT_NE(policy_log.find("0 samples rejected"), std::string::npos) << policy_log;
+}
+
 }  // namespace
 }  // namespace perch::twin
