@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <numbers>
 #include <thread>
@@ -17,6 +18,7 @@
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
 #include "px4_msgs/OffboardControlModePubSubTypes.h"
 #include "px4_msgs/TrajectorySetpointPubSubTypes.h"
+#include "px4_msgs/VehicleCommandPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
 #include "tests/twin/participant_test_support.h"
 #include "twin/dds_convert.h"
@@ -310,6 +312,81 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   EXPECT_NE(out.find("offboard heartbeat started"), std::string::npos) << out;
   EXPECT_NE(out.find("offboard heartbeat stopped: newest position setpoint is"), std::string::npos) << out;
   EXPECT_NE(out.find("offboard heartbeat resumed"), std::string::npos) << out;
+}
+
+// CDR bytes of the px4 types as PX4's client lays them out (msg field order, natural alignment,
+// little endian after the 4-byte encapsulation header): guards the IDL against field reordering or
+// type changes that would silently mis-decode PX4's data. Offsets follow the v1.15 .msg files.
+template <class PubSubType>
+std::vector<std::uint8_t> cdr_bytes(typename PubSubType::type sample) {
+  PubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.m_typeSize);
+  EXPECT_TRUE(type.serialize(&sample, &payload));
+  return {payload.data + 4, payload.data + payload.length};  // skip the encapsulation header
+}
+template <class T>
+T at(const std::vector<std::uint8_t>& b, std::size_t offset) {
+  T v;
+  std::memcpy(&v, b.data() + offset, sizeof(T));
+  return v;
+}
+
+TEST(Px4Types, CdrLayoutMatchesPx4Msgs) {
+  auto o = known_odometry(0x0102030405060708ULL);
+  o.timestamp_sample(42);
+  o.reset_counter(7);
+  o.quality(-3);
+  const auto odo = cdr_bytes<px4msg::VehicleOdometry_PubSubType>(o);
+  ASSERT_GE(odo.size(), 114u);
+  EXPECT_EQ(at<std::uint64_t>(odo, 0), 0x0102030405060708ULL);  // timestamp
+  EXPECT_EQ(at<std::uint64_t>(odo, 8), 42u);                     // timestamp_sample
+  EXPECT_EQ(odo[16], 1);                                         // pose_frame, then 3 bytes padding
+  EXPECT_EQ(at<float>(odo, 20), 2.0f);                           // position[0]
+  EXPECT_EQ(at<float>(odo, 28), -3.0f);                          // position[2]
+  EXPECT_EQ(at<float>(odo, 44), o.q()[3]);                       // q[3]
+  EXPECT_EQ(odo[48], 1);                                         // velocity_frame, 3 bytes padding
+  EXPECT_EQ(at<float>(odo, 52), 0.5f);                           // velocity[0]
+  EXPECT_EQ(at<float>(odo, 72), 0.5f);                           // angular_velocity[2]
+  EXPECT_EQ(odo[112], 7);                                        // reset_counter (after 3 variances)
+  EXPECT_EQ(static_cast<std::int8_t>(odo[113]), -3);             // quality
+
+  px4msg::TrajectorySetpoint_ t;
+  t.timestamp(9);
+  t.position({1.0f, 2.0f, 3.0f});
+  t.jerk({0.0f, 0.0f, 12.0f});
+  t.yaw(0.25f);
+  t.yawspeed(-1.0f);
+  const auto traj = cdr_bytes<px4msg::TrajectorySetpoint_PubSubType>(t);
+  ASSERT_GE(traj.size(), 64u);
+  EXPECT_EQ(at<float>(traj, 8), 1.0f);     // position[0]
+  EXPECT_EQ(at<float>(traj, 52), 12.0f);   // jerk[2]
+  EXPECT_EQ(at<float>(traj, 56), 0.25f);   // yaw
+  EXPECT_EQ(at<float>(traj, 60), -1.0f);   // yawspeed
+
+  px4msg::OffboardControlMode_ m;
+  m.position(true);
+  m.direct_actuator(true);
+  const auto mode = cdr_bytes<px4msg::OffboardControlMode_PubSubType>(m);
+  ASSERT_GE(mode.size(), 15u);
+  EXPECT_EQ(mode[8], 1);   // position
+  EXPECT_EQ(mode[9], 0);   // velocity
+  EXPECT_EQ(mode[14], 1);  // direct_actuator
+
+  px4msg::VehicleCommand_ c;
+  c.param5(1.5);
+  c.param7(2.5f);
+  c.command(400);
+  c.target_system(1);
+  c.source_component(0x1234);
+  c.from_external(true);
+  const auto cmd = cdr_bytes<px4msg::VehicleCommand_PubSubType>(c);
+  ASSERT_GE(cmd.size(), 56u);
+  EXPECT_EQ(at<double>(cmd, 24), 1.5);                 // param5 (8-aligned)
+  EXPECT_EQ(at<float>(cmd, 40), 2.5f);                 // param7
+  EXPECT_EQ(at<std::uint32_t>(cmd, 44), 400u);         // command
+  EXPECT_EQ(cmd[48], 1);                               // target_system
+  EXPECT_EQ(at<std::uint16_t>(cmd, 52), 0x1234);       // source_component: uint16 (v1.15), 2-aligned
+  EXPECT_EQ(cmd[55], 1);                               // from_external
 }
 
 // The whole real-drone chain minus PX4 itself: fake PX4 odometry → bridge → `perch policy` (the
