@@ -18,6 +18,10 @@
 // marks every DroneState_ TWIN_MODE_SAFE; PX4 then takes its own offboard-loss failsafe
 // (COM_OF_LOSS_T, COM_OBL_RC_ACT). Fresh setpoints resume the heartbeat (logged "resumed"); PX4
 // does not re-enter offboard by itself after a failsafe.
+//
+// Not done (docs/px4.md): VehicleStatus and command acknowledgements are not read (the bridge does
+// not know whether PX4 is armed or in offboard); rotor speeds and contact are not measured
+// (DroneState_ carries zeros and false); tested against a fake PX4 only, never a real one.
 
 #include <cstdint>
 #include <optional>
