@@ -95,8 +95,9 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
                              const Eigen::Ref<const Eigen::VectorXd>& desired) {
     return sparse_reward(achieved, desired, tolerance);
   };
-  spec_.observe = [](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
-                     Eigen::Ref<Eigen::VectorXd> obs) {
+  const double episode_time_s = task.episode_time_s;
+  spec_.observe = [episode_time_s](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
+                                   Eigen::Ref<Eigen::VectorXd> obs) {
     const physics::RigidBodyState s = state_from_features(f);
     const Eigen::Matrix3d R_WB = s.q_WB.toRotationMatrix();
     obs.segment<3>(0) = s.p_WB_W - g.segment<3>(GoalLayout::kPosition);
@@ -105,6 +106,7 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
     obs.segment<3>(9) = R_WB.col(1);
     obs.segment<3>(12) = s.w_WB_B;
     obs.segment<2>(15) = f.segment<2>(LandingFeatures::kPrevAction);
+    obs[17] = f[LandingFeatures::kTime] / episode_time_s;
   };
   spec_.goal_is_terminal = true;
 }
@@ -153,7 +155,7 @@ void LandingTask::reset(const EpisodeStart& start) {
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
   camera_touched_ = false;
   committed_ = false;
-  steps_ = 0;
+  steps_ = static_cast<int>(std::lround(start.features[LandingFeatures::kTime] * task_.policy_rate_hz));
   if (perching_) {
     perching_->reset(s0.p_WB_W, goal_.segment<3>(GoalLayout::kPosition), goal_.segment<3>(GoalLayout::kZAxis));
   }
@@ -230,6 +232,7 @@ Eigen::VectorXd LandingTask::features() const {
   f[LandingFeatures::kQuaternion + 3] = s.q_WB.z();
   f.segment<3>(LandingFeatures::kAngularVelocity) = s.w_WB_B;
   f.segment<2>(LandingFeatures::kPrevAction) = a_prev_;
+  f[LandingFeatures::kTime] = steps_ / task_.policy_rate_hz;
   return f;
 }
 

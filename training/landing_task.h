@@ -6,10 +6,13 @@
 //               setpoint for the physics steps of one policy period (50 Hz over 2 ms by default)
 //   goal        g = [p_g, ṗ_g = 0, z_g = plate normal, ω_g = 0]; p_g is the CoM when the feet rest
 //               on the plate centre with z_B along the normal (from plate_frame and the airframe's feet)
-//   observation s = [p − p_g (3), v_WB_W (3), z_B in W (3), y_B in W (3), w_WB_B (3), a_{t−1} (2)]
-//               = 17 values; the goal is a separate network input (td3.h)
-//   features    [p (3), v (3), q_WB (w, x, y, z) (4), ω (3), a_{t−1} (2)] = 15: the goal-free state
-//               the observation is rebuilt from when HER relabels, and a demo state resets from
+//   observation s = [p − p_g (3), v_WB_W (3), z_B in W (3), y_B in W (3), w_WB_B (3), a_{t−1} (2),
+//               t / episode_time (1)] = 18 values; the goal is a separate network input (td3.h).
+//               The time since the episode start makes the time-limited task Markov (Pardo et
+//               al. 2018, "Time limits in reinforcement learning") and lets the actor clone the
+//               perching demonstrator, whose plan runs on the episode's clock
+//   features    [p (3), v (3), q_WB (w, x, y, z) (4), ω (3), a_{t−1} (2), t (1)] = 16: the goal-free
+//               state the observation is rebuilt from when HER relabels, and a demo state resets from
 //   context     [plate angle (rad)]
 //   start       hovering at rest at (0, 0, start_height) ± start_jitter per axis; pole at y = −2
 //   terminal    (learning rollouts) the forbidden sphere of radius R tangent under the landing
@@ -45,9 +48,10 @@ struct LandingFeatures {
   static constexpr int kQuaternion = 6;  ///< w, x, y, z
   static constexpr int kAngularVelocity = 10;
   static constexpr int kPrevAction = 13;
-  static constexpr int kDim = 15;
+  static constexpr int kTime = 15;  ///< time since the episode start, s (policy steps / policy rate)
+  static constexpr int kDim = 16;
 };
-inline constexpr int kLandingObsDim = 17;
+inline constexpr int kLandingObsDim = 18;
 
 class LandingTask final : public GoalEnv {
  public:

@@ -47,7 +47,8 @@ TEST(LandingTaskTest, ObservationIsGoalRelative) {
   shifted.head<3>() += Eigen::Vector3d(0.5, -0.25, 1.0);
   task.spec().observe(s.features, shifted, obs2);
   EXPECT_NEAR((obs.head<3>() - obs2.head<3>() - Eigen::Vector3d(0.5, -0.25, 1.0)).norm(), 0.0, 1e-12);
-  EXPECT_EQ(obs.tail<14>(), obs2.tail<14>());
+  EXPECT_EQ(obs.tail<15>(), obs2.tail<15>());
+  EXPECT_EQ(obs[17], 0.0);  // the episode's clock starts at 0
   EXPECT_NEAR(obs.segment<3>(6).z(), 1.0, 1e-12);  // starts level
 }
 
