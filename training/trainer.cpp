@@ -37,7 +37,7 @@ Td3Config td3_config(const TrainingConfig& config) {
   c.demo_batch_size = config.demos.episodes > 0 ? config.demos.batch : 0;
   c.lambda_actor = config.demos.lambda1;
   c.lambda_bc = config.demos.behaviour_cloning ? config.demos.lambda2 : 0.0;
-  c.q_filter = true;
+  c.q_filter = config.demos.q_filter;
   return c;
 }
 
@@ -98,8 +98,15 @@ std::int64_t Trainer::collect_demonstrations() {
   std::mt19937_64 demo_rng(config_.seed * 104729 + 3);
   std::vector<Episode> episodes;
   std::int64_t total = 0;
-  const ActionSource demonstrator = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
-    return env.demonstrator_action();
+  // DART: the recorded (and executed) action is the demonstrator's plus zero-mean noise.
+  std::normal_distribution<double> noise(0.0, std::max(config_.demos.action_noise, 0.0));
+  const bool noisy = config_.demos.action_noise > 0.0;
+  const ActionSource demonstrator = [&](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    Eigen::VectorXd a = env.demonstrator_action();
+    if (noisy) {
+      for (int i = 0; i < a.size(); ++i) a[i] += noise(demo_rng);
+    }
+    return a;
   };
   for (int i = 0; i < config_.demos.episodes; ++i) {
     RolloutResult r = run_episode(*env_, env_->sample_start(demo_rng, -1.0), demonstrator);

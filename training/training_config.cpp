@@ -61,6 +61,8 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("demos", "reset_probability", d.reset_probability, unit);
   v.field("demos", "reset_near_goal_s", d.reset_near_goal_s, positive);
   v.field("demos", "behaviour_cloning", d.behaviour_cloning, any);
+  v.field("demos", "q_filter", d.q_filter, any);
+  v.field("demos", "action_noise", d.action_noise, non_negative);
   v.field("demos", "lambda1", d.lambda1, non_negative);
   v.field("demos", "lambda2", d.lambda2, non_negative);
   v.field("demos", "batch", d.batch, [](int n) { return n >= 1 ? "" : "must be >= 1"; });

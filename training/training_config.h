@@ -56,6 +56,11 @@ struct DemoConfig {
   double reset_probability = 0.5;     ///< training episodes that start from a demo state (§4.2.3), [0, 1]
   double reset_near_goal_s = 1.5;     ///< demo reset states are drawn from the last this many seconds before the demo's end, s
   bool behaviour_cloning = true;      ///< BC loss with Q-filter on demo samples (eq. 4.1–4.3)
+  /// σ of Gaussian noise added to the demonstrator's actions while recording R_D (DART, Laskey et
+  /// al. 2017): the demonstrations then also show how the demonstrator corrects a drone off its
+  /// plan, and since the noise is zero-mean the cloned action is still the demonstrator's. 0: none.
+  double action_noise = 0.1;
+  bool q_filter = true;               ///< BC only where Q(s, a_demo) > Q(s, π(s)) (eq. 4.3); false: BC on every demo sample
   double lambda1 = 1.0;               ///< weight of the policy gradient (eq. 4.2), ≥ 0
   double lambda2 = 1.0 / 128.0;       ///< weight of the BC loss (eq. 4.2), ≥ 0; Nair et al. use 1/N_D
   int batch = 128;                    ///< demo minibatch (Table A.1), ≥ 1
