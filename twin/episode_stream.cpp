@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -19,7 +20,7 @@ EpisodeStreamWriter::EpisodeStreamWriter(DdsParticipant& participant, const std:
 
 bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t seed,
                                         const std::vector<std::string>& mu_names,
-                                        const std::vector<double>& mu) {
+                                        const std::vector<double>& mu, const msg::LandingGoal_* goal) {
   if (mu_names.size() != mu.size() || mu.size() > 32) {
     throw std::invalid_argument("episode stream: " + std::to_string(mu_names.size()) + " μ names for " +
                                 std::to_string(mu.size()) + " values (at most 32)");
@@ -31,6 +32,20 @@ bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t 
   e.seed(seed);
   for (const auto& name : mu_names) e.mu_names().emplace_back(name);
   e.mu(mu);
+  if (goal != nullptr) {
+    e.plate_angle_rad(goal->plate_angle_rad());
+    e.goal_p_W(goal->p_W());
+    e.goal_v_W(goal->v_W());
+    e.goal_z_axis_W(goal->z_axis_W());
+    e.goal_w_B(goal->w_B());
+  } else {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    e.plate_angle_rad(nan);
+    e.goal_p_W({nan, nan, nan});
+    e.goal_v_W({nan, nan, nan});
+    e.goal_z_axis_W({nan, nan, nan});
+    e.goal_w_B({nan, nan, nan});
+  }
   return events_.write(e);
 }
 
@@ -119,6 +134,7 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
     return;
   }
   Pending& p = pending_[key];
+  if (p.corrupt) return;  // dropped at its first gap, counted there once
   const std::uint64_t expected = p.steps.size();
   if (step.step() < expected) {
     ++stats_.duplicate_steps;

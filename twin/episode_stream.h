@@ -18,6 +18,7 @@
 
 #include "perch_msgs/EpisodeEventPubSubTypes.h"
 #include "perch_msgs/EpisodeStepPubSubTypes.h"
+#include "perch_msgs/LandingGoal.h"
 #include "twin/dds_endpoint.h"
 #include "twin/dds_waiter.h"
 
@@ -32,9 +33,11 @@ class EpisodeStreamWriter {
   /// `twin_ns`: this set's namespace (validated), stamped on every sample.
   EpisodeStreamWriter(DdsParticipant& participant, const std::string& twin_ns);
 
-  /// EPISODE_STARTED with the seed and μ (names and values, same length ≤ 32).
+  /// EPISODE_STARTED with the seed and μ (names and values, same length ≤ 32), and the plate
+  /// angle and goal of `goal` (the episode's LandingGoal_; NaN fields when null).
   [[nodiscard]] bool publish_start(std::uint64_t episode_id, std::uint64_t seed,
-                                   const std::vector<std::string>& mu_names, const std::vector<double>& mu);
+                                   const std::vector<std::string>& mu_names, const std::vector<double>& mu,
+                                   const perch_msgs::msg::dds_::LandingGoal_* goal = nullptr);
   /// One step; twin_ns is overwritten with this writer's namespace.
   [[nodiscard]] bool publish_step(EpisodeStepMsg& step);
   /// EPISODE_FINISHED: `event` carries the outcome fields; kind, twin_ns and episode_id are set here.
