@@ -68,6 +68,51 @@
     </participant>
 
     <!--
+      UDP loopback only, no shared memory: for participants that run beside a peer which may be
+      killed (SIGKILL) at any moment, i.e. the real-time twin and control (twin/dds_participant.h,
+      kUdpOnlyProfile). A process killed while it holds the lock of a Fast DDS shared-memory port
+      leaves that lock taken; the survivor's next push to the port then throws
+      boost::interprocess "Interprocess mutex timeout when locking. Possible deadlock: owner died
+      without unlocking?" from a Fast DDS thread, which terminates it (seen in
+      realtime_watchdog_test about once in six runs when it kills control). Over UDP a dead peer
+      is only a closed socket. Discovery and timing as the default profile.
+    -->
+    <participant profile_name="perch_participant_udp">
+      <rtps>
+        <name>perch</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>perch_udp_loopback</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
       Lockstep: drone state, rotor command and position setpoint. Reliable, synchronous publication
       (the sample leaves in the write() call: lowest latency), a 1 ms heartbeat so a lost packet is
       repaired at once. History: transient-local, the last 64 samples. The lockstep protocol has at
@@ -129,6 +174,98 @@
         </historyQos>
       </topic>
       <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <times>
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!--
+      Real time (the twin on its real-time clock, control in real-time mode): the lockstep profiles
+      without data sharing. With data sharing (Fast DDS's default AUTO for these bounded types on
+      one host) a reader works inside its writer's shared-memory pool under an interprocess lock;
+      a control participant killed with SIGKILL while holding such a lock leaves it taken, and the
+      twin's next write throws boost::interprocess "Interprocess mutex timeout when locking.
+      Possible deadlock: owner died without unlocking?" from a Fast DDS thread, which terminates
+      it (seen in realtime_watchdog_test). The real-time watchdog exists for exactly that death,
+      so these endpoints copy samples instead. Lockstep keeps data sharing (its speed).
+    -->
+    <data_writer profile_name="realtime_writer">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>1</sec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>0</sec>
+            <nanosec>500000000</nanosec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>1000000</nanosec>
+        </heartbeatPeriod>
+        <nackResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </nackResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+
+    <data_reader profile_name="realtime_reader">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>

@@ -57,10 +57,11 @@ class ControlRunner {
         airframe_(physics::load_airframe_by_name(o.airframe)),
         controller_(airframe_, controller_params(o)),
         dds_({o.domain_id, "perch_control_" + o.ns}),
-        states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_reader"),
+        states_(dds_, set_topic(o.ns, kDroneStateTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
-        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_reader"),
-        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "lockstep_writer"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
+        // Real time: no data sharing (idl/qos_profiles.xml, realtime_*): this process may be killed.
+        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), o.lockstep ? "lockstep_writer" : "realtime_writer"),
         reject_log_("control " + o.ns) {
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
@@ -139,8 +140,10 @@ class ControlRunner {
       if (shutdown_.requested()) return false;
       const auto now = Clock::now();
       if (now >= deadline) {
-        spdlog::error("control {}: no {} for episode {} step {} within {} s", o_.ns, what, episode_id_, step,
-                      o_.wait_timeout_s);
+        spdlog::error("control {}: no {} for episode {} step {} within {} s (matched writers: landing_goal {}, "
+                      "position_setpoint {}; drone_state {})",
+                      o_.ns, what, episode_id_, step, o_.wait_timeout_s, goals_.matched_writers(),
+                      setpoints_.matched_writers(), states_.matched_writers());
         return false;
       }
       (void)waiter_.wait(deadline - now);

@@ -48,6 +48,13 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
   auto* factory = dds::DomainParticipantFactory::get_instance();
   // The participant from the XML default profile (transports, discovery), renamed.
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  std::string profile = options.profile;
+  if (const char* env = std::getenv("PERCH_DDS_PROFILE"); profile.empty() && env != nullptr) profile = env;
+  if (!profile.empty() &&
+      factory->get_participant_qos_from_profile(profile, qos) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS: no participant profile '" + profile + "' in " + options.qos_file.string() +
+                             " (PERCH_DDS_PROFILE or the participant's options)");
+  }
   qos.name(options.name);
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr) {

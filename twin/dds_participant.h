@@ -26,7 +26,18 @@ struct DdsParticipantOptions {
   int domain_id = 0;                 ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
   std::string name = "perch";        ///< participant name, shown by discovery tools
   std::filesystem::path qos_file = default_qos_file();  ///< Fast DDS XML profiles (idl/qos_profiles.xml)
+  /// Participant profile of that file: "" means $PERCH_DDS_PROFILE if set, else the default one
+  /// (shared memory + UDP loopback). kUdpOnlyProfile: UDP loopback only.
+  std::string profile;
 };
+
+/// The QoS file's UDP-loopback-only participant profile (no shared memory), for domains where a
+/// participant may be killed (SIGKILL) beside the others, e.g. real-time sets: a killed process
+/// can leave a shared-memory port lock taken, which terminates a survivor (idl/qos_profiles.xml).
+/// Use it for every participant of the domain (PERCH_DDS_PROFILE=perch_participant_udp): with
+/// Fast DDS 2.9 a UDP-only participant and a shared-memory one discover each other but exchange
+/// no data on one host (observed).
+inline constexpr const char* kUdpOnlyProfile = "perch_participant_udp";
 
 class DdsParticipant {
  public:

@@ -88,9 +88,13 @@ class TwinRunner {
         twin_(make_twin(o)),
         safe_controller_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe)),
         dds_({o.domain_id, "perch_twin_" + o.ns}),
-        state_writer_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_writer"),
+        // Real time: no data sharing, so a killed control cannot leave a pool lock behind that
+        // terminates the twin (idl/qos_profiles.xml, realtime_*).
+        state_writer_(dds_, set_topic(o.ns, kDroneStateTopic),
+                      o.clock == TwinClock::kRealtime ? "realtime_writer" : "lockstep_writer"),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
-        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "lockstep_reader"),
+        commands_(dds_, set_topic(o.ns, kRotorCommandTopic),
+                  o.clock == TwinClock::kRealtime ? "realtime_reader" : "lockstep_reader"),
         control_(dds_, set_topic(o.ns, kTwinControlTopic), "latched_reader"),
         reject_log_("twin " + o.ns) {
     if (o.stream_episodes) stream_.emplace(dds_, o.ns);
@@ -230,7 +234,8 @@ class TwinRunner {
     goal.episode_id(episode_id_);
     goal.plate_angle_rad(twin_.scene().plate_angle_rad);
     if (!goal_writer_.write(goal)) spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
-    if (stream_ && !stream_->publish_start(episode_id_, spec.seed, physics::DynamicsParams::names(), mu.to_vector())) {
+    goal_msg_ = goal;
+    if (stream_ && !stream_->publish_start(episode_id_, spec.seed, physics::DynamicsParams::names(), mu.to_vector(), &goal)) {
       spdlog::warn("twin {}: episode {} start event not published", o_.ns, episode_id_);
     }
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
@@ -380,8 +385,21 @@ class TwinRunner {
   }
 
   // Lockstep: blocks until the command for step k arrives.
+  // The first command of an episode (step 0) answers the handshake of start_episode(): until it
+  // arrives, the goal (and in real time the start state) is written again every kHandshakeRepeat.
+  // A latched sample written once, a moment before control's reader matched, sometimes never
+  // reaches that late-joining reader with Fast DDS 2.9 (the reader stays matched and empty: seen
+  // as "no landing goal ... within 10 s (matched writers: landing_goal 1 ...)" in control while the
+  // twin waited for command 0; transient-local late-joiner delivery, cf. eProsima/Fast-DDS#3822).
+  // A fresh write goes to the matched readers directly. Repeats are harmless: control and policy
+  // keep the newest goal of an episode; a real-time control answers only the newest state.
+  static constexpr auto kHandshakeRepeat = std::chrono::milliseconds(50);
+
   Wait wait_command(std::uint64_t k, RotorCommandMsg& out) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.lockstep_timeout_s));
+    const bool handshake = k == 0;
+    auto next_repeat = Clock::now() + kHandshakeRepeat;
+    int repeats = 0;
     for (;;) {
       bool got = false;
       RotorCommandMsg c;
@@ -398,13 +416,26 @@ class TwinRunner {
         out = c;
         got = true;
       }
-      if (got) return Wait::kGot;
+      if (got) {
+        if (repeats > 0) {
+          spdlog::info("twin {}: first rotor_command of episode {} after {} re-sends of the goal{}", o_.ns, episode_id_,
+                       repeats, o_.clock == TwinClock::kRealtime ? " and start state" : "");
+        }
+        return Wait::kGot;
+      }
       drain_control();
       if (shutdown_.requested()) return Wait::kShutdown;
       if (pending_reset_) return Wait::kInterrupted;
-      const auto now = Clock::now();
+      auto now = Clock::now();
       if (now >= deadline) return Wait::kTimeout;
-      (void)waiter_.wait(deadline - now);
+      if (handshake && now >= next_repeat) {
+        if (!goal_writer_.write(goal_msg_)) spdlog::warn("twin {}: landing goal of episode {} not re-sent", o_.ns, episode_id_);
+        if (o_.clock == TwinClock::kRealtime) publish_state(msg::TWIN_MODE_REALTIME);
+        ++repeats;
+        next_repeat = now + kHandshakeRepeat;
+      }
+      now = Clock::now();
+      (void)waiter_.wait(handshake ? std::min(deadline, next_repeat) - now : deadline - now);
     }
   }
 
@@ -483,6 +514,7 @@ class TwinRunner {
     if (got) {
       has_cmd_ = true;
       last_cmd_wall_ = Clock::now();
+      lost_at_cmd_ = commands_.liveliness_lost();
     }
     return got;
   }
@@ -502,6 +534,7 @@ class TwinRunner {
         last_cmd_ = first;
         has_cmd_ = true;
         last_cmd_wall_ = Clock::now();
+        lost_at_cmd_ = commands_.liveliness_lost();
         break;
       case Wait::kTimeout:
         spdlog::error("twin {}: no first rotor_command within {} s", o_.ns, o_.lockstep_timeout_s);
@@ -521,7 +554,11 @@ class TwinRunner {
       }
       // Watchdog: command age (wall clock) and the command writer's DDS liveliness.
       const auto age = Clock::now() - last_cmd_wall_;
-      const bool alive = commands_.alive_writers() > 0;
+      // Liveliness trips only as an event: a writer lost it after the newest command arrived and
+      // none is alive now. alive_writers() alone reads 0 for a while after the first commands
+      // (the reader learns of AUTOMATIC liveliness after the data), which tripped the safe state
+      // 3 ms into a healthy flight ("alive 0, matched 1, lost 0 times").
+      const bool alive = commands_.liveliness_lost() == lost_at_cmd_ || commands_.alive_writers() > 0;
       const bool fresh = has_cmd_ && age <= timeout && alive;
       if (!safe && !fresh) {
         safe = true;
@@ -532,7 +569,9 @@ class TwinRunner {
                      o_.ns,
                      alive ? fmt::format("newest rotor_command is {:.0f} ms old (limit {:.0f} ms)",
                                          std::chrono::duration<double, std::milli>(age).count(), o_.command_timeout_s * 1e3)
-                           : std::string("rotor_command writer lost DDS liveliness"),
+                           : fmt::format("rotor_command writer lost DDS liveliness (alive {}, matched {}, lost {} times)",
+                                         commands_.alive_writers(), commands_.matched_writers(),
+                                         commands_.liveliness_lost()),
                      o_.safe_descent_mps, hold_xy.x(), hold_xy.y());
       } else if (safe && fresh) {
         safe = false;
@@ -601,10 +640,12 @@ class TwinRunner {
   EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
   std::vector<float> rtt_us_;  // lockstep: state k out → command k in, µs, per step
+  msg::LandingGoal_ goal_msg_;  // the running episode's goal, as published (re-sent in the handshake)
   // Real time: newest accepted command and when it arrived.
   RotorCommandMsg last_cmd_;
   bool has_cmd_ = false;
   Clock::time_point last_cmd_wall_{};
+  std::uint64_t lost_at_cmd_ = 0;  // commands_.liveliness_lost() when the newest command arrived
 };
 
 }  // namespace

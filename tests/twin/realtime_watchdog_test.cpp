@@ -1,6 +1,8 @@
 // Real-time clock and watchdog (design.md §6): killing the control participant puts the twin in
 // its safe state (TWIN_MODE_SAFE, a controlled descent) within the command timeout plus one
 // physics step and the DDS delivery; restarting control resumes normal flight.
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 #include "perch_msgs/DroneStatePubSubTypes.h"
@@ -48,15 +50,27 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   // 0.25 s rather than the 0.1 s default: CI runs this beside CPU-heavy tests on 2 cores, and a
   // controller starved for 0.1 s would (rightly) trip the watchdog while it is still alive.
   constexpr double kCommandTimeoutS = 0.25;
+  // A real-time set whose control gets killed runs UDP only, every participant of the domain
+  // (this one and, through the environment, the children): see kUdpOnlyProfile.
+  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);
   DdsParticipant observer({test::test_domain_id(), "test_observer"});
   ModeWatcher watcher(observer);
   auto control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
   auto twin = test::start_perch({"twin", "--ns", "rtw", "--clock", "realtime", "--episodes", "1",
                                  "--start", "0,0,6", "--time-limit", "60", "--no-stream",
                                  "--command-timeout", std::to_string(kCommandTimeoutS)});
-  ASSERT_TRUE(watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) << twin->drain_output();
+  if (!watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) {
+    control->terminate();
+    twin->terminate();
+    FAIL() << "no real-time state\n--- twin:\n" << twin->drain_output() << "--- control:\n" << control->drain_output();
+  }
   // Fly normally for a moment, then crash the controller.
-  ASSERT_FALSE(watcher.wait_mode(msg::TWIN_MODE_SAFE, 500ms)) << "safe state while control is up";
+  if (watcher.wait_mode(msg::TWIN_MODE_SAFE, 500ms)) {
+    control->terminate();
+    twin->terminate();
+    FAIL() << "safe state while control is up\n--- twin:\n" << twin->drain_output() << "--- control:\n"
+           << control->drain_output();
+  }
   const auto killed = Clock::now();
   control->kill_now();
   const auto safe = watcher.wait_mode(msg::TWIN_MODE_SAFE, 3s);
@@ -71,7 +85,12 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   EXPECT_GT(watcher.last().v_WB_W()[2], -1.5);
 
   control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
-  ASSERT_TRUE(watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) << control->drain_output();
+  if (!watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) {
+    control->terminate();
+    twin->terminate();
+    FAIL() << "no real-time state after the restart\n--- twin:\n" << twin->drain_output() << "--- control:\n"
+           << control->drain_output();
+  }
   twin->terminate();
   const std::string log = twin->drain_output();
   EXPECT_NE(log.find("safe state"), std::string::npos) << log;
