@@ -55,10 +55,10 @@ struct DemoOptions {
   std::string weights = kDemoWeights;
   std::string config;                  // task config; default: the one beside the weights
   double angle_rad = M_PI / 8.0;       // plate incline
-  // Evaluation seed 20260106 (the benchmark's sixth at this angle) is one where the shipped policy
-  // lands; it does so in only about 1 of 5 approaches at π/8 (docs/results.md), and the other
-  // seeds show the failures honestly: `perch demo --seed 20260101` ends in a timeout.
-  long long seed = 20260106;
+  // The benchmark's first evaluation seed at this angle (design.md §8). The shipped policy reaches
+  // the goal and lands at π/8 in 100 of its 100 benchmark episodes, but not at π/4 (0 of 100):
+  // `perch demo --angle 0.7854` shows that failure (docs/results.md).
+  long long seed = 20260101;
   std::string out_dir = "out/demo";
   bool render = true;
   bool in_process = false;             // the libraries in this process instead of DDS participants
