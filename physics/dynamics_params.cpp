@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace perch::physics {
 namespace {
@@ -134,6 +135,26 @@ Airframe apply(const Airframe& nominal, const DynamicsParams& mu) {
   a.drag_area_m2 *= mu.drag_scale;
   if (mu.motor_time_constant_s >= 0.0) a.motor_time_constant_s = mu.motor_time_constant_s;
   return a;
+}
+
+DynamicsParams DynamicsParams::from_vector(const Eigen::VectorXd& v) {
+  if (v.size() != static_cast<Eigen::Index>(names().size())) {
+    throw std::invalid_argument("DynamicsParams::from_vector: " + std::to_string(names().size()) + " values expected, got " +
+                                std::to_string(v.size()));
+  }
+  DynamicsParams mu;
+  mu.mass_scale = v[0];
+  mu.inertia_scale = v.segment<3>(1);
+  mu.thrust_coefficient_scale = v[4];
+  mu.moment_coefficient_scale = v[5];
+  mu.drag_scale = v[6];
+  mu.motor_time_constant_s = v[7];
+  mu.position_noise_std_m = v[8];
+  mu.velocity_noise_std_mps = v[9];
+  mu.attitude_noise_std_rad = v[10];
+  mu.rate_noise_std_radps = v[11];
+  mu.latency_steps = static_cast<int>(std::lround(v[12]));
+  return mu;
 }
 
 }  // namespace perch::physics

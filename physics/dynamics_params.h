@@ -36,6 +36,9 @@ struct DynamicsParams {
 
   /// The fields above in declaration order, the inertia as three entries (13 values).
   [[nodiscard]] std::vector<double> to_vector() const;
+  /// Inverse of to_vector (same order, names().size() values; latency rounded to an integer).
+  /// Throws std::invalid_argument on a wrong size.
+  [[nodiscard]] static DynamicsParams from_vector(const Eigen::VectorXd& v);
   /// Names matching to_vector(), e.g. "mass_scale", "inertia_scale_x", ..., "latency_steps".
   [[nodiscard]] static const std::vector<std::string>& names();
 };

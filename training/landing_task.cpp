@@ -17,23 +17,6 @@ physics::RigidBodyState state_from_features(const Eigen::Ref<const Eigen::Vector
   return s;
 }
 
-// Inverse of physics::DynamicsParams::to_vector (same order), for resets to recorded episodes.
-physics::DynamicsParams dynamics_from_vector(const Eigen::VectorXd& v) {
-  physics::DynamicsParams mu;
-  mu.mass_scale = v[0];
-  mu.inertia_scale = v.segment<3>(1);
-  mu.thrust_coefficient_scale = v[4];
-  mu.moment_coefficient_scale = v[5];
-  mu.drag_scale = v[6];
-  mu.motor_time_constant_s = v[7];
-  mu.position_noise_std_m = v[8];
-  mu.velocity_noise_std_mps = v[9];
-  mu.attitude_noise_std_rad = v[10];
-  mu.rate_noise_std_radps = v[11];
-  mu.latency_steps = static_cast<int>(std::lround(v[12]));
-  return mu;
-}
-
 }  // namespace
 
 std::vector<double> benchmark_angles() {
@@ -145,7 +128,7 @@ void LandingTask::reset(const EpisodeStart& start) {
   twin_->set_plate_angle(angle_rad_);
   physics::DynamicsParams mu;
   if (start.privileged.size() == static_cast<Eigen::Index>(physics::DynamicsParams::names().size())) {
-    mu = dynamics_from_vector(start.privileged);
+    mu = physics::DynamicsParams::from_vector(start.privileged);
   }
   const physics::RigidBodyState s0 = state_from_features(start.features);
   twin_->reset(s0, mu);
@@ -221,8 +204,7 @@ Eigen::VectorXd LandingTask::demonstrator_action() {
   return Eigen::VectorXd(a);
 }
 
-Eigen::VectorXd LandingTask::features() const {
-  const physics::RigidBodyState& s = twin_->state();
+Eigen::VectorXd landing_features(const physics::RigidBodyState& s, const Eigen::Vector2d& a_prev, double time_s) {
   Eigen::VectorXd f(LandingFeatures::kDim);
   f.segment<3>(LandingFeatures::kPosition) = s.p_WB_W;
   f.segment<3>(LandingFeatures::kVelocity) = s.v_WB_W;
@@ -231,9 +213,13 @@ Eigen::VectorXd LandingTask::features() const {
   f[LandingFeatures::kQuaternion + 2] = s.q_WB.y();
   f[LandingFeatures::kQuaternion + 3] = s.q_WB.z();
   f.segment<3>(LandingFeatures::kAngularVelocity) = s.w_WB_B;
-  f.segment<2>(LandingFeatures::kPrevAction) = a_prev_;
-  f[LandingFeatures::kTime] = steps_ / task_.policy_rate_hz;
+  f.segment<2>(LandingFeatures::kPrevAction) = a_prev;
+  f[LandingFeatures::kTime] = time_s;
   return f;
+}
+
+Eigen::VectorXd LandingTask::features() const {
+  return landing_features(twin_->state(), a_prev_, steps_ / task_.policy_rate_hz);
 }
 
 Eigen::VectorXd LandingTask::achieved_goal() const { return training::achieved_goal(twin_->state()); }

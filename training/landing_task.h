@@ -53,6 +53,11 @@ struct LandingFeatures {
 };
 inline constexpr int kLandingObsDim = 18;
 
+/// The features of a state (LandingFeatures layout): what LandingTask::features() records, and what
+/// a participant fed by DDS builds from a DroneState_ to get the same observation.
+[[nodiscard]] Eigen::VectorXd landing_features(const physics::RigidBodyState& state, const Eigen::Vector2d& a_prev,
+                                               double time_s);
+
 class LandingTask final : public GoalEnv {
  public:
   enum class Mode { kLearning, kBenchmark };

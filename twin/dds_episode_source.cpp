@@ -43,18 +43,7 @@ physics::RigidBodyState state_of(const EpisodeStepMsg& s) {
 }
 
 Eigen::VectorXd features_of(const physics::RigidBodyState& s, const Eigen::Vector2d& a_prev, double time_s) {
-  // LandingTask::features(): [p, v, q (w, x, y, z), ω, a_{t−1}, t].
-  Eigen::VectorXd f(LandingFeatures::kDim);
-  f.segment<3>(LandingFeatures::kPosition) = s.p_WB_W;
-  f.segment<3>(LandingFeatures::kVelocity) = s.v_WB_W;
-  f[LandingFeatures::kQuaternion] = s.q_WB.w();
-  f[LandingFeatures::kQuaternion + 1] = s.q_WB.x();
-  f[LandingFeatures::kQuaternion + 2] = s.q_WB.y();
-  f[LandingFeatures::kQuaternion + 3] = s.q_WB.z();
-  f.segment<3>(LandingFeatures::kAngularVelocity) = s.w_WB_B;
-  f.segment<2>(LandingFeatures::kPrevAction) = a_prev;
-  f[LandingFeatures::kTime] = time_s;
-  return f;
+  return training::landing_features(s, a_prev, time_s);  // as LandingTask::features()
 }
 
 std::string step_problem(const EpisodeStepMsg& s) {

@@ -22,28 +22,6 @@ int task_policy_period_steps(const training::TaskConfig& task) {
   return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
 }
 
-namespace {
-
-// Inverse of physics::DynamicsParams::to_vector (the order of its names()). A copy of the one in
-// training/landing_task.cpp (file-local there); task_episode_start checks the round trip.
-physics::DynamicsParams dynamics_from_vector(const Eigen::VectorXd& v) {
-  physics::DynamicsParams mu;
-  mu.mass_scale = v[0];
-  mu.inertia_scale = v.segment<3>(1);
-  mu.thrust_coefficient_scale = v[4];
-  mu.moment_coefficient_scale = v[5];
-  mu.drag_scale = v[6];
-  mu.motor_time_constant_s = v[7];
-  mu.position_noise_std_m = v[8];
-  mu.velocity_noise_std_mps = v[9];
-  mu.attitude_noise_std_rad = v[10];
-  mu.rate_noise_std_radps = v[11];
-  mu.latency_steps = static_cast<int>(std::lround(v[12]));
-  return mu;
-}
-
-}  // namespace
-
 TaskEpisodeStart task_episode_start(const training::TaskConfig& task, double angle_rad, std::uint64_t seed) {
   training::LandingTask landing(task, training::LandingTask::Mode::kBenchmark);
   std::mt19937_64 rng(seed);  // as run_benchmark_episode
@@ -61,12 +39,12 @@ TaskEpisodeStart task_episode_start(const training::TaskConfig& task, double ang
   if (start.privileged.size() != static_cast<Eigen::Index>(physics::DynamicsParams::names().size()))
     throw std::logic_error("landing task start: μ has " + std::to_string(start.privileged.size()) + " values, expected " +
                            std::to_string(physics::DynamicsParams::names().size()));
-  out.mu = dynamics_from_vector(start.privileged);
+  out.mu = physics::DynamicsParams::from_vector(start.privileged);
   const std::vector<double> back = out.mu.to_vector();
   for (std::size_t i = 0; i < back.size(); ++i) {
     if (back[i] != start.privileged[static_cast<Eigen::Index>(i)])
       throw std::logic_error("landing task start: μ component " + physics::DynamicsParams::names()[i] +
-                             " does not round-trip (DynamicsParams changed: update dynamics_from_vector)");
+                             " does not round-trip (DynamicsParams changed: update DynamicsParams::from_vector)");
   }
   out.plate_angle_rad = start.context[0];
   out.goal = start.goal;

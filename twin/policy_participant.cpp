@@ -220,17 +220,8 @@ class PolicyRunner {
     const physics::RigidBodyState state = body_state(s);
     // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t] → the task's observation (LandingTask::features,
     // spec().observe), then the deterministic actor as the benchmark runs it.
-    using F = training::LandingFeatures;
-    features_.segment<3>(F::kPosition) = state.p_WB_W;
-    features_.segment<3>(F::kVelocity) = state.v_WB_W;
-    features_[F::kQuaternion] = state.q_WB.w();
-    features_[F::kQuaternion + 1] = state.q_WB.x();
-    features_[F::kQuaternion + 2] = state.q_WB.y();
-    features_[F::kQuaternion + 3] = state.q_WB.z();
-    features_.segment<3>(F::kAngularVelocity) = state.w_WB_B;
-    features_.segment<2>(F::kPrevAction) = a_prev_;
     // The episode's clock as LandingTask counts it: policy ticks since the start / policy rate.
-    features_[F::kTime] = static_cast<double>(k / period_steps_) / task_config_.policy_rate_hz;
+    features_ = training::landing_features(state, a_prev_, static_cast<double>(k / period_steps_) / task_config_.policy_rate_hz);
     task_.spec().observe(features_, g, obs_);
     const Eigen::VectorXd raw = runner_->act(g, obs_, rng_);
     // LandingTask::step: clip, remember as a_{t−1}, position form at the state of the tick.

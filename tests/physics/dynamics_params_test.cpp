@@ -83,3 +83,29 @@ TEST(Apply, RejectsNonPositiveMassScale) {
 
 }  // namespace
 }  // namespace perch::physics
+
+namespace perch::physics {
+namespace {
+
+// from_vector inverts to_vector exactly (the order of names()); a wrong size is refused.
+TEST(DynamicsParamsVector, FromVectorInvertsToVector) {
+  DynamicsParams mu;
+  mu.mass_scale = 1.07;
+  mu.inertia_scale = Eigen::Vector3d(0.9, 1.1, 1.05);
+  mu.thrust_coefficient_scale = 0.95;
+  mu.moment_coefficient_scale = 1.02;
+  mu.drag_scale = 1.3;
+  mu.motor_time_constant_s = 0.02;
+  mu.position_noise_std_m = 0.01;
+  mu.velocity_noise_std_mps = 0.02;
+  mu.attitude_noise_std_rad = 0.003;
+  mu.rate_noise_std_radps = 0.04;
+  mu.latency_steps = 3;
+  const std::vector<double> v = mu.to_vector();
+  const Eigen::VectorXd ev = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  EXPECT_EQ(DynamicsParams::from_vector(ev).to_vector(), v);
+  EXPECT_THROW(DynamicsParams::from_vector(ev.head(5)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace perch::physics
