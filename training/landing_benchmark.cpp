@@ -14,15 +14,10 @@ namespace {
 
 constexpr int kOutcomes = static_cast<int>(physics::Outcome::kTimeout) + 1;
 
-}  // namespace
-
-namespace {
-
 // One benchmark episode flown by `act` (the actor or the demonstrator).
 template <typename ActFn>
-BenchmarkEpisode fly_benchmark_episode(LandingTask& task, const TaskConfig& config, double angle,
-                                       std::mt19937_64& rng, const EpisodeStart& start, ActFn&& act,
-                                       const BenchmarkObserver& observer) {
+BenchmarkEpisode fly_benchmark_episode(LandingTask& task, const TaskConfig& config, std::mt19937_64& rng,
+                                       const EpisodeStart& start, ActFn&& act, const BenchmarkObserver& observer) {
   task.reset(start);
   if (observer) observer(task);
   BenchmarkEpisode r;
@@ -40,7 +35,6 @@ BenchmarkEpisode fly_benchmark_episode(LandingTask& task, const TaskConfig& conf
     }
     if (status == StepStatus::kTerminal) break;
   }
-  (void)angle;
   r.report = task.twin().judge();
   return r;
 }
@@ -53,7 +47,7 @@ BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& conf
   const EpisodeStart start = task.sample_start(rng, angle);
   ActorRunner runner(actor, ExplorationNoise{}, rng);
   return fly_benchmark_episode(
-      task, config, angle, rng, start,
+      task, config, rng, start,
       [&](const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& g) { return runner.act(goal, obs, g); },
       observer);
 }
@@ -63,7 +57,7 @@ BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& c
   std::mt19937_64 rng(seed);
   const EpisodeStart start = task.sample_start(rng, angle);
   return fly_benchmark_episode(
-      task, config, angle, rng, start,
+      task, config, rng, start,
       [&](const Eigen::VectorXd&, const Eigen::VectorXd&, std::mt19937_64&) { return task.demonstrator_action(); },
       observer);
 }

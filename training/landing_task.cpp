@@ -47,8 +47,7 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   for (const physics::FootSpec& foot : airframe_.feet) {
     feet_half_span_m_ = std::max(feet_half_span_m_, std::abs(foot.p_BF_B.y()));
   }
-  physics_steps_per_action_ =
-      std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
+  physics_steps_per_action_ = physics_steps_per_action(task);
   max_steps_ = std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)));
   physics::TwinOptions options;
   options.dt_s = task.physics_dt_s;

@@ -1,5 +1,6 @@
 #include "training/training_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -256,6 +257,10 @@ std::string to_toml(const TrainingConfig& config) {
   writer.out << "# perch training config (every field; see training/training_config.h for units)\n";
   visit_fields(copy, writer);
   return writer.out.str();
+}
+
+int physics_steps_per_action(const TaskConfig& task) {
+  return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
 }
 
 }  // namespace perch::training

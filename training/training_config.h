@@ -120,6 +120,10 @@ struct TrainingConfig {
 /// Parses and validates a TOML file; missing fields keep their defaults, unknown keys and bad
 /// values throw std::runtime_error naming file, field and value.
 [[nodiscard]] TrainingConfig load_training_config(const std::filesystem::path& file);
+
+/// Physics steps per policy step (action), N = round(1 / (policy_rate · dt)) ≥ 1: the one
+/// derivation the landing task, the DDS participants and the DDS episode source share.
+[[nodiscard]] int physics_steps_per_action(const TaskConfig& task);
 /// The same from TOML text (`origin` names it in errors).
 [[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text,
                                                    const std::string& origin);

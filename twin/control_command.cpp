@@ -50,7 +50,7 @@ void setup(CLI::App& sub) {
       // LandingTask's constructor: the task's airframe, physics step, policy period and tilt limit.
       o->airframe = task.airframe;
       o->dt_s = task.physics_dt_s;
-      o->policy_period_steps = task_policy_period_steps(task);
+      o->policy_period_steps = training::physics_steps_per_action(task);
       o->max_tilt_rad = task.max_tilt_rad;
     }
     o->source = *source == "policy" ? SetpointSource::kPolicy : SetpointSource::kGoal;

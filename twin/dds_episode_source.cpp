@@ -16,14 +16,9 @@ namespace perch::twin {
 namespace msg = perch_msgs::msg::dds_;
 using training::LandingFeatures;
 
-int policy_period_steps(const training::TaskConfig& task) {
-  // As LandingTask: physics steps per action = 1 / (rate · dt), rounded, at least 1.
-  return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
-}
-
 DdsEpisodeSource::DdsEpisodeSource(const training::TaskConfig& task)
     : task_(task),
-      period_(policy_period_steps(task)),
+      period_(training::physics_steps_per_action(task)),
       max_ticks_(std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)))) {}
 
 namespace {

@@ -279,7 +279,7 @@ void run_over_dds(const DemoOptions& o) {
   // run_benchmark_episode checks after each policy step; any contact stands in for "camera
   // touched or touched down", which the stream does not tell apart).
   const TaskEpisodeStart start = task_episode_start(task, o.angle_rad, static_cast<std::uint64_t>(o.seed));
-  const std::size_t period = static_cast<std::size_t>(task_policy_period_steps(task));
+  const std::size_t period = static_cast<std::size_t>(training::physics_steps_per_action(task));
   bool goal_reached = false;
   for (std::size_t k = 0; k < episode->steps.size(); ++k) {
     const EpisodeStepMsg& m = episode->steps[k];

@@ -18,10 +18,6 @@ physics::TwinOptions task_twin_options(const training::TaskConfig& task) {
   return options;
 }
 
-int task_policy_period_steps(const training::TaskConfig& task) {
-  return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
-}
-
 TaskEpisodeStart task_episode_start(const training::TaskConfig& task, double angle_rad, std::uint64_t seed) {
   training::LandingTask landing(task, training::LandingTask::Mode::kBenchmark);
   std::mt19937_64 rng(seed);  // as run_benchmark_episode
@@ -49,14 +45,14 @@ TaskEpisodeStart task_episode_start(const training::TaskConfig& task, double ang
   out.plate_angle_rad = start.context[0];
   out.goal = start.goal;
   out.max_physics_steps = static_cast<std::uint64_t>(landing.max_steps()) *
-                          static_cast<std::uint64_t>(task_policy_period_steps(task));
+                          static_cast<std::uint64_t>(training::physics_steps_per_action(task));
   return out;
 }
 
 PerchCommit::PerchCommit(const training::TaskConfig& task, const training::Goal& goal,
                          const physics::Airframe& airframe)
     : active_(task.commit_at_goal),
-      period_steps_(static_cast<std::uint64_t>(task_policy_period_steps(task))),
+      period_steps_(static_cast<std::uint64_t>(training::physics_steps_per_action(task))),
       goal_(goal),
       tolerance_(task.tolerance),
       idle_(Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe.rotors.size()), airframe.rotor_speed_min_radps)) {}

@@ -27,8 +27,6 @@ namespace perch::twin {
 /// The twin's physics options for a task (LandingTask's constructor).
 [[nodiscard]] physics::TwinOptions task_twin_options(const training::TaskConfig& task);
 
-/// Physics steps per policy step, N = round(1 / (policy_rate · dt)) ≥ 1 (LandingTask's constructor).
-[[nodiscard]] int task_policy_period_steps(const training::TaskConfig& task);
 
 /// Everything that starts one benchmark episode.
 struct TaskEpisodeStart {

@@ -105,9 +105,7 @@ class PolicyRunner {
     }
     runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
     version_ = o.weights_version;
-    // The same derivation as LandingTask's constructor (physics steps per action).
-    period_steps_ = static_cast<std::uint64_t>(std::max(
-        1, static_cast<int>(std::lround(1.0 / (task_config_.policy_rate_hz * task_config_.physics_dt_s)))));
+    period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
     action_params_.scale_m = task_config_.action_scale_m;
     control::validate(action_params_);
     features_.resize(training::LandingFeatures::kDim);

@@ -32,7 +32,7 @@ TEST(LandingTaskEpisode, StartIsTheBenchmarkEpisodesStart) {
   EXPECT_EQ(start.plate_angle_rad, M_PI / 8.0);
   EXPECT_EQ(start.mu.to_vector(), physics::DynamicsParams{}.to_vector());  // nominal unless randomized
   EXPECT_EQ(start.max_physics_steps,
-            static_cast<std::uint64_t>(env.max_steps()) * static_cast<std::uint64_t>(task_policy_period_steps(task)));
+            static_cast<std::uint64_t>(env.max_steps()) * static_cast<std::uint64_t>(training::physics_steps_per_action(task)));
 
   // A drawn angle (< 0) comes from the task's range.
   const TaskEpisodeStart drawn = task_episode_start(task, -1.0, seed);
@@ -52,7 +52,7 @@ TEST(LandingTaskEpisode, TwinOptionsAndPeriodFollowTheTask) {
   EXPECT_EQ(o.time_limit_s, 7.0);
   EXPECT_EQ(o.judge.out_of_bounds_m, 12.0);
   EXPECT_TRUE(o.motor_idle_after_touchdown);
-  EXPECT_EQ(task_policy_period_steps(task), 10);
+  EXPECT_EQ(training::physics_steps_per_action(task), 10);
 }
 
 TEST(LandingTaskEpisode, PerchCommitCutsTheMotorsAtTheGoalOnly) {

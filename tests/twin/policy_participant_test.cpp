@@ -73,7 +73,7 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
       env, task, actor, angle, kSeed, [&](const training::LandingTask& t) { tick_states.push_back(t.twin().state()); });
   const physics::RigidBodyState& final_local = env.twin().state();
   const std::uint64_t steps_local = env.twin().step_index();
-  const int period = task_policy_period_steps(task);
+  const int period = training::physics_steps_per_action(task);
 
   // Over DDS: three processes, lockstep; this test collects the episode stream.
   DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
@@ -197,7 +197,7 @@ class FakeTwin {
 TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   const training::TaskConfig task = training::task_config_for_weights(kWeights);
   const std::size_t rotors = physics::load_airframe_by_name(task.airframe).rotors.size();
-  const int period = task_policy_period_steps(task);
+  const int period = training::physics_steps_per_action(task);
   policy::NetworkSpec spec;
   const policy::Vec<float> params = policy::read_weights(kWeights, spec);
 
