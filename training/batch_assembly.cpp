@@ -15,7 +15,7 @@ void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int 
     const int step = std::max(0, tr.ref.t - (window - 1) + tau);
     spec.observe(ep.features.col(step), tr.goal, obs);
     batch.obs.col(col) = obs.cast<float>();
-    const int next_step = std::max(0, tr.ref.t + 1 - (window - 1) + tau);
+    const int next_step = std::max(0, tr.ref.t + tr.steps - (window - 1) + tau);
     spec.observe(ep.features.col(next_step), tr.goal, obs);
     batch.next_obs.col(col) = obs.cast<float>();
   }
@@ -30,22 +30,23 @@ void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int 
     // under that goal, not under a hindsight one.
     const bool label = ep.expert_action.cols() == ep.action.cols() && ep.expert_action.cols() > 0;
     batch.bc_action.col(i) = (label ? ep.expert_action : ep.action).col(tr.ref.t).cast<float>();
-    batch.bc_weight(0, i) = label && tr.relabelled ? 0.0f : 1.0f;
+    batch.bc_weight(0, i) = label && tr.relabelled && !ep.labels_any_goal ? 0.0f : 1.0f;
   }
 }
 
 BatchStats assemble_batch(const GoalTaskSpec& spec, const HerParams& her, const ReplayBuffer& buffer,
-                          const policy::PolicyDims& dims, int count, std::mt19937_64& rng, Td3Batch& batch) {
+                          const policy::PolicyDims& dims, int count, std::mt19937_64& rng, Td3Batch& batch,
+                          const ReturnParams& returns) {
   if (batch.size() != count || batch.obs.rows() != dims.obs_dim) batch.resize(dims, count);
   batch.bc_action.resize(dims.act_dim, count);
   batch.bc_weight.resize(1, count);
   BatchStats stats;
   for (int i = 0; i < count; ++i) {
-    const RelabelledTransition tr = relabel(spec, her, buffer.sample(rng), rng);
+    const RelabelledTransition tr = relabel(spec, her, buffer.sample(rng), rng, returns);
     write_sample(spec, tr, dims.window, i, count, batch);
     stats.relabelled += tr.relabelled;
     stats.rewarded += tr.reward > 0.5;
-    stats.terminal += tr.bootstrap < 0.5;
+    stats.terminal += tr.bootstrap == 0.0;
   }
   return stats;
 }

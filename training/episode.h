@@ -32,6 +32,16 @@ struct Episode {
   Eigen::VectorXd context;        ///< what else rebuilds the episode's world (task-defined, e.g.
                                   ///< incline and plate offset), for resets to demo states
   EpisodeEnd end = EpisodeEnd::kTruncated;
+  /// false: the last state s_L may not count as reaching any goal, its own or a hindsight one
+  /// (the landing task's step into contact: the benchmark judges the goal before contact only,
+  /// TaskConfig::reward_before_contact). Its transition then has reward 0, and HER never picks
+  /// s_L as a hindsight goal.
+  bool last_state_counts = true;
+  /// Whether the BC labels (expert_action) hold under any goal, hindsight ones included: true
+  /// for recorded demonstrations (the clean action the demonstrator meant while the noisy one
+  /// flew, DemoConfig::clean_labels), false for DAgger labels (the demonstrator's answer for the
+  /// goal flown toward only).
+  bool labels_any_goal = false;
 
   [[nodiscard]] int length() const { return static_cast<int>(action.cols()); }
 };

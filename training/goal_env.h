@@ -23,6 +23,8 @@ struct EpisodeStart {
 enum class StepStatus {
   kRunning,   ///< nothing ended the episode
   kTerminal,  ///< a terminal state: forbidden region, contact, out of bounds, or a failed step
+  kTimeLimit, ///< the task's own clock ran out before max_steps() (an episode reset to a state
+              ///< mid-way, TaskConfig::clock_in_range): a truncation, bootstrapped
 };
 
 class GoalEnv {
@@ -43,6 +45,9 @@ class GoalEnv {
   [[nodiscard]] virtual Eigen::VectorXd demonstrator_action() = 0;
   [[nodiscard]] virtual Eigen::VectorXd features() const = 0;
   [[nodiscard]] virtual Eigen::VectorXd achieved_goal() const = 0;
+  /// Whether the current state may count as reaching a goal (the landing task: not once the
+  /// last step touched anything, as the benchmark judges the goal before contact only).
+  [[nodiscard]] virtual bool goal_counts() const { return true; }
 };
 
 }  // namespace perch::training

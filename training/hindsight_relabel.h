@@ -35,26 +35,47 @@ struct HerParams {
   [[nodiscard]] double relabel_probability() const;
 };
 
-/// A transition ready for the learner: goal (possibly relabelled), recomputed reward, bootstrap.
+/// n-step returns (Sutton & Barto §7.1; DDPGfD, Večerík et al. 2017, uses them on demonstration
+/// data): the target of s_t sums the next n rewards and bootstraps from s_{t+n},
+/// y = Σ_{i<k} γ^i r_{t+i} + γ^k Q'(s_{t+k}), k ≤ n, ending early at a terminal state, a reached
+/// goal (goal_is_terminal) or the episode's last state. n = 1 is the one-step TD target of Alg. 4.
+/// The intermediate actions are the behaviour policy's, so for n > 1 the target is biased toward
+/// that policy's value (uncorrected, as in DDPGfD and Ape-X).
+struct ReturnParams {
+  int n_step = 1;      ///< n ≥ 1
+  double gamma = 0.99; ///< the learner's discount γ, (0, 1)
+};
+
+/// A transition ready for the learner: goal (possibly relabelled), recomputed return, bootstrap.
 struct RelabelledTransition {
   TransitionRef ref;
   Eigen::VectorXd goal;
-  double reward = 0.0;
-  double bootstrap = 1.0;  ///< 0: the next state is terminal; 1: bootstrap (incl. truncation)
+  double reward = 0.0;     ///< Σ_{i<k} γ^i r_{t+i} (the one-step reward for k = 1)
+  /// Multiplier of γ·Q'(s_{t+k}) in the target: 0 when s_{t+k} is terminal, else γ^{k−1}
+  /// (1 for k = 1, truncations included)
+  double bootstrap = 1.0;
+  int steps = 1;           ///< k: the target bootstraps from s_{t+k}
   bool relabelled = false;
 };
 
-/// The state index t' whose achieved goal relabels step t (Alg. 5's S(current episode)).
-[[nodiscard]] int hindsight_index(HerStrategy strategy, int t, int length, std::mt19937_64& rng);
+/// The state index t' whose achieved goal relabels step t (Alg. 5's S(current episode)), or −1
+/// when the episode has no state to offer (`last_counts` false: s_L may not be a goal, and the
+/// strategy's range held only s_L).
+[[nodiscard]] int hindsight_index(HerStrategy strategy, int t, int length, std::mt19937_64& rng,
+                                  bool last_counts = true);
 
-/// Reward and bootstrap of transition `ref` under `goal` (eq. 6.1–6.2 on the next state):
-/// bootstrap is 0 when the goal is reached and the task treats that as terminal, or when this is
-/// the last transition of an episode that ended in a terminal state; otherwise 1.
+/// Return and bootstrap of transition `ref` under `goal` (eq. 6.1–6.2 on the states reached):
+/// the return stops with bootstrap 0 when the goal is reached and the task treats that as
+/// terminal, or at the last transition of an episode that ended in a terminal state; otherwise
+/// it bootstraps after `returns.n_step` steps or at the episode's last state. A last state that
+/// may not count (Episode::last_state_counts) has reward 0 under every goal.
 [[nodiscard]] RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef ref,
-                                                    const Eigen::VectorXd& goal, bool relabelled);
+                                                    const Eigen::VectorXd& goal, bool relabelled,
+                                                    const ReturnParams& returns = {});
 
 /// Draws the goal for a sampled transition per `params` and labels it.
 [[nodiscard]] RelabelledTransition relabel(const GoalTaskSpec& spec, const HerParams& params,
-                                           TransitionRef ref, std::mt19937_64& rng);
+                                           TransitionRef ref, std::mt19937_64& rng,
+                                           const ReturnParams& returns = {});
 
 }  // namespace perch::training

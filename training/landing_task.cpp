@@ -139,6 +139,7 @@ void LandingTask::reset(const EpisodeStart& start) {
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
   camera_touched_ = false;
   committed_ = false;
+  contact_this_step_ = false;
   steps_ = static_cast<int>(std::lround(start.features[LandingFeatures::kTime] * task_.policy_rate_hz));
   if (perching_) {
     perching_->reset(s0.p_WB_W, goal_.segment<3>(GoalLayout::kPosition), goal_.segment<3>(GoalLayout::kZAxis));
@@ -165,6 +166,7 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   const control::PositionSetpoint setpoint = control::action_to_setpoint(a, twin_->state(), action_params_);
   const double dt = twin_->options().dt_s;
   ++steps_;
+  contact_this_step_ = false;
   for (int k = 0; k < physics_steps_per_action_; ++k) {
     const control::ControlOutput out = controller_->update(twin_->state(), setpoint, dt);
     // After the perch commit the motors are cut: the drone drops onto the plate.
@@ -177,13 +179,18 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
       if (status == physics::StepStatus::kEnded) return StepStatus::kTerminal;
       continue;
     }
-    // Learning rollouts end at any contact, in the forbidden sphere and out of bounds.
+    // Learning rollouts end at any contact, in the forbidden sphere and out of bounds. A state
+    // in contact does not count as a goal (goal_counts()): the benchmark judges it before contact.
     const Eigen::Vector3d& p = twin_->state().p_WB_W;
-    if (twin_->contacts().any() || status == physics::StepStatus::kEnded || in_forbidden_sphere(p) ||
+    contact_this_step_ = contact_this_step_ || twin_->contacts().any();
+    if (contact_this_step_ || status == physics::StepStatus::kEnded || in_forbidden_sphere(p) ||
         (p - p_start_W_).norm() > task_.out_of_bounds_m) {
       return StepStatus::kTerminal;
     }
   }
+  // An episode reset to a state mid-way (a demo reset) ends when its clock reaches the time
+  // limit, so the clock feature t / episode_time never leaves the [0, 1] a fresh start trains on.
+  if (mode_ == Mode::kLearning && task_.clock_in_range && steps_ >= max_steps_) return StepStatus::kTimeLimit;
   // The perch commit (benchmark): the goal is checked once per policy step, as the benchmark does.
   if (mode_ == Mode::kBenchmark && task_.commit_at_goal && !committed_ && !camera_touched_ &&
       !twin_->judge().touched_down && sparse_reward(achieved_goal(), goal_, task_.tolerance) > 0.5) {

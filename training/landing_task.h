@@ -16,7 +16,9 @@
 //   context     [plate angle (rad)]
 //   start       hovering at rest at (0, 0, start_height) ± start_jitter per axis; pole at y = −2
 //   terminal    (learning rollouts) the forbidden sphere of radius R tangent under the landing
-//               point (centre p_P − R·n), any camera contact, 20 m from the start, a diverged step
+//               point (centre p_P − R·n), any contact, 20 m from the start, a diverged step; a
+//               state in contact never counts as a goal (goal_counts()), and an episode reset to
+//               a mid-way state ends when its clock reaches episode_time (StepStatus::kTimeLimit)
 //   benchmark   (Mode::kBenchmark) nothing but the twin's judge ends an episode: the policy flies
 //               until the sparse goal is first reached in flight, then (TaskConfig::commit_at_goal)
 //               the motors are cut to idle — the perch commit — or, without the commit, until the
@@ -73,6 +75,8 @@ class LandingTask final : public GoalEnv {
   Eigen::VectorXd demonstrator_action() override;
   Eigen::VectorXd features() const override;
   Eigen::VectorXd achieved_goal() const override;
+  /// false after a learning step that touched anything (TaskConfig::reward_before_contact).
+  bool goal_counts() const override { return !(task_.reward_before_contact && contact_this_step_); }
 
   /// The goal of an incline (p_g from the plate and the feet, z_g the plate normal, ṗ_g = ω_g = 0).
   [[nodiscard]] Goal goal_for_angle(double angle_rad) const;
@@ -118,6 +122,7 @@ class LandingTask final : public GoalEnv {
   Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
   bool camera_touched_ = false;
   bool committed_ = false;
+  bool contact_this_step_ = false;  // the last learning step touched something
   int steps_ = 0;  // policy steps since reset
 };
 

@@ -67,7 +67,9 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
     actions.push_back(a);
     features.push_back(env.features());
     achieved.push_back(env.achieved_goal());
-    if (spec.reward(achieved.back(), start.goal) > 0.5) {
+    const bool counts = env.goal_counts();
+    if (!counts) result.episode.last_state_counts = false;
+    if (counts && spec.reward(achieved.back(), start.goal) > 0.5) {
       result.goal_reached = true;
       if (spec.goal_is_terminal) break;
     }
@@ -75,6 +77,10 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
       result.episode.end = EpisodeEnd::kTerminal;
       break;
     }
+    if (status == StepStatus::kTimeLimit) break;  // a truncation: end stays kTruncated
+    // A state that may not count ends the episode in the tasks that have one (contact); if one
+    // goes on anyway, only the last state is marked, so stop here and keep the mark true.
+    if (!counts) break;
   }
   // Pack the columns (s_0..s_L, a_0..a_{L−1}).
   Episode& ep = result.episode;

@@ -31,6 +31,8 @@ void validate(const Td3Config& c) {
   if (!(c.lambda_bc >= 0)) fail("lambda_bc must be >= 0", c.lambda_bc);
   if (!(c.weight_decay >= 0)) fail("weight_decay must be >= 0", c.weight_decay);
   if (!(c.max_grad_norm >= 0)) fail("max_grad_norm must be >= 0", c.max_grad_norm);
+  if (!(c.q_filter_margin >= 0)) fail("q_filter_margin must be >= 0", c.q_filter_margin);
+  if (c.clip_targets && !(c.target_min <= c.target_max)) fail("target_min must be <= target_max", c.target_min);
 }
 
 void Td3Batch::resize(const policy::PolicyDims& d, int batch) {
@@ -55,6 +57,7 @@ struct Td3::Workspace {
   Mat<float> q, dq;                // 1 × B
   Mat<float> pi, d_pi;             // act × B
   Mat<float> q_data, q_pi;         // 1 × B: Q1(s, a) and Q1(s, π(s)) in the actor step
+  Mat<float> q2_data, q2_pi;       // 1 × B: the same for Q2 (q_filter_min)
   Mat<float> pi_perturbed;         // act × B
 };
 
@@ -107,6 +110,8 @@ Td3::Td3(const Td3Config& config, const policy::PolicyDims& dims, std::uint64_t 
   w.d_pi.resize(dims.act_dim, max_b);
   w.q_data.resize(1, max_b);
   w.q_pi.resize(1, max_b);
+  w.q2_data.resize(1, max_b);
+  w.q2_pi.resize(1, max_b);
   w.pi_perturbed.resize(dims.act_dim, max_b);
 }
 
@@ -200,6 +205,11 @@ void Td3::compute_targets(const Td3Batch& batch, const Td3Batch* demo, Mat<float
   y = w.reward.leftCols(n) + static_cast<float>(config_.gamma) *
                                  w.bootstrap.leftCols(n).cwiseProduct(
                                      w.q1_next.leftCols(n).cwiseMin(w.q2_next.leftCols(n)));
+  // No return of the task leaves [target_min, target_max]: a bootstrapped estimate outside it is
+  // an over- (or under-) estimate, not information.
+  if (config_.clip_targets) {
+    y = y.cwiseMax(static_cast<float>(config_.target_min)).cwiseMin(static_cast<float>(config_.target_max));
+  }
 }
 
 Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
@@ -249,9 +259,22 @@ void Td3::evaluate_actor(int n) {
   // π(s), then one critic-1 trunk pass shared by Q1(s, a_data) and Q1(s, π(s)); the last head
   // pass is π(s), which the backward uses.
   actor_->forward(w.actor_in.leftCols(tn), w.no_late.leftCols(n), n, w.pi.leftCols(n));
+  if (config_.q_filter_min) {
+    critic2_->forward_trunk(w.critic_in.leftCols(tn), n);
+    critic2_->forward_head(w.actions.leftCols(n), w.q2_data.leftCols(n));
+    critic2_->forward_head(w.pi.leftCols(n), w.q2_pi.leftCols(n));
+  }
   critic1_->forward_trunk(w.critic_in.leftCols(tn), n);
   critic1_->forward_head(w.actions.leftCols(n), w.q_data.leftCols(n));
   critic1_->forward_head(w.pi.leftCols(n), w.q_pi.leftCols(n));
+}
+
+bool Td3::passes_q_filter(Eigen::Index j) const {
+  const Workspace& w = *ws_;
+  const bool two = config_.q_filter_min;
+  const float q_label = two ? std::min(w.q_data(0, j), w.q2_data(0, j)) : w.q_data(0, j);
+  const float q_actor = two ? std::min(w.q_pi(0, j), w.q2_pi(0, j)) : w.q_pi(0, j);
+  return q_label > q_actor - static_cast<float>(config_.q_filter_margin);
 }
 
 void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats) {
@@ -269,18 +292,21 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
   stats.actor_q = w.q_pi.leftCols(n).mean();
 
   // eq. 4.2, first term: −λ1 · mean Q1(s, π(s)) over batch ∪ demo batch; dQ/da from the critic.
+  // With normalize_q, λ1 / mean |Q1(s, π(s))| (TD3+BC), the mean held constant.
   auto d_pi = w.d_pi.leftCols(n);
-  w.dq.leftCols(n).setConstant(static_cast<float>(-config_.lambda_actor / n));
+  double lambda_actor = config_.lambda_actor;
+  if (config_.normalize_q) lambda_actor /= std::max(1e-3, static_cast<double>(w.q_pi.leftCols(n).cwiseAbs().mean()));
+  stats.lambda_actor = lambda_actor;
+  w.dq.leftCols(n).setConstant(static_cast<float>(-lambda_actor / n));
   critic1_->backward_late_input(w.dq.leftCols(n), d_pi);
 
   // eq. 4.3: λ2 · Σ_demo 1{Q(s, a_demo) > Q(s, π(s))} ‖π(s) − a_demo‖².
-  const float lambda_bc = static_cast<float>(config_.lambda_bc);
+  const float lambda_bc = static_cast<float>(config_.lambda_bc * bc_scale_);
   double bc_loss = 0.0;
   int active = 0;
   for (Eigen::Index j = nb; j < n; ++j) {
     if (labelled && demo->bc_weight(0, j - nb) <= 0.0f) continue;
-    const bool pass = !config_.q_filter || w.q_data(0, j) > w.q_pi(0, j);
-    if (!pass) continue;
+    if (config_.q_filter && !passes_q_filter(j)) continue;
     ++active;
     const auto diff = w.pi.col(j) - w.actions.col(j);
     bc_loss += diff.squaredNorm();
@@ -308,8 +334,13 @@ std::vector<bool> Td3::q_filter(const Td3Batch& demo_batch) {
   if (has_bc_targets(demo_batch)) ws_->actions.leftCols(n) = demo_batch.bc_action;
   evaluate_actor(n);
   std::vector<bool> mask(static_cast<std::size_t>(n));
-  for (int j = 0; j < n; ++j) mask[static_cast<std::size_t>(j)] = ws_->q_data(0, j) > ws_->q_pi(0, j);
+  for (int j = 0; j < n; ++j) mask[static_cast<std::size_t>(j)] = passes_q_filter(j);
   return mask;
+}
+
+void Td3::set_bc_scale(double f) {
+  if (!(f >= 0.0)) throw std::invalid_argument("td3: BC scale must be >= 0, got " + std::to_string(f));
+  bc_scale_ = f;
 }
 
 namespace {

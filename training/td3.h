@@ -31,7 +31,8 @@ using policy::Mat;
 ///
 /// History windows are explicit and time-major: obs has T column blocks of width B, block t holds
 /// step t of every sample, and the window ends at the transition's time (block T−1 is s_t, with
-/// a_{t−1} inside it). next_obs is the window ending one step later (block T−1 is s_{t+1}).
+/// a_{t−1} inside it). next_obs is the window ending at the state the target bootstraps from
+/// (block T−1 is s_{t+1}; s_{t+k} for a k-step return; reward then holds the discounted sum).
 /// Windows that would reach before the episode start repeat the episode's first step (the same
 /// padding PolicyInference uses). For the MLP, T = 1.
 struct Td3Batch {
@@ -40,8 +41,9 @@ struct Td3Batch {
   Mat<float> goal;        ///< goal_dim × B (the goal, relabelled by HER where it applies)
   Mat<float> action;      ///< act_dim × B, a_t ∈ [−1, 1]
   Mat<float> reward;      ///< 1 × B, r_t (eq. 6.1–6.2)
-  Mat<float> bootstrap;   ///< 1 × B: 0 where s_{t+1} is terminal, 1 otherwise (time-limit
-                          ///< truncations bootstrap)
+  Mat<float> bootstrap;   ///< 1 × B: 0 where next_obs is terminal, else the multiplier of
+                          ///< γ·Q'(next_obs): 1 for one-step returns (time-limit truncations
+                          ///< bootstrap), γ^{k−1} for a k-step return (hindsight_relabel.h)
   Mat<float> privileged;  ///< privileged_dim × B, μ of the episode
   /// Behaviour-cloning targets of a demo batch (eq. 4.3), both B columns or both empty. Empty:
   /// the target is `action` and every sample counts. Otherwise bc_action is the target (the
@@ -63,6 +65,7 @@ struct Td3Stats {
   double actor_q = 0.0;          ///< mean Q1(s, π(s)) (when actor_updated)
   double bc_loss = 0.0;          ///< Σ over passing demos of ‖π(s) − a_demo‖² (when actor_updated)
   int bc_active = 0;             ///< demos that passed the Q-filter (when actor_updated)
+  double lambda_actor = 0.0;     ///< the policy-gradient weight used (λ1, or λ1 / mean |Q| with normalize_q)
   std::uint64_t flops = 0;       ///< matrix-product FLOPs of this update
 };
 
@@ -87,10 +90,12 @@ class Td3 {
   void act_one(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
 
   /// Critic targets y = r + γ·bootstrap·min_j Q'_j(s', clip(π'(s') + ε)) (Alg. 4) for batch ∪
-  /// demo_batch, 1 × B_total. Draws the smoothing noise from this learner's RNG.
+  /// demo_batch, 1 × B_total, clipped to [target_min, target_max] with clip_targets. Draws the
+  /// smoothing noise from this learner's RNG.
   void compute_targets(const Td3Batch& batch, const Td3Batch* demo_batch, Mat<float>& y);
-  /// eq. 4.3's indicator 1{Q1(s, a_demo) > Q1(s, π(s))} per demo sample, with the current nets
-  /// (a_demo: bc_action where the batch has it, else action).
+  /// eq. 4.3's indicator 1{Q(s, a_demo) > Q(s, π(s)) − margin} per demo sample, with the current
+  /// nets (Q: Q1, or min(Q1, Q2) with q_filter_min; a_demo: bc_action where the batch has it,
+  /// else action).
   std::vector<bool> q_filter(const Td3Batch& demo_batch);
 
   /// Parameter-space noise (App. B.2): perturbed ← actor + σ·N(0, 1) (LayerNorm untouched).
@@ -117,6 +122,10 @@ class Td3 {
   /// schedule); f in (0, 1], throws std::invalid_argument otherwise.
   void set_learning_rate_scale(double f);
   double learning_rate_scale() const { return lr_scale_; }
+  /// Scales the BC weight λ2 to f × the configured one (a BC schedule, DemoConfig::lambda2_final);
+  /// f ≥ 0, throws std::invalid_argument otherwise.
+  void set_bc_scale(double f);
+  double bc_scale() const { return bc_scale_; }
 
  private:
   struct Workspace;
@@ -125,8 +134,12 @@ class Td3 {
   void check_batch(const Td3Batch& b, int max_size, const char* name) const;
   void assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next);
   void assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal);
-  // π(s), Q1(s, a_data) and Q1(s, π(s)) for the first n assembled samples (workspace q_data, q_pi).
+  // π(s), Q1(s, a_data) and Q1(s, π(s)) for the first n assembled samples (workspace q_data,
+  // q_pi); with q_filter_min also Q2 of both (q2_data, q2_pi), before Q1 so that critic 1's
+  // caches hold the π(s) pass the actor's backward uses.
   void evaluate_actor(int n);
+  // The Q-filter's verdict on sample j of the last evaluate_actor().
+  bool passes_q_filter(Eigen::Index j) const;
   void actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats);
   std::uint64_t total_flops() const;
 
@@ -140,6 +153,7 @@ class Td3 {
   std::unique_ptr<Workspace> ws_;
   std::int64_t updates_ = 0;
   double lr_scale_ = 1.0;
+  double bc_scale_ = 1.0;
 };
 
 }  // namespace perch::training

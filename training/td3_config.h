@@ -20,6 +20,22 @@ struct Td3Config {
                                     ///< 1/N_D makes it a mean over the demo batch (Nair et al. 2018
                                     ///< used λ2/λ1 ≈ 7.8), ≥ 0
   bool q_filter = true;             ///< apply the Q-filter of eq. 4.3 (false: plain eq. 4.1)
+  /// The Q-filter compares min(Q1, Q2) instead of Q1 (the same pessimistic estimate the targets
+  /// use), so one critic's over-estimate of the actor's own action cannot veto the label.
+  bool q_filter_min = false;
+  /// BC acts where Q(s, a_demo) > Q(s, π(s)) − margin (eq. 4.3 with a margin, ≥ 0): the actor
+  /// sits at a local maximum of Q, so without one the label almost never passes.
+  double q_filter_margin = 0.0;
+  /// TD3+BC's normalisation (Fujimoto & Gu 2021): the policy-gradient weight is
+  /// λ1 / mean |Q1(s, π(s))| over the batch (no gradient through the mean), so λ1 against the
+  /// BC weight λ2 means the same whatever the scale the critic has reached.
+  bool normalize_q = false;
+  /// Clip the critic targets y to [target_min, target_max] (the range returns can take: [0, 1]
+  /// for a sparse {0, 1} reward that ends the episode), so bootstrapped over-estimates cannot
+  /// grow past what any return could be.
+  bool clip_targets = false;
+  double target_min = 0.0;
+  double target_max = 1.0;
   double weight_decay = 0.0;        ///< Adam decoupled weight decay, both nets, ≥ 0
   double max_grad_norm = 0.0;       ///< clip of the global gradient norm, both nets; 0 = off
 };

@@ -38,6 +38,13 @@ Td3Config td3_config(const TrainingConfig& config) {
   c.lambda_actor = config.demos.lambda1;
   c.lambda_bc = config.demos.behaviour_cloning ? config.demos.lambda2 : 0.0;
   c.q_filter = config.demos.q_filter;
+  c.q_filter_min = config.demos.q_filter_min;
+  c.q_filter_margin = config.demos.q_filter_margin;
+  c.normalize_q = config.demos.normalize_q;
+  // The sparse goal-terminal reward (eq. 6.1–6.2) makes every return a discounted 0 or 1.
+  c.clip_targets = config.td3.clip_targets;
+  c.target_min = 0.0;
+  c.target_max = 1.0;
   return c;
 }
 
@@ -108,8 +115,21 @@ std::int64_t Trainer::collect_demonstrations() {
     }
     return a;
   };
-  for (int i = 0; i < config_.demos.episodes; ++i) {
-    RolloutResult r = run_episode(*env_, env_->sample_start(demo_rng, -1.0), demonstrator);
+  // With clean labels the noisy action flies and the demonstrator's own is the BC label.
+  const ActionSource clean = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return env.demonstrator_action();
+  };
+  const bool label = noisy && config_.demos.clean_labels;
+  const int max_tries = config_.demos.keep_failed ? config_.demos.episodes : 5 * config_.demos.episodes;
+  for (int tries = 0; tries < max_tries && static_cast<int>(episodes.size()) < config_.demos.episodes; ++tries) {
+    RolloutResult r = run_episode(*env_, env_->sample_start(demo_rng, -1.0), demonstrator, label ? &clean : nullptr);
+    // A crashed demonstration teaches a crash: fly the next draw instead (a stable one that
+    // misses its goal stays, for its hindsight goals).
+    if (!config_.demos.keep_failed && r.episode.end == EpisodeEnd::kTerminal && !r.goal_reached) {
+      ++status_.demos_rejected;
+      continue;
+    }
+    r.episode.labels_any_goal = label;
     total += r.episode.length();
     episodes.push_back(std::move(r.episode));
   }
@@ -146,12 +166,27 @@ EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_
   return env.sample_start(rng, -1.0);
 }
 
-RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
-                                       std::mt19937_64& rng) {
+double Trainer::progress(std::int64_t updates) const {
+  const double n = static_cast<double>(std::max<std::int64_t>(config_.schedule.updates, 1));
+  return std::clamp(static_cast<double>(updates) / n, 0.0, 1.0);
+}
+
+ExplorationNoise Trainer::exploration_noise(double sigma, std::int64_t updates, std::mt19937_64& rng) const {
+  const ExplorationConfig& e = config_.exploration;
   ExplorationNoise noise;
-  noise.action_noise = config_.exploration.action_noise;
-  noise.random_action_probability = config_.exploration.random_action_probability;
+  // Some episodes show the deterministic actor (the coin is drawn only when the option is on).
+  if (e.noise_free_probability > 0.0 && std::bernoulli_distribution(e.noise_free_probability)(rng)) return noise;
+  const double f = progress(updates);
+  noise.action_noise = e.action_noise_final >= 0.0 ? (1.0 - f) * e.action_noise + f * e.action_noise_final
+                                                   : e.action_noise;
+  noise.random_action_probability = e.random_action_probability;
   noise.parameter_noise_sigma = sigma;
+  return noise;
+}
+
+RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
+                                       std::int64_t updates, std::mt19937_64& rng) {
+  const ExplorationNoise noise = exploration_noise(sigma, updates, rng);
   ActorRunner runner(snapshot, noise, rng);
   bool from_demo = false;
   const EpisodeStart start = draw_start(env, rng, from_demo);
@@ -211,11 +246,18 @@ void Trainer::learn_step(std::mt19937_64& rng) {
     const double n = static_cast<double>(std::max<std::int64_t>(config_.schedule.updates, 1));
     td3_->set_learning_rate_scale(std::clamp(1.0 - static_cast<double>(status_.updates) / n, 1.0 / n, 1.0));
   }
-  (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch, rng, batch_);
+  if (config_.demos.lambda2_final >= 0.0 && config_.demos.lambda2 > 0.0) {
+    // The BC weight's schedule: λ2 → lambda2_final linearly, so the late actor follows the critic.
+    const double f = progress(status_.updates);
+    td3_->set_bc_scale((1.0 - f) + f * config_.demos.lambda2_final / config_.demos.lambda2);
+  }
+  (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch, rng, batch_,
+                       ReturnParams{config_.td3.n_step, config_.td3.gamma});
   const Td3Batch* demo = nullptr;
   if (demos_ && demos_->size() > 0) {
     const HerParams demo_her = config_.demos.her ? her_ : HerParams{HerStrategy::kNone, 0};
-    (void)assemble_batch(spec_, demo_her, *demos_, dims_, config_.demos.batch, rng, demo_batch_);
+    (void)assemble_batch(spec_, demo_her, *demos_, dims_, config_.demos.batch, rng, demo_batch_,
+                         ReturnParams{config_.demos.n_step, config_.td3.gamma});
     demo = &demo_batch_;
   }
   const Td3Stats stats = td3_->update(batch_, demo);
@@ -258,7 +300,7 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
     // One thread: collect whole episodes until the step budget allows the next update.
     while (status_.updates < updates_target && !stopped()) {
       if (status_.env_steps < allowed_env_steps(status_.updates) || replay_.size() == 0) {
-        add_episode(collect_episode(*env_, shared_->snapshot, sigma_, rng_));
+        add_episode(collect_episode(*env_, shared_->snapshot, sigma_, status_.updates, rng_));
         continue;
       }
       learn_step(rng_);
@@ -293,7 +335,7 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
         if (sh.done) break;
       }
       const ActorSnapshot snap = snapshot();
-      RolloutResult r = collect_episode(*rollout_env, snap, sh.sigma, rollout_rng);
+      RolloutResult r = collect_episode(*rollout_env, snap, sh.sigma, sh.updates, rollout_rng);
       const std::int64_t n = r.episode.length();
       {
         std::lock_guard<std::mutex> lock(sh.mutex);

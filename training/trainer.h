@@ -33,6 +33,7 @@ struct TrainerStatus {
   std::int64_t env_steps = 0;         ///< policy steps collected (demos excluded)
   std::int64_t episodes = 0;          ///< training episodes collected
   std::int64_t demo_transitions = 0;  ///< transitions in R_D (demonstrations + DAgger labels)
+  std::int64_t demos_rejected = 0;    ///< demonstrations flown again: they crashed (DemoConfig::keep_failed)
   double recent_goal_rate = 0.0;      ///< goal reached in the last 100 training episodes
   double parameter_noise_sigma = 0.0; ///< current σ of eq. B.1
   Td3Stats last;                      ///< the latest update's numbers
@@ -76,12 +77,20 @@ class Trainer {
   /// Restores counters and σ from a checkpoint (weights via td3().load()).
   void restore(std::int64_t updates, std::int64_t env_steps, double parameter_noise_sigma);
   [[nodiscard]] const GoalTaskSpec& spec() const { return spec_; }
+  /// R_D (null before collect_demonstrations() or without demonstrations).
+  [[nodiscard]] const ReplayBuffer* demo_buffer() const { return demos_.get(); }
+  /// The exploration an episode collected after `updates` flies with: the Gaussian σ on its
+  /// schedule (ExplorationConfig::action_noise_final), parameter noise σ, and with
+  /// noise_free_probability none at all (the coin drawn from rng only when that is > 0).
+  [[nodiscard]] ExplorationNoise exploration_noise(double sigma, std::int64_t updates, std::mt19937_64& rng) const;
 
  private:
   struct Shared;
   [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_demo);
+  // Fraction of the budget (schedule.updates) done after `updates`, in [0, 1].
+  [[nodiscard]] double progress(std::int64_t updates) const;
   [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot,
-                                              double sigma, std::mt19937_64& rng);
+                                              double sigma, std::int64_t updates, std::mt19937_64& rng);
   void learn_step(std::mt19937_64& rng);
   void adapt_parameter_noise();
   void publish_snapshot();

@@ -51,6 +51,8 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "commit_at_goal", t.commit_at_goal, any);
   v.field("task", "run_on_s", t.run_on_s, positive);
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
+  v.field("task", "reward_before_contact", t.reward_before_contact, any);
+  v.field("task", "clock_in_range", t.clock_in_range, any);
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
   v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));
   v.field("tolerance", "z_axis", t.tolerance.z_axis, within(contract.z_axis));
@@ -73,6 +75,14 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("demos", "dagger", d.dagger, any);
   v.field("demos", "dagger_capacity", d.dagger_capacity,
           [](std::int64_t n) { return n >= 1 ? "" : "must be >= 1"; });
+  auto n_step = [](int n) { return n >= 1 && n <= 64 ? "" : "must be in [1, 64]"; };
+  v.field("demos", "clean_labels", d.clean_labels, any);
+  v.field("demos", "keep_failed", d.keep_failed, any);
+  v.field("demos", "n_step", d.n_step, n_step);
+  v.field("demos", "lambda2_final", d.lambda2_final, any);
+  v.field("demos", "q_filter_min", d.q_filter_min, any);
+  v.field("demos", "q_filter_margin", d.q_filter_margin, non_negative);
+  v.field("demos", "normalize_q", d.normalize_q, any);
 
   NetworkConfig& n = c.network;
   v.field("network", "kind", n.kind, [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
@@ -91,6 +101,8 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("td3", "target_noise_clip", p.target_noise_clip, non_negative);
   v.field("td3", "batch", p.batch, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
   v.field("td3", "anneal_lr", p.anneal_lr, any);
+  v.field("td3", "n_step", p.n_step, n_step);
+  v.field("td3", "clip_targets", p.clip_targets, any);
 
   ExplorationConfig& e = c.exploration;
   v.field("exploration", "action_noise", e.action_noise, non_negative);
@@ -99,6 +111,8 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("exploration", "parameter_noise_initial", e.parameter_noise_initial, positive);
   v.field("exploration", "parameter_noise_alpha", e.parameter_noise_alpha, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
   v.field("exploration", "parameter_noise_target", e.parameter_noise_target, positive);
+  v.field("exploration", "action_noise_final", e.action_noise_final, any);
+  v.field("exploration", "noise_free_probability", e.noise_free_probability, unit);
 
   ScheduleConfig& s = c.schedule;
   auto pos64 = [](std::int64_t x) { return x >= 1 ? "" : "must be >= 1"; };

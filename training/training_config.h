@@ -45,6 +45,14 @@ struct TaskConfig {
   bool commit_at_goal = true;
   double run_on_s = 4.0;               ///< benchmark: time after the policy's time limit for touchdown and rest, s, > 0
   bool randomize_dynamics = false;     ///< draw μ per episode (thesis §3.1.1)
+  /// Learning: a state reached by a step that touched anything never counts as a goal, its own
+  /// or a hindsight one (the benchmark judges the goal in flight, before contact). false: the
+  /// old rule, the post-contact state is judged like any other.
+  bool reward_before_contact = true;
+  /// Learning: an episode reset to a demonstration state at time t0 ends (a truncation) when
+  /// its clock reaches episode_time_s, so the clock feature stays within the [0, 1] fresh starts
+  /// train on. false: the old rule, max_steps more steps whatever t0 (t / T up to 1 + t0 / T).
+  bool clock_in_range = true;
   GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused
 };
 
@@ -74,6 +82,22 @@ struct DemoConfig {
   /// (load_training_config refuses it otherwise).
   bool dagger = false;
   std::int64_t dagger_capacity = 200000;  ///< labelled transitions R_D takes at most (then no more), ≥ 1
+  /// DART done right (Laskey et al. 2017): the noisy action flies, the demonstrator's clean action
+  /// is stored as the BC label (under any goal, hindsight ones included). false: the old rule, the
+  /// noisy action is the label (at σ 0.1 most such demonstrations miss the goal).
+  bool clean_labels = true;
+  /// Keep demonstrations that ended in a terminal state (a crash, the forbidden sphere) without
+  /// reaching their goal. false (the fix): they are flown again with the next draw (at most 5 ×
+  /// episodes tries); a stable demonstration that misses its goal is kept and teaches through
+  /// its own achieved goals (HER).
+  bool keep_failed = false;
+  int n_step = 1;                     ///< n-step returns on R_D samples (DDPGfD), [1, 64]
+  /// BC weight at the end of the budget: λ2 falls linearly from lambda2 to this over
+  /// schedule.updates (a negative value: no schedule, λ2 throughout), ≥ 0 or < 0.
+  double lambda2_final = -1.0;
+  bool q_filter_min = true;           ///< Q-filter on min(Q1, Q2) instead of Q1 (td3_config.h)
+  double q_filter_margin = 0.0;       ///< BC where Q(s, a_D) > Q(s, π(s)) − margin, ≥ 0
+  bool normalize_q = false;           ///< policy gradient weight λ1 / mean |Q| (TD3+BC)
 };
 
 struct NetworkConfig {
@@ -98,6 +122,9 @@ struct Td3HyperParams {
   /// (1 − k/N) × lr; CleanRL's `anneal_lr`): the late updates settle the actor instead of letting
   /// it wander from one minibatch's fit to the next's.
   bool anneal_lr = false;
+  int n_step = 1;               ///< n-step returns on R samples, [1, 64] (hindsight_relabel.h)
+  /// Clip the critic targets to [0, 1], the range of the sparse goal-terminal return (td3_config.h).
+  bool clip_targets = true;
 };
 
 struct ExplorationConfig {
@@ -107,6 +134,12 @@ struct ExplorationConfig {
   double parameter_noise_initial = 0.05;  ///< σ_0 of the perturbation, > 0
   double parameter_noise_alpha = 1.01;    ///< α of eq. B.1, > 1
   double parameter_noise_target = 0.2;    ///< δ of eq. B.1: target action-space distance, > 0
+  /// Gaussian σ at the end of the budget: σ falls linearly from action_noise to this over
+  /// schedule.updates (a negative value: no schedule), ≥ 0 or < 0.
+  double action_noise_final = -1.0;
+  /// Training episodes flown by the deterministic actor (no action, parameter or random noise),
+  /// [0, 1]: they show the learner what its own policy does (Andrychowicz et al. evaluate so).
+  double noise_free_probability = 0.0;
 };
 
 struct ScheduleConfig {

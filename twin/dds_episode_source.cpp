@@ -130,6 +130,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   achieved.push_back(training::achieved_goal(s0));
   training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
   bool goal_reached = false;
+  bool last_counts = true;
   std::size_t last_state = 0;
   for (int t = 0; t < max_ticks_; ++t) {
     const std::size_t k = static_cast<std::size_t>(t) * N;
@@ -162,7 +163,11 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     achieved.push_back(training::achieved_goal(sn));
     a_prev = a;
     last_state = next;
-    if (training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {
+    // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
+    // the first contact, so only the tick's last state can be one).
+    const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
+    if (!counts) last_counts = false;
+    if (counts && training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {
       goal_reached = true;
       end = training::EpisodeEnd::kTruncated;  // run_episode breaks before marking it terminal
       break;
@@ -185,6 +190,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   ep.privileged = Eigen::Map<const Eigen::VectorXd>(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
   ep.context = Eigen::VectorXd::Constant(1, st.plate_angle_rad());
   ep.end = end;
+  ep.last_state_counts = last_counts;
   out.goal_reached = goal_reached;
   out.steps_used = last_state + 1;
   return "";

@@ -95,6 +95,66 @@ TEST(HindsightRelabelTest, TruncationBootstrapsTerminalDoesNot) {
   EXPECT_EQ(label_transition(spec, {&truncated, 1}, Eigen::VectorXd::Constant(1, 2.0), true).bootstrap, 1.0);
 }
 
+// n-step returns on a known chain (states 0..L, goal k reached at s_k; γ = 0.9).
+TEST(HindsightRelabelTest, NStepReturnsOnAKnownChain) {
+  const GoalTaskSpec spec = line_spec(true);
+  Episode ep = line_episode(10, EpisodeEnd::kTruncated);
+  const ReturnParams three{3, 0.9};
+  const Eigen::VectorXd far = Eigen::VectorXd::Constant(1, 1000.0);
+  // No reward in reach: y = 0 + γ³ Q'(s_{t+3}), stored as bootstrap γ² (the target adds γ ·).
+  RelabelledTransition tr = label_transition(spec, {&ep, 2}, far, false, three);
+  EXPECT_EQ(tr.steps, 3);
+  EXPECT_DOUBLE_EQ(tr.reward, 0.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.9 * 0.9);
+  // Goal s_5 reached on the third step from t = 2: reward γ², terminal.
+  tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 5.0), true, three);
+  EXPECT_EQ(tr.steps, 3);
+  EXPECT_DOUBLE_EQ(tr.reward, 0.9 * 0.9);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Reached on the second step: the return stops there (goal_is_terminal).
+  tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 4.0), true, three);
+  EXPECT_EQ(tr.steps, 2);
+  EXPECT_DOUBLE_EQ(tr.reward, 0.9);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Near the end of a truncated episode: bootstrap from s_L after 2 steps (γ¹).
+  tr = label_transition(spec, {&ep, 8}, far, false, three);
+  EXPECT_EQ(tr.steps, 2);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.9);
+  // ... and of a terminal one: no bootstrap.
+  Episode crashed = line_episode(10, EpisodeEnd::kTerminal);
+  tr = label_transition(spec, {&crashed, 8}, far, false, three);
+  EXPECT_EQ(tr.steps, 2);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // n = 1 is the one-step target exactly.
+  tr = label_transition(spec, {&ep, 2}, far, false, ReturnParams{1, 0.9});
+  EXPECT_EQ(tr.steps, 1);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 1.0);
+}
+
+// A last state that may not count (a step into contact) is never a goal: no reward under any
+// goal, and HER never picks it.
+TEST(HindsightRelabelTest, ALastStateThatDoesNotCountIsNeverAGoal) {
+  const GoalTaskSpec spec = line_spec(true);
+  Episode ep = line_episode(6, EpisodeEnd::kTerminal);
+  ep.last_state_counts = false;
+  // Its own achieved goal, judged on it: 0, and terminal (the episode ended there).
+  const RelabelledTransition tr = label_transition(spec, {&ep, 5}, Eigen::VectorXd::Constant(1, 6.0), true);
+  EXPECT_EQ(tr.reward, 0.0);
+  EXPECT_EQ(tr.bootstrap, 0.0);
+  std::mt19937_64 rng(2);
+  for (int i = 0; i < 3000; ++i) {
+    const int t = i % 6;
+    EXPECT_LE(hindsight_index(HerStrategy::kFuture, t, 6, rng, false), 5);
+    EXPECT_LE(hindsight_index(HerStrategy::kEpisode, t, 6, rng, false), 5);
+    EXPECT_EQ(hindsight_index(HerStrategy::kFinal, t, 6, rng, false), 5);
+    const RelabelledTransition r = relabel(spec, {HerStrategy::kFuture, 4}, {&ep, t}, rng);
+    EXPECT_NE(r.goal[0], 6.0);
+  }
+  // The last transition has no future state left to offer: it keeps its own goal.
+  EXPECT_EQ(hindsight_index(HerStrategy::kFuture, 5, 6, rng, false), -1);
+  for (int i = 0; i < 100; ++i) EXPECT_FALSE(relabel(spec, {HerStrategy::kFuture, 1000}, {&ep, 5}, rng).relabelled);
+}
+
 TEST(HindsightRelabelTest, ParsesStrategyNames) {
   EXPECT_EQ(parse_her_strategy("future"), HerStrategy::kFuture);
   EXPECT_EQ(parse_her_strategy("final"), HerStrategy::kFinal);

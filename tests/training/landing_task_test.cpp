@@ -130,5 +130,67 @@ TEST(LandingTaskTest, ForbiddenSphereAndContactTerminateLearningRollouts) {
   EXPECT_EQ(st, StepStatus::kTerminal);
 }
 
+// The benchmark judges the goal in flight only: in learning, the state a step into contact
+// reaches never counts as a goal (TaskConfig::reward_before_contact).
+TEST(LandingTaskTest, AStateInContactNeverCountsAsAGoal) {
+  for (bool rule : {true, false}) {
+    TaskConfig t = quick_task();
+    t.reward_before_contact = rule;
+    LandingTask task(t, LandingTask::Mode::kLearning);
+    std::mt19937_64 rng(3);
+    EpisodeStart s = task.sample_start(rng, 0.0);
+    // Just above the goal, falling at 1 m/s (too fast for the goal in flight) onto the plate.
+    s.features.head<3>() = task.goal_for_angle(0.0).head<3>() + Eigen::Vector3d(0, 0, 0.03);
+    s.features[LandingFeatures::kVelocity + 2] = -1.0;
+    task.reset(s);
+    EXPECT_TRUE(task.goal_counts());
+    StepStatus st = StepStatus::kRunning;
+    for (int i = 0; i < 50 && st == StepStatus::kRunning; ++i) {
+      st = task.step(Eigen::Vector2d(0.0, 1.0));
+      if (st == StepStatus::kRunning) EXPECT_TRUE(task.goal_counts()) << "step " << i;
+    }
+    ASSERT_EQ(st, StepStatus::kTerminal);
+    EXPECT_EQ(task.goal_counts(), !rule);
+    // A rollout into the plate: the episode's last state is marked, so HER never uses it.
+    const ActionSource down = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+      return Eigen::VectorXd(Eigen::Vector2d(0.0, 1.0));
+    };
+    const RolloutResult r = run_episode(task, s, down);
+    if (rule) {
+      EXPECT_EQ(r.episode.end, EpisodeEnd::kTerminal);
+      EXPECT_FALSE(r.episode.last_state_counts);
+      EXPECT_FALSE(r.goal_reached);
+    } else {
+      // The old rule: the state after touching down, slowed by the contact, "reaches" the goal.
+      EXPECT_TRUE(r.goal_reached);
+    }
+  }
+}
+
+// An episode reset to a mid-way state at t0 ends when its clock reaches episode_time, so the
+// clock feature never leaves [0, 1] (TaskConfig::clock_in_range); without the rule it runs
+// max_steps more steps.
+TEST(LandingTaskTest, ResetEpisodesEndOnTheTasksClock) {
+  for (bool rule : {true, false}) {
+    TaskConfig t = quick_task();
+    t.clock_in_range = rule;
+    LandingTask task(t, LandingTask::Mode::kLearning);
+    std::mt19937_64 rng(4);
+    EpisodeStart s = task.sample_start(rng, 0.0);
+    const double t0 = 6.0;  // of 8 s
+    s.features[LandingFeatures::kTime] = t0;
+    const ActionSource hover = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+      return Eigen::VectorXd(Eigen::Vector2d::Zero());
+    };
+    const RolloutResult r = run_episode(task, s, hover);
+    EXPECT_EQ(r.episode.end, EpisodeEnd::kTruncated);
+    const int expected = rule ? static_cast<int>(std::lround((t.episode_time_s - t0) * t.policy_rate_hz)) : task.max_steps();
+    EXPECT_EQ(r.episode.length(), expected);
+    const double last_clock = r.episode.features(LandingFeatures::kTime, r.episode.length()) / t.episode_time_s;
+    if (rule) EXPECT_NEAR(last_clock, 1.0, 1e-9);
+    else EXPECT_GT(last_clock, 1.5);
+  }
+}
+
 }  // namespace
 }  // namespace perch::training

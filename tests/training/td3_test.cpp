@@ -1,5 +1,7 @@
 #include "training/td3.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "../policy/malloc_counter.h"
@@ -279,6 +281,97 @@ TEST(Td3, QFilterJudgesTheLabelNotTheFlownAction) {
     differ += (q_label(0, j) > q_pi(0, j)) != (q_flown(0, j) > q_pi(0, j));
   }
   EXPECT_GT(differ, 0);  // the verdicts on label and flown action differ somewhere
+}
+
+// Targets are clipped to the return range: r + γ·Q' above 1 (an over-estimate) becomes 1.
+TEST(Td3, ClippedTargetsStayInTheReturnRange) {
+  const auto d = dims(false);
+  Td3Config c = small_config();
+  c.target_noise = 0.0;
+  Td3 free(c, d, 4);
+  c.clip_targets = true;
+  Td3 clipped(c, d, 4);
+  std::mt19937_64 rng(5);
+  Td3Batch b = random_batch(d, 8, rng);
+  // Rewards outside [0, 1] on terminal samples make targets outside it; the rest bootstrap.
+  for (int j = 0; j < 8; ++j) {
+    b.reward(0, j) = j % 3 == 0 ? 1.5f : (j % 3 == 1 ? -0.5f : 0.3f);
+    b.bootstrap(0, j) = j % 3 == 2 ? 1.0f : 0.0f;
+  }
+  Mat<float> y_free, y_clip;
+  free.compute_targets(b, nullptr, y_free);
+  clipped.compute_targets(b, nullptr, y_clip);
+  ASSERT_GT(y_free.maxCoeff(), 1.0f);  // the cases the clip is for occur
+  ASSERT_LT(y_free.minCoeff(), 0.0f);
+  for (int j = 0; j < 8; ++j) EXPECT_EQ(y_clip(0, j), std::clamp(y_free(0, j), 0.0f, 1.0f)) << j;
+}
+
+// The Q-filter on min(Q1, Q2) with a margin: BC where min Q(s, a_D) > min Q(s, π(s)) − margin.
+TEST(Td3, QFilterOnTheMinimumOfBothCriticsWithAMargin) {
+  const auto d = dims(false);
+  for (double margin : {0.0, 0.05}) {
+    Td3Config c = small_config();
+    c.q_filter_min = true;
+    c.q_filter_margin = margin;
+    Td3 td3(c, d, 1);
+    std::mt19937_64 rng(2);
+    const Td3Batch demo = random_batch(d, 16, rng);
+    const std::vector<bool> mask = td3.q_filter(demo);
+    Mat<float> ai, ci, pi(2, 16), q1d(1, 16), q2d(1, 16), q1p(1, 16), q2p(1, 16), none(0, 16);
+    inputs(d, demo, false, ai, ci);
+    td3.actor().forward(ai, none, 16, pi);
+    td3.critic1().forward(ci, demo.action, 16, q1d);
+    td3.critic2().forward(ci, demo.action, 16, q2d);
+    td3.critic1().forward(ci, pi, 16, q1p);
+    td3.critic2().forward(ci, pi, 16, q2p);
+    int passing = 0;
+    for (int j = 0; j < 16; ++j) {
+      const float label = std::min(q1d(0, j), q2d(0, j)), actor = std::min(q1p(0, j), q2p(0, j));
+      EXPECT_EQ(mask[j], label > actor - static_cast<float>(margin)) << "sample " << j;
+      passing += mask[j];
+    }
+    EXPECT_GT(passing, 0);
+    if (margin == 0.0) EXPECT_LT(passing, 16);
+  }
+}
+
+// The BC weight's schedule: scale 0 leaves only the (here zero) policy gradient, so the actor
+// stays put; TD3+BC's normalisation divides the policy-gradient weight by mean |Q|.
+TEST(Td3, BcScaleAndQNormalisationWeighTheActorLoss) {
+  const auto d = dims(false);
+  Td3Config c = small_config();
+  c.policy_delay = 1;
+  c.lambda_actor = 0.0;
+  c.lambda_bc = 1.0;
+  c.q_filter = false;
+  std::mt19937_64 rng(3);
+  const Td3Batch batch = random_batch(d, 8, rng);
+  const Td3Batch demo = random_batch(d, 16, rng);
+  Td3 off(c, d, 7);  // λ1 = 0
+  off.set_bc_scale(0.0);
+  const policy::Vec<float> before = off.actor().params();
+  (void)off.update(batch, &demo);
+  EXPECT_EQ((off.actor().params() - before).norm(), 0.0f);
+  EXPECT_THROW(off.set_bc_scale(-1.0), std::invalid_argument);
+  // With normalize_q the policy-gradient weight is λ1 / mean |Q1(s, π(s))| over batch ∪ demo.
+  c.lambda_actor = 2.5;
+  c.normalize_q = true;
+  c.critic_lr = 1e-12;  // the critics stay where the check below evaluates them
+  Td3 normalized(c, d, 7);
+  Mat<float> ai_b, ci_b, ai_d, ci_d, pi_b(2, 8), pi_d(2, 16), q_b(1, 8), q_d(1, 16), none_b(0, 8), none_d(0, 16);
+  inputs(d, batch, false, ai_b, ci_b);
+  inputs(d, demo, false, ai_d, ci_d);
+  normalized.actor().forward(ai_b, none_b, 8, pi_b);
+  normalized.actor().forward(ai_d, none_d, 16, pi_d);
+  normalized.critic1().forward(ci_b, pi_b, 8, q_b);
+  normalized.critic1().forward(ci_d, pi_d, 16, q_d);
+  const double mean_abs = (q_b.cwiseAbs().sum() + q_d.cwiseAbs().sum()) / 24.0;
+  const Td3Stats st = normalized.update(batch, &demo);
+  ASSERT_TRUE(st.actor_updated);
+  EXPECT_NEAR(st.lambda_actor, 2.5 / std::max(1e-3, mean_abs), 1e-3 * st.lambda_actor);
+  c.normalize_q = false;
+  Td3 plain(c, d, 7);
+  EXPECT_EQ(plain.update(batch, &demo).lambda_actor, 2.5);
 }
 
 }  // namespace

@@ -121,6 +121,109 @@ TEST(TrainerTest, AnnealedLearningRateFallsLinearlyOverTheBudget) {
   EXPECT_THROW(constant.td3().set_learning_rate_scale(0.0), std::invalid_argument);
 }
 
+// The point mass, but an episode whose goal lies right of x = 0.3 ends in a terminal state (a
+// "crash") after 3 steps: the demonstrations of those goals are flown again.
+class CrashyPointMass final : public GoalEnv {
+ public:
+  const GoalTaskSpec& spec() const override { return inner_.spec(); }
+  int max_steps() const override { return inner_.max_steps(); }
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override { return inner_.sample_start(rng, a); }
+  void reset(const EpisodeStart& s) override {
+    inner_.reset(s);
+    crashes_ = s.goal[0] > 0.3;
+    steps_ = 0;
+  }
+  StepStatus step(const Eigen::VectorXd& a) override {
+    const StepStatus st = inner_.step(a);
+    return crashes_ && ++steps_ >= 3 ? StepStatus::kTerminal : st;
+  }
+  Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
+  Eigen::VectorXd features() const override { return inner_.features(); }
+  Eigen::VectorXd achieved_goal() const override { return inner_.achieved_goal(); }
+
+ private:
+  testing::PointMassEnv inner_;
+  bool crashes_ = false;
+  int steps_ = 0;
+};
+
+TEST(TrainerTest, DemonstrationsStoreCleanLabelsAndNoCrash) {
+  TrainingConfig c = point_mass_config();
+  c.demos.episodes = 20;
+  c.demos.action_noise = 0.3;
+  Trainer trainer(c, [] { return std::make_unique<CrashyPointMass>(); });
+  (void)trainer.collect_demonstrations();
+  const ReplayBuffer& rd = *trainer.demo_buffer();
+  EXPECT_EQ(rd.episodes(), 20);
+  EXPECT_GT(trainer.status().demos_rejected, 0);
+  int differing = 0;
+  for (std::int64_t i = 0; i < rd.episodes(); ++i) {
+    const Episode& ep = rd.episode(i);
+    EXPECT_EQ(ep.end, EpisodeEnd::kTruncated) << "demo " << i;
+    EXPECT_TRUE(ep.labels_any_goal);
+    ASSERT_EQ(ep.expert_action.cols(), ep.length());
+    for (int t = 0; t < ep.length(); ++t) {
+      // The point mass's demonstrator: half speed toward the goal, |a| ≤ 0.5 (point_mass_env.h).
+      const Eigen::Vector2d p = ep.features.col(t).head<2>();
+      const Eigen::Vector2d clean = (0.5 * (ep.goal - p) / 0.2).cwiseMax(-0.5).cwiseMin(0.5);
+      EXPECT_NEAR((ep.expert_action.col(t) - clean).norm(), 0.0, 1e-12) << "demo " << i << " t " << t;
+      differing += (ep.action.col(t) - clean).norm() > 1e-6;
+    }
+  }
+  EXPECT_GT(differing, 0);  // the noisy action flew
+  // The old rules: noisy labels, crashes kept.
+  c.demos.clean_labels = false;
+  c.demos.keep_failed = true;
+  Trainer old(c, [] { return std::make_unique<CrashyPointMass>(); });
+  (void)old.collect_demonstrations();
+  EXPECT_EQ(old.status().demos_rejected, 0);
+  int crashed = 0;
+  for (std::int64_t i = 0; i < old.demo_buffer()->episodes(); ++i) {
+    crashed += old.demo_buffer()->episode(i).end == EpisodeEnd::kTerminal;
+    EXPECT_EQ(old.demo_buffer()->episode(i).expert_action.cols(), 0);
+  }
+  EXPECT_GT(crashed, 0);
+}
+
+TEST(TrainerTest, ExplorationNoiseFollowsItsScheduleAndSomeEpisodesFlyClean) {
+  TrainingConfig c = point_mass_config();
+  c.exploration.action_noise = 0.2;
+  c.exploration.action_noise_final = 0.05;
+  c.schedule.updates = 1000;
+  Trainer trainer(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  std::mt19937_64 rng(1);
+  EXPECT_DOUBLE_EQ(trainer.exploration_noise(0.1, 0, rng).action_noise, 0.2);
+  EXPECT_DOUBLE_EQ(trainer.exploration_noise(0.1, 500, rng).action_noise, 0.125);
+  EXPECT_DOUBLE_EQ(trainer.exploration_noise(0.1, 1000, rng).action_noise, 0.05);
+  EXPECT_DOUBLE_EQ(trainer.exploration_noise(0.1, 5000, rng).action_noise, 0.05);
+  EXPECT_DOUBLE_EQ(trainer.exploration_noise(0.1, 0, rng).parameter_noise_sigma, 0.1);
+  c.exploration.action_noise_final = -1.0;  // no schedule
+  c.exploration.noise_free_probability = 0.25;
+  Trainer coin(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  int clean = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const ExplorationNoise e = coin.exploration_noise(0.1, 900, rng);
+    const bool none = e.action_noise == 0.0 && e.parameter_noise_sigma == 0.0 && e.random_action_probability == 0.0;
+    if (!none) EXPECT_DOUBLE_EQ(e.action_noise, 0.2);
+    clean += none;
+  }
+  EXPECT_NEAR(clean / double(n), 0.25, 0.03);  // ≈ 4σ
+}
+
+TEST(TrainerTest, BcWeightAnnealsToItsFinalValue) {
+  TrainingConfig c = point_mass_config();
+  c.demos.episodes = 5;
+  c.demos.lambda2 = 0.01;
+  c.demos.lambda2_final = 0.0;
+  c.schedule.updates = 400;
+  Trainer trainer(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  (void)trainer.collect_demonstrations();
+  trainer.run(200, nullptr, 100, nullptr);
+  // Update k (0-based) used scale 1 − k/N: the 200th update k = 199.
+  EXPECT_NEAR(trainer.td3().bc_scale(), 1.0 - 199.0 / 400.0, 1e-12);
+}
+
 TEST(TrainerTest, StopFlagEndsTheRunEarly) {
   std::atomic<bool> stop{true};
   Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });

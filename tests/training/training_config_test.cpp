@@ -50,6 +50,27 @@ TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
   EXPECT_NE(error_of("[demos]\ndagger = true\nepisodes = 0\n").find("demos.dagger needs demonstrations"), std::string::npos);
 }
 
+TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
+  const TrainingConfig c = parse_training_config(
+      "[td3]\nn_step = 5\nclip_targets = false\n[demos]\nn_step = 10\nq_filter_margin = 0.02\n"
+      "lambda2_final = 0.0\nclean_labels = false\n[exploration]\naction_noise_final = 0.01\n"
+      "noise_free_probability = 0.1\n[task]\nreward_before_contact = false\nclock_in_range = false\n",
+      "t.toml");
+  EXPECT_EQ(c.td3.n_step, 5);
+  EXPECT_FALSE(c.td3.clip_targets);
+  EXPECT_EQ(c.demos.n_step, 10);
+  EXPECT_DOUBLE_EQ(c.demos.q_filter_margin, 0.02);
+  EXPECT_DOUBLE_EQ(c.demos.lambda2_final, 0.0);
+  EXPECT_FALSE(c.demos.clean_labels);
+  EXPECT_DOUBLE_EQ(c.exploration.action_noise_final, 0.01);
+  EXPECT_DOUBLE_EQ(c.exploration.noise_free_probability, 0.1);
+  EXPECT_FALSE(c.task.reward_before_contact);
+  EXPECT_FALSE(c.task.clock_in_range);
+  EXPECT_NE(error_of("[td3]\nn_step = 0\n").find("td3.n_step must be in [1, 64], got 0"), std::string::npos);
+  EXPECT_NE(error_of("[demos]\nq_filter_margin = -1\n").find("demos.q_filter_margin"), std::string::npos);
+  EXPECT_NE(error_of("[exploration]\nnoise_free_probability = 2\n").find("noise_free_probability"), std::string::npos);
+}
+
 TEST(TrainingConfigTest, RefusesToLoosenTheContract) {
   EXPECT_NE(error_of("[tolerance]\nposition_m = 0.2\n").find("tolerance.position_m"), std::string::npos);
   EXPECT_EQ(error_of("[tolerance]\nposition_m = 0.05\n"), "");
