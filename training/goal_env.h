@@ -48,6 +48,10 @@ class GoalEnv {
   /// Whether the current state may count as reaching a goal (the landing task: not once the
   /// last step touched anything, as the benchmark judges the goal before contact only).
   [[nodiscard]] virtual bool goal_counts() const { return true; }
+  /// The trainer's progress through its budget, f in [0, 1], told before each training episode
+  /// and each update, for a task's own curricula (the landing task's tolerance schedule). The
+  /// reward of spec() may follow it: copies of the spec share it.
+  virtual void set_progress(double /*f*/) {}
 };
 
 }  // namespace perch::training

@@ -17,7 +17,22 @@ physics::RigidBodyState state_from_features(const Eigen::Ref<const Eigen::Vector
   return s;
 }
 
+// The curriculum tightens position and velocity, the two that set how hard the perch commit
+// drops the drone; tilt and rate keep the contract's.
+GoalTolerance scaled_tolerance(GoalTolerance t, double scale) {
+  t.position_m *= scale;
+  t.velocity_mps *= scale;
+  return t;
+}
+
 }  // namespace
+
+GoalTolerance LandingTask::learning_tolerance() const { return scaled_tolerance(task_.tolerance, tolerance_scale_->load()); }
+
+void LandingTask::set_progress(double f) {
+  progress_ = std::clamp(f, 0.0, 1.0);
+  tolerance_scale_->store(1.0 + progress_ * (task_.tolerance_scale_final - 1.0));
+}
 
 std::vector<double> benchmark_angles() {
   return {0.0, M_PI / 16.0, M_PI / 8.0, 3.0 * M_PI / 16.0, M_PI / 4.0, 5.0 * M_PI / 16.0, M_PI / 3.0};
@@ -75,9 +90,9 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   spec_.action_dim = 2;
   spec_.privileged_dim = static_cast<int>(physics::DynamicsParams::names().size());
   const GoalTolerance tolerance = task.tolerance;
-  spec_.reward = [tolerance](const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                             const Eigen::Ref<const Eigen::VectorXd>& desired) {
-    return sparse_reward(achieved, desired, tolerance);
+  spec_.reward = [tolerance, scale = tolerance_scale_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                                     const Eigen::Ref<const Eigen::VectorXd>& desired) {
+    return sparse_reward(achieved, desired, scaled_tolerance(tolerance, scale->load()));
   };
   const double episode_time_s = task.episode_time_s;
   spec_.observe = [episode_time_s](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
@@ -140,6 +155,8 @@ void LandingTask::reset(const EpisodeStart& start) {
   camera_touched_ = false;
   committed_ = false;
   contact_this_step_ = false;
+  goal_state_frozen_ = false;
+  commit_failed_ = false;
   steps_ = static_cast<int>(std::lround(start.features[LandingFeatures::kTime] * task_.policy_rate_hz));
   if (perching_) {
     perching_->reset(s0.p_WB_W, goal_.segment<3>(GoalLayout::kPosition), goal_.segment<3>(GoalLayout::kZAxis));
@@ -188,6 +205,16 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
       return StepStatus::kTerminal;
     }
   }
+  // The goal reached in flight: with verify_landing, it counts only if the perch commit lands.
+  if (mode_ == Mode::kLearning && task_.verify_landing && progress_ >= task_.verify_landing_from &&
+      sparse_reward(achieved_goal(), goal_, learning_tolerance()) > 0.5) {
+    frozen_features_ = features();
+    frozen_achieved_ = achieved_goal();
+    goal_state_frozen_ = true;
+    commit_failed_ = !commit_lands();
+    // A landing ends the episode as a reached goal (goal_is_terminal); a crash is a terminal state.
+    return commit_failed_ ? StepStatus::kTerminal : StepStatus::kRunning;
+  }
   // An episode reset to a state mid-way (a demo reset) ends when its clock reaches the time
   // limit, so the clock feature t / episode_time never leaves the [0, 1] a fresh start trains on.
   if (mode_ == Mode::kLearning && task_.clock_in_range && steps_ >= max_steps_) return StepStatus::kTimeLimit;
@@ -197,6 +224,16 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
     committed_ = true;
   }
   return StepStatus::kRunning;
+}
+
+bool LandingTask::commit_lands() {
+  const int steps = std::max(1, static_cast<int>(std::lround(task_.verify_landing_s / twin_->options().dt_s)));
+  for (int k = 0; k < steps; ++k) {
+    const physics::StepStatus status = twin_->step(idle_command_);
+    if (status == physics::StepStatus::kEnded) break;
+    if (status == physics::StepStatus::kDiverged || status == physics::StepStatus::kRejectedCommand) return false;
+  }
+  return twin_->judge().outcome == physics::Outcome::kLanded;
 }
 
 Eigen::VectorXd LandingTask::demonstrator_action() {
@@ -227,9 +264,13 @@ Eigen::VectorXd landing_features(const physics::RigidBodyState& s, const Eigen::
 }
 
 Eigen::VectorXd LandingTask::features() const {
+  if (goal_state_frozen_) return frozen_features_;
   return landing_features(twin_->state(), a_prev_, steps_ / task_.policy_rate_hz);
 }
 
-Eigen::VectorXd LandingTask::achieved_goal() const { return training::achieved_goal(twin_->state()); }
+Eigen::VectorXd LandingTask::achieved_goal() const {
+  if (goal_state_frozen_) return frozen_achieved_;
+  return training::achieved_goal(twin_->state());
+}
 
 }  // namespace perch::training

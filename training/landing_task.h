@@ -27,6 +27,7 @@
 //   demos       TaskConfig::demonstrator: "perching" (control/perching_demonstrator.h, a planned
 //               flare that reaches the whole goal) or "hover" (control/demonstrator.h, kDirect).
 
+#include <atomic>
 #include <memory>
 #include <random>
 
@@ -75,8 +76,16 @@ class LandingTask final : public GoalEnv {
   Eigen::VectorXd demonstrator_action() override;
   Eigen::VectorXd features() const override;
   Eigen::VectorXd achieved_goal() const override;
-  /// false after a learning step that touched anything (TaskConfig::reward_before_contact).
-  bool goal_counts() const override { return !(task_.reward_before_contact && contact_this_step_); }
+  /// false after a learning step that touched anything (TaskConfig::reward_before_contact) and
+  /// at a goal whose perch commit the judge did not call `landed` (TaskConfig::verify_landing).
+  bool goal_counts() const override {
+    return !(task_.reward_before_contact && contact_this_step_) && !commit_failed_;
+  }
+  /// Learning curricula: the tolerance scale (TaskConfig::tolerance_scale_final) and from when
+  /// verify_landing applies. Never called in the benchmark, which keeps the contract.
+  void set_progress(double f) override;
+  /// The tolerances the learning reward judges now (the contract's × the curriculum's scale).
+  [[nodiscard]] GoalTolerance learning_tolerance() const;
 
   /// The goal of an incline (p_g from the plate and the feet, z_g the plate normal, ṗ_g = ω_g = 0).
   [[nodiscard]] Goal goal_for_angle(double angle_rad) const;
@@ -123,6 +132,16 @@ class LandingTask final : public GoalEnv {
   bool camera_touched_ = false;
   bool committed_ = false;
   bool contact_this_step_ = false;  // the last learning step touched something
+  // verify_landing: the goal was reached and its commit flown on; features() and achieved_goal()
+  // report the goal state saved here, and commit_failed_ says the judge did not call it landed.
+  // The curriculum's tolerance scale, shared with the reward of spec_ (and its copies).
+  std::shared_ptr<std::atomic<double>> tolerance_scale_ = std::make_shared<std::atomic<double>>(1.0);
+  double progress_ = 0.0;
+  bool goal_state_frozen_ = false;
+  bool commit_failed_ = false;
+  Eigen::VectorXd frozen_features_, frozen_achieved_;
+  // Flies the perch commit from the goal state until the judge decides; true if `landed`.
+  [[nodiscard]] bool commit_lands();
   int steps_ = 0;  // policy steps since reset
 };
 

@@ -187,6 +187,7 @@ ExplorationNoise Trainer::exploration_noise(double sigma, std::int64_t updates, 
 RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
                                        std::int64_t updates, std::mt19937_64& rng) {
   const ExplorationNoise noise = exploration_noise(sigma, updates, rng);
+  env.set_progress(progress(updates));
   ActorRunner runner(snapshot, noise, rng);
   bool from_demo = false;
   const EpisodeStart start = draw_start(env, rng, from_demo);
@@ -251,6 +252,8 @@ void Trainer::learn_step(std::mt19937_64& rng) {
     const double f = progress(status_.updates);
     td3_->set_bc_scale((1.0 - f) + f * config_.demos.lambda2_final / config_.demos.lambda2);
   }
+  // The task's curricula (its reward may follow them): labels are judged at this update's point.
+  env_->set_progress(progress(status_.updates));
   (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch, rng, batch_,
                        ReturnParams{config_.td3.n_step, config_.td3.gamma});
   const Td3Batch* demo = nullptr;

@@ -53,6 +53,10 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
   v.field("task", "reward_before_contact", t.reward_before_contact, any);
   v.field("task", "clock_in_range", t.clock_in_range, any);
+  v.field("task", "verify_landing", t.verify_landing, any);
+  v.field("task", "verify_landing_s", t.verify_landing_s, positive);
+  v.field("task", "verify_landing_from", t.verify_landing_from, unit);
+  v.field("task", "tolerance_scale_final", t.tolerance_scale_final, [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
   v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));
   v.field("tolerance", "z_axis", t.tolerance.z_axis, within(contract.z_axis));

@@ -53,6 +53,20 @@ struct TaskConfig {
   /// its clock reaches episode_time_s, so the clock feature stays within the [0, 1] fresh starts
   /// train on. false: the old rule, max_steps more steps whatever t0 (t / T up to 1 + t0 / T).
   bool clock_in_range = true;
+  /// Learning: when the episode's own goal is reached in flight, fly the perch commit on (motors
+  /// at idle, as the benchmark does) until the contact judge decides, and count the goal only if
+  /// it says `landed`; otherwise the goal state is a terminal failure. The episode's features and
+  /// achieved goal stay those of the goal state (HER relabels from it). The learning signal is
+  /// then the benchmark's own success, still a sparse binary reward. false: the goal counts as
+  /// soon as it is reached.
+  bool verify_landing = false;
+  double verify_landing_s = 1.0;      ///< at most this long after the commit for the judge to decide, s, > 0
+  double verify_landing_from = 0.0;   ///< verify_landing applies from this fraction of the budget on, [0, 1]
+  /// Learning: the sparse reward's position and velocity tolerances × a factor that falls
+  /// linearly from 1 to this over the budget (a tolerance curriculum, Fournier et al. 2018), so
+  /// the late policy aims inside the contract's box, not at its edge where the perch commit
+  /// drops it too hard. The benchmark always judges the contract's tolerances. (0, 1]; 1 = off.
+  double tolerance_scale_final = 1.0;
   GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused
 };
 

@@ -167,6 +167,66 @@ TEST(LandingTaskTest, AStateInContactNeverCountsAsAGoal) {
   }
 }
 
+// verify_landing: a goal counts only if the perch commit from it lands; the episode reports the
+// goal state, not the state after the drop.
+TEST(LandingTaskTest, VerifiedGoalsCountOnlyWhenTheCommitLands) {
+  TaskConfig t = quick_task();
+  t.verify_landing = true;
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  const double angle = 0.0;  // level at rest is then a state the zero action holds
+  std::mt19937_64 rng(5);
+  const Goal g = task.goal_for_angle(angle);
+  // The drone starts level at the goal pose, `above_m` off the plate, sinking at vz.
+  auto at_goal = [&](double above_m, double vz) {
+    EpisodeStart s = task.sample_start(rng, angle);
+    s.features.head<3>() = g.head<3>() + above_m * g.segment<3>(GoalLayout::kZAxis);
+    s.features[LandingFeatures::kVelocity + 2] = vz;
+    return s;
+  };
+  const ActionSource zero = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return Eigen::VectorXd(Eigen::Vector2d::Zero());
+  };
+  // Near the plate and slow: the drop lands, the goal counts.
+  RolloutResult soft = run_episode(task, at_goal(0.01, 0.0), zero);
+  EXPECT_TRUE(soft.goal_reached);
+  EXPECT_TRUE(soft.episode.last_state_counts);
+  EXPECT_EQ(soft.episode.length(), 1);
+  EXPECT_GT(sparse_reward(soft.episode.achieved_goal.col(1), g, t.tolerance), 0.5);  // the goal state, not the rest pose after the drop
+  // 9 cm up, sinking at 0.28 m/s: inside every tolerance, but a drop from there hits at > 1 m/s.
+  RolloutResult hard = run_episode(task, at_goal(0.09, -0.28), zero);
+  EXPECT_FALSE(hard.goal_reached);
+  EXPECT_FALSE(hard.episode.last_state_counts);
+  EXPECT_EQ(hard.episode.end, EpisodeEnd::kTerminal);
+  EXPECT_NE(task.twin().judge().outcome, physics::Outcome::kLanded);
+  // The episode's last state is the goal state (within every tolerance): its commit was vetoed.
+  EXPECT_GT(sparse_reward(hard.episode.achieved_goal.col(hard.episode.length()), g, t.tolerance), 0.5)
+      << goal_part_ratios(hard.episode.achieved_goal.col(hard.episode.length()), g, t.tolerance).transpose();
+}
+
+// The tolerance curriculum: the learning reward's position and velocity tolerances shrink with
+// the trainer's progress to tolerance_scale_final × the contract's; copies of the spec follow.
+TEST(LandingTaskTest, ToleranceCurriculumTightensTheLearningReward) {
+  TaskConfig t = quick_task();
+  t.tolerance_scale_final = 0.5;
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  const GoalTaskSpec copy = task.spec();
+  const Goal g = task.goal_for_angle(0.3);
+  Goal off = g;
+  off[GoalLayout::kPosition + 1] += 0.07;   // inside the contract's 0.1 m, outside 0.05 m
+  EXPECT_EQ(copy.reward(off, g), 1.0);
+  task.set_progress(0.5);
+  EXPECT_DOUBLE_EQ(task.learning_tolerance().position_m, 0.075);
+  EXPECT_DOUBLE_EQ(task.learning_tolerance().velocity_mps, 0.225);
+  EXPECT_DOUBLE_EQ(task.learning_tolerance().z_axis, t.tolerance.z_axis);
+  EXPECT_EQ(copy.reward(off, g), 1.0);
+  task.set_progress(1.0);
+  EXPECT_EQ(copy.reward(off, g), 0.0);
+  EXPECT_EQ(copy.reward(g, g), 1.0);
+  // The benchmark never hears of the curriculum: its reward is the contract's.
+  LandingTask bench(t, LandingTask::Mode::kBenchmark);
+  EXPECT_EQ(bench.spec().reward(off, g), 1.0);
+}
+
 // An episode reset to a mid-way state at t0 ends when its clock reaches episode_time, so the
 // clock feature never leaves [0, 1] (TaskConfig::clock_in_range); without the rule it runs
 // max_steps more steps.

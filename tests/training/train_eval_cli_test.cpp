@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -72,6 +73,25 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
 // perch eval --demonstrator flies the default task's perching demonstrator: at π/8, nominal, it
 // lands through the goal (docs/results.md: 100 of 100), and the closest-approach breakdown's
 // largest part is the episode's min_goal_distance_ratio.
+// The thesis' recipe (training/configs/thesis.toml: hover demonstrator, every issue-13 fix on)
+// runs end to end on a tiny budget (CleanRL's habit: every algorithm config gets a smoke run).
+TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
+  const std::string perch = std::string(PERCH_BINARY_DIR) + "/twin/perch";
+  const fs::path dir = fs::temp_directory_path() / ("perch_thesis_smoke_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/thesis.toml";
+  std::string text;
+  ASSERT_EQ(run(perch + " train --config " + config + " --updates 300 --out " + (dir / "run").string(), text), 0) << text;
+  EXPECT_NE(text.find("after 300 updates"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir / "run" / "final" / "actor.pnw"));
+  // The resolved config records the recipe's switches.
+  std::ifstream in(dir / "run" / "config.toml");
+  const std::string resolved((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* line : {"demonstrator = \"hover\"", "n_step = 5", "clean_labels = true", "reward_before_contact = true"})
+    EXPECT_NE(resolved.find(line), std::string::npos) << line;
+  fs::remove_all(dir);
+}
+
 TEST(TrainEvalCliTest, EvalDemonstratorLandsAtPiOver8) {
   const std::string perch = std::string(PERCH_BINARY_DIR) + "/twin/perch";
   std::string text;
