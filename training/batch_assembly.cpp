@@ -8,7 +8,7 @@ void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int 
                   int batch_size, Td3Batch& batch) {
   const Episode& ep = *tr.ref.episode;
   Eigen::VectorXd obs(spec.obs_dim);
-  // Time-major window ending at s_t (obs) and at s_{t+1} (next_obs); before the episode start the
+  // Time-major window ending at s_t (obs) and at s_{t+k} (next_obs, k = tr.steps); before the episode start the
   // first step repeats (the padding PolicyInference uses).
   for (int tau = 0; tau < window; ++tau) {
     const int col = tau * batch_size + i;
@@ -28,9 +28,12 @@ void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int 
     // BC target: the demonstrator's label where the episode has one (DAgger), else the flown
     // action. A label is the demonstrator's answer for the goal flown toward, so it counts only
     // under that goal, not under a hindsight one.
+    // A clean-labelled demonstration (Episode::demonstration) clones its label under its own goal
+    // and what it flew under a hindsight goal, which that flight reached.
     const bool label = ep.expert_action.cols() == ep.action.cols() && ep.expert_action.cols() > 0;
-    batch.bc_action.col(i) = (label ? ep.expert_action : ep.action).col(tr.ref.t).cast<float>();
-    batch.bc_weight(0, i) = label && tr.relabelled && !ep.labels_any_goal ? 0.0f : 1.0f;
+    const bool flown = !label || (tr.relabelled && ep.demonstration);
+    batch.bc_action.col(i) = (flown ? ep.action : ep.expert_action).col(tr.ref.t).cast<float>();
+    batch.bc_weight(0, i) = label && tr.relabelled && !ep.demonstration ? 0.0f : 1.0f;
   }
 }
 

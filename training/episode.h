@@ -37,11 +37,11 @@ struct Episode {
   /// TaskConfig::reward_before_contact). Its transition then has reward 0, and HER never picks
   /// s_L as a hindsight goal.
   bool last_state_counts = true;
-  /// Whether the BC labels (expert_action) hold under any goal, hindsight ones included: true
-  /// for recorded demonstrations (the clean action the demonstrator meant while the noisy one
-  /// flew, DemoConfig::clean_labels), false for DAgger labels (the demonstrator's answer for the
-  /// goal flown toward only).
-  bool labels_any_goal = false;
+  /// A recorded demonstration flown with exploration noise (DemoConfig::clean_labels): its BC
+  /// target is the clean label (expert_action) under its own goal, and the flown action under a
+  /// hindsight goal (the flown action is what reached that goal). false for DAgger episodes,
+  /// whose labels count under their own goal only.
+  bool demonstration = false;
 
   [[nodiscard]] int length() const { return static_cast<int>(action.cols()); }
 };

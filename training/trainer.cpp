@@ -74,7 +74,10 @@ Trainer::Trainer(const TrainingConfig& config, EnvFactory make_env)
       rng_(config.seed),
       sigma_(config.exploration.parameter_noise ? config.exploration.parameter_noise_initial : 0.0),
       shared_(std::make_unique<Shared>()) {
-  td3_ = std::make_unique<Td3>(td3_config(config), dims_, config.seed * 7919 + 17);
+  Td3Config td3 = td3_config(config);
+  // [0, 1] bounds the returns only where reaching the goal ends the episode.
+  td3.clip_targets = td3.clip_targets && spec_.goal_is_terminal;
+  td3_ = std::make_unique<Td3>(td3, dims_, config.seed * 7919 + 17);
   publish_snapshot();
 }
 
@@ -115,7 +118,8 @@ std::int64_t Trainer::collect_demonstrations() {
     }
     return a;
   };
-  // With clean labels the noisy action flies and the demonstrator's own is the BC label.
+  // With clean labels the noisy action flies and the demonstrator's own is the BC label (under the
+  // demonstration's own goal; under a hindsight goal the flown action, batch_assembly.cpp).
   const ActionSource clean = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
     return env.demonstrator_action();
   };
@@ -129,7 +133,7 @@ std::int64_t Trainer::collect_demonstrations() {
       ++status_.demos_rejected;
       continue;
     }
-    r.episode.labels_any_goal = label;
+    r.episode.demonstration = label;
     total += r.episode.length();
     episodes.push_back(std::move(r.episode));
   }

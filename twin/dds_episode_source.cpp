@@ -164,7 +164,9 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     a_prev = a;
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
-    // the first contact, so only the tick's last state can be one).
+    // the first contact, so only the tick's last state can be one). Not mirrored here (partial):
+    // TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's goal is judged
+    // with the config's tolerances, unverified, as if both were off.
     const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
     if (!counts) last_counts = false;
     if (counts && training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {

@@ -75,5 +75,42 @@ TEST(BatchAssemblyTest, DaggerLabelsAreTheTargetOnlyUnderTheEpisodesOwnGoal) {
   EXPECT_EQ(b.bc_weight.sum(), 64.0f);
 }
 
+// A clean-labelled demonstration (Episode::demonstration): the label under its own goal, the
+// flown action (which reached it) under a hindsight goal, every sample weighted.
+TEST(BatchAssemblyTest, CleanDemonstrationLabelsUnderTheirGoalFlownActionsUnderHindsight) {
+  const GoalTaskSpec spec = line_spec();
+  ReplayBuffer buffer(100, /*overwrite=*/false);
+  Episode ep = flown_episode(40, /*labelled=*/true);
+  ep.demonstration = true;
+  ASSERT_TRUE(buffer.add(std::move(ep)));
+  std::mt19937_64 rng(3);
+  Td3Batch b;
+  const BatchStats stats = assemble_batch(spec, HerParams{HerStrategy::kFuture, 4}, buffer, line_dims(), 512, rng, b);
+  ASSERT_GT(stats.relabelled, 0);
+  ASSERT_LT(stats.relabelled, 512);
+  for (int i = 0; i < 512; ++i) {
+    const int t = step_of(b, i);
+    const bool relabelled = b.goal(0, i) != 1000.0f;
+    EXPECT_FLOAT_EQ(b.bc_action(0, i), static_cast<float>((relabelled ? 0.01 : -0.01) * t)) << "sample " << i;
+    EXPECT_EQ(b.bc_weight(0, i), 1.0f) << "sample " << i;
+  }
+}
+
+// An n-step sample bootstraps from s_{t+k}: next_obs is that state's observation.
+TEST(BatchAssemblyTest, NStepSamplesBootstrapFromTheStateKStepsOn) {
+  const GoalTaskSpec spec = line_spec();
+  ReplayBuffer buffer(100, /*overwrite=*/false);
+  ASSERT_TRUE(buffer.add(testing::line_episode(10)));
+  std::mt19937_64 rng(4);
+  Td3Batch b;
+  (void)assemble_batch(spec, HerParams{HerStrategy::kNone, 0}, buffer, line_dims(), 256, rng, b, ReturnParams{3, 0.9});
+  for (int i = 0; i < 256; ++i) {
+    const int t = step_of(b, i);
+    const int k = std::min(3, 10 - t);
+    EXPECT_EQ(static_cast<int>(std::lround(b.next_obs(0, i) + b.goal(0, i))), t + k) << "sample " << i;
+    EXPECT_FLOAT_EQ(b.bootstrap(0, i), static_cast<float>(std::pow(0.9, k - 1))) << "sample " << i;
+  }
+}
+
 }  // namespace
 }  // namespace perch::training

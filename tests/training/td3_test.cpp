@@ -309,6 +309,7 @@ TEST(Td3, ClippedTargetsStayInTheReturnRange) {
 // The Q-filter on min(Q1, Q2) with a margin: BC where min Q(s, a_D) > min Q(s, π(s)) − margin.
 TEST(Td3, QFilterOnTheMinimumOfBothCriticsWithAMargin) {
   const auto d = dims(false);
+  int passes[2] = {0, 0};
   for (double margin : {0.0, 0.05}) {
     Td3Config c = small_config();
     c.q_filter_min = true;
@@ -332,7 +333,14 @@ TEST(Td3, QFilterOnTheMinimumOfBothCriticsWithAMargin) {
     }
     EXPECT_GT(passing, 0);
     if (margin == 0.0) EXPECT_LT(passing, 16);
+    passes[margin == 0.0 ? 0 : 1] = passing;
+    // The two-critic verdict is not critic 1's alone on these samples.
+    int differ = 0;
+    for (int j = 0; j < 16; ++j) differ += mask[j] != (q1d(0, j) > q1p(0, j) - static_cast<float>(margin));
+    if (margin == 0.0) EXPECT_GT(differ, 0);
   }
+  // A margin lets more labels through.
+  EXPECT_GT(passes[1], passes[0]);
 }
 
 // The BC weight's schedule: scale 0 leaves only the (here zero) policy gradient, so the actor

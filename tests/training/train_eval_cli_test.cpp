@@ -70,9 +70,6 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   fs::remove_all(dir);
 }
 
-// perch eval --demonstrator flies the default task's perching demonstrator: at π/8, nominal, it
-// lands through the goal (docs/results.md: 100 of 100), and the closest-approach breakdown's
-// largest part is the episode's min_goal_distance_ratio.
 // The thesis' recipe (training/configs/thesis.toml: hover demonstrator, every issue-13 fix on)
 // runs end to end on a tiny budget (CleanRL's habit: every algorithm config gets a smoke run).
 TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
@@ -92,6 +89,9 @@ TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
   fs::remove_all(dir);
 }
 
+// perch eval --demonstrator flies the default task's perching demonstrator: at π/8, nominal, it
+// lands through the goal (docs/results.md: 100 of 100), and the closest-approach breakdown's
+// largest part is the episode's min_goal_distance_ratio.
 TEST(TrainEvalCliTest, EvalDemonstratorLandsAtPiOver8) {
   const std::string perch = std::string(PERCH_BINARY_DIR) + "/twin/perch";
   std::string text;

@@ -160,7 +160,7 @@ TEST(TrainerTest, DemonstrationsStoreCleanLabelsAndNoCrash) {
   for (std::int64_t i = 0; i < rd.episodes(); ++i) {
     const Episode& ep = rd.episode(i);
     EXPECT_EQ(ep.end, EpisodeEnd::kTruncated) << "demo " << i;
-    EXPECT_TRUE(ep.labels_any_goal);
+    EXPECT_TRUE(ep.demonstration);
     ASSERT_EQ(ep.expert_action.cols(), ep.length());
     for (int t = 0; t < ep.length(); ++t) {
       // The point mass's demonstrator: half speed toward the goal, |a| ≤ 0.5 (point_mass_env.h).
