@@ -28,10 +28,10 @@ void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int 
     // BC target: the demonstrator's label where the episode has one (DAgger), else the flown
     // action. A label is the demonstrator's answer for the goal flown toward, so it counts only
     // under that goal, not under a hindsight one.
-    // A clean-labelled demonstration (Episode::demonstration) clones its label under its own goal
-    // and what it flew under a hindsight goal, which that flight reached.
+    // A clean-labelled demonstration (Episode::demonstration) clones its label under its own goal,
+    // and under a hindsight goal its label or what it flew (Episode::label_under_hindsight).
     const bool label = ep.expert_action.cols() == ep.action.cols() && ep.expert_action.cols() > 0;
-    const bool flown = !label || (tr.relabelled && ep.demonstration);
+    const bool flown = !label || (tr.relabelled && ep.demonstration && !ep.label_under_hindsight);
     batch.bc_action.col(i) = (flown ? ep.action : ep.expert_action).col(tr.ref.t).cast<float>();
     batch.bc_weight(0, i) = label && tr.relabelled && !ep.demonstration ? 0.0f : 1.0f;
   }

@@ -20,8 +20,8 @@ struct BatchStats {
 
 /// Fills `batch` (resized to `count` samples) from `buffer` (size() > 0), BC targets included
 /// (Td3Batch::bc_action: the episode's expert labels where it has them, counted only under the
-/// episode's own goal; a demonstration's clean label under its own goal, its flown action under a
-/// hindsight one), with `returns.n_step`-step returns.
+/// episode's own goal; a demonstration's clean label, or under a hindsight goal its flown action
+/// when Episode::label_under_hindsight is off), with `returns.n_step`-step returns.
 BatchStats assemble_batch(const GoalTaskSpec& spec, const HerParams& her, const ReplayBuffer& buffer,
                           const policy::PolicyDims& dims, int count, std::mt19937_64& rng, Td3Batch& batch,
                           const ReturnParams& returns = {});

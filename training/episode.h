@@ -38,10 +38,13 @@ struct Episode {
   /// s_L as a hindsight goal.
   bool last_state_counts = true;
   /// A recorded demonstration flown with exploration noise (DemoConfig::clean_labels): its BC
-  /// target is the clean label (expert_action) under its own goal, and the flown action under a
-  /// hindsight goal (the flown action is what reached that goal). false for DAgger episodes,
-  /// whose labels count under their own goal only.
+  /// target is the clean label (expert_action) under its own goal and, per label_under_hindsight,
+  /// the label or the flown action (the one that reached it) under a hindsight goal. false for
+  /// DAgger episodes, whose labels count under their own goal only.
   bool demonstration = false;
+  /// For a demonstration: under a hindsight goal too the clean label is the BC target
+  /// (DemoConfig::clean_label_under_hindsight); false, the flown action is.
+  bool label_under_hindsight = true;
 
   [[nodiscard]] int length() const { return static_cast<int>(action.cols()); }
 };

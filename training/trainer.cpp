@@ -118,8 +118,8 @@ std::int64_t Trainer::collect_demonstrations() {
     }
     return a;
   };
-  // With clean labels the noisy action flies and the demonstrator's own is the BC label (under the
-  // demonstration's own goal; under a hindsight goal the flown action, batch_assembly.cpp).
+  // With clean labels the noisy action flies and the demonstrator's own is the BC label (under a
+  // hindsight goal too, unless clean_label_under_hindsight is off: batch_assembly.cpp).
   const ActionSource clean = [](GoalEnv& env, const Eigen::VectorXd&, const Eigen::VectorXd&) {
     return env.demonstrator_action();
   };
@@ -134,6 +134,7 @@ std::int64_t Trainer::collect_demonstrations() {
       continue;
     }
     r.episode.demonstration = label;
+    r.episode.label_under_hindsight = config_.demos.clean_label_under_hindsight;
     total += r.episode.length();
     episodes.push_back(std::move(r.episode));
   }

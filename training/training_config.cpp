@@ -81,6 +81,7 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
           [](std::int64_t n) { return n >= 1 ? "" : "must be >= 1"; });
   auto n_step = [](int n) { return n >= 1 && n <= 64 ? "" : "must be in [1, 64]"; };
   v.field("demos", "clean_labels", d.clean_labels, any);
+  v.field("demos", "clean_label_under_hindsight", d.clean_label_under_hindsight, any);
   v.field("demos", "keep_failed", d.keep_failed, any);
   v.field("demos", "n_step", d.n_step, n_step);
   v.field("demos", "lambda2_final", d.lambda2_final, any);

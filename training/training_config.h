@@ -100,6 +100,11 @@ struct DemoConfig {
   /// is stored as the BC label (under any goal, hindsight ones included). false: the old rule, the
   /// noisy action is the label (at σ 0.1 most such demonstrations miss the goal).
   bool clean_labels = true;
+  /// With clean_labels, the BC target of a demonstration sample under a hindsight goal: true, the
+  /// clean label (the demonstrator's own action, what it meant to do there); false, the flown
+  /// noisy action (the one that reached that hindsight goal). Measured: true lands far more often
+  /// (docs/results.md), as a noisy target is what clean_labels removes.
+  bool clean_label_under_hindsight = true;
   /// Keep demonstrations that ended in a terminal state (a crash, the forbidden sphere) without
   /// reaching their goal. false (the fix): they are flown again with the next draw (at most 5 ×
   /// episodes tries); a stable demonstration that misses its goal is kept and teaches through

@@ -77,22 +77,25 @@ TEST(BatchAssemblyTest, DaggerLabelsAreTheTargetOnlyUnderTheEpisodesOwnGoal) {
 
 // A clean-labelled demonstration (Episode::demonstration): the label under its own goal, the
 // flown action (which reached it) under a hindsight goal, every sample weighted.
-TEST(BatchAssemblyTest, CleanDemonstrationLabelsUnderTheirGoalFlownActionsUnderHindsight) {
-  const GoalTaskSpec spec = line_spec();
-  ReplayBuffer buffer(100, /*overwrite=*/false);
-  Episode ep = flown_episode(40, /*labelled=*/true);
-  ep.demonstration = true;
-  ASSERT_TRUE(buffer.add(std::move(ep)));
-  std::mt19937_64 rng(3);
-  Td3Batch b;
-  const BatchStats stats = assemble_batch(spec, HerParams{HerStrategy::kFuture, 4}, buffer, line_dims(), 512, rng, b);
-  ASSERT_GT(stats.relabelled, 0);
-  ASSERT_LT(stats.relabelled, 512);
-  for (int i = 0; i < 512; ++i) {
-    const int t = step_of(b, i);
-    const bool relabelled = b.goal(0, i) != 1000.0f;
-    EXPECT_FLOAT_EQ(b.bc_action(0, i), static_cast<float>((relabelled ? 0.01 : -0.01) * t)) << "sample " << i;
-    EXPECT_EQ(b.bc_weight(0, i), 1.0f) << "sample " << i;
+TEST(BatchAssemblyTest, CleanDemonstrationLabelsUnderTheirGoalAndHindsightOnesByChoice) {
+  for (bool under_hindsight : {true, false}) {
+    const GoalTaskSpec spec = line_spec();
+    ReplayBuffer buffer(100, /*overwrite=*/false);
+    Episode ep = flown_episode(40, /*labelled=*/true);
+    ep.demonstration = true;
+    ep.label_under_hindsight = under_hindsight;
+    ASSERT_TRUE(buffer.add(std::move(ep)));
+    std::mt19937_64 rng(3);
+    Td3Batch b;
+    const BatchStats stats = assemble_batch(spec, HerParams{HerStrategy::kFuture, 4}, buffer, line_dims(), 512, rng, b);
+    ASSERT_GT(stats.relabelled, 0);
+    ASSERT_LT(stats.relabelled, 512);
+    for (int i = 0; i < 512; ++i) {
+      const int t = step_of(b, i);
+      const bool flown = b.goal(0, i) != 1000.0f && !under_hindsight;
+      EXPECT_FLOAT_EQ(b.bc_action(0, i), static_cast<float>((flown ? 0.01 : -0.01) * t)) << "sample " << i;
+      EXPECT_EQ(b.bc_weight(0, i), 1.0f) << "sample " << i;
+    }
   }
 }
 
