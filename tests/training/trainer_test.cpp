@@ -1,6 +1,7 @@
 // TD3 + HER end to end on the point-mass problem (a known answer), and the trainer's bookkeeping.
 #include "training/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <gtest/gtest.h>
@@ -222,6 +223,39 @@ TEST(TrainerTest, BcWeightAnnealsToItsFinalValue) {
   trainer.run(200, nullptr, 100, nullptr);
   // Update k (0-based) used scale 1 − k/N: the 200th update k = 199.
   EXPECT_NEAR(trainer.td3().bc_scale(), 1.0 - 199.0 / 400.0, 1e-12);
+}
+
+// The trainer tells the task how far through the budget it is (GoalEnv::set_progress), before
+// every episode it flies and every update it labels, so task curricula follow the budget.
+class ProgressRecorder final : public GoalEnv {
+ public:
+  explicit ProgressRecorder(std::vector<double>* seen) : seen_(seen) {}
+  const GoalTaskSpec& spec() const override { return inner_.spec(); }
+  int max_steps() const override { return inner_.max_steps(); }
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override { return inner_.sample_start(rng, a); }
+  void reset(const EpisodeStart& s) override { inner_.reset(s); }
+  StepStatus step(const Eigen::VectorXd& a) override { return inner_.step(a); }
+  Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
+  Eigen::VectorXd features() const override { return inner_.features(); }
+  Eigen::VectorXd achieved_goal() const override { return inner_.achieved_goal(); }
+  void set_progress(double f) override { seen_->push_back(f); }
+
+ private:
+  testing::PointMassEnv inner_;
+  std::vector<double>* seen_;
+};
+
+TEST(TrainerTest, TheTaskHearsTheTrainersProgress) {
+  TrainingConfig c = point_mass_config();
+  c.schedule.updates = 400;
+  std::vector<double> seen;
+  Trainer trainer(c, [&] { return std::make_unique<ProgressRecorder>(&seen); });
+  trainer.run(200, nullptr, 100, nullptr);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front(), 0.0);
+  // The last update labelled its batch at k = 199 of N = 400 (or an episode after it).
+  EXPECT_NEAR(seen.back(), 199.0 / 400.0, 1.0 / 400.0 + 1e-12);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
 }
 
 TEST(TrainerTest, StopFlagEndsTheRunEarly) {
