@@ -253,13 +253,13 @@ Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
   return stats;
 }
 
-void Td3::evaluate_actor(int n) {
+void Td3::evaluate_actor(int n, bool with_q2) {
   Workspace& w = *ws_;
   const Eigen::Index tn = static_cast<Eigen::Index>(n) * window();
   // π(s), then one critic-1 trunk pass shared by Q1(s, a_data) and Q1(s, π(s)); the last head
   // pass is π(s), which the backward uses.
   actor_->forward(w.actor_in.leftCols(tn), w.no_late.leftCols(n), n, w.pi.leftCols(n));
-  if (config_.q_filter_min) {
+  if (with_q2) {
     critic2_->forward_trunk(w.critic_in.leftCols(tn), n);
     critic2_->forward_head(w.actions.leftCols(n), w.q2_data.leftCols(n));
     critic2_->forward_head(w.pi.leftCols(n), w.q2_pi.leftCols(n));
@@ -287,7 +287,8 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
   const bool labelled = demo != nullptr && has_bc_targets(*demo);
   if (labelled) w.actions.middleCols(nb, nd) = demo->bc_action;
   actor_->zero_grads();
-  evaluate_actor(n);
+  // Q2 only when the Q-filter will read it.
+  evaluate_actor(n, config_.q_filter && config_.q_filter_min);
   stats.actor_updated = true;
   stats.actor_q = w.q_pi.leftCols(n).mean();
 
@@ -332,7 +333,7 @@ std::vector<bool> Td3::q_filter(const Td3Batch& demo_batch) {
   const int n = static_cast<int>(demo_batch.size());
   assemble_inputs(demo_batch, nullptr, false);
   if (has_bc_targets(demo_batch)) ws_->actions.leftCols(n) = demo_batch.bc_action;
-  evaluate_actor(n);
+  evaluate_actor(n, config_.q_filter_min);
   std::vector<bool> mask(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) mask[static_cast<std::size_t>(j)] = passes_q_filter(j);
   return mask;

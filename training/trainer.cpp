@@ -250,7 +250,7 @@ void Trainer::adapt_parameter_noise() {
 void Trainer::learn_step(std::mt19937_64& rng) {
   if (config_.td3.anneal_lr) {
     const double n = static_cast<double>(std::max<std::int64_t>(config_.schedule.updates, 1));
-    td3_->set_learning_rate_scale(std::clamp(1.0 - static_cast<double>(status_.updates) / n, 1.0 / n, 1.0));
+    td3_->set_learning_rate_scale(std::max(1.0 - progress(status_.updates), 1.0 / n));
   }
   if (config_.demos.lambda2_final >= 0.0 && config_.demos.lambda2 > 0.0) {
     // The BC weight's schedule: λ2 → lambda2_final linearly, so the late actor follows the critic.
