@@ -1,7 +1,6 @@
 # perch_control: the geometric PD controller (eq. 1.14–1.20), motor allocation (eq. 1.1 inverted),
 # the §6.1.3 learning action, demonstrators, the closed-loop rollout, step responses and the twin's
-# watchdog safe descent. No DDS (design.md §1). control/*_command.cpp files are compiled into the
-# `perch` executable (twin/).
+# watchdog safe descent. No DDS (design.md §1).
 add_library(perch_control STATIC
   closed_loop.cpp
   demonstrator.cpp

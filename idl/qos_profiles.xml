@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   QoS profiles for perch participants (Fast DDS 2.9 XML), loaded at start by every participant
-  (twin/dds_participant.cpp; override the file with PERCH_QOS_FILE). docs/dds.md explains each
+  (twin/dds/dds_participant.cpp; override the file with PERCH_QOS_FILE). docs/dds.md explains each
   profile and which topic uses it.
 
   Transports: shared memory between processes of one host, and UDPv4 bound to loopback only, so a
@@ -69,7 +69,7 @@
 
     <!--
       UDP loopback only, no shared memory: for participants that run beside a peer which may be
-      killed (SIGKILL) at any moment, i.e. the real-time twin and control (twin/dds_participant.h,
+      killed (SIGKILL) at any moment, i.e. the real-time twin and control (twin/dds/dds_participant.h,
       kUdpOnlyProfile). A process killed while it holds the lock of a Fast DDS shared-memory port
       leaves that lock taken; the survivor's next push to the port then throws
       boost::interprocess "Interprocess mutex timeout when locking. Possible deadlock: owner died

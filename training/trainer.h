@@ -63,7 +63,7 @@ class Trainer {
   void run(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
            const std::function<void(const TrainerStatus&)>& every);
 
-  /// Episodes flown elsewhere (twin/dds_train.h: twin sets over DDS; TD3 is off-policy): stores
+  /// Episodes flown elsewhere (twin/trainer/dds_train.h: twin sets over DDS; TD3 is off-policy): stores
   /// one in R as a training episode, counted in env_steps, episodes and the recent goal rate.
   void add_external_episode(Episode episode, bool goal_reached);
   /// Up to `n` updates on R (and R_D) exactly as run() does them (snapshot every policy_delay,

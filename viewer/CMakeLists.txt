@@ -1,6 +1,6 @@
 # perch_viewer: off-screen rendering (OSMesa), PNG/animation output, filmstrips, training plots and
 # the episode file format and its recorder. Depends on perch_physics (scene, airframes, the Twin
-# for EpisodeRecorder), never on DDS: the live mode's DDS glue is in view_command.cpp only.
+# for EpisodeRecorder), never on DDS: the live mode's DDS glue is in twin/app/view_command.cpp.
 add_library(perch_viewer STATIC
   animation.cpp
   camera.cpp

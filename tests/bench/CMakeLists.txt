@@ -1,11 +1,10 @@
 # tests for bench
-perch_add_benchmark(dds_bench SOURCES dds_bench.cpp LIBS perch_participants)
+perch_add_benchmark(dds_bench SOURCES dds_bench.cpp LIBS perch_participants perch_app)
 if(TARGET dds_bench)
-  add_dependencies(dds_bench perch)  # BM_DdsLockstepStep runs <build>/twin/perch
+  add_dependencies(dds_bench perch)  # BM_DdsLockstepStep runs <build>/perch
 endif()
-# TD3 update of perch's networks vs Eigen's GEMM (td3.cpp listed until perch_training has it).
-perch_add_benchmark(nn_bench SOURCES nn_bench.cpp ${PROJECT_SOURCE_DIR}/training/td3.cpp
-                    LIBS perch_policy)
+# TD3 update of perch's networks vs Eigen's GEMM.
+perch_add_benchmark(nn_bench SOURCES nn_bench.cpp LIBS perch_training)
 if(TARGET nn_bench)
   target_compile_options(nn_bench PRIVATE -Wno-maybe-uninitialized)  # GCC bug 105593
 endif()

@@ -38,11 +38,11 @@
 #include "control/closed_loop.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
-#include "twin/dds_endpoint.h"
-#include "twin/dds_names.h"
-#include "twin/child_process.h"
-#include "twin/dds_waiter.h"
-#include "twin/twin_participant.h"
+#include "twin/dds/dds_endpoint.h"
+#include "twin/dds/dds_names.h"
+#include "twin/app/child_process.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/participants/twin_participant.h"
 
 namespace {
 
@@ -284,7 +284,7 @@ std::string perch_binary() {
   char buf[4096];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
   std::string self(buf, n > 0 ? static_cast<std::size_t>(n) : 0);
-  return self.substr(0, self.rfind("/tests/bench/")) + "/twin/perch";
+  return self.substr(0, self.rfind("/tests/bench/")) + "/perch";
 }
 
 // One lockstep episode of 10 s simulated time (5,000 steps), the control participant holding a

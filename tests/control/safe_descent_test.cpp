@@ -1,5 +1,5 @@
 // The twin's safe state (control/safe_descent.h) flown offline, without DDS: the flight of
-// tests/twin/realtime_watchdog_test.cpp (x500, start at rest at (0, 0, 6), control flying to the
+// tests/twin/participants/realtime_watchdog_test.cpp (x500, start at rest at (0, 0, 6), control flying to the
 // landing point + (0, 0, 4)), control killed at t_kill, the newest command held open loop for the
 // watchdog's command timeout (as run_realtime() does), then the safe state. Swept over t_kill.
 #include "control/safe_descent.h"

@@ -5,7 +5,3 @@ foreach(t adam architectures concat dense layer_norm lstm network param_noise po
   # GCC 12 warns inside its own AVX-512 intrinsics under Eigen (GCC bug 105593, a false positive).
   target_compile_options(${t}_test PRIVATE -Wno-maybe-uninitialized)
 endforeach()
-# training/td3 is built here from its source until the training library lists td3.cpp.
-perch_add_test(td3_test SOURCES ${PROJECT_SOURCE_DIR}/tests/training/td3_test.cpp
-               ${PROJECT_SOURCE_DIR}/training/td3.cpp LIBS perch_policy TIMEOUT 120 LABELS training)
-target_compile_options(td3_test PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,32 @@
+# twin/app: the `perch` executable's commands end to end.
+perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_participants perch_app TIMEOUT 90)
+add_dependencies(launch_command_test perch)
+perch_add_test(train_eval_cli_test SOURCES train_eval_cli_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
+add_dependencies(train_eval_cli_test perch)
+perch_add_test(live_view_test SOURCES live_view_test.cpp LIBS perch_dds perch_viewer TIMEOUT 90 LABELS viewer)
+target_compile_definitions(live_view_test PRIVATE PERCH_EXE="$<TARGET_FILE:perch>")
+add_dependencies(live_view_test perch)
+
+# `perch demo` (the README's main job) end to end: the shipped policy flies its default approach,
+# the judge's verdict is printed and the episode file and both pictures are written. The outcome
+# itself is the policy's business (docs/results.md); the test checks the wiring.
+add_test(NAME perch_demo_smoke
+         COMMAND ${CMAKE_COMMAND} -E env
+                 sh -c "rm -rf demo_smoke && $<TARGET_FILE:perch> demo --out demo_smoke && test -s demo_smoke/episode.json && test -s demo_smoke/touchdown.png && test -s demo_smoke/filmstrip.png")
+set_tests_properties(perch_demo_smoke PROPERTIES TIMEOUT 60)
+add_test(NAME perch_demo_bad_angle COMMAND perch demo --angle 2.0 --no-render --out demo_bad)
+set_tests_properties(perch_demo_bad_angle PROPERTIES PASS_REGULAR_EXPRESSION "--angle must be in \\[0, pi/2\\) rad, got 2")
+
+# A tiny `perch view --drop`, and a bad output directory's error.
+add_test(NAME perch_view_smoke
+         COMMAND perch view --drop 0.3927 --out ${CMAKE_CURRENT_BINARY_DIR}/view_smoke --width 160 --height 120
+                 --frames 4)
+add_test(NAME perch_view_bad_out COMMAND perch view --drop 0.3927 --out /proc/perch_no_such_dir)
+set_tests_properties(perch_view_smoke perch_view_bad_out PROPERTIES TIMEOUT 60 LABELS viewer)
+set_tests_properties(perch_view_bad_out PROPERTIES PASS_REGULAR_EXPRESSION "cannot create output directory /proc/perch_no_such_dir")
+# `perch plot` on a small run directory written at configure time.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/plot_smoke/metrics.csv
+     "q_updates,success_0,success_0.392699\n0,0,0\n25600,0.6,0.2\n51200,0.9,0.4\n")
+add_test(NAME perch_plot_smoke COMMAND perch plot ${CMAKE_CURRENT_BINARY_DIR}/plot_smoke)
+set_tests_properties(perch_plot_smoke PROPERTIES TIMEOUT 30 LABELS viewer
+                     PASS_REGULAR_EXPRESSION "wrote .*training_curves.png \\(2 curves, 3 rows")

@@ -1,0 +1,144 @@
+// Episode streaming over a real DDS domain (in one process, two participants standing for two
+// twin sets): every published step reaches the collector exactly once and in order, and
+// malformed samples (NaN state, unknown namespace, duplicates) are rejected and counted.
+#include "twin/dds/episode_stream.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "tests/twin/dds/dds_test_support.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+
+EpisodeStepMsg make_step(std::uint64_t episode, std::uint64_t k) {
+  EpisodeStepMsg s;
+  s.episode_id(episode);
+  s.step(k);
+  s.time_s(0.002 * static_cast<double>(k));
+  s.p_WB_W({0.0, 1.0 + 1e-3 * static_cast<double>(k), 2.0});
+  s.q_WB({1.0, 0.0, 0.0, 0.0});
+  s.rotor_speed_cmd_radps({400.0, 400.0, 400.0, 400.0});
+  return s;
+}
+
+EpisodeEventMsg make_end(std::uint64_t episode, std::uint64_t n) {
+  EpisodeEventMsg e;
+  e.episode_id(episode);
+  e.step_count(n);
+  e.outcome("timeout");
+  return e;
+}
+
+// Publishes `episodes` episodes of `steps` steps each.
+void publish_episodes(EpisodeStreamWriter& w, std::uint64_t first_id, int episodes, int steps) {
+  for (int e = 0; e < episodes; ++e) {
+    const std::uint64_t id = first_id + static_cast<std::uint64_t>(e);
+    ASSERT_TRUE(w.publish_start(id, 1000 + id, {"mass_scale"}, {1.0}));
+    for (int k = 0; k < steps; ++k) {
+      auto s = make_step(id, static_cast<std::uint64_t>(k));
+      ASSERT_TRUE(w.publish_step(s));
+    }
+    auto end = make_end(id, static_cast<std::uint64_t>(steps));
+    ASSERT_TRUE(w.publish_end(end));
+  }
+}
+
+std::vector<CollectedEpisode> collect(EpisodeCollector& c, std::size_t want, std::chrono::seconds timeout) {
+  std::vector<CollectedEpisode> all;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (all.size() < want && std::chrono::steady_clock::now() < deadline) {
+    for (auto& e : c.poll(100ms)) all.push_back(std::move(e));
+  }
+  return all;
+}
+
+TEST(EpisodeStream, TwoTwinSetsEveryStepExactlyOnce) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  DdsParticipant set1({test::test_domain_id(), "twin1"});
+  EpisodeCollector collector(trainer, {"twin0", "twin1"});
+  EpisodeStreamWriter w0(set0, "twin0");
+  EpisodeStreamWriter w1(set1, "twin1");
+  ASSERT_TRUE(test::eventually([&] { return w0.matched_trainers() == 1 && w1.matched_trainers() == 1; }, 5s));
+
+  constexpr int kEpisodes = 3, kSteps = 500;
+  publish_episodes(w0, 1, kEpisodes, kSteps);
+  publish_episodes(w1, 1, kEpisodes, kSteps);
+
+  const auto episodes = collect(collector, 2 * kEpisodes, 10s);
+  ASSERT_EQ(episodes.size(), 2u * kEpisodes);
+  std::set<std::pair<std::string, std::uint64_t>> seen;
+  for (const auto& e : episodes) {
+    EXPECT_TRUE(seen.insert({e.twin_ns, e.episode_id}).second) << "episode handed out twice";
+    ASSERT_EQ(e.steps.size(), static_cast<std::size_t>(kSteps));
+    for (std::size_t k = 0; k < e.steps.size(); ++k) {
+      ASSERT_EQ(e.steps[k].step(), k);
+      EXPECT_EQ(e.steps[k].twin_ns(), e.twin_ns);
+      EXPECT_EQ(e.steps[k].p_WB_W()[1], 1.0 + 1e-3 * static_cast<double>(k));
+    }
+    EXPECT_EQ(e.started.seed(), 1000 + e.episode_id);
+    EXPECT_EQ(e.finished.outcome(), "timeout");
+  }
+  EXPECT_EQ(collector.stats().steps_accepted, 2u * kEpisodes * kSteps);
+  EXPECT_EQ(collector.stats().duplicate_steps, 0u);
+  EXPECT_EQ(collector.stats().missing_steps, 0u);
+  // Nothing more arrives: no episode is handed out twice.
+  EXPECT_TRUE(collector.poll(200ms).empty());
+}
+
+TEST(EpisodeStream, MalformedSamplesAreRejectedAndCounted) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  EpisodeCollector collector(trainer, {"twin0"});
+  EpisodeStreamWriter good(set0, "twin0");
+  EpisodeStreamWriter stranger(set0, "twin9");
+  ASSERT_TRUE(test::eventually([&] { return good.matched_trainers() == 1; }, 5s));
+
+  ASSERT_TRUE(good.publish_start(7, 7, {}, {}));
+  for (std::uint64_t k : {0, 1, 1, 2}) {  // step 1 twice: a duplicate
+    auto s = make_step(7, k);
+    ASSERT_TRUE(good.publish_step(s));
+  }
+  auto nan_step = make_step(7, 3);
+  nan_step.v_WB_W({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
+  ASSERT_TRUE(good.publish_step(nan_step));
+  auto foreign = make_step(7, 3);
+  ASSERT_TRUE(stranger.publish_step(foreign));
+  auto s3 = make_step(7, 3);
+  ASSERT_TRUE(good.publish_step(s3));
+  auto end = make_end(7, 4);
+  ASSERT_TRUE(good.publish_end(end));
+
+  const auto episodes = collect(collector, 1, 5s);
+  ASSERT_EQ(episodes.size(), 1u);
+  EXPECT_EQ(episodes[0].steps.size(), 4u);
+  EXPECT_EQ(collector.stats().duplicate_steps, 1u);
+  EXPECT_EQ(collector.stats().malformed, 1u);
+  EXPECT_EQ(collector.stats().unknown_namespace, 1u);
+}
+
+TEST(EpisodeStream, GapMakesTheEpisodeIncomplete) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  EpisodeCollector collector(trainer);
+  EpisodeStreamWriter w(set0, "twin0");
+  ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+  ASSERT_TRUE(w.publish_start(3, 3, {}, {}));
+  for (std::uint64_t k : {0, 1, 3}) {
+    auto s = make_step(3, k);
+    ASSERT_TRUE(w.publish_step(s));
+  }
+  auto end = make_end(3, 4);
+  ASSERT_TRUE(w.publish_end(end));
+  ASSERT_TRUE(test::eventually([&] { (void)collector.poll(10ms); return collector.stats().incomplete_episodes == 1; }, 5s));
+  EXPECT_EQ(collector.stats().missing_steps, 1u);
+  EXPECT_EQ(collector.stats().episodes_completed, 0u);
+}
+
+}  // namespace
+}  // namespace perch::twin

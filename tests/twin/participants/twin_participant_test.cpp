@@ -1,0 +1,205 @@
+// The twin and control participants across processes (design.md §6):
+//   - a seeded lockstep episode over DDS is bit-identical to the same episode run in-process
+//     (control/closed_loop.h, one physics step per setpoint);
+//   - two twin sets stream every step to one collector exactly once;
+//   - malformed rotor commands and drone states are rejected with a logged reason, no crash.
+#include "twin/participants/twin_participant.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "control/closed_loop.h"
+#include "perch_msgs/DroneStatePubSubTypes.h"
+#include "perch_msgs/RotorCommandPubSubTypes.h"
+#include "physics/airframe.h"
+#include "tests/twin/participants/participant_test_support.h"
+#include "twin/dds/dds_convert.h"
+#include "twin/dds/dds_names.h"
+#include "twin/dds/episode_stream.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+namespace msg = perch_msgs::msg::dds_;
+
+std::vector<CollectedEpisode> collect(EpisodeCollector& c, std::size_t want, std::chrono::seconds timeout) {
+  std::vector<CollectedEpisode> all;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (all.size() < want && std::chrono::steady_clock::now() < deadline) {
+    for (auto& e : c.poll(100ms)) all.push_back(std::move(e));
+  }
+  return all;
+}
+
+TEST(TwinParticipant, LockstepEpisodeIsBitIdenticalToInProcess) {
+  constexpr std::uint64_t kSeed = 42;
+  DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
+  EpisodeCollector collector(trainer, {"lk"});
+  auto control = test::start_perch({"control", "--ns", "lk"});
+  auto twin = test::start_perch({"twin", "--ns", "lk", "--episodes", "1", "--seed", std::to_string(kSeed),
+                                 "--randomize", "--time-limit", "1.2", "--start", "0.1,0.3,2.2",
+                                 "--expect-trainers", "1"});
+  const auto episodes = collect(collector, 1, 40s);
+  const auto rc = twin->wait_for(10s);
+  ASSERT_EQ(episodes.size(), 1u) << twin->drain_output() << control->drain_output();
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 0);
+  const CollectedEpisode& dds = episodes[0];
+
+  // The same episode in-process: same airframe, gains, μ from the same seed, same start, and the
+  // landing point as a held position setpoint, one physics step per setpoint.
+  const physics::Airframe airframe = physics::load_airframe_by_name("x500");
+  physics::TwinOptions twin_options;
+  twin_options.time_limit_s = 1.2;
+  control::ClosedLoopOptions loop_options;
+  loop_options.physics_steps_per_policy_step = 1;
+  control::ClosedLoop loop(airframe, physics::SceneParams{}, control::load_controller_params_by_name("x500"),
+                           loop_options, twin_options);
+  std::mt19937_64 rng(kSeed);
+  const physics::DynamicsParams mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
+  physics::RigidBodyState s0;
+  s0.p_WB_W = {0.1, 0.3, 2.2};
+  loop.reset(s0, mu);
+  control::PositionSetpoint sp;
+  sp.p_des_W = landing_point(loop.twin());
+  ASSERT_EQ(dds.started.mu().size(), mu.to_vector().size());
+  for (std::size_t i = 0; i < mu.to_vector().size(); ++i) EXPECT_EQ(dds.started.mu()[i], mu.to_vector()[i]);
+
+  ASSERT_GT(dds.steps.size(), 100u);
+  for (std::size_t k = 0; k < dds.steps.size(); ++k) {
+    const EpisodeStepMsg& m = dds.steps[k];
+    const physics::RigidBodyState& s = loop.twin().state();
+    ASSERT_EQ(m.step(), k);
+    // Exact equality: doubles travel as doubles, the same code runs in the same order.
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_EQ(m.p_WB_W()[i], s.p_WB_W[i]) << "step " << k;
+      ASSERT_EQ(m.v_WB_W()[i], s.v_WB_W[i]) << "step " << k;
+      ASSERT_EQ(m.w_WB_B()[i], s.w_WB_B[i]) << "step " << k;
+    }
+    ASSERT_EQ(m.q_WB()[0], s.q_WB.w()) << "step " << k;
+    ASSERT_EQ(m.q_WB()[3], s.q_WB.z()) << "step " << k;
+    const control::PolicyStepRecord r = loop.step(sp);
+    ASSERT_EQ(m.rotor_speed_cmd_radps().size(), static_cast<std::size_t>(r.rotor_speed_cmd_radps.size()));
+    for (std::size_t i = 0; i < m.rotor_speed_cmd_radps().size(); ++i) {
+      ASSERT_EQ(m.rotor_speed_cmd_radps()[i], r.rotor_speed_cmd_radps[static_cast<Eigen::Index>(i)]) << "step " << k;
+    }
+  }
+  EXPECT_EQ(dds.finished.step_count(), loop.twin().step_index());
+  const auto outcome = loop.twin().judge().outcome;
+  EXPECT_EQ(dds.finished.outcome(), outcome == physics::Outcome::kInFlight ? "timeout" : physics::to_string(outcome));
+}
+
+TEST(TwinParticipant, TwoTwinSetsStreamEveryStepExactlyOnce) {
+  DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
+  EpisodeCollector collector(trainer, {"set0", "set1"});
+  std::vector<std::unique_ptr<ChildProcess>> procs;
+  for (const char* ns : {"set0", "set1"}) {
+    procs.push_back(test::start_perch({"control", "--ns", ns}));
+    procs.push_back(test::start_perch({"twin", "--ns", ns, "--episodes", "2", "--time-limit", "0.4",
+                                       "--expect-trainers", "1"}));
+  }
+  const auto episodes = collect(collector, 4, 30s);
+  std::string got;
+  for (const auto& e : episodes) got += e.twin_ns + "#" + std::to_string(e.episode_id) + " ";
+  ASSERT_EQ(episodes.size(), 4u) << "got " << got << "; accepted steps " << collector.stats().steps_accepted << " malformed " << collector.stats().malformed << " incomplete " << collector.stats().incomplete_episodes
+                                 << "\n" << procs[1]->drain_output() << procs[3]->drain_output();
+  std::map<std::string, int> per_set;
+  for (const auto& e : episodes) {
+    ++per_set[e.twin_ns];
+    EXPECT_EQ(e.finished.step_count(), 200u);  // 0.4 s / 2 ms
+    ASSERT_EQ(e.steps.size(), e.finished.step_count());
+    for (std::size_t k = 0; k < e.steps.size(); ++k) ASSERT_EQ(e.steps[k].step(), k);
+  }
+  EXPECT_EQ(per_set["set0"], 2);
+  EXPECT_EQ(per_set["set1"], 2);
+  EXPECT_EQ(collector.stats().steps_accepted, 800u);
+  EXPECT_EQ(collector.stats().duplicate_steps + collector.stats().missing_steps + collector.stats().malformed, 0u);
+  for (std::size_t i = 1; i < procs.size(); i += 2) EXPECT_EQ(procs[i]->wait_for(10s), std::optional<int>(0));
+}
+
+// The test plays the control participant and sends bad commands: the twin rejects each with a
+// logged reason and keeps waiting for the good command of step 0.
+TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
+  DdsParticipant fake({test::test_domain_id(), "fake_control"});
+  DdsReader<msg::DroneState_PubSubType> states(fake, set_topic("bad", kDroneStateTopic), "lockstep_reader");
+  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("bad", kRotorCommandTopic), "lockstep_writer");
+  auto twin = test::start_perch({"twin", "--ns", "bad", "--episodes", "1", "--time-limit", "0.01", "--no-stream"});
+  DdsWaiter waiter;
+  waiter.attach(states.data_condition());
+  DroneStateMsg s;
+  const auto next_state = [&](std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (states.take(s) == TakeResult::kSample) return true;
+      (void)waiter.wait(50ms);
+    }
+    return false;
+  };
+  ASSERT_TRUE(next_state(20s)) << twin->drain_output();
+  ASSERT_EQ(s.step(), 0u);
+  ASSERT_TRUE(test::eventually([&] { return commands.matched_readers() > 0; }, 5s));
+  const std::vector<double> hover = s.rotor_speed_radps();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  RotorCommandMsg c;
+  c.episode_id(s.episode_id());
+  c.step(0);
+  c.rotor_speed_radps({nan, hover[1], hover[2], hover[3]});
+  ASSERT_TRUE(commands.write(c));
+  c.rotor_speed_radps(hover);
+  c.step(5);
+  ASSERT_TRUE(commands.write(c));
+  c.step(0);
+  c.episode_id(s.episode_id() + 7);
+  ASSERT_TRUE(commands.write(c));
+  c.episode_id(s.episode_id());
+  c.rotor_speed_radps({hover[0], hover[1]});
+  ASSERT_TRUE(commands.write(c));
+  EXPECT_FALSE(next_state(300ms)) << "the twin stepped on a bad command";
+  c.rotor_speed_radps(hover);
+  ASSERT_TRUE(commands.write(c));
+  ASSERT_TRUE(next_state(5s));
+  EXPECT_EQ(s.step(), 1u);
+  // Answer the remaining steps until the twin ends its 10 ms episode.
+  for (std::uint64_t k = 1; k < 5; ++k) {
+    c.step(s.step());
+    ASSERT_TRUE(commands.write(c));
+    if (!next_state(2s)) break;
+  }
+  ASSERT_EQ(twin->wait_for(10s), std::optional<int>(0));
+  const std::string log = twin->drain_output();
+  EXPECT_NE(log.find("rotor_speed_radps[0] is nan"), std::string::npos) << log;
+  EXPECT_NE(log.find("rotor_command for step 5, expected 0"), std::string::npos) << log;
+  EXPECT_NE(log.find("while running episode"), std::string::npos) << log;
+  EXPECT_NE(log.find("has 2 entries, the airframe has 4 rotors"), std::string::npos) << log;
+}
+
+// The test plays the twin: a NaN state and a denormalized quaternion get no command.
+TEST(ControlParticipant, MalformedStatesAreRejectedWithAReason) {
+  DdsParticipant fake({test::test_domain_id(), "fake_twin"});
+  DdsWriter<msg::DroneState_PubSubType> states(fake, set_topic("badc", kDroneStateTopic), "lockstep_writer");
+  DdsReader<msg::RotorCommand_PubSubType> commands(fake, set_topic("badc", kRotorCommandTopic), "lockstep_reader");
+  auto control = test::start_perch({"control", "--ns", "badc", "--setpoint", "policy"});
+  ASSERT_TRUE(test::eventually([&] { return states.matched_readers() > 0 && commands.matched_writers() > 0; }, 20s));
+  DroneStateMsg s;
+  s.episode_id(1);
+  s.q_WB({1.0, 0.0, 0.0, 0.0});
+  s.p_WB_W({0.0, 0.0, 1.0});
+  s.rotor_speed_radps({400.0, 400.0, 400.0, 400.0});
+  s.v_WB_W({std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
+  ASSERT_TRUE(states.write(s));
+  s.v_WB_W({0.0, 0.0, 0.0});
+  s.q_WB({2.0, 0.0, 0.0, 0.0});
+  ASSERT_TRUE(states.write(s));
+  RotorCommandMsg c;
+  EXPECT_FALSE(test::eventually([&] { return commands.take(c) == TakeResult::kSample; }, 500ms));
+  control->terminate();
+  const std::string log = control->drain_output();
+  EXPECT_NE(log.find("v_WB_W[0] is nan"), std::string::npos) << log;
+  EXPECT_NE(log.find("q_WB has norm 2"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace perch::twin

@@ -1,0 +1,421 @@
+// The DDS trainer (twin/trainer/dds_train.h, twin/trainer/dds_episode_source.h):
+//  - DdsEpisodeSource turns a collected episode into replay rows at the policy ticks, cuts it
+//    where the in-process learning rollout would stop, and rejects bad episodes with a reason;
+//  - end to end: two twin sets (twin + control, separate processes, lockstep) stream episodes,
+//    the trainer (in this process) ingests every step exactly once, runs the updates the data
+//    allows and publishes weights whose header matches the actor and whose blob loads; episodes
+//    with a gap or a NaN published beside them are rejected and counted;
+//  - `perch train --source dds` is this trainer (`perch train-dds`), `--source local` the
+//    in-process one, and any other source is refused naming it.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <regex>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "perch_msgs/PolicyWeightsPubSubTypes.h"
+#include "physics/dynamics_params.h"
+#include "physics/scene.h"
+#include "policy/policy_inference.h"
+#include "policy/weight_file.h"
+#include "tests/twin/participants/participant_test_support.h"
+#include "training/landing_goal.h"
+#include "training/landing_task.h"
+#include "training/training_config.h"
+#include "twin/trainer/dds_episode_source.h"
+#include "twin/dds/dds_names.h"
+#include "twin/trainer/dds_train.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/dds/policy_weights_message.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+namespace msg = perch_msgs::msg::dds_;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------------------------
+// DdsEpisodeSource on hand-made episodes (no DDS).
+
+EpisodeStepMsg make_step(std::uint64_t episode, std::uint64_t k) {
+  EpisodeStepMsg s;
+  s.twin_ns("twin0");
+  s.episode_id(episode);
+  s.step(k);
+  s.time_s(0.002 * static_cast<double>(k));
+  s.p_WB_W({0.0, 1e-3 * static_cast<double>(k), 2.5});  // drifting slowly, far from the plate
+  s.q_WB({1.0, 0.0, 0.0, 0.0});
+  s.rotor_speed_cmd_radps({400.0, 400.0, 400.0, 400.0});
+  s.p_des_W({0.0, -1.0, 3.5});  // goal setpoint: a = (p − p_des)_{y,z} / s
+  return s;
+}
+
+CollectedEpisode make_episode(std::uint64_t steps) {
+  CollectedEpisode e;
+  e.twin_ns = "twin0";
+  e.episode_id = 1;
+  e.started.kind(msg::EPISODE_STARTED);
+  e.started.episode_id(1);
+  for (const auto& n : physics::DynamicsParams::names()) e.started.mu_names().emplace_back(n);
+  e.started.mu(physics::DynamicsParams{}.to_vector());
+  // A goal 0.2 m above the centre of a 0.3 rad plate, along its normal (outside the forbidden sphere).
+  physics::SceneParams scene;
+  scene.plate_angle_rad = 0.3;
+  const physics::PlateFrame plate = physics::plate_frame(scene);
+  const Eigen::Vector3d p = plate.p_WP_W + 0.2 * plate.normal_W(), n = plate.normal_W();
+  e.started.plate_angle_rad(0.3);
+  e.started.goal_p_W({p.x(), p.y(), p.z()});
+  e.started.goal_v_W({0.0, 0.0, 0.0});
+  e.started.goal_z_axis_W({n.x(), n.y(), n.z()});
+  e.started.goal_w_B({0.0, 0.0, 0.0});
+  e.finished.kind(msg::EPISODE_FINISHED);
+  e.finished.step_count(steps);
+  e.finished.outcome("timeout");
+  for (std::uint64_t k = 0; k < steps; ++k) e.steps.push_back(make_step(1, k));
+  return e;
+}
+
+training::TaskConfig task_config() {
+  training::TaskConfig t;  // 50 Hz policy on 2 ms physics steps: N = 10
+  t.action_scale_m = 2.0;
+  return t;
+}
+
+TEST(DdsEpisodeSource, RowsAtPolicyTicksWithFeaturesActionsAndGoal) {
+  const DdsEpisodeSource source(task_config());
+  ASSERT_EQ(source.period_steps(), 10);
+  const CollectedEpisode in = make_episode(95);  // ticks at 0, 10, …, 90: 9 full transitions
+  SourcedEpisode out;
+  ASSERT_EQ(source.convert(in, out), "");
+  const training::Episode& ep = out.episode;
+  ASSERT_EQ(ep.length(), 9);
+  EXPECT_EQ(out.steps_used, 91u);
+  EXPECT_EQ(ep.end, training::EpisodeEnd::kTruncated);
+  EXPECT_FALSE(out.goal_reached);
+  ASSERT_EQ(ep.features.rows(), training::LandingFeatures::kDim);
+  ASSERT_EQ(ep.features.cols(), 10);
+  for (int t = 0; t <= 9; ++t) {
+    // p of step t·N, quaternion w first.
+    EXPECT_DOUBLE_EQ(ep.features(1, t), 1e-3 * 10 * t);
+    EXPECT_DOUBLE_EQ(ep.features(6, t), 1.0);
+    EXPECT_DOUBLE_EQ(ep.achieved_goal(2, t), 2.5);
+    EXPECT_DOUBLE_EQ(ep.features(training::LandingFeatures::kTime, t), t / 50.0);
+  }
+  // Action from the goal setpoint: y: (p_y + 1) / 2, z: (2.5 − 3.5) / 2 = −0.5; a_{t−1} in features.
+  EXPECT_NEAR(ep.action(0, 0), 0.5, 1e-12);
+  EXPECT_NEAR(ep.action(1, 0), -0.5, 1e-12);
+  EXPECT_NEAR(ep.action(0, 3), (0.03 + 1.0) / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(ep.features(13, 0), 0.0);
+  EXPECT_DOUBLE_EQ(ep.features(13, 4), ep.action(0, 3));
+  EXPECT_DOUBLE_EQ(ep.goal[1], in.started.goal_p_W()[1]);
+  EXPECT_DOUBLE_EQ(ep.goal[8], in.started.goal_z_axis_W()[2]);
+  EXPECT_EQ(ep.privileged.size(), static_cast<Eigen::Index>(physics::DynamicsParams::names().size()));
+  EXPECT_DOUBLE_EQ(ep.context[0], 0.3);
+}
+
+TEST(DdsEpisodeSource, PolicyActionsAreTakenAsSent) {
+  CollectedEpisode in = make_episode(31);
+  for (auto& s : in.steps) {
+    s.has_action(true);
+    s.action({0.25, -0.75});
+  }
+  SourcedEpisode out;
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  ASSERT_EQ(out.episode.length(), 3);
+  EXPECT_DOUBLE_EQ(out.episode.action(0, 2), 0.25);
+  EXPECT_DOUBLE_EQ(out.episode.action(1, 2), -0.75);
+}
+
+TEST(DdsEpisodeSource, ContactMidTickEndsTerminalAtThatState) {
+  CollectedEpisode in = make_episode(100);
+  for (std::size_t k = 25; k < in.steps.size(); ++k) in.steps[k].in_contact(true);
+  SourcedEpisode out;
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  // Ticks 0 → 10, 10 → 20, then 20 → the contact at 25 (LandingTask::step stops there).
+  ASSERT_EQ(out.episode.length(), 3);
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
+  EXPECT_EQ(out.steps_used, 26u);
+  EXPECT_DOUBLE_EQ(out.episode.features(1, 3), 1e-3 * 25);
+}
+
+TEST(DdsEpisodeSource, ReachingTheGoalStopsTheEpisode) {
+  CollectedEpisode in = make_episode(60);
+  // At rest on the goal, z_B along the plate normal, from step 20 on.
+  physics::SceneParams scene;
+  scene.plate_angle_rad = 0.3;
+  const Eigen::Quaterniond q(physics::plate_frame(scene).R_WP);
+  for (std::size_t k = 20; k < in.steps.size(); ++k) {
+    in.steps[k].p_WB_W(in.started.goal_p_W());
+    in.steps[k].q_WB({q.w(), q.x(), q.y(), q.z()});
+  }
+  SourcedEpisode out;
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  EXPECT_TRUE(out.goal_reached);
+  EXPECT_EQ(out.episode.length(), 2);
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated);  // as run_episode leaves it
+}
+
+TEST(DdsEpisodeSource, BadEpisodesAreRejectedWithAReason) {
+  const DdsEpisodeSource source(task_config());
+  SourcedEpisode out;
+  const auto reason = [&](const CollectedEpisode& e) { return source.convert(e, out); };
+
+  CollectedEpisode gap = make_episode(40);
+  gap.steps.erase(gap.steps.begin() + 12);
+  gap.finished.step_count(39);
+  EXPECT_NE(reason(gap).find("step 12 is numbered 13 (a gap"), std::string::npos) << reason(gap);
+
+  CollectedEpisode nan = make_episode(40);
+  nan.steps[7].v_WB_W({0.0, kNaN, 0.0});
+  EXPECT_NE(reason(nan).find("step 7: non-finite value"), std::string::npos) << reason(nan);
+
+  CollectedEpisode count = make_episode(40);
+  count.finished.step_count(41);
+  EXPECT_NE(reason(count).find("40 steps, FINISHED announced 41"), std::string::npos) << reason(count);
+
+  CollectedEpisode mu = make_episode(40);
+  mu.started.mu({1.0});
+  EXPECT_NE(reason(mu).find("μ has 1 values"), std::string::npos) << reason(mu);
+
+  CollectedEpisode goal = make_episode(40);
+  goal.started.goal_p_W({kNaN, kNaN, kNaN});
+  EXPECT_NE(reason(goal).find("no goal"), std::string::npos) << reason(goal);
+
+  CollectedEpisode action = make_episode(40);
+  action.steps[3].has_action(true);
+  action.steps[3].action({1.5, 0.0});
+  EXPECT_NE(reason(action).find("action 1.5"), std::string::npos) << reason(action);
+
+  CollectedEpisode shortie = make_episode(10);
+  EXPECT_NE(reason(shortie).find("too short: 10 steps"), std::string::npos) << reason(shortie);
+
+  EXPECT_EQ(reason(make_episode(40)), "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// End to end over DDS.
+
+// A small, fast config: 32-wide MLP, no demonstrations, one update per policy step.
+// The shipped default config (its task as the learning runs have it), made small and fast.
+training::TrainingConfig small_config() {
+  training::TrainingConfig c =
+      training::load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml");
+  c.seed = 5;
+  c.demos.episodes = 0;
+  c.task.demonstrator = "hover";  // no demonstrations are flown here; the DDS data is what matters
+  c.network.hidden = 32;
+  c.td3.batch = 32;
+  c.schedule.updates = 100000;
+  c.schedule.env_steps_per_update = 1.0;
+  c.schedule.warmup_env_steps = 0;
+  return c;
+}
+
+// Steps of each finished episode in a twin's log ("episode N finished after S steps").
+std::vector<std::uint64_t> finished_steps(const std::string& log) {
+  std::vector<std::uint64_t> out;
+  const std::regex re("episode [0-9]+ finished after ([0-9]+) steps");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), re); it != std::sregex_iterator(); ++it) {
+    out.push_back(std::stoull((*it)[1].str()));
+  }
+  return out;
+}
+
+TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
+  ShutdownSignal shutdown;  // first, so that every DDS thread inherits the blocked signals
+  const fs::path out = fs::path(testing::TempDir()) / ("dds_train_" + std::to_string(test::test_domain_id()));
+  fs::remove_all(out);
+
+  DdsTrainOptions o;
+  o.domain_id = test::test_domain_id();
+  o.ns_allow = {"twin0", "twin1"};
+  o.config = small_config();
+  o.publish_every_updates = 10;
+  o.max_episodes = 4;      // 2 per set
+  o.idle_timeout_s = 40;   // a bound if a set never delivers (the test then fails on the counts)
+  o.out = out;
+  o.quiet = true;
+
+  // A policy's view of the weights topic, and a bad "set" beside the real ones.
+  DdsParticipant observer({test::test_domain_id(), "test_observer"});
+  DdsReader<msg::PolicyWeights_PubSubType> weights(observer, shared_topic(kPolicyWeightsTopic), "latched_reader");
+  EpisodeStreamWriter bad(observer, "twin1");
+
+  DdsTrainReport report;
+  int rc = -1;
+  std::string trainer_error;
+  std::atomic<bool> done{false};
+  std::thread trainer([&] {
+    try {
+      rc = run_dds_trainer(o, shutdown, &report);
+    } catch (const std::exception& e) {
+      trainer_error = e.what();
+    }
+    done = true;
+  });
+  struct Joiner {
+    std::thread& t;
+    ShutdownSignal& s;
+    ~Joiner() {
+      if (t.joinable()) {
+        s.request();
+        t.join();
+      }
+    }
+  } joiner{trainer, shutdown};
+
+  // Bad episodes first: a gap (episode 1000) and a NaN state (1001), caught by the collector, and
+  // one without a goal (1002), caught by the episode source.
+  ASSERT_TRUE(test::eventually([&] { return bad.matched_trainers() == 1 || done.load(); }, 20s));
+  ASSERT_FALSE(done.load()) << "the trainer ended early: " << trainer_error;
+  const auto publish = [&](std::uint64_t id, int steps, bool goal, int skip, int nan_at) {
+    msg::LandingGoal_ g;
+    g.p_W({0.0, -2.0, 1.2});
+    g.z_axis_W({0.0, 0.0, 1.0});
+    ASSERT_TRUE(bad.publish_start(id, 1, physics::DynamicsParams::names(), physics::DynamicsParams{}.to_vector(),
+                                  goal ? &g : nullptr));
+    for (int k = 0; k < steps; ++k) {
+      if (k == skip) continue;
+      EpisodeStepMsg s = make_step(id, static_cast<std::uint64_t>(k));
+      if (k == nan_at) s.p_WB_W({kNaN, 0.0, 2.5});
+      ASSERT_TRUE(bad.publish_step(s));
+    }
+    EpisodeEventMsg e;
+    e.episode_id(id);
+    e.step_count(static_cast<std::uint64_t>(steps));
+    e.outcome("timeout");
+    ASSERT_TRUE(bad.publish_end(e));
+  };
+  publish(1000, 40, true, 12, -1);
+  publish(1001, 40, true, -1, 20);
+  publish(1002, 40, false, -1, -1);
+  ASSERT_TRUE(bad.wait_delivered(5000ms));
+
+  // Two twin sets, each twin + control (goal setpoints) in its own process, lockstep.
+  std::vector<std::unique_ptr<ChildProcess>> controls, twins;
+  for (const std::string ns : {"twin0", "twin1"}) {
+    controls.push_back(test::start_perch({"control", "--ns", ns, "--goal-offset", "0,0,1"}));
+    twins.push_back(test::start_perch({"twin", "--ns", ns, "--episodes", "2", "--seed", ns == "twin0" ? "11" : "21",
+                                       "--time-limit", "0.5", "--expect-trainers", "1"}));
+  }
+  std::map<std::string, std::uint64_t> twin_steps;
+  std::uint64_t expected_transitions = 0;
+  for (std::size_t i = 0; i < twins.size(); ++i) {
+    const auto code = twins[i]->wait_for(30s);
+    const std::string log = twins[i]->drain_output();
+    ASSERT_EQ(code, std::optional<int>(0)) << log;
+    const auto steps = finished_steps(log);
+    ASSERT_EQ(steps.size(), 2u) << log;
+    for (std::uint64_t n : steps) {
+      twin_steps[i == 0 ? "twin0" : "twin1"] += n;
+      expected_transitions += (n - 1) / 10;  // full policy ticks; nothing ends these 0.5 s flights early
+    }
+  }
+  trainer.join();
+  ASSERT_EQ(trainer_error, "");
+  ASSERT_EQ(rc, 0);
+
+  // Every step of every real episode exactly once, per set.
+  EXPECT_EQ(report.episodes_accepted, 4u);
+  EXPECT_EQ(report.episodes_by_ns["twin0"], 2u);
+  EXPECT_EQ(report.episodes_by_ns["twin1"], 2u);
+  EXPECT_EQ(report.steps_by_ns["twin0"], twin_steps["twin0"]);
+  // twin1's count also holds the bad episode 1002 (collected, then rejected by the source).
+  EXPECT_EQ(report.steps_by_ns["twin1"], twin_steps["twin1"] + 40);
+  EXPECT_EQ(report.collector.duplicate_steps, 0u);
+  // The bad ones: the gap (steps 0..11 taken, step 12 missing, episode dropped), the NaN (step 20
+  // malformed, so a gap at step 21, episode dropped), no goal (collected, rejected by the source).
+  EXPECT_EQ(report.collector.steps_accepted, twin_steps["twin0"] + twin_steps["twin1"] + 12 + 20 + 40);
+  EXPECT_EQ(report.collector.missing_steps, 2u);
+  EXPECT_EQ(report.collector.malformed, 1u);
+  EXPECT_EQ(report.collector.incomplete_episodes, 2u);
+  EXPECT_EQ(report.episodes_rejected, 1u);
+
+  // Updates: one per transition (env_steps_per_update = 1, no warm-up).
+  EXPECT_EQ(report.transitions, static_cast<std::int64_t>(expected_transitions));
+  EXPECT_EQ(report.updates, report.transitions);
+  EXPECT_GE(report.weights_published, 2u);
+
+  // The newest weights message: its header describes the actor and its blob loads.
+  PolicyWeightsMsg w;
+  ASSERT_TRUE(test::eventually([&] {
+    PolicyWeightsMsg s;
+    bool got = false;
+    while (weights.take(s) == TakeResult::kSample) {
+      w = s;
+      got = true;
+    }
+    return got && w.version() == report.last_version;
+  }, 5s)) << "newest version seen " << w.version() << ", trainer's last " << report.last_version;
+  EXPECT_EQ(w.architecture(), "mlp");
+  EXPECT_EQ(w.obs_dim(), static_cast<std::uint32_t>(training::GoalLayout::kDim + training::kLandingObsDim));
+  EXPECT_EQ(w.act_dim(), 2u);
+  EXPECT_EQ(w.hidden(), (std::vector<std::uint32_t>{32, 32, 32}));
+  policy::NetworkSpec file_spec;
+  const policy::Vec<float> file_params = policy::read_weights(out / "actor.pnw", file_spec);
+  EXPECT_EQ(check_header(w, file_spec), "");
+  const DecodedWeights decoded = from_message(w);
+  EXPECT_TRUE(decoded.spec == file_spec);
+  ASSERT_EQ(decoded.params.size(), file_params.size());
+  policy::PolicyInference actor(decoded.spec, decoded.params);
+  auto state = actor.make_state();
+  std::vector<float> g(static_cast<std::size_t>(actor.goal_dim()), 0.1f), s(static_cast<std::size_t>(actor.obs_dim()), 0.2f),
+      a(2, kNaN);
+  ASSERT_EQ(actor.act(g.data(), s.data(), state, a.data()), policy::InferenceStatus::kOk);
+  EXPECT_TRUE(std::isfinite(a[0]) && std::isfinite(a[1]));
+  EXPECT_TRUE(a[0] >= -1.0f && a[0] <= 1.0f);
+  fs::remove_all(out);
+}
+
+// Runs `perch <args...>` to its end; returns the exit code and the merged output.
+std::pair<int, std::string> run_perch(std::vector<std::string> args) {
+  args.insert(args.begin(), test::perch_binary());
+  ChildProcess p(std::move(args));
+  const auto rc = p.wait_for(30s);
+  return {rc.value_or(-1), p.drain_output()};
+}
+
+TEST(TrainCommand, SourceDdsIsTheDdsTrainer) {
+  const auto [rc, out] = run_perch({"train", "--source", "dds", "--help"});
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("train-dds"), std::string::npos) << out;
+  EXPECT_NE(out.find("--ns-allow"), std::string::npos) << out;  // an option only the DDS trainer has
+  const auto [rc_eq, out_eq] = run_perch({"train", "--source=dds", "--help"});
+  EXPECT_EQ(rc_eq, 0) << out_eq;
+  EXPECT_NE(out_eq.find("--ns-allow"), std::string::npos) << out_eq;
+}
+
+TEST(TrainCommand, SourceLocalAndTheDefaultAreTheInProcessTrainer) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"train", "--help"}, std::vector<std::string>{"train", "--source", "local", "--help"}}) {
+    const auto [rc, out] = run_perch(args);
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_NE(out.find("--resume"), std::string::npos) << out;  // only the in-process trainer resumes
+    EXPECT_EQ(out.find("--ns-allow"), std::string::npos) << out;
+    EXPECT_NE(out.find("--source"), std::string::npos) << out;  // the help says where dds goes
+  }
+}
+
+TEST(TrainCommand, UnknownSourceIsRefusedNamingIt) {
+  const auto [rc, out] = run_perch({"train", "--source", "x", "--updates", "1"});
+  EXPECT_NE(rc, 0) << out;
+  EXPECT_NE(out.find("--source must be local or dds, got 'x'"), std::string::npos) << out;
+  const auto [rc_missing, out_missing] = run_perch({"train", "--source"});
+  EXPECT_NE(rc_missing, 0) << out_missing;
+  EXPECT_NE(out_missing.find("--source needs a value"), std::string::npos) << out_missing;
+}
+
+}  // namespace
+}  // namespace perch::twin

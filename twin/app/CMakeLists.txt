@@ -1,0 +1,13 @@
+# The `perch` executable: main, the command table and every subcommand (`*_command.cpp`), plus
+# perch_app (child processes), which the launch tests and the DDS benchmark use too.
+add_library(perch_app STATIC child_process.cpp)
+target_include_directories(perch_app PUBLIC ${PERCH_SOURCE_DIR})
+target_link_libraries(perch_app PUBLIC perch_dds)
+
+file(GLOB PERCH_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
+add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
+# build/perch, beside nothing else: the README's and CI's commands run it from there.
+set_target_properties(perch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})
+target_link_libraries(perch PRIVATE CLI11::CLI11 perch_app perch_participants perch_dds_trainer perch_px4_bridge
+                                    perch_viewer perch_training perch_physics)

@@ -1,0 +1,98 @@
+// `perch eval`: the landing benchmark (design.md §8) on an actor weights file, or on the task's
+// demonstrator (`--demonstrator`), the baseline the policy learns from.
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "policy/weight_file.h"
+#include "training/landing_benchmark.h"
+#include "training/landing_task.h"
+#include "twin/app/command_registry.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace perch::training;
+
+struct EvalOptions {
+  std::string weights;
+  std::string config;
+  int episodes = 100;
+  std::string angles;
+  std::int64_t seed = 20260101;
+  bool json = false;
+  bool demonstrator = false;
+  bool randomize = false;
+  int threads = 2;
+};
+
+std::vector<double> parse_angles(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || v < 0.0 || v >= M_PI / 2) {
+      throw std::runtime_error("--angles: \"" + item + "\" is not an angle in [0, pi/2) rad (comma-separated list)");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::runtime_error("--angles: empty list");
+  return out;
+}
+
+void run_eval(const EvalOptions& o) {
+  if (o.weights.empty() == !o.demonstrator) {
+    throw std::runtime_error("perch eval: give exactly one of --weights FILE or --demonstrator");
+  }
+  ActorSnapshot actor;
+  if (!o.demonstrator) actor.params = perch::policy::read_weights(o.weights, actor.spec);
+  TaskConfig task = o.demonstrator ? (o.config.empty() ? TaskConfig{} : load_training_config(o.config).task)
+                                   : task_config_for_weights(o.weights, o.config);
+  // The benchmark's tolerances are the contract, whatever the training config tightened.
+  task.tolerance = GoalTolerance{};
+  if (o.randomize) task.randomize_dynamics = true;
+  BenchmarkOptions bo;
+  if (!o.angles.empty()) bo.angles_rad = parse_angles(o.angles);
+  bo.episodes = o.episodes;
+  bo.seed = static_cast<std::uint64_t>(o.seed);
+  bo.threads = o.threads;
+  const std::vector<AngleResult> results = run_benchmark(task, o.demonstrator ? nullptr : &actor, bo);
+  if (o.json) {
+    std::printf("%s\n", to_json(results).c_str());
+  } else {
+    std::printf("landing benchmark: %s, %d episodes per angle, seed %lld, dynamics %s\n",
+                o.demonstrator ? ("the " + task.demonstrator + " demonstrator").c_str() : o.weights.c_str(),
+                o.episodes, static_cast<long long>(o.seed), task.randomize_dynamics ? "randomized" : "nominal");
+    std::printf("%s", format_table(results).c_str());
+  }
+}
+
+void setup(CLI::App& sub) {
+  auto o = std::make_shared<EvalOptions>();
+  sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->check(CLI::ExistingFile);
+  sub.add_flag("--demonstrator", o->demonstrator,
+               "fly the task's demonstrator instead of a policy (task from --config, else the defaults)");
+  sub.add_option("--config", o->config, "task config TOML (default: the run's config.toml next to the weights)")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--episodes", o->episodes, "episodes per angle")->check(CLI::Range(1, 100000));
+  sub.add_option("--angles", o->angles, "comma-separated incline angles, rad (default: 0, π/16, …, π/3)");
+  sub.add_option("--seed", o->seed, "first evaluation seed (episode i of angle j: seed + 1000 j + i)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_flag("--json", o->json, "print JSON instead of the table");
+  sub.add_flag("--randomize", o->randomize, "draw the dynamics μ per episode (thesis §3.1.1)");
+  sub.add_option("--threads", o->threads, "threads over episodes")->check(CLI::Range(1, 2));
+  sub.callback([o] { run_eval(*o); });
+}
+
+perch::cli::CommandRegistrar reg{"eval", "Landing benchmark of a trained policy (design.md §8)", &setup};
+
+}  // namespace

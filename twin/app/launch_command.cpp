@@ -1,0 +1,300 @@
+// `perch launch`: starts one or more twin sets (twin + control, + policy with --policy) as child
+// processes, prefixes and collects their logs, and stops them all on Ctrl-C or when one fails.
+//
+// Exit code: 0 when every set's twin finished its episodes; 10 + i when process #i (the
+// numbering printed at start) failed first; 130 on Ctrl-C / SIGTERM; 1 on bad input.
+// A set ends with its twin: when the twin exits 0, the set's control (and policy) is stopped.
+// With a policy (weights file) a set is: control --setpoint policy, policy --weights, and a twin
+// that waits for both readers (--expect-readers 2); all three fly the task that trained the
+// weights (--task-of-weights: airframe, dt, policy rate, tilt limit, benchmark starts).
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <toml++/toml.h>
+
+#include "twin/app/child_process.h"
+#include "twin/app/command_registry.h"
+#include "twin/dds/dds_names.h"
+#include "twin/dds/dds_participant.h"
+#include "twin/dds/dds_waiter.h"
+
+namespace perch::twin {
+namespace {
+
+/// One twin set of a launch.
+struct SetSpec {
+  std::string ns;                       ///< namespace, e.g. "twin0"
+  int episodes = 1;                     ///< self-driven episodes of its twin, ≥ 1
+  std::uint64_t seed = 1;               ///< seed of its first episode
+  std::string clock = "lockstep";       ///< lockstep | realtime
+  std::string policy;                   ///< weights for a policy participant ("": goal setpoints, no policy)
+  std::vector<std::string> twin_args;   ///< extra arguments for `perch twin`
+  std::vector<std::string> control_args;
+  std::vector<std::string> policy_args;  ///< extra arguments for `perch policy`
+};
+
+struct LaunchSpec {
+  int domain_id = 0;
+  std::vector<SetSpec> sets;
+};
+
+std::vector<std::string> string_array(toml::node_view<const toml::node> node, const std::string& where) {
+  std::vector<std::string> out;
+  if (!node) return out;
+  const toml::array* arr = node.as_array();
+  if (arr == nullptr) throw std::invalid_argument(where + " must be an array of strings");
+  for (const auto& v : *arr) {
+    const auto s = v.value<std::string>();
+    if (!s) throw std::invalid_argument(where + " must be an array of strings");
+    out.push_back(*s);
+  }
+  return out;
+}
+
+// Launch file:  domain = 17
+//               [[set]]  ns = "twin0"  episodes = 2  seed = 1  clock = "lockstep"
+//                        twin_args = ["--time-limit", "5"]  control_args = [...]
+//                        policy = "policy/models/landing_mlp_seed1.pnw"  policy_args = [...]
+LaunchSpec load_launch_file(const std::filesystem::path& file) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument("launch file " + file.string() + ": " + std::string(e.description()));
+  }
+  LaunchSpec spec;
+  spec.domain_id = t["domain"].value_or(0);
+  const toml::array* sets = t["set"].as_array();
+  if (sets == nullptr || sets->empty()) throw std::invalid_argument("launch file " + file.string() + ": no [[set]]");
+  for (std::size_t i = 0; i < sets->size(); ++i) {
+    const toml::table* s = (*sets)[i].as_table();
+    const std::string where = "launch file " + file.string() + ": set " + std::to_string(i);
+    if (s == nullptr) throw std::invalid_argument(where + " is not a table");
+    SetSpec set;
+    set.ns = (*s)["ns"].value_or("twin" + std::to_string(i));
+    set.episodes = (*s)["episodes"].value_or(1);
+    set.seed = (*s)["seed"].value_or<std::int64_t>(1 + 1000 * static_cast<std::int64_t>(i));
+    set.clock = (*s)["clock"].value_or(std::string("lockstep"));
+    set.policy = (*s)["policy"].value_or(std::string());
+    set.twin_args = string_array((*s)["twin_args"], where + ".twin_args");
+    set.control_args = string_array((*s)["control_args"], where + ".control_args");
+    set.policy_args = string_array((*s)["policy_args"], where + ".policy_args");
+    spec.sets.push_back(set);
+  }
+  return spec;
+}
+
+void validate(const LaunchSpec& spec) {
+  validate_domain_id(spec.domain_id);
+  std::vector<std::string> seen;
+  for (const auto& s : spec.sets) {
+    validate_namespace(s.ns);
+    if (std::find(seen.begin(), seen.end(), s.ns) != seen.end()) {
+      throw std::invalid_argument("launch: namespace '" + s.ns + "' used by two sets");
+    }
+    seen.push_back(s.ns);
+    if (s.episodes < 1) throw std::invalid_argument("launch: set " + s.ns + ": episodes must be >= 1, got " + std::to_string(s.episodes));
+    if (s.clock != "lockstep" && s.clock != "realtime") {
+      throw std::invalid_argument("launch: set " + s.ns + ": clock must be lockstep or realtime, got '" + s.clock + "'");
+    }
+    if (!s.policy.empty() && !std::filesystem::is_regular_file(s.policy)) {
+      throw std::invalid_argument("launch: set " + s.ns + ": policy weights file '" + s.policy + "' does not exist");
+    }
+  }
+}
+
+struct Proc {
+  std::string label;   // "<ns>/<role>"
+  std::size_t set = 0;
+  bool is_twin = false;
+  std::unique_ptr<ChildProcess> child;
+  std::string partial;  // output after the last newline
+  bool stopping = false;
+  bool ended = false;
+};
+
+std::string self_path() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("launch: cannot find the perch executable (/proc/self/exe)");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
+
+void emit_lines(Proc& p, bool flush) {
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = p.partial.find('\n', start)) != std::string::npos; start = nl + 1) {
+    std::printf("[%s] %.*s\n", p.label.c_str(), static_cast<int>(nl - start), p.partial.data() + start);
+  }
+  p.partial.erase(0, start);
+  if (flush && !p.partial.empty()) {
+    std::printf("[%s] %s\n", p.label.c_str(), p.partial.c_str());
+    p.partial.clear();
+  }
+  std::fflush(stdout);
+}
+
+int run_launch(const LaunchSpec& spec) {
+  validate(spec);
+  ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
+  const std::string perch = self_path();
+  const std::string domain = std::to_string(spec.domain_id);
+  // Real time: a process may die beside the others (what the watchdog is for), so the whole domain
+  // runs the UDP-only participant profile, as realtime_watchdog_test does (idl/qos_profiles.xml:
+  // a killed process can leave a shared-memory lock taken). Every participant of a domain must use
+  // the same profile, so it goes to every child (they inherit the environment); a PERCH_DDS_PROFILE
+  // the user set wins.
+  const bool any_realtime =
+      std::any_of(spec.sets.begin(), spec.sets.end(), [](const SetSpec& s) { return s.clock == "realtime"; });
+  if (const char* env = std::getenv("PERCH_DDS_PROFILE"); env != nullptr && *env != '\0') {
+    std::printf("launch: DDS participant profile %s for every process (PERCH_DDS_PROFILE)\n", env);
+  } else if (any_realtime) {
+    ::setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1);
+    std::printf("launch: real-time set(s): DDS participant profile %s (UDP only) for every process\n", kUdpOnlyProfile);
+  }
+  std::vector<Proc> procs;
+  for (std::size_t i = 0; i < spec.sets.size(); ++i) {
+    const SetSpec& s = spec.sets[i];
+    const bool realtime = s.clock == "realtime";
+    const bool with_policy = !s.policy.empty();
+    std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain};
+    if (realtime) control.push_back("--realtime");
+    if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
+    control.insert(control.end(), s.control_args.begin(), s.control_args.end());
+    procs.push_back({s.ns + "/control", i, false, nullptr});
+    procs.back().child = std::make_unique<ChildProcess>(control);
+    if (with_policy) {
+      std::vector<std::string> policy{perch, "policy", "--ns", s.ns, "--domain", domain, "--weights", s.policy,
+                                      "--clock", s.clock};
+      policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
+      procs.push_back({s.ns + "/policy", i, false, nullptr});
+      procs.back().child = std::make_unique<ChildProcess>(policy);
+    }
+    std::vector<std::string> twin{perch, "twin", "--ns", s.ns, "--domain", domain, "--clock", s.clock,
+                                  "--episodes", std::to_string(s.episodes), "--seed", std::to_string(s.seed),
+                                  "--expect-readers", with_policy ? "2" : "1"};
+    if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
+    twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
+    procs.push_back({s.ns + "/twin", i, true, nullptr});
+    procs.back().child = std::make_unique<ChildProcess>(twin);
+  }
+  for (std::size_t i = 0; i < procs.size(); ++i) {
+    std::printf("launch: process #%zu %s (pid %d)\n", i, procs[i].label.c_str(), procs[i].child->pid());
+  }
+  std::fflush(stdout);
+
+  std::vector<bool> set_done(spec.sets.size(), false);
+  int failed = -1;
+  const auto stop_set = [&](std::size_t set) {
+    for (auto& p : procs) {
+      if (p.set == set && !p.ended && !p.stopping) {
+        p.stopping = true;
+        ::kill(p.child->pid(), SIGTERM);
+      }
+    }
+  };
+  const auto stop_all = [&] {
+    for (std::size_t s = 0; s < spec.sets.size(); ++s) stop_set(s);
+  };
+  // Event loop: children's output pipes (EOF = the child ended) and the shutdown pipe.
+  for (;;) {
+    std::vector<pollfd> fds;
+    std::vector<std::size_t> who;
+    for (std::size_t i = 0; i < procs.size(); ++i) {
+      if (procs[i].child->output_fd() >= 0) {
+        fds.push_back({procs[i].child->output_fd(), POLLIN, 0});
+        who.push_back(i);
+      }
+    }
+    if (fds.empty()) break;
+    fds.push_back({shutdown.wake_fd(), POLLIN, 0});
+    if (::poll(fds.data(), fds.size(), -1) < 0) continue;
+    if (fds.back().revents != 0 && failed < 0 && !procs.empty()) {
+      std::printf("launch: stopping every set (signal)\n");
+      stop_all();
+      fds.back().fd = -1;
+    }
+    for (std::size_t f = 0; f + 1 < fds.size(); ++f) {
+      if (fds[f].revents == 0) continue;
+      Proc& p = procs[who[f]];
+      const bool open = p.child->read_output(p.partial);
+      emit_lines(p, !open);
+      if (open) continue;
+      // End of output: the child ended (or closed its output; wait for it).
+      const int code = p.child->wait_for(std::chrono::seconds(5)).value_or(p.child->terminate());
+      p.ended = true;
+      std::printf("launch: %s exited with code %d\n", p.label.c_str(), code);
+      if (p.stopping || shutdown.requested()) continue;
+      if (p.is_twin && code == 0) {
+        set_done[p.set] = true;
+        stop_set(p.set);
+      } else if (failed < 0) {
+        failed = static_cast<int>(who[f]);
+        std::printf("launch: process #%d %s failed (code %d): stopping every set\n", failed, p.label.c_str(), code);
+        stop_all();
+      }
+    }
+    std::fflush(stdout);
+    if (shutdown.requested()) {
+      // Every child got SIGTERM; the loop ends when their pipes close. Stragglers are killed
+      // by ChildProcess's destructor after its grace period.
+    }
+  }
+  if (failed >= 0) return 10 + failed;
+  if (shutdown.requested()) return 130;
+  for (bool d : set_done) {
+    if (!d) return 1;
+  }
+  std::printf("launch: every set finished\n");
+  return 0;
+}
+
+void setup(CLI::App& sub) {
+  auto spec = std::make_shared<LaunchSpec>();
+  auto file = std::make_shared<std::string>();
+  auto namespaces = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"twin0"});
+  auto set = std::make_shared<SetSpec>();
+  sub.add_option("--config", *file, "Launch file (TOML: domain, [[set]] ns/episodes/seed/clock/policy/*_args); "
+                                    "overrides the flags below")
+      ->check(CLI::ExistingFile);
+  sub.add_option("--domain", spec->domain_id, "DDS domain id, 0..232")->capture_default_str();
+  sub.add_option("--ns", *namespaces, "Namespaces, one set each (comma separated)")->delimiter(',')->capture_default_str();
+  sub.add_option("--episodes", set->episodes, "Episodes per set")->capture_default_str();
+  sub.add_option("--seed", set->seed, "Seed of set 0's first episode (set i: seed + 1000 i)")->capture_default_str();
+  sub.add_option("--clock", set->clock, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  sub.add_option("--policy", set->policy,
+                 "Weights file: each set gets a policy participant flying them (control --setpoint policy; all "
+                 "three fly the task that trained them)");
+  sub.add_option("--twin-args", set->twin_args, "Extra arguments for every `perch twin` (e.g. \"--time-limit=2\")")
+      ->delimiter(' ');
+  sub.callback([spec, file, namespaces, set] {
+    LaunchSpec s = *spec;
+    if (!file->empty()) {
+      s = load_launch_file(*file);
+    } else {
+      for (std::size_t i = 0; i < namespaces->size(); ++i) {
+        SetSpec one = *set;
+        one.ns = (*namespaces)[i];
+        one.seed = set->seed + 1000 * i;
+        s.sets.push_back(one);
+      }
+    }
+    cli::command_exit_code() = run_launch(s);
+  });
+}
+
+const cli::CommandRegistrar reg{"launch", "Start twin sets (twin + control [+ policy]) as child processes", &setup};
+
+}  // namespace
+}  // namespace perch::twin

@@ -1,0 +1,68 @@
+// `perch px4-bridge`: PX4's uXRCE-DDS topics ↔ a perch set's topics (twin/px4/px4_bridge.h, docs/px4.md).
+#include <CLI/CLI.hpp>
+
+#include "twin/app/command_registry.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/px4/px4_bridge.h"
+
+namespace perch::twin {
+namespace {
+
+void setup(CLI::App& sub) {
+  auto o = std::make_shared<Px4BridgeOptions>();
+  auto origin = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 0.0});
+  sub.add_option("--ns", o->ns, "perch namespace of the drone's set: rt/<ns>/perch/...")->capture_default_str();
+  sub.add_option("--px4-ns", o->px4_ns,
+                 "PX4's uxrce_dds_client namespace (-n), e.g. uav_1 for rt/uav_1/fmu/...; empty for rt/fmu/...")
+      ->capture_default_str();
+  sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (PX4's UXRCE_DDS_DOM_ID)")->capture_default_str();
+  sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
+                 "Stop the offboard heartbeat when the newest position setpoint is older than this, s, (0, 5]")
+      ->capture_default_str();
+  sub.add_option("--odometry-timeout", o->odometry_timeout_s,
+                 "Stop the offboard heartbeat when the newest odometry is older than this, s, (0, 5]")
+      ->capture_default_str();
+  sub.add_option("--heartbeat-rate", o->heartbeat_rate_hz,
+                 "OffboardControlMode and TrajectorySetpoint rate while setpoints are fresh, Hz, [10, 200]")
+      ->capture_default_str();
+  sub.add_option("--origin-enu", *origin,
+                 "Where PX4's local NED origin lies in perch's world (ENU), x,y,z in m (docs/px4.md: aligning the scene)")
+      ->delimiter(',')
+      ->expected(3)
+      ->capture_default_str();
+  sub.add_option("--origin-yaw", o->alignment.yaw_rad,
+                 "Rotation of ENU axes onto perch's world axes about up, rad, [-pi, pi] (0: perch's x is east)")
+      ->capture_default_str();
+  sub.add_option("--episode", o->episode_id, "Episode id stamped on every drone_state (one flight)")->capture_default_str();
+  sub.add_option("--step-dt", o->step_dt_s,
+                 "drone_state step = round(time / this): the twin's physics step, so the policy ticks on drone time, s")
+      ->capture_default_str();
+  sub.add_option("--rotors", o->rotor_count,
+                 "Length of drone_state's rotor speeds (sent as zeros: PX4 odometry has no rotor speeds), 1..8")
+      ->capture_default_str();
+  sub.add_flag("--arm-and-offboard", o->arm_and_offboard,
+               "DANGER: once heartbeats flow for 1 s, command PX4 into offboard mode and arm it (off by default)");
+  sub.add_option("--px4-system-id", o->px4_system_id, "MAV_SYS_ID of the vehicle, target of --arm-and-offboard, 1..255")
+      ->capture_default_str();
+  auto goal = std::make_shared<std::vector<double>>();
+  sub.add_option("--goal", *goal,
+                 "Publish this landing goal (latched): the real landing point in perch's world, x,y,z in m "
+                 "(docs/px4.md); none by default")
+      ->delimiter(',')
+      ->expected(3);
+  sub.add_option("--plate-angle", o->plate_angle_rad, "--goal: incline of the real plate about x_W, rad, (-pi/2, pi/2)")
+      ->capture_default_str();
+  sub.callback([o, origin, goal] {
+    o->alignment.origin_W = Eigen::Vector3d((*origin)[0], (*origin)[1], (*origin)[2]);
+    if (!goal->empty()) o->goal_p_W = Eigen::Vector3d((*goal)[0], (*goal)[1], (*goal)[2]);
+    o->validate();
+    ShutdownSignal shutdown;
+    cli::command_exit_code() = run_px4_bridge(*o, shutdown);
+  });
+}
+
+const cli::CommandRegistrar reg{"px4-bridge", "Real-drone bridge: PX4 uXRCE-DDS topics <-> perch topics (NED/FRD <-> ENU/FLU)",
+                                &setup};
+
+}  // namespace
+}  // namespace perch::twin

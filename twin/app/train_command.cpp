@@ -1,0 +1,198 @@
+// `perch train`: TD3 + HER + demonstrations on the landing task, into a run directory.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "policy/weight_file.h"
+#include "training/landing_benchmark.h"
+#include "training/landing_task.h"
+#include "training/run_directory.h"
+#include "training/trainer.h"
+#include "twin/app/command_registry.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace perch::training;
+
+// Ctrl-C: the handler only sets the flag; the training loop checks it between updates and leaves
+// a checkpoint and final weights behind.
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+const std::vector<double> kProgressAngles = {M_PI / 8.0, M_PI / 4.0};
+
+std::string angle_key(double a) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", a);
+  return buf;
+}
+
+std::vector<std::string> metric_columns() {
+  std::vector<std::string> cols = {"q_updates", "env_steps", "episodes", "wall_s", "updates_per_s",
+                                   "critic_loss", "q_mean", "bc_active_fraction", "parameter_noise_sigma",
+                                   "train_goal_rate"};
+  for (double a : kProgressAngles) {
+    cols.push_back("success_" + angle_key(a));
+    cols.push_back("goal_reached_" + angle_key(a));
+    cols.push_back("landed_" + angle_key(a));
+  }
+  return cols;
+}
+
+struct TrainOptions {
+  std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml";
+  std::int64_t seed = -1;
+  std::int64_t updates = -1;
+  std::string out;
+  std::string resume;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// Reads a checkpoint's six networks into the learner. Copies into the existing parameter vectors
+// (a copy assignment keeps their buffers, which the layers view) instead of Td3::load, whose
+// `net.params() = decode_weights(...)` move-assigns a new buffer and leaves those views dangling
+// (reported to the NN engineer; the crash showed up on the first update after a resume).
+void load_checkpoint(Td3& td3, const fs::path& dir) {
+  const std::pair<const char*, perch::policy::Network<float>*> nets[] = {
+      {"actor.pnw", &td3.actor()},               {"critic1.pnw", &td3.critic1()},
+      {"critic2.pnw", &td3.critic2()},           {"actor_target.pnw", &td3.actor_target()},
+      {"critic1_target.pnw", &td3.critic1_target()}, {"critic2_target.pnw", &td3.critic2_target()}};
+  for (const auto& [file, net] : nets) {
+    perch::policy::NetworkSpec spec;
+    const perch::policy::Vec<float> params = perch::policy::read_weights(dir / file, spec);
+    if (!(spec == net->spec()) || params.size() != net->params().size()) {
+      throw std::runtime_error("checkpoint " + (dir / file).string() + ": network shape differs from the run's config");
+    }
+    net->params() = params;
+  }
+}
+
+std::string command_line(const TrainOptions& o) {
+  std::ostringstream os;
+  os << "perch train";
+  if (!o.resume.empty()) {
+    os << " --resume " << o.resume;
+  } else {
+    os << " --config " << o.config << " --out " << o.out;
+  }
+  if (o.seed >= 0) os << " --seed " << o.seed;
+  if (o.updates >= 0) os << " --updates " << o.updates;
+  if (o.threads > 0) os << " --threads " << o.threads;
+  return os.str();
+}
+
+void run_train(const TrainOptions& o) {
+  const bool resuming = !o.resume.empty();
+  TrainingConfig config;
+  std::unique_ptr<RunDirectory> run;
+  if (resuming) {
+    run = std::make_unique<RunDirectory>(RunDirectory::open(o.resume, command_line(o)));
+    config = run->config();
+  } else {
+    config = load_training_config(o.config);
+    if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
+  }
+  if (o.updates >= 0) config.schedule.updates = o.updates;
+  if (o.threads > 0) config.schedule.threads = o.threads;
+  if (!resuming) {
+    const std::string out = o.out.empty() ? "runs/seed" + std::to_string(config.seed) : o.out;
+    run = std::make_unique<RunDirectory>(RunDirectory::create(out, config, metric_columns(), command_line(o)));
+  }
+
+  const TaskConfig task = config.task;
+  Trainer trainer(config, [task] { return std::make_unique<LandingTask>(task, LandingTask::Mode::kLearning); });
+  const std::int64_t demo = trainer.collect_demonstrations();
+  CheckpointState state;
+  fs::path ckpt;
+  if (resuming && run->latest_checkpoint(ckpt, state)) {
+    load_checkpoint(trainer.td3(), ckpt);
+    trainer.restore(state.updates, state.env_steps, state.parameter_noise_sigma);
+    std::printf("resumed %s at %lld updates\n", ckpt.string().c_str(), static_cast<long long>(state.updates));
+  }
+  std::printf("perch train: run %s, seed %llu, %lld Q updates, %lld demo transitions, %d thread(s)\n",
+              run->path().string().c_str(), static_cast<unsigned long long>(config.seed),
+              static_cast<long long>(config.schedule.updates), static_cast<long long>(demo), config.schedule.threads);
+  std::fflush(stdout);
+
+  g_stop = false;
+  std::signal(SIGINT, on_sigint);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double wall0 = state.wall_s;
+  const std::int64_t updates0 = trainer.status().updates;
+  const auto wall = [&] { return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::int64_t last_ckpt = updates0;
+
+  const auto every = [&](const TrainerStatus& s) {
+    BenchmarkOptions bo;
+    bo.angles_rad = kProgressAngles;
+    bo.episodes = config.schedule.eval_episodes;
+    bo.seed = 7000000 + static_cast<std::uint64_t>(s.updates);
+    bo.threads = 1;  // the rollout thread keeps the other core
+    const std::vector<AngleResult> eval = run_benchmark(task, trainer.snapshot(), bo);
+    const double elapsed = wall();
+    const double ups = (s.updates - updates0) / std::max(1e-9, elapsed - wall0);
+    std::vector<double> row = {static_cast<double>(s.updates), static_cast<double>(s.env_steps),
+                               static_cast<double>(s.episodes), elapsed, ups, s.mean_critic_loss, s.mean_q,
+                               s.bc_active_fraction, s.parameter_noise_sigma, s.recent_goal_rate};
+    for (const AngleResult& a : eval) {
+      row.push_back(a.success_rate);
+      row.push_back(a.goal_reached_rate);
+      row.push_back(a.landed_rate);
+    }
+    run->append_metrics(row);
+    const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
+    if (!o.quiet) {
+      std::printf("updates %7lld/%lld | env steps %8lld | π/8 goal %3.0f%% landed %3.0f%% | π/4 goal %3.0f%% landed %3.0f%%"
+                  " | train goal %3.0f%% | Q %.3f | σ %.3f | %.0f upd/s | ETA %.0f s\n",
+                  static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
+                  static_cast<long long>(s.env_steps), 100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate,
+                  100 * eval[1].goal_reached_rate, 100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q,
+                  s.parameter_noise_sigma, ups, eta);
+      std::fflush(stdout);
+    }
+    if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
+      run->save_checkpoint(trainer.td3(), {s.updates, s.env_steps, s.parameter_noise_sigma, elapsed});
+      last_ckpt = s.updates;
+    }
+  };
+  trainer.run(config.schedule.updates, &g_stop, config.schedule.eval_every_updates, every);
+  std::signal(SIGINT, SIG_DFL);
+
+  const TrainerStatus& s = trainer.status();
+  const CheckpointState final_state{s.updates, s.env_steps, s.parameter_noise_sigma, wall()};
+  run->save_checkpoint(trainer.td3(), final_state);
+  run->save_final(trainer.td3(), final_state);
+  std::printf("%s after %lld updates in %.1f s (%.1f updates/s); weights: %s\n",
+              g_stop ? "interrupted" : "done", static_cast<long long>(s.updates), final_state.wall_s - wall0,
+              (s.updates - updates0) / std::max(1e-9, final_state.wall_s - wall0),
+              (run->path() / "final" / "actor.pnw").string().c_str());
+  if (g_stop) perch::cli::command_exit_code() = 130;
+}
+
+void setup(CLI::App& sub) {
+  auto o = std::make_shared<TrainOptions>();
+  sub.add_option("--config", o->config, "training config TOML (training/configs/*.toml)")->check(CLI::ExistingFile);
+  sub.add_option("--seed", o->seed, "seed (overrides the config's)")->check(CLI::NonNegativeNumber);
+  sub.add_option("--updates", o->updates, "Q-function updates (overrides schedule.updates)")->check(CLI::NonNegativeNumber);
+  sub.add_option("--out", o->out, "new run directory (default runs/seed<S>)");
+  sub.add_option("--resume", o->resume, "resume the run in this directory from its latest checkpoint")
+      ->check(CLI::ExistingDirectory);
+  sub.add_option("--threads", o->threads, "1: sequential, reproducible; 2: rollouts overlapped with updates")
+      ->check(CLI::Range(1, 2));
+  sub.add_flag("--quiet", o->quiet, "no progress lines");
+  sub.get_option("--resume")->excludes(sub.get_option("--config"));
+  sub.get_option("--resume")->excludes(sub.get_option("--seed"));
+  sub.get_option("--resume")->excludes(sub.get_option("--out"));
+  sub.callback([o] { run_train(*o); });
+}
+
+perch::cli::CommandRegistrar reg{"train", "Train the landing policy (TD3 + HER + demonstrations) into a run directory", &setup};
+
+}  // namespace

@@ -1,0 +1,94 @@
+#include "twin/dds/dds_convert.h"
+
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+namespace perch::twin {
+
+namespace {
+
+template <std::size_t N>
+std::string non_finite(const char* field, const std::array<double, N>& a) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!std::isfinite(a[i])) return std::string(field) + "[" + std::to_string(i) + "] is " + std::to_string(a[i]);
+  }
+  return "";
+}
+
+std::string rotors(const char* field, const std::vector<double>& w, std::size_t rotor_count) {
+  if (w.size() != rotor_count) {
+    return std::string(field) + " has " + std::to_string(w.size()) + " entries, the airframe has " +
+           std::to_string(rotor_count) + " rotors";
+  }
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!std::isfinite(w[i])) return std::string(field) + "[" + std::to_string(i) + "] is " + std::to_string(w[i]);
+  }
+  return "";
+}
+
+}  // namespace
+
+void to_msg(const physics::RigidBodyState& s, DroneStateMsg& out) {
+  out.p_WB_W({s.p_WB_W.x(), s.p_WB_W.y(), s.p_WB_W.z()});
+  out.q_WB({s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z()});
+  out.v_WB_W({s.v_WB_W.x(), s.v_WB_W.y(), s.v_WB_W.z()});
+  out.w_WB_B({s.w_WB_B.x(), s.w_WB_B.y(), s.w_WB_B.z()});
+}
+
+physics::RigidBodyState body_state(const DroneStateMsg& m) {
+  physics::RigidBodyState s;
+  s.p_WB_W = {m.p_WB_W()[0], m.p_WB_W()[1], m.p_WB_W()[2]};
+  s.q_WB = Eigen::Quaterniond(m.q_WB()[0], m.q_WB()[1], m.q_WB()[2], m.q_WB()[3]);
+  s.v_WB_W = {m.v_WB_W()[0], m.v_WB_W()[1], m.v_WB_W()[2]};
+  s.w_WB_B = {m.w_WB_B()[0], m.w_WB_B()[1], m.w_WB_B()[2]};
+  return s;
+}
+
+void to_msg(const control::PositionSetpoint& sp, PositionSetpointMsg& out) {
+  out.p_des_W({sp.p_des_W.x(), sp.p_des_W.y(), sp.p_des_W.z()});
+  out.v_des_W({sp.v_des_W.x(), sp.v_des_W.y(), sp.v_des_W.z()});
+  out.yaw_des_rad(sp.yaw_des);
+}
+
+control::PositionSetpoint setpoint(const PositionSetpointMsg& m) {
+  control::PositionSetpoint sp;
+  sp.p_des_W = {m.p_des_W()[0], m.p_des_W()[1], m.p_des_W()[2]};
+  sp.v_des_W = {m.v_des_W()[0], m.v_des_W()[1], m.v_des_W()[2]};
+  sp.yaw_des = m.yaw_des_rad();
+  return sp;
+}
+
+std::string check(const DroneStateMsg& m, std::size_t rotor_count) {
+  for (const std::string& r : {non_finite("p_WB_W", m.p_WB_W()), non_finite("q_WB", m.q_WB()),
+                               non_finite("v_WB_W", m.v_WB_W()), non_finite("w_WB_B", m.w_WB_B())}) {
+    if (!r.empty()) return r;
+  }
+  if (!std::isfinite(m.time_s())) return "time_s is " + std::to_string(m.time_s());
+  const auto& q = m.q_WB();
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > 1e-6) return "q_WB has norm " + std::to_string(norm) + ", not 1";
+  return rotors("rotor_speed_radps", m.rotor_speed_radps(), rotor_count);
+}
+
+std::string check(const RotorCommandMsg& m, std::size_t rotor_count) {
+  return rotors("rotor_speed_radps", m.rotor_speed_radps(), rotor_count);
+}
+
+std::string check(const PositionSetpointMsg& m) {
+  for (const std::string& r : {non_finite("p_des_W", m.p_des_W()), non_finite("v_des_W", m.v_des_W()),
+                               non_finite("action", m.action())}) {
+    if (!r.empty()) return r;
+  }
+  if (!std::isfinite(m.yaw_des_rad())) return "yaw_des_rad is " + std::to_string(m.yaw_des_rad());
+  return "";
+}
+
+void RejectLog::reject(const std::string& reason) {
+  ++count_;
+  if (count_ <= 20 || count_ % 1000 == 0) {
+    spdlog::warn("{}: rejected sample #{}: {}", who_, count_, reason);
+  }
+}
+
+}  // namespace perch::twin

@@ -1,0 +1,108 @@
+#include "twin/dds/dds_participant.h"
+
+#include <cstdlib>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastrtps/types/TypesBase.h>
+
+#include "twin/dds/dds_names.h"
+
+namespace perch::twin {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::filesystem::path default_qos_file() {
+  if (const char* env = std::getenv("PERCH_QOS_FILE"); env != nullptr && *env != '\0') return env;
+  return std::filesystem::path(PERCH_SOURCE_DIR) / "idl" / "qos_profiles.xml";
+}
+
+namespace {
+
+// The factory is a process-wide singleton: load each profile file once, under a lock.
+void load_profiles_once(const std::filesystem::path& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const std::string key = std::filesystem::absolute(file).string();
+  if (loaded.count(key) != 0) return;
+  if (!std::filesystem::exists(file)) {
+    throw std::runtime_error("DDS QoS profiles file '" + file.string() + "' does not exist");
+  }
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(key) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS QoS profiles file '" + file.string() + "' could not be parsed");
+  }
+  loaded.insert(key);
+}
+
+}  // namespace
+
+DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
+    : domain_id_(options.domain_id), name_(options.name) {
+  validate_domain_id(options.domain_id);
+  load_profiles_once(options.qos_file);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  // The participant from the XML default profile (transports, discovery), renamed.
+  dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  std::string profile = options.profile;
+  if (const char* env = std::getenv("PERCH_DDS_PROFILE"); profile.empty() && env != nullptr) profile = env;
+  if (!profile.empty() &&
+      factory->get_participant_qos_from_profile(profile, qos) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS: no participant profile '" + profile + "' in " + options.qos_file.string() +
+                             " (PERCH_DDS_PROFILE or the participant's options)");
+  }
+  qos.name(options.name);
+  participant_ = factory->create_participant(options.domain_id, qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("DDS: cannot create participant '" + options.name + "' in domain " +
+                             std::to_string(options.domain_id));
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = publisher_ == nullptr ? nullptr : participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    destroy();
+    throw std::runtime_error("DDS: cannot create the publisher/subscriber of participant '" +
+                             options.name + "'");
+  }
+}
+
+DdsParticipant::~DdsParticipant() { destroy(); }
+
+void DdsParticipant::destroy() noexcept {
+  if (participant_ == nullptr) return;
+  // Readers and writers are owned (and deleted first) by their DdsReader/DdsWriter; what is
+  // left here are the publisher, subscriber and topics.
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+  publisher_ = nullptr;
+  subscriber_ = nullptr;
+  topics_.clear();
+}
+
+dds::Topic& DdsParticipant::topic_of_type(const std::string& name, const std::string& type_name,
+                                          dds::TypeSupport (*make_type)()) {
+  if (auto it = topics_.find(name); it != topics_.end()) {
+    if (it->second->get_type_name() != type_name) {
+      throw std::runtime_error("DDS topic '" + name + "' already has type " +
+                               it->second->get_type_name() + ", not " + type_name);
+    }
+    return *it->second;
+  }
+  if (participant_->find_type(type_name).empty()) {
+    dds::TypeSupport type = make_type();
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("DDS: cannot register type " + type_name);
+    }
+  }
+  dds::Topic* topic = participant_->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("DDS: cannot create topic '" + name + "'");
+  topics_.emplace(name, topic);
+  return *topic;
+}
+
+}  // namespace perch::twin

@@ -1,0 +1,216 @@
+#include "twin/dds/episode_stream.h"
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "twin/dds/dds_names.h"
+
+namespace perch::twin {
+
+namespace msg = perch_msgs::msg::dds_;
+
+EpisodeStreamWriter::EpisodeStreamWriter(DdsParticipant& participant, const std::string& twin_ns)
+    : twin_ns_((validate_namespace(twin_ns), twin_ns)),
+      steps_(participant, shared_topic(kEpisodeStepTopic), "stream_writer"),
+      events_(participant, shared_topic(kEpisodeEventTopic), "stream_writer") {}
+
+bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t seed,
+                                        const std::vector<std::string>& mu_names,
+                                        const std::vector<double>& mu, const msg::LandingGoal_* goal) {
+  if (mu_names.size() != mu.size() || mu.size() > 32) {
+    throw std::invalid_argument("episode stream: " + std::to_string(mu_names.size()) + " μ names for " +
+                                std::to_string(mu.size()) + " values (at most 32)");
+  }
+  EpisodeEventMsg e;
+  e.twin_ns(twin_ns_);
+  e.kind(msg::EPISODE_STARTED);
+  e.episode_id(episode_id);
+  e.seed(seed);
+  for (const auto& name : mu_names) e.mu_names().emplace_back(name);
+  e.mu(mu);
+  if (goal != nullptr) {
+    e.plate_angle_rad(goal->plate_angle_rad());
+    e.goal_p_W(goal->p_W());
+    e.goal_v_W(goal->v_W());
+    e.goal_z_axis_W(goal->z_axis_W());
+    e.goal_w_B(goal->w_B());
+  } else {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    e.plate_angle_rad(nan);
+    e.goal_p_W({nan, nan, nan});
+    e.goal_v_W({nan, nan, nan});
+    e.goal_z_axis_W({nan, nan, nan});
+    e.goal_w_B({nan, nan, nan});
+  }
+  return events_.write(e);
+}
+
+bool EpisodeStreamWriter::publish_step(EpisodeStepMsg& step) {
+  step.twin_ns(twin_ns_);
+  return steps_.write(step);
+}
+
+bool EpisodeStreamWriter::publish_end(EpisodeEventMsg& event) {
+  event.twin_ns(twin_ns_);
+  event.kind(msg::EPISODE_FINISHED);
+  return events_.write(event);
+}
+
+bool EpisodeStreamWriter::wait_delivered(std::chrono::milliseconds timeout) {
+  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+  const eprosima::fastrtps::Duration_t t(static_cast<int32_t>(s.count()),
+                                         static_cast<uint32_t>((timeout - s).count() * 1000000));
+  using eprosima::fastrtps::types::ReturnCode_t;
+  return steps_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK &&
+         events_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
+}
+
+namespace {
+
+template <std::size_t N>
+bool finite(const std::array<double, N>& a) {
+  for (double v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+bool step_finite(const EpisodeStepMsg& s) {
+  if (!std::isfinite(s.time_s()) || !finite(s.p_WB_W()) || !finite(s.q_WB()) || !finite(s.v_WB_W()) ||
+      !finite(s.w_WB_B()) || !finite(s.p_des_W()) || !finite(s.v_des_W()) || !finite(s.action())) {
+    return false;
+  }
+  for (double w : s.rotor_speed_cmd_radps()) {
+    if (!std::isfinite(w)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces)
+    : allowed_(std::move(allowed_namespaces)),
+      steps_(participant, shared_topic(kEpisodeStepTopic), "stream_reader"),
+      events_(participant, shared_topic(kEpisodeEventTopic), "stream_reader") {
+  for (const auto& ns : allowed_) validate_namespace(ns);
+  waiter_.attach(steps_.data_condition());
+  waiter_.attach(events_.data_condition());
+}
+
+bool EpisodeCollector::namespace_ok(const std::string& ns, const char* what) {
+  try {
+    validate_namespace(ns);
+  } catch (const std::invalid_argument& e) {
+    ++stats_.malformed;
+    spdlog::warn("episode collector: rejected {}: {}", what, e.what());
+    return false;
+  }
+  if (!allowed_.empty() && allowed_.count(ns) == 0) {
+    ++stats_.unknown_namespace;
+    spdlog::warn("episode collector: rejected {} from unknown namespace '{}'", what, ns);
+    return false;
+  }
+  return true;
+}
+
+void EpisodeCollector::on_step(EpisodeStepMsg& step) {
+  const std::string ns = step.twin_ns().to_string();
+  if (!namespace_ok(ns, "step")) return;
+  const Key key{ns, step.episode_id()};
+  if (done_.count(key) != 0) {
+    ++stats_.duplicate_steps;
+    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out",
+                 key.first, key.second, step.step());
+    return;
+  }
+  if (!step_finite(step)) {
+    ++stats_.malformed;
+    spdlog::warn("episode collector: rejected {} episode {} step {}: non-finite value", key.first, key.second,
+                 step.step());
+    return;
+  }
+  Pending& p = pending_[key];
+  if (p.corrupt) return;  // dropped at its first gap, counted there once
+  const std::uint64_t expected = p.steps.size();
+  if (step.step() < expected) {
+    ++stats_.duplicate_steps;
+    spdlog::warn("episode collector: {} episode {}: duplicate step {} (next expected {})", key.first,
+                 key.second, step.step(), expected);
+    return;
+  }
+  if (step.step() > expected) {
+    stats_.missing_steps += step.step() - expected;
+    p.corrupt = true;
+    spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.first, key.second, expected,
+                 step.step() - 1);
+    return;
+  }
+  p.steps.push_back(std::move(step));
+  ++stats_.steps_accepted;
+  touched_.push_back(key);
+}
+
+void EpisodeCollector::on_event(const EpisodeEventMsg& event) {
+  const std::string ns = event.twin_ns().to_string();
+  if (!namespace_ok(ns, "episode event")) return;
+  const Key key{ns, event.episode_id()};
+  if (done_.count(key) != 0) {
+    ++stats_.malformed;
+    spdlog::warn("episode collector: {} episode {}: event after the episode was handed out", key.first, key.second);
+    return;
+  }
+  Pending& p = pending_[key];
+  if (event.kind() == msg::EPISODE_STARTED && !p.started) {
+    p.started = event;
+  } else if (event.kind() == msg::EPISODE_FINISHED && !p.finished) {
+    p.finished = event;
+  } else {
+    ++stats_.malformed;
+    spdlog::warn("episode collector: {} episode {}: unexpected or repeated event kind {}", key.first, key.second,
+                 static_cast<int>(event.kind()));
+    return;
+  }
+  touched_.push_back(key);
+}
+
+void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode>& out) {
+  auto it = pending_.find(key);
+  if (it == pending_.end() || !it->second.finished || !it->second.started) return;
+  Pending& p = it->second;
+  const std::uint64_t n = p.finished->step_count();
+  if (!p.corrupt && p.steps.size() < n) return;  // the last steps are still on their way
+  if (p.corrupt || p.steps.size() != n) {
+    ++stats_.incomplete_episodes;
+    spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.first,
+                 key.second, p.steps.size(), n, p.corrupt ? ", with gaps" : "");
+  } else {
+    CollectedEpisode e;
+    e.twin_ns = key.first;
+    e.episode_id = key.second;
+    e.started = std::move(*p.started);
+    e.finished = std::move(*p.finished);
+    e.steps = std::move(p.steps);
+    out.push_back(std::move(e));
+    ++stats_.episodes_completed;
+  }
+  done_.insert(key);
+  pending_.erase(it);
+}
+
+std::vector<CollectedEpisode> EpisodeCollector::poll(std::chrono::nanoseconds timeout) {
+  std::vector<CollectedEpisode> out;
+  (void)waiter_.wait(timeout);
+  touched_.clear();
+  EpisodeStepMsg step;
+  while (steps_.take(step) == TakeResult::kSample) on_step(step);
+  EpisodeEventMsg event;
+  while (events_.take(event) == TakeResult::kSample) on_event(event);
+  for (const auto& key : touched_) try_complete(key, out);
+  return out;
+}
+
+}  // namespace perch::twin

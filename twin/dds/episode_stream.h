@@ -1,0 +1,116 @@
+#pragma once
+// Streaming finished episodes from twin sets to trainers (design.md §6, Ape-X style): every twin
+// publishes each physics step it runs on the shared topic rt/perch/episode_step and an
+// EpisodeEvent_ at each episode's start (seed, μ) and end (outcome, step count) on
+// rt/perch/episode_event. A trainer's EpisodeCollector gathers them from any number of twin sets
+// and hands out each finished episode exactly once, with its steps 0..n-1 each exactly once and
+// in order; duplicates, gaps and malformed samples are rejected, logged and counted.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "perch_msgs/EpisodeEventPubSubTypes.h"
+#include "perch_msgs/EpisodeStepPubSubTypes.h"
+#include "perch_msgs/LandingGoal.h"
+#include "twin/dds/dds_endpoint.h"
+#include "twin/dds/dds_waiter.h"
+
+namespace perch::twin {
+
+using EpisodeStepMsg = perch_msgs::msg::dds_::EpisodeStep_;
+using EpisodeEventMsg = perch_msgs::msg::dds_::EpisodeEvent_;
+
+/// Twin side: publishes the steps and events of this twin set's episodes.
+class EpisodeStreamWriter {
+ public:
+  /// `twin_ns`: this set's namespace (validated), stamped on every sample.
+  EpisodeStreamWriter(DdsParticipant& participant, const std::string& twin_ns);
+
+  /// EPISODE_STARTED with the seed and μ (names and values, same length ≤ 32), and the plate
+  /// angle and goal of `goal` (the episode's LandingGoal_; NaN fields when null).
+  [[nodiscard]] bool publish_start(std::uint64_t episode_id, std::uint64_t seed,
+                                   const std::vector<std::string>& mu_names, const std::vector<double>& mu,
+                                   const perch_msgs::msg::dds_::LandingGoal_* goal = nullptr);
+  /// One step; twin_ns is overwritten with this writer's namespace.
+  [[nodiscard]] bool publish_step(EpisodeStepMsg& step);
+  /// EPISODE_FINISHED: `event` carries the outcome fields; kind, twin_ns and episode_id are set here.
+  [[nodiscard]] bool publish_end(EpisodeEventMsg& event);
+  /// Blocks until every matched trainer acknowledged everything published (or `timeout`):
+  /// call before the participant goes away, or a sample still being repaired is lost.
+  [[nodiscard]] bool wait_delivered(std::chrono::milliseconds timeout);
+  /// Trainers currently matched on both the step and the event topic.
+  [[nodiscard]] int matched_trainers() const { return std::min(steps_.matched_readers(), events_.matched_readers()); }
+
+ private:
+  std::string twin_ns_;
+  DdsWriter<perch_msgs::msg::dds_::EpisodeStep_PubSubType> steps_;
+  DdsWriter<perch_msgs::msg::dds_::EpisodeEvent_PubSubType> events_;
+};
+
+/// One finished episode as a trainer receives it.
+struct CollectedEpisode {
+  std::string twin_ns;
+  std::uint64_t episode_id = 0;
+  EpisodeEventMsg started;             ///< seed and μ
+  EpisodeEventMsg finished;            ///< outcome, step count, touchdown figures
+  std::vector<EpisodeStepMsg> steps;   ///< steps[k].step == k, k = 0 .. finished.step_count-1
+};
+
+/// What the collector saw; every reject is also logged with its reason.
+struct CollectorStats {
+  std::uint64_t steps_accepted = 0;
+  std::uint64_t episodes_completed = 0;
+  std::uint64_t duplicate_steps = 0;      ///< a (ns, episode, step) seen before
+  std::uint64_t missing_steps = 0;        ///< steps skipped over (a gap), summed
+  std::uint64_t malformed = 0;            ///< non-finite values, bad namespace, events out of protocol
+  std::uint64_t unknown_namespace = 0;    ///< not in the allow-list (when one is given)
+  std::uint64_t incomplete_episodes = 0;  ///< FINISHED with fewer or more steps than announced
+};
+
+/// Trainer side: collects episodes from every twin set on the domain.
+class EpisodeCollector {
+ public:
+  /// `allowed_namespaces` empty: accept every valid namespace; otherwise only these.
+  explicit EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces = {});
+
+  /// Waits up to `timeout` for samples (WaitSet, no busy wait) and returns the episodes that
+  /// completed, each once. Returns early when `stop` (if given) triggers.
+  [[nodiscard]] std::vector<CollectedEpisode> poll(std::chrono::nanoseconds timeout);
+  /// Attach this to stop a poll() from another thread (e.g. ShutdownSignal's condition).
+  void attach_stop(eprosima::fastdds::dds::Condition& stop) { waiter_.attach(stop); }
+  [[nodiscard]] const CollectorStats& stats() const { return stats_; }
+  /// Twin sets currently publishing steps.
+  [[nodiscard]] int matched_twins() const { return steps_.matched_writers(); }
+
+ private:
+  struct Pending {
+    std::optional<EpisodeEventMsg> started;
+    std::optional<EpisodeEventMsg> finished;
+    std::vector<EpisodeStepMsg> steps;
+    bool corrupt = false;
+  };
+  using Key = std::pair<std::string, std::uint64_t>;  // (twin_ns, episode_id)
+
+  [[nodiscard]] bool namespace_ok(const std::string& ns, const char* what);
+  void on_step(EpisodeStepMsg& step);
+  void on_event(const EpisodeEventMsg& event);
+  void try_complete(const Key& key, std::vector<CollectedEpisode>& out);
+
+  std::set<std::string> allowed_;
+  DdsReader<perch_msgs::msg::dds_::EpisodeStep_PubSubType> steps_;
+  DdsReader<perch_msgs::msg::dds_::EpisodeEvent_PubSubType> events_;
+  DdsWaiter waiter_;
+  std::map<Key, Pending> pending_;
+  std::set<Key> done_;
+  std::vector<Key> touched_;
+  CollectorStats stats_;
+};
+
+}  // namespace perch::twin

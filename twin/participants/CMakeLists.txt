@@ -1,0 +1,8 @@
+# The participants (twin, control, policy): thin DDS glue around the algorithm libraries.
+add_library(perch_participants STATIC
+  control_participant.cpp
+  landing_task_episode.cpp
+  policy_participant.cpp
+  twin_participant.cpp
+)
+target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control perch_training)

@@ -1,0 +1,251 @@
+#include "twin/participants/control_participant.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <optional>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "control/geometric_controller.h"
+#include "perch_msgs/DroneStatePubSubTypes.h"
+#include "perch_msgs/LandingGoalPubSubTypes.h"
+#include "perch_msgs/PositionSetpointPubSubTypes.h"
+#include "perch_msgs/RotorCommandPubSubTypes.h"
+#include "physics/airframe.h"
+#include "twin/dds/dds_convert.h"
+#include "twin/dds/dds_endpoint.h"
+#include "twin/dds/dds_names.h"
+#include "twin/dds/dds_waiter.h"
+
+namespace perch::twin {
+
+namespace msg = perch_msgs::msg::dds_;
+using Clock = std::chrono::steady_clock;
+
+void ControlParticipantOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("control: " + what); };
+  validate_namespace(ns);
+  validate_domain_id(domain_id);
+  if (policy_period_steps < 1) bad("policy period must be >= 1 step, got " + std::to_string(policy_period_steps));
+  if (!(dt_s > 0)) bad("dt must be > 0 s, got " + std::to_string(dt_s));
+  if (!goal_offset_W.allFinite()) bad("goal offset must be finite");
+  if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
+  if (max_tilt_rad && !(*max_tilt_rad > 0 && *max_tilt_rad < M_PI / 2))
+    bad("max tilt must be in (0, pi/2) rad, got " + std::to_string(*max_tilt_rad));
+}
+
+namespace {
+
+// The airframe's gains, with the task's tilt limit if one is given (as LandingTask does).
+control::GeometricControllerParams controller_params(const ControlParticipantOptions& o) {
+  control::GeometricControllerParams p = control::load_controller_params_by_name(o.airframe);
+  if (o.max_tilt_rad) {
+    p.max_tilt_rad = *o.max_tilt_rad;
+    p.validate("control participant controller");
+  }
+  return p;
+}
+
+class ControlRunner {
+ public:
+  ControlRunner(const ControlParticipantOptions& o, ShutdownSignal& shutdown)
+      : o_(o),
+        shutdown_(shutdown),
+        airframe_(physics::load_airframe_by_name(o.airframe)),
+        controller_(airframe_, controller_params(o)),
+        dds_({o.domain_id, "perch_control_" + o.ns}),
+        states_(dds_, set_topic(o.ns, kDroneStateTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
+        goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
+        // Real time: no data sharing (idl/qos_profiles.xml, realtime_*): this process may be killed.
+        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), o.lockstep ? "lockstep_writer" : "realtime_writer"),
+        reject_log_("control " + o.ns) {
+    waiter_.attach(states_.data_condition());
+    waiter_.attach(goals_.data_condition());
+    waiter_.attach(setpoints_.data_condition());
+    waiter_.attach(shutdown_.condition());
+  }
+
+  int run() {
+    spdlog::info("control {}: up ({} setpoints, {})", o_.ns, o_.source == SetpointSource::kGoal ? "goal" : "policy",
+                 o_.lockstep ? "lockstep" : "real time");
+    while (!shutdown_.requested()) {
+      (void)waiter_.wait(std::chrono::seconds(1));
+      drain();
+      while (!pending_.empty() && !shutdown_.requested()) {
+        if (!o_.lockstep && pending_.size() > 1) {  // real time: only the newest state matters
+          pending_.erase(pending_.begin(), pending_.end() - 1);
+        }
+        const int rc = answer(pending_.front());
+        pending_.pop_front();
+        if (rc != 0) return rc;
+      }
+    }
+    return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
+  }
+
+ private:
+  // Takes everything waiting: states are queued, goals and setpoints stored by episode/step.
+  void drain() {
+    DroneStateMsg s;
+    while (states_.take(s) == TakeResult::kSample) {
+      if (const std::string why = check(s, airframe_.rotors.size()); !why.empty()) {
+        reject_log_.reject("drone_state step " + std::to_string(s.step()) + ": " + why);
+        continue;
+      }
+      pending_.push_back(s);
+    }
+    msg::LandingGoal_ g;
+    while (goals_.take(g) == TakeResult::kSample) {
+      if (const std::string why = check_goal(g); !why.empty()) {
+        reject_log_.reject("landing_goal of episode " + std::to_string(g.episode_id()) + ": " + why);
+        continue;
+      }
+      goal_ = g;
+    }
+    PositionSetpointMsg sp;
+    while (setpoints_.take(sp) == TakeResult::kSample) {
+      if (const std::string why = check(sp); !why.empty()) {
+        reject_log_.reject("position_setpoint step " + std::to_string(sp.step()) + ": " + why);
+        continue;
+      }
+      if (sp.episode_id() < episode_id_ || (sp.episode_id() == episode_id_ && sp.step() < next_tick_)) {
+        reject_log_.reject("position_setpoint for episode " + std::to_string(sp.episode_id()) + " step " +
+                           std::to_string(sp.step()) + " is stale (at episode " + std::to_string(episode_id_) +
+                           ", next tick " + std::to_string(next_tick_) + ")");
+        continue;
+      }
+      setpoints_by_step_[{sp.episode_id(), sp.step()}] = sp;
+    }
+  }
+
+  static std::string check_goal(const msg::LandingGoal_& g) {
+    for (double v : g.p_W()) {
+      if (!std::isfinite(v)) return "non-finite goal position";
+    }
+    for (double v : g.v_W()) {
+      if (!std::isfinite(v)) return "non-finite goal velocity";
+    }
+    return "";
+  }
+
+  // Blocks (WaitSet) until `ready` holds, draining as samples arrive. False on timeout/shutdown.
+  template <class Ready>
+  bool wait_until(Ready ready, const char* what, std::uint64_t step) {
+    const WaitOutcome w = waiter_.wait_until(ready, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
+    if (w == WaitOutcome::kTimeout) {
+      spdlog::error("control {}: no {} for episode {} step {} within {} s (matched writers: landing_goal {}, "
+                    "position_setpoint {}; drone_state {})",
+                    o_.ns, what, episode_id_, step, o_.wait_timeout_s, goals_.matched_writers(),
+                    setpoints_.matched_writers(), states_.matched_writers());
+    }
+    return w == WaitOutcome::kReady;
+  }
+
+  int answer(const DroneStateMsg& s) {
+    const std::uint64_t k = s.step();
+    if (s.episode_id() != episode_id_) {
+      if (s.episode_id() < episode_id_) {
+        reject_log_.reject("drone_state of old episode " + std::to_string(s.episode_id()));
+        return 0;
+      }
+      // A new episode: fresh controller state, its goal, no setpoint held yet.
+      episode_id_ = s.episode_id();
+      controller_.reset();
+      has_setpoint_ = false;
+      next_tick_ = 0;
+      setpoints_by_step_.erase(setpoints_by_step_.begin(), setpoints_by_step_.lower_bound({episode_id_, 0}));
+    }
+    if (o_.source == SetpointSource::kGoal) {
+      const bool ok = wait_until([&] { return goal_ && goal_->episode_id() == episode_id_; }, "landing goal", k);
+      if (!ok) return shutdown_.requested() ? 0 : 2;
+      setpoint_.p_des_W = Eigen::Vector3d(goal_->p_W()[0], goal_->p_W()[1], goal_->p_W()[2]) + o_.goal_offset_W;
+      setpoint_.v_des_W = Eigen::Vector3d(goal_->v_W()[0], goal_->v_W()[1], goal_->v_W()[2]);
+      setpoint_step_ = 0;
+      has_setpoint_ = true;
+    } else if (k % static_cast<std::uint64_t>(o_.policy_period_steps) == 0 || !o_.lockstep) {
+      // Policy tick: the setpoint of this very step (lockstep); in real time, at every step, the
+      // newest one that has arrived (a setpoint late for its tick is used as soon as it is here).
+      const auto key = std::make_pair(episode_id_, k);
+      if (o_.lockstep) {
+        const bool ok = wait_until([&] { return setpoints_by_step_.count(key) != 0; }, "position setpoint", k);
+        if (!ok) return shutdown_.requested() ? 0 : 2;
+      }
+      auto it = o_.lockstep ? setpoints_by_step_.find(key) : latest_setpoint(k);
+      if (it != setpoints_by_step_.end()) {
+        setpoint_msg_ = it->second;
+        setpoint_ = setpoint(it->second);
+        setpoint_step_ = it->second.step();
+        has_setpoint_ = true;
+        next_tick_ = it->second.step() + 1;  // lockstep: k + 1
+        setpoints_by_step_.erase(setpoints_by_step_.begin(), std::next(it));
+      }
+    }
+    RotorCommandMsg& c = command_msg_;
+    c.episode_id(episode_id_);
+    c.step(k);
+    if (has_setpoint_) {
+      const control::ControlOutput out = controller_.update(body_state(s), setpoint_, o_.dt_s);
+      c.rotor_speed_radps().assign(out.rotor_speed_radps.data(),
+                                   out.rotor_speed_radps.data() + out.rotor_speed_radps.size());
+      c.controller_ok(out.status == control::ControllerStatus::kOk ||
+                      out.status == control::ControllerStatus::kSaturated);
+    } else {
+      // Real time with a policy that has not spoken yet: hover thrust, no feedback.
+      const auto& hover = controller_.hover_rotor_speed_radps();
+      c.rotor_speed_radps().assign(hover.data(), hover.data() + hover.size());
+      c.controller_ok(false);
+    }
+    c.setpoint_step(setpoint_step_);
+    c.p_des_W({setpoint_.p_des_W.x(), setpoint_.p_des_W.y(), setpoint_.p_des_W.z()});
+    c.v_des_W({setpoint_.v_des_W.x(), setpoint_.v_des_W.y(), setpoint_.v_des_W.z()});
+    const bool policy = o_.source == SetpointSource::kPolicy && has_setpoint_;
+    c.has_action(policy);
+    c.action(policy ? setpoint_msg_.action() : std::array<double, 2>{0.0, 0.0});
+    if (!commands_.write(c)) spdlog::warn("control {}: rotor_command of step {} not published", o_.ns, k);
+    return 0;
+  }
+
+  std::map<std::pair<std::uint64_t, std::uint64_t>, PositionSetpointMsg>::iterator latest_setpoint(std::uint64_t k) {
+    auto it = setpoints_by_step_.upper_bound({episode_id_, k});
+    if (it == setpoints_by_step_.begin()) return setpoints_by_step_.end();
+    --it;
+    return it->first.first == episode_id_ ? it : setpoints_by_step_.end();
+  }
+
+  ControlParticipantOptions o_;
+  ShutdownSignal& shutdown_;
+  physics::Airframe airframe_;
+  control::GeometricController controller_;
+  DdsParticipant dds_;
+  DdsReader<msg::DroneState_PubSubType> states_;
+  DdsReader<msg::LandingGoal_PubSubType> goals_;
+  DdsReader<msg::PositionSetpoint_PubSubType> setpoints_;
+  DdsWriter<msg::RotorCommand_PubSubType> commands_;
+  DdsWaiter waiter_;
+  RejectLog reject_log_;
+
+  std::deque<DroneStateMsg> pending_;
+  std::optional<msg::LandingGoal_> goal_;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, PositionSetpointMsg> setpoints_by_step_;
+  std::uint64_t episode_id_ = 0;
+  std::uint64_t next_tick_ = 0;
+  bool has_setpoint_ = false;
+  control::PositionSetpoint setpoint_;
+  PositionSetpointMsg setpoint_msg_;
+  std::uint64_t setpoint_step_ = 0;
+  RotorCommandMsg command_msg_;
+};
+
+}  // namespace
+
+int run_control_participant(const ControlParticipantOptions& options, ShutdownSignal& shutdown) {
+  options.validate();
+  ControlRunner runner(options, shutdown);
+  return runner.run();
+}
+
+}  // namespace perch::twin

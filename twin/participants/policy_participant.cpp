@@ -1,0 +1,315 @@
+#include "twin/participants/policy_participant.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "control/policy_action.h"
+#include "perch_msgs/DroneStatePubSubTypes.h"
+#include "perch_msgs/LandingGoalPubSubTypes.h"
+#include "perch_msgs/PolicyWeightsPubSubTypes.h"
+#include "perch_msgs/PositionSetpointPubSubTypes.h"
+#include "physics/airframe.h"
+#include "policy/weight_file.h"
+#include "training/landing_benchmark.h"
+#include "training/landing_goal.h"
+#include "training/landing_task.h"
+#include "training/rollout.h"
+#include "twin/dds/dds_convert.h"
+#include "twin/dds/dds_endpoint.h"
+#include "twin/dds/dds_names.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/dds/policy_weights_message.h"
+
+namespace perch::twin {
+
+namespace msg = perch_msgs::msg::dds_;
+using Clock = std::chrono::steady_clock;
+
+void PolicyParticipantOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("policy: " + what); };
+  validate_namespace(ns);
+  validate_domain_id(domain_id);
+  if (weights.empty()) bad("--weights is required");
+  if (!std::filesystem::is_regular_file(weights)) bad("weights file '" + weights + "' does not exist");
+  if (!task_config.empty() && !std::filesystem::is_regular_file(task_config))
+    bad("task config '" + task_config + "' does not exist");
+  if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
+}
+
+void WeightsPublishOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("policy --publish-weights: " + what); };
+  validate_domain_id(domain_id);
+  if (!std::filesystem::is_regular_file(weights)) bad("weights file '" + weights + "' does not exist");
+  if (version < 1) bad("version must be >= 1, got " + std::to_string(version));
+  if (expected_readers < 0) bad("expected readers must be >= 0, got " + std::to_string(expected_readers));
+  if (!(timeout_s > 0)) bad("timeout must be > 0 s, got " + std::to_string(timeout_s));
+}
+
+namespace {
+
+// The landing goal message as the actor's goal input g = [p, ṗ, z-axis, ω] (GoalLayout).
+Eigen::VectorXd goal_vector(const msg::LandingGoal_& g) {
+  Eigen::VectorXd v(training::GoalLayout::kDim);
+  for (int i = 0; i < 3; ++i) {
+    v[training::GoalLayout::kPosition + i] = g.p_W()[static_cast<std::size_t>(i)];
+    v[training::GoalLayout::kVelocity + i] = g.v_W()[static_cast<std::size_t>(i)];
+    v[training::GoalLayout::kZAxis + i] = g.z_axis_W()[static_cast<std::size_t>(i)];
+    v[training::GoalLayout::kAngularVelocity + i] = g.w_B()[static_cast<std::size_t>(i)];
+  }
+  return v;
+}
+
+std::string check_goal(const msg::LandingGoal_& g) {
+  const Eigen::VectorXd v = goal_vector(g);
+  for (int i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) return "non-finite goal component " + std::to_string(i) + " (" + std::to_string(v[i]) + ")";
+  }
+  return "";
+}
+
+class PolicyRunner {
+ public:
+  PolicyRunner(const PolicyParticipantOptions& o, ShutdownSignal& shutdown)
+      : o_(o),
+        shutdown_(shutdown),
+        task_config_(training::task_config_for_weights(o.weights, o.task_config)),
+        task_(task_config_, training::LandingTask::Mode::kBenchmark),
+        rotor_count_(task_.twin().nominal_airframe().rotors.size()),
+        dds_({o.domain_id, "perch_policy_" + o.ns}),
+        states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_reader"),
+        goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
+        weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_reader"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_writer"),
+        reject_log_("policy " + o.ns) {
+    actor_.params = policy::read_weights(o.weights, actor_.spec);
+    // The actor must take the task's goal and observation and give its action (training/td3.h).
+    const training::GoalTaskSpec& t = task_.spec();
+    if (actor_.spec.goal_dim != t.goal_dim || actor_.spec.step_input_dim - actor_.spec.goal_dim != t.obs_dim ||
+        actor_.spec.output_dim != t.action_dim || actor_.spec.late_input_dim != 0) {
+      throw std::runtime_error("policy: " + o.weights + " is not an actor of this landing task: goal " +
+                               std::to_string(actor_.spec.goal_dim) + " + observation " +
+                               std::to_string(actor_.spec.step_input_dim - actor_.spec.goal_dim) + " inputs → " +
+                               std::to_string(actor_.spec.output_dim) + " actions (late input " +
+                               std::to_string(actor_.spec.late_input_dim) + "), the task needs " +
+                               std::to_string(t.goal_dim) + " + " + std::to_string(t.obs_dim) + " → " +
+                               std::to_string(t.action_dim) + " (late input 0)");
+    }
+    runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
+    version_ = o.weights_version;
+    period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
+    action_params_.scale_m = task_config_.action_scale_m;
+    control::validate(action_params_);
+    features_.resize(training::LandingFeatures::kDim);
+    obs_.resize(task_.spec().obs_dim);
+    waiter_.attach(states_.data_condition());
+    waiter_.attach(goals_.data_condition());
+    waiter_.attach(weights_.data_condition());
+    waiter_.attach(shutdown_.condition());
+  }
+
+  int run() {
+    spdlog::info("policy {}: up ({}, weights {} version {}: {} actor, {} inputs, {} actions; task {} at {} Hz, "
+                 "a tick every {} physics steps, action scale {} m)",
+                 o_.ns, o_.lockstep ? "lockstep" : "real time", o_.weights, version_,
+                 architecture_name(actor_.spec), actor_.spec.step_input_dim, actor_.spec.output_dim,
+                 task_config_.airframe, task_config_.policy_rate_hz, period_steps_, task_config_.action_scale_m);
+    while (!shutdown_.requested()) {
+      (void)waiter_.wait(std::chrono::seconds(1));
+      drain();
+      if (!o_.lockstep && pending_.size() > 1) pending_.erase(pending_.begin(), pending_.end() - 1);
+      while (!pending_.empty() && !shutdown_.requested()) {
+        const int rc = answer(pending_.front());
+        pending_.pop_front();
+        if (rc != 0) return rc;
+      }
+    }
+    spdlog::info("policy {}: {} setpoints published, weights version {} ({} accepted, {} rejected), {} samples rejected",
+                 o_.ns, published_, version_, weights_accepted_, weights_rejected_, reject_log_.count());
+    return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
+  }
+
+ private:
+  // Weights first: weights acknowledged before a state was published are used for that state.
+  void drain() {
+    drain_weights();
+    msg::LandingGoal_ g;
+    while (goals_.take(g) == TakeResult::kSample) {
+      if (const std::string why = check_goal(g); !why.empty()) {
+        reject_log_.reject("landing_goal of episode " + std::to_string(g.episode_id()) + ": " + why);
+        continue;
+      }
+      goals_by_episode_[g.episode_id()] = g;
+    }
+    DroneStateMsg s;
+    while (states_.take(s) == TakeResult::kSample) {
+      if (const std::string why = check(s, rotor_count_); !why.empty()) {
+        reject_log_.reject("drone_state step " + std::to_string(s.step()) + ": " + why);
+        continue;
+      }
+      if (s.step() % period_steps_ != 0 && o_.lockstep) continue;  // not a tick: control holds the setpoint
+      pending_.push_back(s);
+    }
+  }
+
+  void drain_weights() {
+    PolicyWeightsMsg w;
+    while (weights_.take(w) == TakeResult::kSample) {
+      training::ActorSnapshot candidate;
+      DecodedWeights decoded;
+      const std::string why = accept_weights(w, actor_.spec, version_, decoded);
+      if (!why.empty()) {
+        ++weights_rejected_;
+        reject_log_.reject("policy_weights version " + std::to_string(w.version()) + " rejected: " + why);
+        continue;
+      }
+      actor_.params = std::move(decoded.params);
+      runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
+      version_ = decoded.version;
+      ++weights_accepted_;
+      spdlog::info("policy {}: weights version {} accepted ({} parameters)", o_.ns, version_, actor_.params.size());
+    }
+  }
+
+  // Blocks (WaitSet) until the goal of `episode` is here; real time does not wait. False on
+  // timeout or shutdown.
+  bool wait_goal(std::uint64_t episode) {
+    const auto have_goal = [&] { return goals_by_episode_.count(episode) != 0; };
+    if (!o_.lockstep) return have_goal();
+    const WaitOutcome w = waiter_.wait_until(have_goal, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
+    if (w == WaitOutcome::kTimeout) {
+      spdlog::error("policy {}: no landing_goal for episode {} within {} s", o_.ns, episode, o_.wait_timeout_s);
+    }
+    return w == WaitOutcome::kReady;
+  }
+
+  int answer(const DroneStateMsg& s) {
+    const std::uint64_t k = s.step();
+    if (s.episode_id() != episode_id_) {
+      if (s.episode_id() < episode_id_) {
+        reject_log_.reject("drone_state of old episode " + std::to_string(s.episode_id()));
+        return 0;
+      }
+      // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window.
+      episode_id_ = s.episode_id();
+      runner_->reset();
+      a_prev_.setZero();
+      last_tick_.reset();
+      goals_by_episode_.erase(goals_by_episode_.begin(), goals_by_episode_.lower_bound(episode_id_));
+    }
+    if (!o_.lockstep && last_tick_ && k < *last_tick_ + period_steps_) return 0;  // real time: not yet
+    if (!wait_goal(episode_id_)) {
+      if (!o_.lockstep) return 0;  // real time: no goal yet, skip this state
+      return shutdown_.requested() ? 0 : 2;
+    }
+    const Eigen::VectorXd g = goal_vector(goals_by_episode_.at(episode_id_));
+    const physics::RigidBodyState state = body_state(s);
+    // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t] → the task's observation (LandingTask::features,
+    // spec().observe), then the deterministic actor as the benchmark runs it.
+    // The episode's clock as LandingTask counts it: policy ticks since the start / policy rate.
+    features_ = training::landing_features(state, a_prev_, static_cast<double>(k / period_steps_) / task_config_.policy_rate_hz);
+    task_.spec().observe(features_, g, obs_);
+    const Eigen::VectorXd raw = runner_->act(g, obs_, rng_);
+    // LandingTask::step: clip, remember as a_{t−1}, position form at the state of the tick.
+    const Eigen::Vector2d a = control::clip_action(Eigen::Vector2d(raw[0], raw[1]));
+    a_prev_ = a;
+    const control::PositionSetpoint sp = control::action_to_setpoint(a, state, action_params_);
+    PositionSetpointMsg& m = setpoint_msg_;
+    to_msg(sp, m);
+    m.episode_id(episode_id_);
+    m.step(k);
+    m.action({a[0], a[1]});
+    m.weights_version(version_);
+    if (!setpoints_.write(m)) spdlog::warn("policy {}: position_setpoint of step {} not published", o_.ns, k);
+    ++published_;
+    last_tick_ = k;
+    return 0;
+  }
+
+  PolicyParticipantOptions o_;
+  ShutdownSignal& shutdown_;
+  training::TaskConfig task_config_;
+  training::LandingTask task_;  // its spec() is the observation function; its twin is never stepped
+  std::size_t rotor_count_ = 0;
+  DdsParticipant dds_;
+  DdsReader<msg::DroneState_PubSubType> states_;
+  DdsReader<msg::LandingGoal_PubSubType> goals_;
+  DdsReader<msg::PolicyWeights_PubSubType> weights_;
+  DdsWriter<msg::PositionSetpoint_PubSubType> setpoints_;
+  DdsWaiter waiter_;
+  RejectLog reject_log_;
+
+  training::ActorSnapshot actor_;
+  std::unique_ptr<training::ActorRunner> runner_;
+  std::mt19937_64 rng_{0};  // the deterministic actor draws nothing from it
+  std::uint64_t version_ = 0;
+  std::uint64_t period_steps_ = 1;
+  control::PolicyActionParams action_params_;
+
+  std::deque<DroneStateMsg> pending_;
+  std::map<std::uint64_t, msg::LandingGoal_> goals_by_episode_;
+  std::uint64_t episode_id_ = 0;
+  std::optional<std::uint64_t> last_tick_;
+  Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
+  Eigen::VectorXd features_;
+  Eigen::VectorXd obs_;
+  PositionSetpointMsg setpoint_msg_;
+  std::uint64_t published_ = 0;
+  std::uint64_t weights_accepted_ = 0;
+  std::uint64_t weights_rejected_ = 0;
+};
+
+}  // namespace
+
+int run_policy_participant(const PolicyParticipantOptions& options, ShutdownSignal& shutdown) {
+  options.validate();
+  PolicyRunner runner(options, shutdown);
+  return runner.run();
+}
+
+int publish_weights_file(const WeightsPublishOptions& o, ShutdownSignal& shutdown) {
+  o.validate();
+  const PolicyWeightsMsg m = weights_file_message(o.weights, o.version);
+  DdsParticipant dds({o.domain_id, "perch_policy_weights_publisher"});
+  DdsWriter<msg::PolicyWeights_PubSubType> writer(dds, shared_topic(kPolicyWeightsTopic), "latched_writer");
+  DdsWaiter waiter;
+  waiter.attach(writer.events_condition());
+  waiter.attach(shutdown.condition());
+  const auto deadline = deadline_in(o.timeout_s);
+  // The events condition only wakes: reset after each wake-up, then count the matched readers.
+  switch (waiter.wait_until([&] { return writer.matched_readers() >= o.expected_readers; },
+                            [&] { writer.events_condition().set_trigger_value(false); }, deadline, shutdown)) {
+    case WaitOutcome::kReady:
+      break;
+    case WaitOutcome::kShutdown:
+      return 128 + shutdown.signal_number();
+    case WaitOutcome::kTimeout:
+      spdlog::error("policy weights: {} of {} readers matched within {} s", writer.matched_readers(),
+                    o.expected_readers, o.timeout_s);
+      return 3;
+  }
+  if (!writer.write(m)) {
+    spdlog::error("policy weights: DDS refused the sample of version {}", o.version);
+    return 3;
+  }
+  const double left_s = std::max(0.001, std::chrono::duration<double>(deadline - Clock::now()).count());
+  const eprosima::fastrtps::Duration_t ack(left_s);
+  if (o.expected_readers > 0 &&
+      writer.raw().wait_for_acknowledgments(ack) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    spdlog::error("policy weights: version {} not acknowledged by every reader within {} s", o.version, o.timeout_s);
+    return 3;
+  }
+  spdlog::info("policy weights: published {} as version {} ({} bytes, {} readers)", o.weights, o.version,
+               m.blob().size(), writer.matched_readers());
+  return 0;
+}
+
+}  // namespace perch::twin

@@ -1,0 +1,201 @@
+#include "twin/trainer/dds_episode_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "control/policy_action.h"
+#include "physics/dynamics_params.h"
+#include "physics/rigid_body_state.h"
+#include "physics/scene.h"
+#include "training/landing_goal.h"
+#include "training/landing_task.h"
+
+namespace perch::twin {
+
+namespace msg = perch_msgs::msg::dds_;
+using training::LandingFeatures;
+
+DdsEpisodeSource::DdsEpisodeSource(const training::TaskConfig& task)
+    : task_(task),
+      period_(training::physics_steps_per_action(task)),
+      max_ticks_(std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)))) {}
+
+namespace {
+
+template <std::size_t N>
+bool finite(const std::array<double, N>& a) {
+  return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
+}
+
+physics::RigidBodyState state_of(const EpisodeStepMsg& s) {
+  physics::RigidBodyState b;
+  b.p_WB_W = {s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]};
+  b.q_WB = Eigen::Quaterniond(s.q_WB()[0], s.q_WB()[1], s.q_WB()[2], s.q_WB()[3]);
+  b.v_WB_W = {s.v_WB_W()[0], s.v_WB_W()[1], s.v_WB_W()[2]};
+  b.w_WB_B = {s.w_WB_B()[0], s.w_WB_B()[1], s.w_WB_B()[2]};
+  return b;
+}
+
+Eigen::VectorXd features_of(const physics::RigidBodyState& s, const Eigen::Vector2d& a_prev, double time_s) {
+  return training::landing_features(s, a_prev, time_s);  // as LandingTask::features()
+}
+
+std::string step_problem(const EpisodeStepMsg& s) {
+  if (!std::isfinite(s.time_s()) || !finite(s.p_WB_W()) || !finite(s.q_WB()) || !finite(s.v_WB_W()) ||
+      !finite(s.w_WB_B()) || !finite(s.p_des_W()) || !finite(s.v_des_W()) || !finite(s.action())) {
+    return "non-finite value";
+  }
+  const double qn = std::sqrt(s.q_WB()[0] * s.q_WB()[0] + s.q_WB()[1] * s.q_WB()[1] + s.q_WB()[2] * s.q_WB()[2] +
+                              s.q_WB()[3] * s.q_WB()[3]);
+  if (std::abs(qn - 1.0) > 1e-6) return "quaternion of norm " + std::to_string(qn);
+  if (s.has_action()) {
+    for (double a : s.action()) {
+      if (!(a >= -1.0 && a <= 1.0)) return "action " + std::to_string(a) + " outside [-1, 1]";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out) const {
+  const std::string who = in.twin_ns + " episode " + std::to_string(in.episode_id) + ": ";
+  const msg::EpisodeEvent_& st = in.started;
+  if (st.kind() != msg::EPISODE_STARTED) return who + "start event of kind " + std::to_string(st.kind());
+  if (in.finished.step_count() != in.steps.size()) {
+    return who + std::to_string(in.steps.size()) + " steps, FINISHED announced " +
+           std::to_string(in.finished.step_count());
+  }
+  // μ: the order of physics::DynamicsParams::to_vector (the privileged vector of the trainer).
+  const std::vector<std::string> names = physics::DynamicsParams::names();
+  if (st.mu().size() != names.size() || st.mu_names().size() != names.size()) {
+    return who + "μ has " + std::to_string(st.mu().size()) + " values, the task expects " +
+           std::to_string(names.size());
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (st.mu_names()[i].to_string() != names[i]) {
+      return who + "μ[" + std::to_string(i) + "] is '" + st.mu_names()[i].to_string() + "', expected '" +
+             names[i] + "'";
+    }
+    if (!std::isfinite(st.mu()[i])) return who + "non-finite μ " + names[i];
+  }
+  if (!finite(st.goal_p_W()) || !finite(st.goal_v_W()) || !finite(st.goal_z_axis_W()) || !finite(st.goal_w_B())) {
+    return who + "no goal in the start event (non-finite goal fields)";
+  }
+  if (!(std::abs(st.plate_angle_rad()) < M_PI / 2)) {
+    return who + "plate angle " + std::to_string(st.plate_angle_rad()) + " rad outside (-pi/2, pi/2)";
+  }
+  const std::size_t n = in.steps.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (in.steps[k].step() != k) {
+      return who + "step " + std::to_string(k) + " is numbered " + std::to_string(in.steps[k].step()) +
+             " (a gap or reordering)";
+    }
+    if (in.steps[k].episode_id() != in.episode_id) {
+      return who + "step " + std::to_string(k) + " belongs to episode " + std::to_string(in.steps[k].episode_id());
+    }
+    if (const std::string why = step_problem(in.steps[k]); !why.empty()) {
+      return who + "step " + std::to_string(k) + ": " + why;
+    }
+  }
+  const std::size_t N = static_cast<std::size_t>(period_);
+  if (n < N + 1) {
+    return who + "too short: " + std::to_string(n) + " steps, one policy tick needs " + std::to_string(N + 1);
+  }
+
+  training::Goal goal;
+  goal << st.goal_p_W()[0], st.goal_p_W()[1], st.goal_p_W()[2], st.goal_v_W()[0], st.goal_v_W()[1],
+      st.goal_v_W()[2], st.goal_z_axis_W()[0], st.goal_z_axis_W()[1], st.goal_z_axis_W()[2], st.goal_w_B()[0],
+      st.goal_w_B()[1], st.goal_w_B()[2];
+  // The forbidden sphere of LandingTask::in_forbidden_sphere (thesis §6.1.3, Fig. 6.3).
+  physics::SceneParams scene;
+  scene.plate_angle_rad = st.plate_angle_rad();
+  const physics::PlateFrame plate = physics::plate_frame(scene);
+  const Eigen::Vector3d sphere_centre = plate.p_WP_W - task_.forbidden_radius_m * plate.normal_W();
+  control::PolicyActionParams action_params;
+  action_params.scale_m = task_.action_scale_m;
+
+  const physics::RigidBodyState s0 = state_of(in.steps[0]);
+  // Why the in-process learning rollout would stop after the physics step into state j.
+  const auto terminal_at = [&](std::size_t j) {
+    const physics::RigidBodyState s = state_of(in.steps[j]);
+    return in.steps[j].in_contact() || (s.p_WB_W - sphere_centre).norm() < task_.forbidden_radius_m ||
+           (s.p_WB_W - s0.p_WB_W).norm() > task_.out_of_bounds_m;
+  };
+
+  std::vector<Eigen::VectorXd> features, achieved, actions;
+  Eigen::Vector2d a_prev = Eigen::Vector2d::Zero();
+  features.push_back(features_of(s0, a_prev, 0.0));
+  achieved.push_back(training::achieved_goal(s0));
+  training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
+  bool goal_reached = false;
+  bool last_counts = true;
+  std::size_t last_state = 0;
+  for (int t = 0; t < max_ticks_; ++t) {
+    const std::size_t k = static_cast<std::size_t>(t) * N;
+    if (k + N >= n) break;  // the next tick's state was not streamed: end at this tick
+    const EpisodeStepMsg& at = in.steps[k];
+    const physics::RigidBodyState s = state_of(at);
+    Eigen::Vector2d a;
+    if (at.has_action()) {
+      a = Eigen::Vector2d(at.action()[0], at.action()[1]);
+    } else {
+      control::PositionSetpoint sp;
+      sp.p_des_W = {at.p_des_W()[0], at.p_des_W()[1], at.p_des_W()[2]};
+      sp.v_des_W = {at.v_des_W()[0], at.v_des_W()[1], at.v_des_W()[2]};
+      a = control::clip_action(control::setpoint_to_action(sp, s, action_params));
+    }
+    // The physics steps of this tick; a terminal one cuts the transition short (LandingTask::step).
+    std::size_t next = k + N;
+    for (std::size_t j = k + 1; j <= k + N; ++j) {
+      if (terminal_at(j)) {
+        next = j;
+        end = training::EpisodeEnd::kTerminal;
+        break;
+      }
+    }
+    const physics::RigidBodyState sn = state_of(in.steps[next]);
+    actions.push_back(a);
+    // The episode clock counts policy steps taken (LandingTask::step counts the tick first, also
+    // when a terminal physics step cuts it short).
+    features.push_back(features_of(sn, a, static_cast<double>(t + 1) / task_.policy_rate_hz));
+    achieved.push_back(training::achieved_goal(sn));
+    a_prev = a;
+    last_state = next;
+    // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
+    // the first contact, so only the tick's last state can be one). Not mirrored here (partial):
+    // TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's goal is judged
+    // with the config's tolerances, unverified, as if both were off.
+    const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
+    if (!counts) last_counts = false;
+    if (counts && training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {
+      goal_reached = true;
+      end = training::EpisodeEnd::kTruncated;  // run_episode breaks before marking it terminal
+      break;
+    }
+    if (end == training::EpisodeEnd::kTerminal) break;
+  }
+  const int L = static_cast<int>(actions.size());
+  if (L == 0) return who + "no full policy tick before the episode ended";
+
+  training::Episode& ep = out.episode;
+  ep.features.resize(LandingFeatures::kDim, L + 1);
+  ep.achieved_goal.resize(training::GoalLayout::kDim, L + 1);
+  ep.action.resize(2, L);
+  for (int t = 0; t <= L; ++t) {
+    ep.features.col(t) = features[static_cast<std::size_t>(t)];
+    ep.achieved_goal.col(t) = achieved[static_cast<std::size_t>(t)];
+    if (t < L) ep.action.col(t) = actions[static_cast<std::size_t>(t)];
+  }
+  ep.goal = goal;
+  ep.privileged = Eigen::Map<const Eigen::VectorXd>(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
+  ep.context = Eigen::VectorXd::Constant(1, st.plate_angle_rad());
+  ep.end = end;
+  ep.last_state_counts = last_counts;
+  out.goal_reached = goal_reached;
+  out.steps_used = last_state + 1;
+  return "";
+}
+
+}  // namespace perch::twin

@@ -1,0 +1,206 @@
+#include "twin/trainer/dds_train.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <stdexcept>
+
+#include <spdlog/spdlog.h>
+
+#include "perch_msgs/PolicyWeightsPubSubTypes.h"
+#include "policy/weight_file.h"
+#include "training/landing_task.h"
+#include "training/trainer.h"
+#include "twin/dds/dds_endpoint.h"
+#include "twin/trainer/dds_episode_source.h"
+#include "twin/dds/dds_names.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/dds/policy_weights_message.h"
+
+namespace perch::twin {
+
+namespace msg = perch_msgs::msg::dds_;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+void DdsTrainOptions::validate() const {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("train-dds: " + what); };
+  validate_domain_id(domain_id);
+  for (const auto& ns : ns_allow) validate_namespace(ns);
+  if (publish_every_updates < 1) bad("publish every must be >= 1 update, got " + std::to_string(publish_every_updates));
+  if (max_episodes < 0) bad("episodes must be >= 0, got " + std::to_string(max_episodes));
+  if (!(idle_timeout_s >= 0)) bad("idle timeout must be >= 0 s, got " + std::to_string(idle_timeout_s));
+  if (config.schedule.updates < 0) bad("updates must be >= 0, got " + std::to_string(config.schedule.updates));
+}
+
+namespace {
+
+// Updates per chunk between polls: a few ms of work, so the stream readers are drained often.
+constexpr std::int64_t kUpdateChunk = 25;
+
+class DdsTrainerRunner {
+ public:
+  DdsTrainerRunner(const DdsTrainOptions& o, ShutdownSignal& shutdown)
+      : o_(o),
+        shutdown_(shutdown),
+        trainer_(o.config,
+                 [task = o.config.task] {
+                   return std::make_unique<training::LandingTask>(task, training::LandingTask::Mode::kLearning);
+                 }),
+        source_(o.config.task),
+        dds_({o.domain_id, "perch_trainer"}),
+        collector_(dds_, o.ns_allow),
+        weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
+    collector_.attach_stop(shutdown_.condition());
+    if (!o_.out.empty()) {
+      std::filesystem::create_directories(o_.out);
+      std::ofstream(o_.out / "config.toml") << training::to_toml(o_.config);
+    }
+  }
+
+  int run(DdsTrainReport& r) {
+    const training::ScheduleConfig& sch = o_.config.schedule;
+    const std::int64_t demo = trainer_.collect_demonstrations();
+    spdlog::info("train-dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
+                 "policy tick every {} physics steps",
+                 o_.domain_id, o_.ns_allow.empty() ? std::string("every twin set") : "sets " + join(o_.ns_allow),
+                 sch.updates, o_.publish_every_updates, shared_topic(kPolicyWeightsTopic), demo,
+                 source_.period_steps());
+    std::int64_t next_publish = o_.publish_every_updates;
+    auto last_episode = Clock::now();
+    bool episodes_done = false;
+    for (;;) {
+      const std::int64_t allowed = allowed_updates();
+      const bool can_update = r.updates < allowed;
+      // Wait for data only when there is nothing to learn from yet.
+      for (CollectedEpisode& e : collector_.poll(can_update ? std::chrono::nanoseconds(0) : 100ms)) {
+        ingest(e, r);
+        last_episode = Clock::now();
+      }
+      if (o_.max_episodes > 0 && r.episodes_accepted >= static_cast<std::uint64_t>(o_.max_episodes)) {
+        episodes_done = true;
+      }
+      const std::int64_t n =
+          std::min({kUpdateChunk, allowed_updates() - r.updates, sch.updates - r.updates, next_publish - r.updates});
+      if (n > 0) r.updates += trainer_.update_external(n);
+      if (r.updates >= next_publish) {
+        publish(r);
+        next_publish = (r.updates / o_.publish_every_updates + 1) * o_.publish_every_updates;
+      }
+      if (shutdown_.requested()) break;
+      if (r.updates >= sch.updates) break;
+      if (episodes_done && r.updates >= std::min(allowed_updates(), sch.updates)) break;
+      if (o_.idle_timeout_s > 0 && r.updates >= allowed_updates() &&
+          Clock::now() - last_episode > std::chrono::duration<double>(o_.idle_timeout_s)) {
+        spdlog::info("train-dds: no episode for {} s: stopping", o_.idle_timeout_s);
+        break;
+      }
+    }
+    if (r.weights_published == 0 || r.last_version_updates != r.updates) publish(r);
+    r.collector = collector_.stats();
+    // Latched: policies matched now receive the last weights before the trainer goes away.
+    const eprosima::fastrtps::Duration_t ack(2, 0);
+    if (weights_.matched_readers() > 0 &&
+        weights_.raw().wait_for_acknowledgments(ack) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      spdlog::warn("train-dds: last weights not acknowledged by every policy within 2 s");
+    }
+    return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
+  }
+
+ private:
+  static std::string join(const std::set<std::string>& s) {
+    std::string out;
+    for (const auto& x : s) out += (out.empty() ? "" : ",") + x;
+    return out;
+  }
+
+  // The in-process schedule (Trainer::run): updates follow the collected policy steps.
+  std::int64_t allowed_updates() const {
+    const training::ScheduleConfig& sch = o_.config.schedule;
+    const std::int64_t steps = trainer_.status().env_steps - sch.warmup_env_steps;
+    if (steps < 0 || trainer_.status().episodes == 0) return 0;
+    return static_cast<std::int64_t>(static_cast<double>(steps) / sch.env_steps_per_update);
+  }
+
+  void ingest(const CollectedEpisode& e, DdsTrainReport& r) {
+    r.steps_received += e.steps.size();
+    r.steps_by_ns[e.twin_ns] += e.steps.size();
+    SourcedEpisode s;
+    if (const std::string why = source_.convert(e, s); !why.empty()) {
+      ++r.episodes_rejected;
+      spdlog::warn("train-dds: rejected {}", why);
+      return;
+    }
+    ++r.episodes_accepted;
+    ++r.episodes_by_ns[e.twin_ns];
+    r.steps_used += s.steps_used;
+    r.transitions += s.episode.length();
+    spdlog::info("train-dds: {} episode {}: {} steps → {} transitions ({}, {}{})", e.twin_ns, e.episode_id,
+                 e.steps.size(), s.episode.length(), e.finished.outcome().to_string(),
+                 s.episode.end == training::EpisodeEnd::kTerminal ? "terminal" : "truncated",
+                 s.goal_reached ? ", goal reached" : "");
+    trainer_.add_external_episode(std::move(s.episode), s.goal_reached);
+  }
+
+  void publish(DdsTrainReport& r) {
+    const policy::Network<float>& actor = trainer_.td3().actor();
+    const std::uint64_t version = r.last_version + 1;
+    const PolicyWeightsMsg m = to_message(actor.spec(), actor.params(), version);
+    if (!weights_.write(m)) {
+      spdlog::warn("train-dds: weights version {} not published", version);
+      return;
+    }
+    r.last_version = version;
+    r.last_version_updates = r.updates;
+    ++r.weights_published;
+    if (!o_.out.empty()) {
+      // Write then rename, so a reader never sees half a file.
+      const std::filesystem::path tmp = o_.out / "actor.pnw.tmp";
+      {
+        std::ofstream f(tmp, std::ios::binary);
+        f.write(reinterpret_cast<const char*>(m.blob().data()), static_cast<std::streamsize>(m.blob().size()));
+        if (!f) throw std::runtime_error("train-dds: cannot write " + tmp.string());
+      }
+      std::filesystem::rename(tmp, o_.out / "actor.pnw");
+    }
+    if (!o_.quiet) {
+      spdlog::info("train-dds: weights version {} published at {} updates ({} episodes, {} transitions, "
+                   "critic loss {:.4f}, Q {:.3f})",
+                   version, r.updates, r.episodes_accepted, r.transitions, trainer_.status().last.critic_loss,
+                   trainer_.status().last.q_mean);
+    }
+  }
+
+  DdsTrainOptions o_;
+  ShutdownSignal& shutdown_;
+  training::Trainer trainer_;
+  DdsEpisodeSource source_;
+  DdsParticipant dds_;
+  EpisodeCollector collector_;
+  DdsWriter<msg::PolicyWeights_PubSubType> weights_;
+};
+
+}  // namespace
+
+int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, DdsTrainReport* report) {
+  options.validate();
+  DdsTrainReport r;
+  DdsTrainerRunner runner(options, shutdown);
+  const int rc = runner.run(r);
+  std::string by_ns;
+  for (const auto& [ns, n] : r.episodes_by_ns) {
+    by_ns += (by_ns.empty() ? "" : ", ") + ns + " " + std::to_string(n) + " episodes/" +
+             std::to_string(r.steps_by_ns[ns]) + " steps";
+  }
+  const CollectorStats& c = r.collector;
+  spdlog::info("train-dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
+               "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
+               "malformed {}, unknown namespace {}, incomplete episodes {}",
+               rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received,
+               r.steps_used, r.transitions, r.updates, r.weights_published, r.last_version, c.steps_accepted,
+               c.duplicate_steps, c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes);
+  if (report != nullptr) *report = r;
+  return rc;
+}
+
+}  // namespace perch::twin

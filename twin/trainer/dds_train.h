@@ -1,0 +1,65 @@
+#pragma once
+// The trainer fed over DDS (`perch train-dds`, design.md §6, Ape-X style): collects the episodes
+// that any number of twin sets stream (EpisodeCollector, episode_stream.h), turns them into replay
+// rows (DdsEpisodeSource, dds_episode_source.h), runs TD3 + HER updates on them
+// (training::Trainer::update_external, thesis Alg. 4–5) at the config's ratio of policy steps per
+// update, and publishes the actor on rt/perch/policy_weights (PolicyWeights_, latched) every K
+// updates and at the end, for the policy participants to pick up by version.
+//
+// Schedule: like the in-process run, updates may run while
+//   env_steps ≥ schedule.warmup_env_steps + schedule.env_steps_per_update · updates,
+// where env_steps counts the policy steps (transitions) of the accepted episodes. Updates run in
+// chunks between polls so the episode stream never waits on a long burst of updates.
+// The run ends at schedule.updates (or --updates), after --episodes accepted episodes (the
+// updates their data allows are still run), after --idle-timeout without a new episode, or on
+// SIGINT/SIGTERM; each ends with a final weights publication.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+
+#include "training/training_config.h"
+#include "twin/dds/episode_stream.h"
+
+namespace perch::twin {
+
+class ShutdownSignal;
+
+struct DdsTrainOptions {
+  int domain_id = 0;                      ///< DDS domain, 0..232
+  std::set<std::string> ns_allow;         ///< accept only these twin sets (empty: every set)
+  training::TrainingConfig config;        ///< task, TD3, HER, demos, schedule (schedule.threads unused)
+  std::int64_t publish_every_updates = 1000;  ///< K: weights published every K updates, ≥ 1
+  std::int64_t max_episodes = 0;          ///< stop after this many accepted episodes (0: no limit)
+  double idle_timeout_s = 0.0;            ///< stop when no episode arrived for this long, s (0: never)
+  std::filesystem::path out;              ///< if set: actor.pnw (each publication) and config.toml here
+  bool quiet = false;                     ///< no per-publication progress lines
+
+  /// Throws std::invalid_argument naming the bad field and value.
+  void validate() const;
+};
+
+/// What a run did (also printed as its last line).
+struct DdsTrainReport {
+  std::uint64_t episodes_accepted = 0;
+  std::uint64_t episodes_rejected = 0;    ///< by DdsEpisodeSource (reason logged)
+  std::uint64_t steps_received = 0;       ///< physics steps of every collected episode
+  std::uint64_t steps_used = 0;           ///< physics steps the accepted episodes' rows cover
+  std::int64_t transitions = 0;           ///< policy steps stored in R
+  std::int64_t updates = 0;
+  std::uint64_t weights_published = 0;
+  std::uint64_t last_version = 0;         ///< version of the last weights message (0: none)
+  std::int64_t last_version_updates = -1; ///< updates the last published weights had seen
+  std::map<std::string, std::uint64_t> episodes_by_ns;   ///< accepted, per twin set
+  std::map<std::string, std::uint64_t> steps_by_ns;      ///< physics steps received, per twin set
+  CollectorStats collector;               ///< the collector's own rejects and counts
+};
+
+/// Runs the DDS trainer until one of the end conditions above. Returns the process exit code:
+/// 0 done, 130 interrupted by a signal (weights still published). `report` (if given) is filled.
+[[nodiscard]] int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown,
+                                  DdsTrainReport* report = nullptr);
+
+}  // namespace perch::twin
