@@ -34,6 +34,7 @@ ClosedLoop::ClosedLoop(const physics::Airframe& airframe, const physics::ScenePa
     : twin_(airframe, scene, twin_options), controller_(airframe, gains), options_(options) {
   options_.validate();
   rotor_cmd_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(airframe.rotors.size()));
+  idle_cmd_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe.rotors.size()), airframe.rotor_speed_min_radps);
 }
 
 double ClosedLoop::policy_dt_s() const {
@@ -64,14 +65,14 @@ int severity(ControllerStatus s) {
 }
 }  // namespace
 
-PolicyStepRecord ClosedLoop::step(const Eigen::Vector2d& action) {
+PolicyStepRecord ClosedLoop::step(const Eigen::Vector2d& action, const PhysicsStepFn& after_physics_step) {
   const Eigen::Vector2d a = clip_action(action);
-  PolicyStepRecord r = step(action_to_setpoint(a, twin_.state(), options_.action));
+  PolicyStepRecord r = step(action_to_setpoint(a, twin_.state(), options_.action), after_physics_step);
   r.action = a;
   return r;
 }
 
-PolicyStepRecord ClosedLoop::step(const PositionSetpoint& setpoint) {
+PolicyStepRecord ClosedLoop::step(const PositionSetpoint& setpoint, const PhysicsStepFn& after_physics_step) {
   PolicyStepRecord r;
   r.index = policy_step_++;
   r.time_s = twin_.time_s();
@@ -82,12 +83,17 @@ PolicyStepRecord ClosedLoop::step(const PositionSetpoint& setpoint) {
   for (int i = 0; i < options_.physics_steps_per_policy_step; ++i) {
     const ControlOutput out = controller_.update(twin_.state(), setpoint, dt);
     if (severity(out.status) > severity(r.controller_status)) r.controller_status = out.status;
-    rotor_cmd_ = out.rotor_speed_radps;
+    if (motors_idle_) {
+      rotor_cmd_ = idle_cmd_;
+    } else {
+      rotor_cmd_ = out.rotor_speed_radps;
+    }
     r.step_status = twin_.step(rotor_cmd_);
     r.camera_contact = r.camera_contact || twin_.camera_contact();
     if (r.step_status == physics::StepStatus::kRejectedCommand || r.step_status == physics::StepStatus::kDiverged) {
       break;
     }
+    if (after_physics_step && !after_physics_step(twin_, r.step_status)) break;
   }
   r.rotor_speed_cmd_radps = rotor_cmd_;
   r.outcome = twin_.judge().outcome;

@@ -61,6 +61,11 @@ enum class RolloutEnd { kMaxSteps, kJudgeOutcome, kCameraContact, kTwinFailure, 
 using PolicyFn = std::function<Eigen::Vector2d(const physics::RigidBodyState& state, double time_s)>;
 /// Optional early stop, called after each policy step (e.g. training's forbidden sphere).
 using StopFn = std::function<bool(const PolicyStepRecord& record)>;
+/// Optional hook after every physics step of a policy step that did not fail (a diverged or
+/// rejected step ends the policy step first): false ends the policy step there. The landing task
+/// runs its per-physics-step rules here (training/landing_rules.h: contact, forbidden sphere,
+/// the perch commit).
+using PhysicsStepFn = std::function<bool(const physics::Twin& twin, physics::StepStatus status)>;
 
 class ClosedLoop {
  public:
@@ -78,10 +83,15 @@ class ClosedLoop {
   void set_action_params(const PolicyActionParams& action);
 
   /// One policy step with action a (clipped), held as a position setpoint at the current state.
-  [[nodiscard]] PolicyStepRecord step(const Eigen::Vector2d& action);
+  [[nodiscard]] PolicyStepRecord step(const Eigen::Vector2d& action, const PhysicsStepFn& after_physics_step = {});
   /// One policy step with an explicit position setpoint (step responses, DDS setpoints).
   /// `action` in the record is the setpoint's action-space image (unclipped).
-  [[nodiscard]] PolicyStepRecord step(const PositionSetpoint& setpoint);
+  [[nodiscard]] PolicyStepRecord step(const PositionSetpoint& setpoint, const PhysicsStepFn& after_physics_step = {});
+
+  /// Motors cut (the perch commit): while set, every physics step commands each rotor's minimum
+  /// speed instead of the controller's output; the controller still runs, so its state is the
+  /// same either way.
+  void set_motors_idle(bool idle) { motors_idle_ = idle; }
 
   /// Runs policy steps until an end condition; appends one record per step to `records`
   /// (cleared first, capacity reserved once).
@@ -100,6 +110,8 @@ class ClosedLoop {
   GeometricController controller_;
   ClosedLoopOptions options_;
   Eigen::VectorXd rotor_cmd_;   ///< preallocated command buffer for Twin::step
+  Eigen::VectorXd idle_cmd_;    ///< every rotor at its minimum speed (set_motors_idle)
+  bool motors_idle_ = false;
   int policy_step_ = 0;
 };
 

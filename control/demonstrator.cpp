@@ -25,16 +25,6 @@ void DemonstratorParams::validate() const {
   throw std::invalid_argument(msg.str());
 }
 
-Eigen::Vector3d goal_position_above_plate(const physics::PlateFrame& plate, const physics::Airframe& airframe,
-                                          double clearance_m) {
-  // Depth of the lowest foot point below the CoM along −z_B.
-  double foot_depth_m = 0.0;
-  for (const physics::FootSpec& foot : airframe.feet) {
-    foot_depth_m = std::max(foot_depth_m, -foot.p_BF_B.z() + foot.radius_m);
-  }
-  return plate.p_WP_W + plate.R_WP.col(2) * (foot_depth_m + clearance_m);
-}
-
 Demonstrator::Demonstrator(const DemonstratorParams& params, const PolicyActionParams& action)
     : params_(params), action_(action) {
   params_.validate();

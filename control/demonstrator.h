@@ -46,11 +46,6 @@ struct DemonstratorParams {
   void validate() const;
 };
 
-/// The goal position for a landing on `plate`: the CoM where the lowest foot clears the plate's
-/// top-surface centre by `clearance_m` along the plate normal (goal z axis = normal).
-[[nodiscard]] Eigen::Vector3d goal_position_above_plate(const physics::PlateFrame& plate,
-                                                        const physics::Airframe& airframe, double clearance_m);
-
 class Demonstrator {
  public:
   /// `action` must be the same action parameters the closed loop uses (same s).

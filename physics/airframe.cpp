@@ -273,4 +273,14 @@ Airframe load_airframe_by_name(const std::string& name) {
   return load_airframe(file);
 }
 
+double com_height_on_feet_m(const Airframe& airframe) {
+  double depth_m = 0.0;
+  for (const FootSpec& foot : airframe.feet) depth_m = std::max(depth_m, -foot.p_BF_B.z() + foot.radius_m);
+  return depth_m;
+}
+
+Eigen::Vector3d landing_point_W(const Airframe& airframe, const PlateFrame& plate, double clearance_m) {
+  return plate.p_WP_W + plate.normal_W() * (com_height_on_feet_m(airframe) + clearance_m);
+}
+
 }  // namespace perch::physics

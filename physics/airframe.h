@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include "physics/scene.h"
+
 namespace perch::physics {
 
 /// One rotor of a general multirotor; the mixer (eq. 1.1 generalized) is built from these.
@@ -69,6 +71,16 @@ namespace perch::physics {
 /// Loads a shipped airframe by name ("x500", "crazyflie2") from physics/airframes/ (under
 /// PERCH_SOURCE_DIR, or $PERCH_AIRFRAME_DIR when set). Throws, listing the known names, if absent.
 [[nodiscard]] Airframe load_airframe_by_name(const std::string& name);
+
+/// Height of the body origin above a surface every foot rests on with z_B along its normal: the
+/// depth of the lowest foot point below the body origin, m.
+[[nodiscard]] double com_height_on_feet_m(const Airframe& airframe);
+
+/// The landing point in W: the body origin when the feet rest on the plate centre with z_B along
+/// the plate normal, raised `clearance_m` along the normal. The one definition of the landing
+/// task's goal position, the demonstrators' targets and the drop scenario's start.
+[[nodiscard]] Eigen::Vector3d landing_point_W(const Airframe& airframe, const PlateFrame& plate,
+                                              double clearance_m = 0.0);
 
 /// The folder load_airframe_by_name reads: $PERCH_AIRFRAME_DIR, else PERCH_SOURCE_DIR/physics/airframes.
 [[nodiscard]] std::filesystem::path airframe_directory();

@@ -7,12 +7,6 @@
 
 namespace perch::physics {
 
-double foot_clearance_below_com_m(const Airframe& airframe) {
-  double lowest = 0.0;
-  for (const FootSpec& foot : airframe.feet) lowest = std::max(lowest, -foot.p_BF_B.z() + foot.radius_m);
-  return lowest;
-}
-
 DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const DropSpec& spec) {
   auto bad = [](const std::string& field, double v, const std::string& rule) {
     throw std::invalid_argument("drop: " + field + " must be " + rule + ", got " + std::to_string(v));
@@ -50,7 +44,7 @@ DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const Dro
   plan.planned_touchdown_time_s = t_touch;
   plan.planned_touchdown_speed_mps = v0 + a_n * t_touch;
   plan.s0.q_WB = Eigen::Quaterniond(plate.R_WP).normalized();
-  plan.s0.p_WB_W = plate.p_WP_W + plate.R_WP * Eigen::Vector3d(0.0, y0, h + foot_clearance_below_com_m(a));
+  plan.s0.p_WB_W = plate.p_WP_W + plate.R_WP * Eigen::Vector3d(0.0, y0, h + com_height_on_feet_m(a));
   plan.s0.v_WB_W = plate.R_WP * Eigen::Vector3d(0.0, vy0, -v0);
   plan.s0.w_WB_B.setZero();
   // On steep plates the swing starts far downhill, possibly under the ground: refuse that.

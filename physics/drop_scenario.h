@@ -38,9 +38,6 @@ struct DropResult {
   uint64_t steps = 0;
 };
 
-/// Distance from the CoM to the lowest point of the feet along −z_B, m.
-[[nodiscard]] double foot_clearance_below_com_m(const Airframe& airframe);
-
 /// The initial state and rotor speeds for `spec` with the (effective) airframe over the scene's
 /// plate. Throws std::invalid_argument naming a bad field (e.g. thrust_fraction ≥ 1) or a swing
 /// that would start under the ground.

@@ -5,6 +5,7 @@ add_library(perch_training STATIC
   hindsight_relabel.cpp
   landing_benchmark.cpp
   landing_goal.cpp
+  landing_rules.cpp
   landing_task.cpp
   replay_buffer.cpp
   rollout.cpp

@@ -41,11 +41,11 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
   v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
   v.field("task", "demonstrator", t.demonstrator, [](const std::string& s) { return s == "perching" || s == "hover" ? "" : "must be \"perching\" or \"hover\""; });
-  v.field("task", "demo_duration_s", t.demo_duration_s, positive);
-  v.field("task", "demo_braking_thrust_ratio", t.demo_braking_thrust_ratio, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
-  v.field("task", "demo_lead_s", t.demo_lead_s, non_negative);
-  v.field("task", "demo_position_gain", t.demo_position_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
-  v.field("task", "demo_velocity_gain", t.demo_velocity_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
+  v.field("task", "demo_duration_s", t.perching.duration_s, positive);
+  v.field("task", "demo_braking_thrust_ratio", t.perching.braking_thrust_ratio, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
+  v.field("task", "demo_lead_s", t.perching.lead_s, non_negative);
+  v.field("task", "demo_position_gain", t.perching.position_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
+  v.field("task", "demo_velocity_gain", t.perching.velocity_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
   v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
   v.field("task", "max_tilt_rad", t.max_tilt_rad, [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
   v.field("task", "commit_at_goal", t.commit_at_goal, any);
@@ -288,8 +288,5 @@ std::string to_toml(const TrainingConfig& config) {
   return writer.out.str();
 }
 
-int physics_steps_per_action(const TaskConfig& task) {
-  return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
-}
 
 }  // namespace perch::training

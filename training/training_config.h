@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "control/perching_demonstrator.h"
 #include "training/hindsight_relabel.h"
 #include "training/landing_goal.h"
 
@@ -31,11 +32,9 @@ struct TaskConfig {
   /// Demonstrator of R_D: "perching" (control/perching_demonstrator.h: plans a flare that reaches
   /// the whole goal) or "hover" (control/demonstrator.h kDirect: hovers above the goal position).
   std::string demonstrator = "perching";
-  double demo_duration_s = 2.5;        ///< perching: start-to-goal time T of the plan, s, > 0
-  double demo_braking_thrust_ratio = 1.4;  ///< perching: thrust at the goal / (m g), > 1
-  double demo_lead_s = 0.08;           ///< perching: feed-forward lead on the planned acceleration, s, ≥ 0
-  double demo_position_gain = 2.0;     ///< perching: G_p, position feedback × the controller's K_p, ≥ 1
-  double demo_velocity_gain = 1.5;     ///< perching: G_v, velocity feedback × the controller's K_v, ≥ 1
+  /// The perching demonstrator's plan (TOML: task.demo_duration_s, demo_braking_thrust_ratio,
+  /// demo_lead_s, demo_position_gain, demo_velocity_gain; ranges in its header).
+  control::PerchingDemonstratorParams perching;
   double demo_hover_above_m = 0.05;    ///< hover: the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
   double max_tilt_rad = 1.2;           ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
   /// Benchmark: the first time the sparse goal is reached in flight, the motors are cut to idle
@@ -187,9 +186,6 @@ struct TrainingConfig {
 /// values throw std::runtime_error naming file, field and value.
 [[nodiscard]] TrainingConfig load_training_config(const std::filesystem::path& file);
 
-/// Physics steps per policy step (action), N = round(1 / (policy_rate · dt)) ≥ 1: the one
-/// derivation the landing task, the DDS participants and the DDS episode source share.
-[[nodiscard]] int physics_steps_per_action(const TaskConfig& task);
 /// The same from TOML text (`origin` names it in errors).
 [[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text,
                                                    const std::string& origin);

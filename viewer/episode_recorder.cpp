@@ -44,7 +44,7 @@ EpisodeGoal plate_goal(const physics::SceneParams& scene, const physics::Airfram
   const physics::PlateFrame plate = physics::plate_frame(scene);
   EpisodeGoal g;
   g.z_W = plate.normal_W();
-  g.p_W = plate.p_WP_W + physics::foot_clearance_below_com_m(airframe) * g.z_W;
+  g.p_W = physics::landing_point_W(airframe, plate);
   return g;
 }
 

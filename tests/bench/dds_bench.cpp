@@ -263,7 +263,7 @@ void BM_InProcessStep(benchmark::State& bench) {
   s0.p_WB_W = {0.0, 0.0, 2.5};
   loop.reset(s0);
   control::PositionSetpoint sp;
-  sp.p_des_W = perch::twin::landing_point(loop.twin()) + Eigen::Vector3d(0.0, 0.0, 1.0);
+  sp.p_des_W = perch::physics::landing_point_W(loop.twin().nominal_airframe(), loop.twin().plate()) + Eigen::Vector3d(0.0, 0.0, 1.0);
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : bench) benchmark::DoNotOptimize(loop.step(sp));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

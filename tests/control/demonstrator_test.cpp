@@ -96,7 +96,7 @@ TEST_P(DemonstratorEpisodes, ReachGoalRegionWithoutTouchingTheCamera) {
   for (int episode = 0; episode < 100; ++episode) {
     std::mt19937_64 rng(1000 + static_cast<uint64_t>(episode));
     loop.twin().set_plate_angle(kAngles[episode % 7]);
-    const Eigen::Vector3d goal = goal_position_above_plate(loop.twin().plate(), airframe, kGoalClearanceM);
+    const Eigen::Vector3d goal = physics::landing_point_W(airframe, loop.twin().plate(), kGoalClearanceM);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     physics::RigidBodyState s0;
     s0.p_WB_W = Eigen::Vector3d(0.2 * u(rng), 0.3 * u(rng), goal.z() + 0.3 * u(rng));
@@ -126,7 +126,7 @@ TEST(Demonstrator, GoalAbovePlate) {
   scene.plate_angle_rad = M_PI / 4;
   const physics::PlateFrame plate = physics::plate_frame(scene);
   const physics::Airframe airframe = physics::load_airframe_by_name("x500");
-  const Eigen::Vector3d goal = goal_position_above_plate(plate, airframe, 0.1);
+  const Eigen::Vector3d goal = physics::landing_point_W(airframe, plate, 0.1);
   const Eigen::Vector3d d = goal - plate.p_WP_W;
   EXPECT_NEAR(d.normalized().dot(plate.R_WP.col(2)), 1.0, 1e-12);
   EXPECT_NEAR(d.norm(), 0.2195 + 0.0075 + 0.1, 1e-12);  // x500 skid depth 0.227 m + clearance

@@ -42,7 +42,7 @@ Flight fly(double t_kill_s, double hold_s, bool large_angle_attitude_error) {
   physics::TwinOptions options;
   options.time_limit_s = 60.0;
   physics::Twin twin(airframe, physics::SceneParams{}, options);
-  // The self-driven episode's goal as twin::landing_point() computes it (feet on the plate
+  // The self-driven episode's goal as physics::landing_point_W() computes it (feet on the plate
   // centre, z_B along its normal), plus control's --goal-offset 0,0,4.
   double clearance_m = 0.0;
   for (const auto& foot : twin.nominal_airframe().feet) {

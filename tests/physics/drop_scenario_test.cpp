@@ -24,7 +24,7 @@ TEST(PlanDrop, StartsAlignedWithTheFeetAtTheRequestedHeight) {
   const PlateFrame plate = plate_frame(scene);
   EXPECT_LT((plan.s0.z_B_W() - plate.normal_W()).norm(), 1e-12);
   const Eigen::Vector3d p_PB_P = plate.R_WP.transpose() * (plan.s0.p_WB_W - plate.p_WP_W);
-  EXPECT_NEAR(p_PB_P.z(), 0.3 + foot_clearance_below_com_m(a), 1e-12);
+  EXPECT_NEAR(p_PB_P.z(), 0.3 + com_height_on_feet_m(a), 1e-12);
   EXPECT_GT(p_PB_P.y(), 0.0);  // starts downhill of the centre, swinging uphill
   const Eigen::Vector3d v_P = plate.R_WP.transpose() * plan.s0.v_WB_W;
   EXPECT_NEAR(v_P.z(), -spec.speed_mps, 1e-12);

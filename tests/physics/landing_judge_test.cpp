@@ -100,7 +100,7 @@ TEST(TwinContact, SlowFeetFirstDropOnPiOver8Lands) {
   const PlateFrame p = twin.plate();
   const Eigen::Vector3d p_PB_P = p.R_WP.transpose() * (twin.state().p_WB_W - p.p_WP_W);
   EXPECT_LT(p_PB_P.head<2>().norm(), 0.1);
-  EXPECT_NEAR(p_PB_P.z(), foot_clearance_below_com_m(twin.airframe()), 0.01);
+  EXPECT_NEAR(p_PB_P.z(), com_height_on_feet_m(twin.airframe()), 0.01);
 }
 
 TEST(TwinContact, ThreeMetresPerSecondImpactCrashes) {

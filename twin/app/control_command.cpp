@@ -4,7 +4,7 @@
 #include "twin/app/command_registry.h"
 #include "twin/participants/control_participant.h"
 #include "twin/dds/dds_waiter.h"
-#include "twin/participants/landing_task_episode.h"
+#include "training/landing_rules.h"
 #include "training/landing_benchmark.h"
 
 namespace perch::twin {
@@ -47,7 +47,7 @@ void setup(CLI::App& sub) {
       const training::TaskConfig task = task_config->empty()
                                             ? training::task_config_for_weights(*task_weights)
                                             : training::load_training_config(*task_config).task;
-      // LandingTask's constructor: the task's airframe, physics step, policy period and tilt limit.
+      // The task's airframe, physics step, policy period and tilt limit (training/landing_rules.h).
       o->airframe = task.airframe;
       o->dt_s = task.physics_dt_s;
       o->policy_period_steps = training::physics_steps_per_action(task);

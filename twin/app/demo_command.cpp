@@ -28,14 +28,15 @@
 #include "physics/landing_judge.h"
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
+#include "training/landing_rules.h"
 #include "training/landing_task.h"
 #include "twin/app/child_process.h"
 #include "twin/app/command_registry.h"
+#include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_participant.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/episode_stream.h"
-#include "twin/participants/landing_task_episode.h"
 #include "viewer/episode_file.h"
 #include "viewer/episode_recorder.h"
 #include "viewer/episode_view.h"
@@ -176,10 +177,7 @@ viewer::EpisodeRecord episode_from_stream(const CollectedEpisode& e, const physi
   for (const EpisodeStepMsg& m : e.steps) {
     viewer::EpisodeStep s;
     s.time_s = m.time_s();
-    s.state.p_WB_W = {m.p_WB_W()[0], m.p_WB_W()[1], m.p_WB_W()[2]};
-    s.state.v_WB_W = {m.v_WB_W()[0], m.v_WB_W()[1], m.v_WB_W()[2]};
-    s.state.q_WB = Eigen::Quaterniond(m.q_WB()[0], m.q_WB()[1], m.q_WB()[2], m.q_WB()[3]);
-    s.state.w_WB_B = {m.w_WB_B()[0], m.w_WB_B()[1], m.w_WB_B()[2]};
+    s.state = body_state(m);
     s.rotor_speed_radps = m.rotor_speed_cmd_radps();
     s.in_contact = m.in_contact();
     r.steps.push_back(s);
@@ -275,26 +273,15 @@ void run_over_dds(const DemoOptions& o) {
                 : "demo: no complete episode within --timeout " + std::to_string(o.timeout_s) + " s");
   }
 
-  // Goal reached: the sparse goal at a policy tick after the first, before the first contact (as
-  // run_benchmark_episode checks after each policy step; any contact stands in for "camera
-  // touched or touched down", which the stream does not tell apart).
-  const TaskEpisodeStart start = task_episode_start(task, o.angle_rad, static_cast<std::uint64_t>(o.seed));
-  const std::size_t period = static_cast<std::size_t>(training::physics_steps_per_action(task));
-  bool goal_reached = false;
-  for (std::size_t k = 0; k < episode->steps.size(); ++k) {
-    const EpisodeStepMsg& m = episode->steps[k];
-    if (m.in_contact()) break;
-    if (k == 0 || k % period != 0) continue;
-    physics::RigidBodyState s;
-    s.p_WB_W = {m.p_WB_W()[0], m.p_WB_W()[1], m.p_WB_W()[2]};
-    s.v_WB_W = {m.v_WB_W()[0], m.v_WB_W()[1], m.v_WB_W()[2]};
-    s.q_WB = Eigen::Quaterniond(m.q_WB()[0], m.q_WB()[1], m.q_WB()[2], m.q_WB()[3]);
-    s.w_WB_B = {m.w_WB_B()[0], m.w_WB_B()[1], m.w_WB_B()[2]};
-    if (training::sparse_reward(training::achieved_goal(s), start.goal, task.tolerance) > 0.5) {
-      goal_reached = true;
-      break;
-    }
+  // Goal reached in flight (training/landing_rules.h), from the streamed steps after the first;
+  // any contact stands in for "camera touched or touched down", which the stream does not tell apart.
+  const training::TaskEpisodeStart start =
+      training::benchmark_episode_start(task, o.angle_rad, static_cast<std::uint64_t>(o.seed));
+  training::GoalInFlight goal(task, start.goal);
+  for (std::size_t k = 1; k < episode->steps.size() && !goal.reached(); ++k) {
+    goal.observe(k, body_state(episode->steps[k]), episode->steps[k].in_contact());
   }
+  const bool goal_reached = goal.reached();
   std::printf("perch demo: episode of %zu physics steps received over DDS\n", episode->steps.size());
   report(o, goal_reached, episode_from_stream(*episode, airframe, o.angle_rad), airframe);
 }

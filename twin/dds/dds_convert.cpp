@@ -36,13 +36,25 @@ void to_msg(const physics::RigidBodyState& s, DroneStateMsg& out) {
   out.w_WB_B({s.w_WB_B.x(), s.w_WB_B.y(), s.w_WB_B.z()});
 }
 
-physics::RigidBodyState body_state(const DroneStateMsg& m) {
-  physics::RigidBodyState s;
-  s.p_WB_W = {m.p_WB_W()[0], m.p_WB_W()[1], m.p_WB_W()[2]};
-  s.q_WB = Eigen::Quaterniond(m.q_WB()[0], m.q_WB()[1], m.q_WB()[2], m.q_WB()[3]);
-  s.v_WB_W = {m.v_WB_W()[0], m.v_WB_W()[1], m.v_WB_W()[2]};
-  s.w_WB_B = {m.w_WB_B()[0], m.w_WB_B()[1], m.w_WB_B()[2]};
-  return s;
+void to_msg(const training::Goal& g, LandingGoalMsg& out) {
+  using G = training::GoalLayout;
+  out.p_W({g[G::kPosition], g[G::kPosition + 1], g[G::kPosition + 2]});
+  out.v_W({g[G::kVelocity], g[G::kVelocity + 1], g[G::kVelocity + 2]});
+  out.z_axis_W({g[G::kZAxis], g[G::kZAxis + 1], g[G::kZAxis + 2]});
+  out.w_B({g[G::kAngularVelocity], g[G::kAngularVelocity + 1], g[G::kAngularVelocity + 2]});
+}
+
+training::Goal goal_of(const LandingGoalMsg& m) {
+  using G = training::GoalLayout;
+  training::Goal g;
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    g[G::kPosition + i] = m.p_W()[k];
+    g[G::kVelocity + i] = m.v_W()[k];
+    g[G::kZAxis + i] = m.z_axis_W()[k];
+    g[G::kAngularVelocity + i] = m.w_B()[k];
+  }
+  return g;
 }
 
 void to_msg(const control::PositionSetpoint& sp, PositionSetpointMsg& out) {
@@ -81,6 +93,14 @@ std::string check(const PositionSetpointMsg& m) {
     if (!r.empty()) return r;
   }
   if (!std::isfinite(m.yaw_des_rad())) return "yaw_des_rad is " + std::to_string(m.yaw_des_rad());
+  return "";
+}
+
+std::string check(const LandingGoalMsg& m) {
+  for (const std::string& r : {non_finite("p_W", m.p_W()), non_finite("v_W", m.v_W()),
+                               non_finite("z_axis_W", m.z_axis_W()), non_finite("w_B", m.w_B())}) {
+    if (!r.empty()) return r;
+  }
   return "";
 }
 

@@ -1,7 +1,6 @@
 # The participants (twin, control, policy): thin DDS glue around the algorithm libraries.
 add_library(perch_participants STATIC
   control_participant.cpp
-  landing_task_episode.cpp
   policy_participant.cpp
   twin_participant.cpp
 )

@@ -39,7 +39,7 @@ void ControlParticipantOptions::validate() const {
 
 namespace {
 
-// The airframe's gains, with the task's tilt limit if one is given (as LandingTask does).
+// The airframe's gains, with the tilt limit if one is given (--max-tilt, or the task's: training::task_controller_params).
 control::GeometricControllerParams controller_params(const ControlParticipantOptions& o) {
   control::GeometricControllerParams p = control::load_controller_params_by_name(o.airframe);
   if (o.max_tilt_rad) {
@@ -100,7 +100,7 @@ class ControlRunner {
     }
     msg::LandingGoal_ g;
     while (goals_.take(g) == TakeResult::kSample) {
-      if (const std::string why = check_goal(g); !why.empty()) {
+      if (const std::string why = check(g); !why.empty()) {
         reject_log_.reject("landing_goal of episode " + std::to_string(g.episode_id()) + ": " + why);
         continue;
       }
@@ -120,16 +120,6 @@ class ControlRunner {
       }
       setpoints_by_step_[{sp.episode_id(), sp.step()}] = sp;
     }
-  }
-
-  static std::string check_goal(const msg::LandingGoal_& g) {
-    for (double v : g.p_W()) {
-      if (!std::isfinite(v)) return "non-finite goal position";
-    }
-    for (double v : g.v_W()) {
-      if (!std::isfinite(v)) return "non-finite goal velocity";
-    }
-    return "";
   }
 
   // Blocks (WaitSet) until `ready` holds, draining as samples arrive. False on timeout/shutdown.

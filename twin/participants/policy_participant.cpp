@@ -21,7 +21,7 @@
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_goal.h"
-#include "training/landing_task.h"
+#include "training/landing_rules.h"
 #include "training/rollout.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
@@ -57,33 +57,13 @@ void WeightsPublishOptions::validate() const {
 namespace {
 
 // The landing goal message as the actor's goal input g = [p, ṗ, z-axis, ω] (GoalLayout).
-Eigen::VectorXd goal_vector(const msg::LandingGoal_& g) {
-  Eigen::VectorXd v(training::GoalLayout::kDim);
-  for (int i = 0; i < 3; ++i) {
-    v[training::GoalLayout::kPosition + i] = g.p_W()[static_cast<std::size_t>(i)];
-    v[training::GoalLayout::kVelocity + i] = g.v_W()[static_cast<std::size_t>(i)];
-    v[training::GoalLayout::kZAxis + i] = g.z_axis_W()[static_cast<std::size_t>(i)];
-    v[training::GoalLayout::kAngularVelocity + i] = g.w_B()[static_cast<std::size_t>(i)];
-  }
-  return v;
-}
-
-std::string check_goal(const msg::LandingGoal_& g) {
-  const Eigen::VectorXd v = goal_vector(g);
-  for (int i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) return "non-finite goal component " + std::to_string(i) + " (" + std::to_string(v[i]) + ")";
-  }
-  return "";
-}
-
 class PolicyRunner {
  public:
   PolicyRunner(const PolicyParticipantOptions& o, ShutdownSignal& shutdown)
       : o_(o),
         shutdown_(shutdown),
         task_config_(training::task_config_for_weights(o.weights, o.task_config)),
-        task_(task_config_, training::LandingTask::Mode::kBenchmark),
-        rotor_count_(task_.twin().nominal_airframe().rotors.size()),
+        rotor_count_(physics::load_airframe_by_name(task_config_.airframe).rotors.size()),
         dds_({o.domain_id, "perch_policy_" + o.ns}),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
@@ -92,16 +72,16 @@ class PolicyRunner {
         reject_log_("policy " + o.ns) {
     actor_.params = policy::read_weights(o.weights, actor_.spec);
     // The actor must take the task's goal and observation and give its action (training/td3.h).
-    const training::GoalTaskSpec& t = task_.spec();
-    if (actor_.spec.goal_dim != t.goal_dim || actor_.spec.step_input_dim - actor_.spec.goal_dim != t.obs_dim ||
-        actor_.spec.output_dim != t.action_dim || actor_.spec.late_input_dim != 0) {
+    const int goal_dim = training::GoalLayout::kDim, obs_dim = training::kLandingObsDim, action_dim = 2;
+    if (actor_.spec.goal_dim != goal_dim || actor_.spec.step_input_dim - actor_.spec.goal_dim != obs_dim ||
+        actor_.spec.output_dim != action_dim || actor_.spec.late_input_dim != 0) {
       throw std::runtime_error("policy: " + o.weights + " is not an actor of this landing task: goal " +
                                std::to_string(actor_.spec.goal_dim) + " + observation " +
                                std::to_string(actor_.spec.step_input_dim - actor_.spec.goal_dim) + " inputs → " +
                                std::to_string(actor_.spec.output_dim) + " actions (late input " +
                                std::to_string(actor_.spec.late_input_dim) + "), the task needs " +
-                               std::to_string(t.goal_dim) + " + " + std::to_string(t.obs_dim) + " → " +
-                               std::to_string(t.action_dim) + " (late input 0)");
+                               std::to_string(goal_dim) + " + " + std::to_string(obs_dim) + " → " +
+                               std::to_string(action_dim) + " (late input 0)");
     }
     runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
     version_ = o.weights_version;
@@ -109,7 +89,7 @@ class PolicyRunner {
     action_params_.scale_m = task_config_.action_scale_m;
     control::validate(action_params_);
     features_.resize(training::LandingFeatures::kDim);
-    obs_.resize(task_.spec().obs_dim);
+    obs_.resize(training::kLandingObsDim);
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
     waiter_.attach(weights_.data_condition());
@@ -143,7 +123,7 @@ class PolicyRunner {
     drain_weights();
     msg::LandingGoal_ g;
     while (goals_.take(g) == TakeResult::kSample) {
-      if (const std::string why = check_goal(g); !why.empty()) {
+      if (const std::string why = check(g); !why.empty()) {
         reject_log_.reject("landing_goal of episode " + std::to_string(g.episode_id()) + ": " + why);
         continue;
       }
@@ -210,13 +190,12 @@ class PolicyRunner {
       if (!o_.lockstep) return 0;  // real time: no goal yet, skip this state
       return shutdown_.requested() ? 0 : 2;
     }
-    const Eigen::VectorXd g = goal_vector(goals_by_episode_.at(episode_id_));
+    const Eigen::VectorXd g = goal_of(goals_by_episode_.at(episode_id_));
     const physics::RigidBodyState state = body_state(s);
-    // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t] → the task's observation (LandingTask::features,
-    // spec().observe), then the deterministic actor as the benchmark runs it.
-    // The episode's clock as LandingTask counts it: policy ticks since the start / policy rate.
-    features_ = training::landing_features(state, a_prev_, static_cast<double>(k / period_steps_) / task_config_.policy_rate_hz);
-    task_.spec().observe(features_, g, obs_);
+    // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t] → the task's observation (training/landing_rules.h),
+    // then the deterministic actor as the benchmark runs it. The clock: policy ticks since the start.
+    features_ = training::landing_features(state, a_prev_, training::episode_clock_s(task_config_, k / period_steps_));
+    training::landing_observation(features_, g, task_config_.episode_time_s, obs_);
     const Eigen::VectorXd raw = runner_->act(g, obs_, rng_);
     // LandingTask::step: clip, remember as a_{t−1}, position form at the state of the tick.
     const Eigen::Vector2d a = control::clip_action(Eigen::Vector2d(raw[0], raw[1]));
@@ -237,7 +216,6 @@ class PolicyRunner {
   PolicyParticipantOptions o_;
   ShutdownSignal& shutdown_;
   training::TaskConfig task_config_;
-  training::LandingTask task_;  // its spec() is the observation function; its twin is never stepped
   std::size_t rotor_count_ = 0;
   DdsParticipant dds_;
   DdsReader<msg::DroneState_PubSubType> states_;

@@ -22,7 +22,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/episode_stream.h"
-#include "twin/participants/landing_task_episode.h"
+#include "training/landing_rules.h"
 
 namespace perch::twin {
 
@@ -50,17 +50,7 @@ void TwinParticipantOptions::validate() const {
 void TwinParticipantOptions::with_task(const training::TaskConfig& task_config) {
   task = task_config;
   airframe = task_config.airframe;
-  physics = task_twin_options(task_config);
-}
-
-Eigen::Vector3d landing_point(const physics::Twin& twin) {
-  // Body origin height above the plate when every foot touches it with z_B along the normal.
-  double clearance_m = 0.0;
-  for (const auto& foot : twin.nominal_airframe().feet) {
-    clearance_m = std::max(clearance_m, -foot.p_BF_B.z() + foot.radius_m);
-  }
-  const physics::PlateFrame plate = twin.plate();
-  return plate.p_WP_W + plate.R_WP.col(2) * clearance_m;
+  physics = training::task_twin_options(task_config);
 }
 
 namespace {
@@ -162,18 +152,14 @@ class TwinRunner {
     s.randomize = o_.randomize_dynamics;
     s.s0.p_WB_W = o_.start_p_WB_W;
     if (o_.task) {
-      // The benchmark episode's start (twin/participants/landing_task_episode.h).
-      const TaskEpisodeStart t = task_episode_start(*o_.task, o_.plate_angle_rad, s.seed);
+      // The benchmark episode's start (training/landing_rules.h).
+      const training::TaskEpisodeStart t = training::benchmark_episode_start(*o_.task, o_.plate_angle_rad, s.seed);
       s.s0 = t.s0;
       s.mu = t.mu;
       s.plate_angle_rad = t.plate_angle_rad;
       s.max_steps = t.max_physics_steps;
       msg::LandingGoal_ g;
-      using G = training::GoalLayout;
-      g.p_W({t.goal[G::kPosition], t.goal[G::kPosition + 1], t.goal[G::kPosition + 2]});
-      g.v_W({t.goal[G::kVelocity], t.goal[G::kVelocity + 1], t.goal[G::kVelocity + 2]});
-      g.z_axis_W({t.goal[G::kZAxis], t.goal[G::kZAxis + 1], t.goal[G::kZAxis + 2]});
-      g.w_B({t.goal[G::kAngularVelocity], t.goal[G::kAngularVelocity + 1], t.goal[G::kAngularVelocity + 2]});
+      to_msg(t.goal, g);
       s.goal = g;
       s.commit_goal = t.goal;
     }
@@ -216,7 +202,8 @@ class TwinRunner {
       mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
     }
     twin_.reset(spec.s0, mu);
-    commit_ = spec.commit_goal && o_.task ? PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe()) : PerchCommit();
+    commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
+                                          : training::PerchCommit();
     episode_id_ = spec.episode_id;
     max_steps_ = spec.max_steps;
     command_ = twin_.rotor_speeds();
@@ -227,7 +214,7 @@ class TwinRunner {
     if (spec.goal) {
       goal = *spec.goal;
     } else {
-      const Eigen::Vector3d p = landing_point(twin_);
+      const Eigen::Vector3d p = physics::landing_point_W(twin_.nominal_airframe(), twin_.plate());
       const Eigen::Vector3d n = twin_.plate().R_WP.col(2);
       goal.p_W({p.x(), p.y(), p.z()});
       goal.z_axis_W({n.x(), n.y(), n.z()});
@@ -339,11 +326,8 @@ class TwinRunner {
       s.seed = c.seed();
       s.randomize = c.randomize_dynamics();
       s.max_steps = c.max_steps();
-      msg::DroneState_ as_state;
-      as_state.p_WB_W(c.p_WB_W());
-      as_state.q_WB(c.q_WB());
-      as_state.v_WB_W(c.v_WB_W());
-      as_state.w_WB_B(c.w_WB_B());
+      msg::DroneState_ as_state;  // the reset state, checked as a drone state
+      to_msg(body_state(c), as_state);
       as_state.rotor_speed_radps().assign(rotor_count_, 0.0);
       if (const std::string why = check(as_state, rotor_count_); !why.empty()) {
         reject_log_.reject("twin_control: reset to episode " + std::to_string(c.episode_id()) + ": " + why);
@@ -355,12 +339,7 @@ class TwinRunner {
       }
       s.s0 = body_state(as_state);
       s.plate_angle_rad = c.plate_angle_rad();
-      msg::LandingGoal_ g;
-      g.p_W(c.goal_p_W());
-      g.v_W(c.goal_v_W());
-      g.z_axis_W(c.goal_z_axis_W());
-      g.w_B(c.goal_w_B());
-      s.goal = g;
+      s.goal = landing_goal_fields(c);
       last_reset_id_ = c.episode_id();
       pending_reset_ = std::move(s);
     }
@@ -615,7 +594,7 @@ class TwinRunner {
   ShutdownSignal& shutdown_;
   physics::Twin twin_;
   control::SafeDescent safe_descent_;  // realtime watchdog: the safe state
-  PerchCommit commit_;  // task episodes: LandingTask's perch commit (inactive otherwise)
+  training::PerchCommit commit_;  // task episodes: the landing task's perch commit (inactive otherwise)
   DdsParticipant dds_;
   DdsWriter<msg::DroneState_PubSubType> state_writer_;
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;

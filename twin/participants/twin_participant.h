@@ -60,7 +60,7 @@ struct TwinParticipantOptions {
   bool stream_episodes = true;       ///< publish EpisodeStep_/EpisodeEvent_ for trainers
 
   /// Fly the landing task of a training config (`perch twin --task-config`,
-  /// twin/participants/landing_task_episode.h): self-driven episode i starts as run_benchmark_episode's with
+  /// training/landing_rules.h): self-driven episode i starts as run_benchmark_episode's with
   /// seed + i at plate_angle_rad (< 0: drawn from the task's range), and with commit_at_goal the
   /// motors go to idle once the goal is reached in flight. Use with_task() to set the airframe
   /// and physics options from it too.
@@ -88,9 +88,5 @@ struct TwinEpisodeSummary {
 /// 3 discovery timeout. `summaries` (if given) receives each finished episode.
 [[nodiscard]] int run_twin_participant(const TwinParticipantOptions& options, ShutdownSignal& shutdown,
                                        std::vector<TwinEpisodeSummary>* summaries = nullptr);
-
-/// The goal position for the current plate: the body origin when the feet rest on the plate
-/// centre with z_B along the plate normal, m.
-[[nodiscard]] Eigen::Vector3d landing_point(const physics::Twin& twin);
 
 }  // namespace perch::twin

@@ -9,7 +9,8 @@
 #include "physics/rigid_body_state.h"
 #include "physics/scene.h"
 #include "training/landing_goal.h"
-#include "training/landing_task.h"
+#include "training/landing_rules.h"
+#include "twin/dds/dds_convert.h"
 
 namespace perch::twin {
 
@@ -19,26 +20,13 @@ using training::LandingFeatures;
 DdsEpisodeSource::DdsEpisodeSource(const training::TaskConfig& task)
     : task_(task),
       period_(training::physics_steps_per_action(task)),
-      max_ticks_(std::max(1, static_cast<int>(std::lround(task.episode_time_s * task.policy_rate_hz)))) {}
+      max_ticks_(training::max_policy_steps(task, training::TaskMode::kLearning)) {}
 
 namespace {
 
 template <std::size_t N>
 bool finite(const std::array<double, N>& a) {
   return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
-}
-
-physics::RigidBodyState state_of(const EpisodeStepMsg& s) {
-  physics::RigidBodyState b;
-  b.p_WB_W = {s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]};
-  b.q_WB = Eigen::Quaterniond(s.q_WB()[0], s.q_WB()[1], s.q_WB()[2], s.q_WB()[3]);
-  b.v_WB_W = {s.v_WB_W()[0], s.v_WB_W()[1], s.v_WB_W()[2]};
-  b.w_WB_B = {s.w_WB_B()[0], s.w_WB_B()[1], s.w_WB_B()[2]};
-  return b;
-}
-
-Eigen::VectorXd features_of(const physics::RigidBodyState& s, const Eigen::Vector2d& a_prev, double time_s) {
-  return training::landing_features(s, a_prev, time_s);  // as LandingTask::features()
 }
 
 std::string step_problem(const EpisodeStepMsg& s) {
@@ -104,29 +92,22 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     return who + "too short: " + std::to_string(n) + " steps, one policy tick needs " + std::to_string(N + 1);
   }
 
-  training::Goal goal;
-  goal << st.goal_p_W()[0], st.goal_p_W()[1], st.goal_p_W()[2], st.goal_v_W()[0], st.goal_v_W()[1],
-      st.goal_v_W()[2], st.goal_z_axis_W()[0], st.goal_z_axis_W()[1], st.goal_z_axis_W()[2], st.goal_w_B()[0],
-      st.goal_w_B()[1], st.goal_w_B()[2];
-  // The forbidden sphere of LandingTask::in_forbidden_sphere (thesis §6.1.3, Fig. 6.3).
+  const training::Goal goal = goal_of(landing_goal_fields(st));
   physics::SceneParams scene;
   scene.plate_angle_rad = st.plate_angle_rad();
   const physics::PlateFrame plate = physics::plate_frame(scene);
-  const Eigen::Vector3d sphere_centre = plate.p_WP_W - task_.forbidden_radius_m * plate.normal_W();
   control::PolicyActionParams action_params;
   action_params.scale_m = task_.action_scale_m;
 
-  const physics::RigidBodyState s0 = state_of(in.steps[0]);
-  // Why the in-process learning rollout would stop after the physics step into state j.
+  const physics::RigidBodyState s0 = body_state(in.steps[0]);
+  // The in-process learning rollout stops after the physics step into state j (landing_rules.h).
   const auto terminal_at = [&](std::size_t j) {
-    const physics::RigidBodyState s = state_of(in.steps[j]);
-    return in.steps[j].in_contact() || (s.p_WB_W - sphere_centre).norm() < task_.forbidden_radius_m ||
-           (s.p_WB_W - s0.p_WB_W).norm() > task_.out_of_bounds_m;
+    return training::learning_terminal(task_, plate, body_state(in.steps[j]).p_WB_W, s0.p_WB_W, in.steps[j].in_contact());
   };
 
   std::vector<Eigen::VectorXd> features, achieved, actions;
   Eigen::Vector2d a_prev = Eigen::Vector2d::Zero();
-  features.push_back(features_of(s0, a_prev, 0.0));
+  features.push_back(training::landing_features(s0, a_prev, 0.0));
   achieved.push_back(training::achieved_goal(s0));
   training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
   bool goal_reached = false;
@@ -136,7 +117,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     const std::size_t k = static_cast<std::size_t>(t) * N;
     if (k + N >= n) break;  // the next tick's state was not streamed: end at this tick
     const EpisodeStepMsg& at = in.steps[k];
-    const physics::RigidBodyState s = state_of(at);
+    const physics::RigidBodyState s = body_state(at);
     Eigen::Vector2d a;
     if (at.has_action()) {
       a = Eigen::Vector2d(at.action()[0], at.action()[1]);
@@ -155,11 +136,11 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
         break;
       }
     }
-    const physics::RigidBodyState sn = state_of(in.steps[next]);
+    const physics::RigidBodyState sn = body_state(in.steps[next]);
     actions.push_back(a);
     // The episode clock counts policy steps taken (LandingTask::step counts the tick first, also
     // when a terminal physics step cuts it short).
-    features.push_back(features_of(sn, a, static_cast<double>(t + 1) / task_.policy_rate_hz));
+    features.push_back(training::landing_features(sn, a, training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1))));
     achieved.push_back(training::achieved_goal(sn));
     a_prev = a;
     last_state = next;

@@ -9,4 +9,3 @@ set_tests_properties(realtime_watchdog_test PROPERTIES RUN_SERIAL TRUE)
 # one; weights over DDS checked by version, architecture and checksum.
 perch_add_test(policy_participant_test SOURCES policy_participant_test.cpp LIBS perch_participants perch_app TIMEOUT 120)
 add_dependencies(policy_participant_test perch)
-perch_add_test(landing_task_episode_test SOURCES landing_task_episode_test.cpp LIBS perch_participants TIMEOUT 30)

@@ -32,7 +32,7 @@
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/episode_stream.h"
-#include "twin/participants/landing_task_episode.h"
+#include "training/landing_rules.h"
 #include "twin/dds/policy_weights_message.h"
 
 namespace perch::twin {

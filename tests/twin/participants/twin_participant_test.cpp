@@ -64,7 +64,7 @@ TEST(TwinParticipant, LockstepEpisodeIsBitIdenticalToInProcess) {
   s0.p_WB_W = {0.1, 0.3, 2.2};
   loop.reset(s0, mu);
   control::PositionSetpoint sp;
-  sp.p_des_W = landing_point(loop.twin());
+  sp.p_des_W = physics::landing_point_W(loop.twin().nominal_airframe(), loop.twin().plate());
   ASSERT_EQ(dds.started.mu().size(), mu.to_vector().size());
   for (std::size_t i = 0; i < mu.to_vector().size(); ++i) EXPECT_EQ(dds.started.mu()[i], mu.to_vector()[i]);
 

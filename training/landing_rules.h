@@ -1,0 +1,155 @@
+#pragma once
+// The landing task's rules, in one place (design.md §5, thesis §6.1.3). training::LandingTask
+// runs them in-process; the DDS participants (twin/participants/) and the DDS episode source
+// (twin/trainer/) call the same functions, so a DDS episode equals an in-process one because both
+// run this code, not because two copies agree. No DDS, no Bullet world: pure functions of the task
+// config, the airframe, the plate and the state.
+//
+//   ticks        a policy step holds its setpoint for N = round(1 / (policy_rate · dt)) physics steps
+//   features     [p (3), v (3), q_WB (w, x, y, z) (4), ω (3), a_{t−1} (2), t (1)] = 16: the goal-free
+//                state HER rebuilds observations from (LandingFeatures)
+//   observation  s = [p − p_g, v, z_B, y_B, ω_B, a_{t−1}, t / episode_time] = 18 (landing_observation)
+//   goal         g = [p_g, ṗ_g = 0, z_g = plate normal, ω_g = 0]; p_g is the body origin with the
+//                feet on the plate centre and z_B along the normal (physics::landing_point_W)
+//   start        hovering at rest at (0, 0, start_height) ± start_jitter per axis, μ drawn
+//   terminal     (learning) any contact, the forbidden sphere of radius R tangent under the landing
+//                point (centre p_P − R·n), out_of_bounds_m from the start, a twin that ended
+//   perch commit (benchmark) the first time the sparse goal is met in flight at the end of a policy
+//                step, the motors are cut to idle for the rest of the episode (PerchCommit)
+
+#include <cstdint>
+#include <random>
+
+#include <Eigen/Core>
+
+#include "control/geometric_controller.h"
+#include "physics/airframe.h"
+#include "physics/dynamics_params.h"
+#include "physics/rigid_body_state.h"
+#include "physics/scene.h"
+#include "physics/twin.h"
+#include "training/goal_env.h"
+#include "training/landing_goal.h"
+#include "training/training_config.h"
+
+namespace perch::training {
+
+/// Feature layout of the landing task (Episode::features rows).
+struct LandingFeatures {
+  static constexpr int kPosition = 0;
+  static constexpr int kVelocity = 3;
+  static constexpr int kQuaternion = 6;  ///< w, x, y, z
+  static constexpr int kAngularVelocity = 10;
+  static constexpr int kPrevAction = 13;
+  static constexpr int kTime = 15;  ///< time since the episode start, s (policy steps / policy rate)
+  static constexpr int kDim = 16;
+};
+inline constexpr int kLandingObsDim = 18;
+
+/// Learning rollouts end at contact and in the forbidden sphere; the benchmark lets the judge
+/// watch the touchdown and the run-on after it.
+enum class TaskMode { kLearning, kBenchmark };
+
+// --- Derived numbers --------------------------------------------------------------------------
+
+/// Physics steps per policy step, N = round(1 / (policy_rate · dt)) ≥ 1.
+[[nodiscard]] int physics_steps_per_action(const TaskConfig& task);
+/// Policy steps before the time limit: episode_time · rate (≥ 1); the benchmark adds the run-on.
+[[nodiscard]] int max_policy_steps(const TaskConfig& task, TaskMode mode);
+/// The twin's physics options: dt, time limit = episode time + run-on, the judge's out-of-bounds
+/// distance, motors idle after a feet-first touchdown.
+[[nodiscard]] physics::TwinOptions task_twin_options(const TaskConfig& task);
+/// The airframe's shipped gains with the task's tilt limit (TaskConfig::max_tilt_rad: the learning
+/// action needs tilts up to the steepest benchmark plate, π/3). Throws on bad gains.
+[[nodiscard]] control::GeometricControllerParams task_controller_params(const TaskConfig& task);
+/// The episode clock after `policy_steps` policy steps, s (the feature kTime).
+[[nodiscard]] double episode_clock_s(const TaskConfig& task, std::uint64_t policy_steps);
+
+// --- Goal, features, observation ---------------------------------------------------------------
+
+/// The goal of an incline (default scene, plate at `angle_rad`): p_g = the landing point of the
+/// airframe, z_g = the plate normal, ṗ_g = ω_g = 0.
+[[nodiscard]] Goal landing_goal(const physics::Airframe& airframe, double angle_rad);
+/// The features of a state (LandingFeatures layout).
+[[nodiscard]] Eigen::VectorXd landing_features(const physics::RigidBodyState& state, const Eigen::Vector2d& a_prev,
+                                               double time_s);
+/// The state a feature vector describes (the quaternion normalized).
+[[nodiscard]] physics::RigidBodyState state_from_features(const Eigen::Ref<const Eigen::VectorXd>& features);
+/// The observation of features `f` towards goal `g` (kLandingObsDim values into `obs`).
+void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
+                         double episode_time_s, Eigen::Ref<Eigen::VectorXd> obs);
+
+// --- Start -------------------------------------------------------------------------------------
+
+/// Draws an episode start: the incline (from the task's range when `angle_rad` < 0), the start
+/// position's jitter, then μ (nominal unless task.randomize_dynamics), in that order from `rng`.
+[[nodiscard]] EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe,
+                                                std::mt19937_64& rng, double angle_rad);
+
+/// A benchmark episode's start as the twin flies it: run_benchmark_episode's draw for `seed`.
+struct TaskEpisodeStart {
+  physics::RigidBodyState s0;     ///< start state (hovering at rest)
+  physics::DynamicsParams mu;     ///< dynamics of the episode
+  double plate_angle_rad = 0.0;   ///< incline, rad
+  Goal goal = Goal::Zero();       ///< g = [p_g, ṗ_g, z_g, ω_g]
+  std::uint64_t max_physics_steps = 0;  ///< the benchmark's policy-step cap × N
+};
+/// The start run_benchmark_episode draws for `seed` at `angle_rad` (< 0: from the task's range).
+/// Throws std::logic_error if μ does not round-trip through DynamicsParams.
+[[nodiscard]] TaskEpisodeStart benchmark_episode_start(const TaskConfig& task, double angle_rad, std::uint64_t seed);
+
+// --- Termination -------------------------------------------------------------------------------
+
+/// Inside the forbidden sphere (thesis §6.1.3 / Fig. 6.3): radius R, tangent under the landing point.
+[[nodiscard]] bool in_forbidden_sphere(const TaskConfig& task, const physics::PlateFrame& plate,
+                                       const Eigen::Vector3d& p_W);
+/// A learning rollout stops after a physics step into this state: contact, the forbidden sphere,
+/// or farther than out_of_bounds_m from the start.
+[[nodiscard]] bool learning_terminal(const TaskConfig& task, const physics::PlateFrame& plate,
+                                     const Eigen::Vector3d& p_W, const Eigen::Vector3d& p_start_W, bool in_contact);
+
+/// The benchmark's "goal reached in flight" (design.md §8), fed one physics step at a time: the
+/// sparse goal (the contract's tolerance) met at the end of a policy step (a step index that is a
+/// multiple of N), before the first contact (camera contact or touchdown; latched).
+class GoalInFlight {
+ public:
+  GoalInFlight() = default;
+  GoalInFlight(const TaskConfig& task, const Goal& goal);
+  /// After the physics step into `state`, the twin's step index `step_index` (≥ 1).
+  void observe(std::uint64_t step_index, const physics::RigidBodyState& state, bool contact);
+  [[nodiscard]] bool reached() const { return reached_; }
+
+ private:
+  bool contact_ = false;
+  bool reached_ = false;
+  std::uint64_t period_steps_ = 1;
+  Goal goal_ = Goal::Zero();
+  GoalTolerance tolerance_;
+};
+
+/// The perch commit (TaskConfig::commit_at_goal), for a twin stepped one physics step at a time:
+/// the first time the goal is reached in flight (GoalInFlight), every later physics step gets the
+/// idle command.
+class PerchCommit {
+ public:
+  /// Inactive: never commits.
+  PerchCommit() = default;
+  /// Arms the commit for an episode towards `goal` (inactive if !task.commit_at_goal).
+  PerchCommit(const TaskConfig& task, const Goal& goal, const physics::Airframe& airframe);
+
+  /// After every physics step of the twin.
+  void after_step(const physics::Twin& twin);
+  [[nodiscard]] bool committed() const { return goal_.reached(); }
+  /// Every rotor at its minimum speed: the command once committed.
+  [[nodiscard]] const Eigen::VectorXd& idle_command() const { return idle_; }
+
+ private:
+  bool active_ = false;
+  GoalInFlight goal_;
+  Eigen::VectorXd idle_;
+};
+
+/// Every rotor of `airframe` at its minimum speed (the perch commit's command).
+[[nodiscard]] Eigen::VectorXd idle_command(const physics::Airframe& airframe);
+
+}  // namespace perch::training
