@@ -1,6 +1,7 @@
 #include "twin/dds/dds_convert.h"
 
 #include <cmath>
+#include <limits>
 
 #include <spdlog/spdlog.h>
 
@@ -34,6 +35,41 @@ void to_msg(const physics::RigidBodyState& s, DroneStateMsg& out) {
   out.q_WB({s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z()});
   out.v_WB_W({s.v_WB_W.x(), s.v_WB_W.y(), s.v_WB_W.z()});
   out.w_WB_B({s.w_WB_B.x(), s.w_WB_B.y(), s.w_WB_B.z()});
+}
+
+void to_step_msg(const DroneStateMsg& state, const Eigen::VectorXd& rotor_command, const RotorCommandMsg* cmd,
+                 EpisodeStepMsg& out) {
+  out.episode_id(state.episode_id());
+  out.step(state.step());
+  out.time_s(state.time_s());
+  out.p_WB_W(state.p_WB_W());
+  out.q_WB(state.q_WB());
+  out.v_WB_W(state.v_WB_W());
+  out.w_WB_B(state.w_WB_B());
+  out.in_contact(state.in_contact());
+  out.rotor_speed_cmd_radps().assign(rotor_command.data(), rotor_command.data() + rotor_command.size());
+  if (cmd != nullptr) {
+    out.p_des_W(cmd->p_des_W());
+    out.v_des_W(cmd->v_des_W());
+    out.action(cmd->action());
+    out.has_action(cmd->has_action());
+  } else {
+    out.p_des_W({0, 0, 0});
+    out.v_des_W({0, 0, 0});
+    out.action({0, 0});
+    out.has_action(false);
+  }
+}
+
+EpisodeEventMsg end_event(std::uint64_t step_count, const std::string& outcome, const physics::JudgeReport& j) {
+  EpisodeEventMsg e;
+  e.step_count(step_count);
+  e.outcome(outcome);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  e.touchdown_speed_mps(j.touchdown_speed_mps < 0 ? nan : j.touchdown_speed_mps);
+  e.tilt_error_rad(j.tilt_error_rad < 0 ? nan : j.tilt_error_rad);
+  e.time_to_rest_s(j.time_to_rest_s < 0 ? nan : j.time_to_rest_s);
+  return e;
 }
 
 void to_msg(const training::Goal& g, LandingGoalMsg& out) {
@@ -85,6 +121,19 @@ std::string check(const DroneStateMsg& m, std::size_t rotor_count) {
 
 std::string check(const RotorCommandMsg& m, std::size_t rotor_count) {
   return rotors("rotor_speed_radps", m.rotor_speed_radps(), rotor_count);
+}
+
+std::string check(const RotorCommandMsg& c, std::uint64_t episode_id, std::uint64_t lo, std::uint64_t hi,
+                  std::size_t rotor_count) {
+  if (c.episode_id() != episode_id) {
+    return "rotor_command for episode " + std::to_string(c.episode_id()) + " while running episode " +
+           std::to_string(episode_id);
+  }
+  if (c.step() < lo || c.step() > hi) {
+    return "rotor_command for step " + std::to_string(c.step()) + ", expected " +
+           (lo == hi ? std::to_string(lo) : std::to_string(lo) + ".." + std::to_string(hi));
+  }
+  return check(c, rotor_count);
 }
 
 std::string check(const PositionSetpointMsg& m) {

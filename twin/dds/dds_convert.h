@@ -14,6 +14,7 @@
 #include "perch_msgs/LandingGoal.h"
 #include "perch_msgs/PositionSetpoint.h"
 #include "perch_msgs/RotorCommand.h"
+#include "physics/landing_judge.h"
 #include "physics/rigid_body_state.h"
 #include "training/landing_goal.h"
 
@@ -24,6 +25,8 @@ using RotorCommandMsg = perch_msgs::msg::dds_::RotorCommand_;
 using PositionSetpointMsg = perch_msgs::msg::dds_::PositionSetpoint_;
 
 using LandingGoalMsg = perch_msgs::msg::dds_::LandingGoal_;
+using EpisodeStepMsg = perch_msgs::msg::dds_::EpisodeStep_;
+using EpisodeEventMsg = perch_msgs::msg::dds_::EpisodeEvent_;
 
 void to_msg(const physics::RigidBodyState& s, DroneStateMsg& out);
 /// The body state of any message with the fields p_WB_W, q_WB (w, x, y, z), v_WB_W, w_WB_B
@@ -37,6 +40,15 @@ template <typename Msg>
   s.w_WB_B = {m.w_WB_B()[0], m.w_WB_B()[1], m.w_WB_B()[2]};
   return s;
 }
+
+/// The episode-stream record of one step: state k as published (`state`, its episode and step),
+/// the rotor command applied from k to k+1, and the setpoint and action of `cmd` (null: none,
+/// e.g. the safe state flew the step).
+void to_step_msg(const DroneStateMsg& state, const Eigen::VectorXd& rotor_command, const RotorCommandMsg* cmd,
+                 EpisodeStepMsg& out);
+/// EPISODE_FINISHED's outcome fields (NaN where the judge has no value).
+[[nodiscard]] EpisodeEventMsg end_event(std::uint64_t step_count, const std::string& outcome,
+                                        const physics::JudgeReport& judge);
 
 /// Goal g = [p, ṗ, z, ω] (training::GoalLayout) <-> LandingGoal_ (episode id and plate angle untouched).
 void to_msg(const training::Goal& g, LandingGoalMsg& out);
@@ -61,6 +73,9 @@ void to_msg(const control::PositionSetpoint& sp, PositionSetpointMsg& out);
 /// field and the value.
 [[nodiscard]] std::string check(const DroneStateMsg& msg, std::size_t rotor_count);
 [[nodiscard]] std::string check(const RotorCommandMsg& msg, std::size_t rotor_count);
+/// The same, and the command must be for episode `episode_id` and a step in [lo, hi].
+[[nodiscard]] std::string check(const RotorCommandMsg& msg, std::uint64_t episode_id, std::uint64_t lo,
+                                std::uint64_t hi, std::size_t rotor_count);
 [[nodiscard]] std::string check(const PositionSetpointMsg& msg);
 /// Every goal component finite (the reason names the first one that is not).
 [[nodiscard]] std::string check(const LandingGoalMsg& msg);

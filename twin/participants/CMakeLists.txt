@@ -1,7 +1,11 @@
 # The participants (twin, control, policy): thin DDS glue around the algorithm libraries.
 add_library(perch_participants STATIC
   control_participant.cpp
+  episode_spec.cpp
+  lockstep_timing.cpp
   policy_participant.cpp
+  safe_state_watchdog.cpp
   twin_participant.cpp
+  twin_participant_options.cpp
 )
 target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control perch_training)

@@ -1,6 +1,5 @@
 #include "twin/participants/twin_participant.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -10,7 +9,6 @@
 #include <spdlog/spdlog.h>
 
 #include "control/geometric_controller.h"
-#include "control/safe_descent.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/LandingGoalPubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
@@ -22,6 +20,9 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/episode_stream.h"
+#include "twin/participants/episode_spec.h"
+#include "twin/participants/lockstep_timing.h"
+#include "twin/participants/safe_state_watchdog.h"
 #include "training/landing_rules.h"
 
 namespace perch::twin {
@@ -30,44 +31,7 @@ namespace msg = perch_msgs::msg::dds_;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-void TwinParticipantOptions::validate() const {
-  const auto bad = [](const std::string& what) { throw std::invalid_argument("twin: " + what); };
-  validate_namespace(ns);
-  validate_domain_id(domain_id);
-  if (!(std::abs(plate_angle_rad) < M_PI / 2)) bad("plate angle must be in (-pi/2, pi/2) rad, got " + std::to_string(plate_angle_rad));
-  if (episodes < 0) bad("episodes must be >= 0, got " + std::to_string(episodes));
-  if (!start_p_WB_W.allFinite()) bad("start position must be finite");
-  if (expected_readers < 1) bad("expected readers must be >= 1, got " + std::to_string(expected_readers));
-  if (expected_trainers < 0) bad("expected trainers must be >= 0, got " + std::to_string(expected_trainers));
-  if (expected_trainers > 0 && !stream_episodes) bad("expected trainers need the episode stream (drop --no-stream)");
-  if (!(discovery_timeout_s > 0)) bad("discovery timeout must be > 0 s, got " + std::to_string(discovery_timeout_s));
-  if (!(lockstep_timeout_s > 0)) bad("lockstep timeout must be > 0 s, got " + std::to_string(lockstep_timeout_s));
-  if (!(realtime_rate > 0 && realtime_rate <= 100)) bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
-  if (!(command_timeout_s > 0)) bad("command timeout must be > 0 s, got " + std::to_string(command_timeout_s));
-  if (!(safe_descent_mps > 0)) bad("safe descent speed must be > 0 m/s, got " + std::to_string(safe_descent_mps));
-}
-
-void TwinParticipantOptions::with_task(const training::TaskConfig& task_config) {
-  task = task_config;
-  airframe = task_config.airframe;
-  physics = training::task_twin_options(task_config);
-}
-
 namespace {
-
-/// What starts an episode: from a TwinControl RESET or self-driven.
-struct EpisodeSpec {
-  std::uint64_t episode_id = 0;
-  std::uint64_t seed = 0;
-  bool randomize = false;
-  std::uint64_t max_steps = 0;  // 0: the twin's time limit only
-  physics::RigidBodyState s0;
-  std::optional<double> plate_angle_rad;
-  // Goal; when absent, the landing point of the plate with z along its normal, at rest.
-  std::optional<msg::LandingGoal_> goal;
-  std::optional<physics::DynamicsParams> mu;  // given μ (task episodes) instead of a draw
-  std::optional<training::Goal> commit_goal;  // task episodes: the perch commit's goal
-};
 
 enum class Wait { kGot, kTimeout, kShutdown, kInterrupted };
 
@@ -77,8 +41,8 @@ class TwinRunner {
       : o_(o),
         shutdown_(shutdown),
         twin_(make_twin(o)),
-        safe_descent_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
-                      control::SafeDescentParams{o.safe_descent_mps}),
+        watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
+                  SafeStateParams{o.command_timeout_s, o.safe_descent_mps}),
         dds_({o.domain_id, "perch_twin_" + o.ns}),
         // Real time: no data sharing, so a killed control cannot leave a pool lock behind that
         // terminates the twin (idl/qos_profiles.xml, realtime_*).
@@ -114,7 +78,7 @@ class TwinRunner {
         pending_reset_.reset();
       } else if (self_driven < o_.episodes) {
         if (!wait_for_peers()) return shutdown_.requested() ? exit_code_on_shutdown() : 3;
-        spec = self_driven_spec(self_driven++);
+        spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task, o_.plate_angle_rad);
       } else if (o_.episodes > 0) {
         return 0;  // self-driven episodes done
       } else {
@@ -144,27 +108,6 @@ class TwinRunner {
   }
 
   int exit_code_on_shutdown() const { return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number(); }
-
-  EpisodeSpec self_driven_spec(int i) const {
-    EpisodeSpec s;
-    s.episode_id = static_cast<std::uint64_t>(i) + 1;
-    s.seed = o_.seed + static_cast<std::uint64_t>(i);
-    s.randomize = o_.randomize_dynamics;
-    s.s0.p_WB_W = o_.start_p_WB_W;
-    if (o_.task) {
-      // The benchmark episode's start (training/landing_rules.h).
-      const training::TaskEpisodeStart t = training::benchmark_episode_start(*o_.task, o_.plate_angle_rad, s.seed);
-      s.s0 = t.s0;
-      s.mu = t.mu;
-      s.plate_angle_rad = t.plate_angle_rad;
-      s.max_steps = t.max_physics_steps;
-      msg::LandingGoal_ g;
-      to_msg(t.goal, g);
-      s.goal = g;
-      s.commit_goal = t.goal;
-    }
-    return s;
-  }
 
   // Waits until the set's readers and the command writer have matched (discovery), so that the
   // first state is not written into the void. Returns false on timeout or shutdown.
@@ -238,9 +181,7 @@ class TwinRunner {
     to_msg(twin_.state(), state_msg_);
     const Eigen::VectorXd& w = twin_.rotor_speeds();
     state_msg_.rotor_speed_radps().assign(w.data(), w.data() + w.size());
-    const physics::ContactSummary& c = twin_.contacts();
-    state_msg_.in_contact(c.feet_on_plate_mask != 0 || c.feet_on_other_mask != 0 || c.frame_on_plate ||
-                          c.frame_on_other);
+    state_msg_.in_contact(twin_.contacts().any());
     state_msg_.twin_mode(mode);
     if (!state_writer_.write(state_msg_)) {
       spdlog::warn("twin {}: drone state of step {} not published", o_.ns, k);
@@ -250,26 +191,7 @@ class TwinRunner {
   // The step record for trainers: state k (as published) with the command applied from k to k+1.
   void record_step(const RotorCommandMsg* cmd) {
     if (!stream_) return;
-    step_msg_.episode_id(episode_id_);
-    step_msg_.step(state_msg_.step());
-    step_msg_.time_s(state_msg_.time_s());
-    step_msg_.p_WB_W(state_msg_.p_WB_W());
-    step_msg_.q_WB(state_msg_.q_WB());
-    step_msg_.v_WB_W(state_msg_.v_WB_W());
-    step_msg_.w_WB_B(state_msg_.w_WB_B());
-    step_msg_.in_contact(state_msg_.in_contact());
-    step_msg_.rotor_speed_cmd_radps().assign(command_.data(), command_.data() + command_.size());
-    if (cmd != nullptr) {
-      step_msg_.p_des_W(cmd->p_des_W());
-      step_msg_.v_des_W(cmd->v_des_W());
-      step_msg_.action(cmd->action());
-      step_msg_.has_action(cmd->has_action());
-    } else {
-      step_msg_.p_des_W({0, 0, 0});
-      step_msg_.v_des_W({0, 0, 0});
-      step_msg_.action({0, 0});
-      step_msg_.has_action(false);
-    }
+    to_step_msg(state_msg_, command_, cmd, step_msg_);
     if (!stream_->publish_step(step_msg_)) {
       spdlog::warn("twin {}: episode {} step {} not streamed", o_.ns, episode_id_, step_msg_.step());
     }
@@ -282,14 +204,8 @@ class TwinRunner {
     summary_.touchdown_speed_mps = j.touchdown_speed_mps;
     summary_.tilt_error_rad = j.tilt_error_rad;
     if (stream_) {
-      EpisodeEventMsg e;
+      EpisodeEventMsg e = end_event(twin_.step_index(), outcome, j);
       e.episode_id(episode_id_);
-      e.step_count(twin_.step_index());
-      e.outcome(outcome);
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      e.touchdown_speed_mps(j.touchdown_speed_mps < 0 ? nan : j.touchdown_speed_mps);
-      e.tilt_error_rad(j.tilt_error_rad < 0 ? nan : j.tilt_error_rad);
-      e.time_to_rest_s(j.time_to_rest_s < 0 ? nan : j.time_to_rest_s);
       if (!stream_->publish_end(e)) spdlog::warn("twin {}: episode {} end event not published", o_.ns, episode_id_);
     }
     spdlog::info("twin {}: episode {} finished after {} steps ({:.3f} s): {} ({}), touchdown {:.3f} m/s, tilt {:.3f} rad",
@@ -316,32 +232,14 @@ class TwinRunner {
         reject_log_.reject("twin_control: unknown command " + std::to_string(c.command()));
         continue;
       }
-      if (c.episode_id() <= last_reset_id_) {
-        reject_log_.reject("twin_control: reset to episode " + std::to_string(c.episode_id()) +
-                           ", not after episode " + std::to_string(last_reset_id_));
+      std::string why;
+      std::optional<EpisodeSpec> s = reset_spec(c, rotor_count_, last_reset_id_, why);
+      if (!s) {
+        reject_log_.reject("twin_control: " + why);
         continue;
       }
-      EpisodeSpec s;
-      s.episode_id = c.episode_id();
-      s.seed = c.seed();
-      s.randomize = c.randomize_dynamics();
-      s.max_steps = c.max_steps();
-      msg::DroneState_ as_state;  // the reset state, checked as a drone state
-      to_msg(body_state(c), as_state);
-      as_state.rotor_speed_radps().assign(rotor_count_, 0.0);
-      if (const std::string why = check(as_state, rotor_count_); !why.empty()) {
-        reject_log_.reject("twin_control: reset to episode " + std::to_string(c.episode_id()) + ": " + why);
-        continue;
-      }
-      if (!(std::abs(c.plate_angle_rad()) < M_PI / 2)) {
-        reject_log_.reject("twin_control: plate angle " + std::to_string(c.plate_angle_rad()) + " rad");
-        continue;
-      }
-      s.s0 = body_state(as_state);
-      s.plate_angle_rad = c.plate_angle_rad();
-      s.goal = landing_goal_fields(c);
       last_reset_id_ = c.episode_id();
-      pending_reset_ = std::move(s);
+      pending_reset_ = std::move(*s);
     }
   }
 
@@ -351,28 +249,16 @@ class TwinRunner {
     }
   }
 
-  // Checks a command against the running episode; "" when usable. Steps in [lo, hi] accepted.
   std::string command_problem(const RotorCommandMsg& c, std::uint64_t lo, std::uint64_t hi) const {
-    if (c.episode_id() != episode_id_) {
-      return "rotor_command for episode " + std::to_string(c.episode_id()) + " while running episode " +
-             std::to_string(episode_id_);
-    }
-    if (c.step() < lo || c.step() > hi) {
-      return "rotor_command for step " + std::to_string(c.step()) + ", expected " +
-             (lo == hi ? std::to_string(lo) : std::to_string(lo) + ".." + std::to_string(hi));
-    }
-    return check(c, rotor_count_);
+    return check(c, episode_id_, lo, hi, rotor_count_);
   }
 
-  // Lockstep: blocks until the command for step k arrives.
-  // The first command of an episode (step 0) answers the handshake of start_episode(): until it
-  // arrives, the goal (and in real time the start state) is written again every kHandshakeRepeat.
-  // A latched sample written once, a moment before control's reader matched, sometimes never
-  // reaches that late-joining reader with Fast DDS 2.9 (the reader stays matched and empty: seen
-  // as "no landing goal ... within 10 s (matched writers: landing_goal 1 ...)" in control while the
-  // twin waited for command 0; transient-local late-joiner delivery, cf. eProsima/Fast-DDS#3822).
-  // A fresh write goes to the matched readers directly. Repeats are harmless: control and policy
-  // keep the newest goal of an episode; a real-time control answers only the newest state.
+  // Lockstep: blocks until the command for step k arrives. The first command of an episode (step
+  // 0) answers start_episode()'s handshake: until it arrives, the goal (and in real time the start
+  // state) is written again every kHandshakeRepeat, because a latched sample written a moment
+  // before control's reader matched sometimes never reaches that late joiner with Fast DDS 2.9
+  // (transient-local late-joiner delivery, cf. eProsima/Fast-DDS#3822); a fresh write goes to the
+  // matched readers directly. Repeats are harmless: control and policy keep an episode's newest goal.
   static constexpr auto kHandshakeRepeat = std::chrono::milliseconds(50);
 
   Wait wait_command(std::uint64_t k, RotorCommandMsg& out) {
@@ -458,23 +344,11 @@ class TwinRunner {
       const physics::StepStatus st = twin_.step(command_);
       commit_.after_step(twin_);
       if (ended(st)) {
-        log_lockstep_timing(Clock::now() - episode_start);
+        log_lockstep_timing(o_.ns, rtt_us_, Clock::now() - episode_start);
         finish(outcome_of(st));
         return 0;
       }
     }
-  }
-
-  // One line the benchmark (tests/bench/dds_bench.cpp) parses: steps/s and the state → command
-  // round trip (publish of state k to the arrival of command k) percentiles.
-  void log_lockstep_timing(Clock::duration wall) {
-    if (rtt_us_.empty()) return;
-    std::vector<float> sorted = rtt_us_;
-    std::sort(sorted.begin(), sorted.end());
-    const auto pct = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
-    const double seconds = std::chrono::duration<double>(wall).count();
-    spdlog::info("twin {}: lockstep timing: steps={} wall_s={:.4f} steps_per_s={:.1f} rtt_p50_us={:.2f} rtt_p99_us={:.2f}",
-                 o_.ns, rtt_us_.size(), seconds, static_cast<double>(rtt_us_.size()) / seconds, pct(0.50), pct(0.99));
   }
 
   // Real time: takes every fresh command, keeps the newest. Returns true if one was accepted.
@@ -491,30 +365,19 @@ class TwinRunner {
       last_cmd_ = c;
       got = true;
     }
-    if (got) {
-      has_cmd_ = true;
-      last_cmd_wall_ = Clock::now();
-      lost_at_cmd_ = commands_.liveliness_lost();
-    }
+    if (got) watchdog_.command_arrived(Clock::now(), liveliness());
     return got;
   }
 
-  int run_realtime() {
-    using Dur = Clock::duration;
-    const auto period = std::chrono::duration_cast<Dur>(std::chrono::duration<double>(o_.physics.dt_s / o_.realtime_rate));
-    const auto timeout = std::chrono::duration_cast<Dur>(std::chrono::duration<double>(o_.command_timeout_s));
-    has_cmd_ = false;
-    bool safe = false;
-    // The clock starts with the first command for this episode (control is up).
+  WriterLiveliness liveliness() const { return {commands_.liveliness_lost(), commands_.alive_writers()}; }
+
+  // Real time: the first command starts the clock (control is up). 0 when it came, else the exit code.
+  std::optional<int> wait_first_command() {
     publish_state(msg::TWIN_MODE_REALTIME);
-    RotorCommandMsg first;
-    switch (wait_command(0, first)) {
+    switch (wait_command(0, last_cmd_)) {
       case Wait::kGot:
-        last_cmd_ = first;
-        has_cmd_ = true;
-        last_cmd_wall_ = Clock::now();
-        lost_at_cmd_ = commands_.liveliness_lost();
-        break;
+        watchdog_.command_arrived(Clock::now(), liveliness());
+        return std::nullopt;
       case Wait::kTimeout:
         spdlog::error("twin {}: no first rotor_command within {} s", o_.ns, o_.lockstep_timeout_s);
         finish("aborted");
@@ -523,6 +386,42 @@ class TwinRunner {
         finish("aborted");
         return 0;
     }
+  }
+
+  // Real time: the watchdog's decision for this step (safe_state_watchdog.h), logged when it changes.
+  void watch() {
+    switch (watchdog_.update(Clock::now(), liveliness(), twin_.state())) {
+      case SafeStateWatchdog::Change::kEntered:
+        ++summary_.safe_state_entries;
+        spdlog::warn("twin {}: watchdog: {} → safe state (controlled descent at {} m/s holding x={:.2f}, y={:.2f}; "
+                     "{} of {} command writers alive)",
+                     o_.ns, watchdog_.reason(), o_.safe_descent_mps, watchdog_.descent().hold_xy_W().x(),
+                     watchdog_.descent().hold_xy_W().y(), commands_.alive_writers(), commands_.matched_writers());
+        break;
+      case SafeStateWatchdog::Change::kResumed:
+        spdlog::info("twin {}: fresh rotor_command (step {}): resumed", o_.ns, last_cmd_.step());
+        break;
+      case SafeStateWatchdog::Change::kNone:
+        break;
+    }
+  }
+
+  // Sleeps until `next`; wake-ups on commands in between only store them. False on a reset.
+  bool pace_until(Clock::time_point next) {
+    while (Clock::now() < next && !shutdown_.requested()) {
+      (void)waiter_.wait(next - Clock::now());
+      (void)drain_commands_realtime(twin_.step_index());
+      drain_control();
+      if (pending_reset_) return false;
+    }
+    return true;
+  }
+
+  int run_realtime() {
+    using Dur = Clock::duration;
+    const auto period = std::chrono::duration_cast<Dur>(std::chrono::duration<double>(o_.physics.dt_s / o_.realtime_rate));
+    watchdog_.reset();
+    if (const std::optional<int> rc = wait_first_command()) return *rc;
     auto next = Clock::now();
     for (;;) {
       (void)drain_commands_realtime(twin_.step_index());
@@ -531,41 +430,16 @@ class TwinRunner {
         finish("aborted");
         return 0;
       }
-      // Watchdog: command age (wall clock) and the command writer's DDS liveliness.
-      const auto age = Clock::now() - last_cmd_wall_;
-      // Liveliness trips only as an event: a writer lost it after the newest command arrived and
-      // none is alive now. alive_writers() alone reads 0 for a while after the first commands
-      // (the reader learns of AUTOMATIC liveliness after the data), which tripped the safe state
-      // 3 ms into a healthy flight ("alive 0, matched 1, lost 0 times").
-      const bool alive = commands_.liveliness_lost() == lost_at_cmd_ || commands_.alive_writers() > 0;
-      const bool fresh = has_cmd_ && age <= timeout && alive;
-      if (!safe && !fresh) {
-        safe = true;
-        ++summary_.safe_state_entries;
-        safe_descent_.engage(twin_.state());
-        spdlog::warn("twin {}: watchdog: {} → safe state (controlled descent at {} m/s holding x={:.2f}, y={:.2f})",
-                     o_.ns,
-                     alive ? fmt::format("newest rotor_command is {:.0f} ms old (limit {:.0f} ms)",
-                                         std::chrono::duration<double, std::milli>(age).count(), o_.command_timeout_s * 1e3)
-                           : fmt::format("rotor_command writer lost DDS liveliness (alive {}, matched {}, lost {} times)",
-                                         commands_.alive_writers(), commands_.matched_writers(),
-                                         commands_.liveliness_lost()),
-                     o_.safe_descent_mps, safe_descent_.hold_xy_W().x(), safe_descent_.hold_xy_W().y());
-      } else if (safe && fresh) {
-        safe = false;
-        spdlog::info("twin {}: fresh rotor_command (step {}): resumed", o_.ns, last_cmd_.step());
-      }
-      const RotorCommandMsg* applied = nullptr;
+      watch();
+      const bool safe = watchdog_.safe();
       if (safe) {
-        // The descent law of control/safe_descent.h (it also says why it must right a tumbled drone).
-        command_ = safe_descent_.update(twin_.state(), o_.physics.dt_s).rotor_speed_radps;
+        command_ = watchdog_.descent_command(twin_.state(), o_.physics.dt_s);
       } else {
         command_ = Eigen::Map<const Eigen::VectorXd>(last_cmd_.rotor_speed_radps().data(),
                                                      static_cast<Eigen::Index>(last_cmd_.rotor_speed_radps().size()));
-        applied = &last_cmd_;
       }
       if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
-      record_step(applied);
+      record_step(safe ? nullptr : &last_cmd_);
       const physics::StepStatus st = twin_.step(command_);
       commit_.after_step(twin_);
       publish_state(safe ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);
@@ -573,7 +447,6 @@ class TwinRunner {
         finish(outcome_of(st));
         return 0;
       }
-      // Pace with the wall clock; wake-ups on commands in between only store them.
       next += period;
       const auto now = Clock::now();
       if (now > next + 50 * period) {
@@ -581,19 +454,14 @@ class TwinRunner {
                      std::chrono::duration<double, std::milli>(now - next).count());
         next = now;
       }
-      while (Clock::now() < next && !shutdown_.requested()) {
-        (void)waiter_.wait(next - Clock::now());
-        (void)drain_commands_realtime(twin_.step_index());
-        drain_control();
-        if (pending_reset_) break;
-      }
+      (void)pace_until(next);
     }
   }
 
   TwinParticipantOptions o_;
   ShutdownSignal& shutdown_;
   physics::Twin twin_;
-  control::SafeDescent safe_descent_;  // realtime watchdog: the safe state
+  SafeStateWatchdog watchdog_;  // real time: command age and liveliness → the safe state
   training::PerchCommit commit_;  // task episodes: the landing task's perch commit (inactive otherwise)
   DdsParticipant dds_;
   DdsWriter<msg::DroneState_PubSubType> state_writer_;
@@ -615,11 +483,7 @@ class TwinRunner {
   TwinEpisodeSummary summary_;
   std::vector<float> rtt_us_;  // lockstep: state k out → command k in, µs, per step
   msg::LandingGoal_ goal_msg_;  // the running episode's goal, as published (re-sent in the handshake)
-  // Real time: newest accepted command and when it arrived.
-  RotorCommandMsg last_cmd_;
-  bool has_cmd_ = false;
-  Clock::time_point last_cmd_wall_{};
-  std::uint64_t lost_at_cmd_ = 0;  // commands_.liveliness_lost() when the newest command arrived
+  RotorCommandMsg last_cmd_;  // real time: the newest accepted command
 };
 
 }  // namespace

@@ -1,0 +1,43 @@
+#pragma once
+// What starts one twin episode (design.md §6): a TwinControl_ RESET from a trainer or tool, or a
+// self-driven episode of `perch twin --episodes N` (with --task-config, the landing benchmark's
+// episode for that seed, training/landing_rules.h).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "perch_msgs/LandingGoal.h"
+#include "perch_msgs/TwinControl.h"
+#include "physics/dynamics_params.h"
+#include "physics/rigid_body_state.h"
+#include "training/landing_goal.h"
+#include "training/training_config.h"
+
+namespace perch::twin {
+
+struct EpisodeSpec {
+  std::uint64_t episode_id = 0;
+  std::uint64_t seed = 0;
+  bool randomize = false;
+  std::uint64_t max_steps = 0;  ///< 0: the twin's time limit only
+  physics::RigidBodyState s0;
+  std::optional<double> plate_angle_rad;
+  /// Goal; when absent, the landing point of the plate with z along its normal, at rest.
+  std::optional<perch_msgs::msg::dds_::LandingGoal_> goal;
+  std::optional<physics::DynamicsParams> mu;  ///< given μ (task episodes) instead of a draw
+  std::optional<training::Goal> commit_goal;  ///< task episodes: the perch commit's goal
+};
+
+/// Self-driven episode i (0-based): id i + 1, seed + i, at rest at `start_p_WB_W`; with a task,
+/// the benchmark episode's start, μ, goal and step cap at `plate_angle_rad` (< 0: drawn).
+[[nodiscard]] EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Eigen::Vector3d& start_p_WB_W,
+                                           const std::optional<training::TaskConfig>& task, double plate_angle_rad);
+
+/// A RESET's episode: returns it, or sets `why` (naming the bad field) and returns nothing.
+/// `last_reset_id`: episodes must come in increasing order.
+[[nodiscard]] std::optional<EpisodeSpec> reset_spec(const perch_msgs::msg::dds_::TwinControl_& reset,
+                                                    std::size_t rotor_count, std::uint64_t last_reset_id,
+                                                    std::string& why);
+
+}  // namespace perch::twin
