@@ -1,7 +1,7 @@
 // `perch control`: the geometric controller as a DDS participant (control_participant.h).
 #include <CLI/CLI.hpp>
 
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/participants/control_participant.h"
 #include "twin/dds/dds_waiter.h"
 #include "training/landing_rules.h"
@@ -10,11 +10,13 @@
 namespace perch::twin {
 namespace {
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+CommandRun control_command(CLI::App& sub) {
   auto o = std::make_shared<ControlParticipantOptions>();
   auto source = std::make_shared<std::string>("goal");
   auto offset = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 0.0});
-  auto realtime = std::make_shared<bool>(false);
+  auto clock = std::make_shared<std::string>("lockstep");
   auto task_config = std::make_shared<std::string>();
   auto task_weights = std::make_shared<std::string>();
   sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
@@ -29,7 +31,11 @@ void setup(CLI::App& sub) {
       ->delimiter(',')
       ->expected(3)
       ->capture_default_str();
-  sub.add_flag("--realtime", *realtime, "Real-time twin: answer only the newest state, hold the newest setpoint");
+  sub.add_option("--clock", *clock,
+                 "lockstep (answer every state in order) or realtime (answer only the newest state, hold the newest "
+                 "setpoint)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
       ->capture_default_str();
   auto max_tilt = std::make_shared<double>(0.0);
@@ -41,7 +47,7 @@ void setup(CLI::App& sub) {
   sub.add_option("--task-of-weights", *task_weights,
                  "Like --task-config, with the config that trained these weights (NAME.config.toml beside NAME.pnw)")
       ->check(CLI::ExistingFile);
-  sub.callback([o, source, offset, realtime, task_config, task_weights, max_tilt, max_tilt_option] {
+  return [o, source, offset, clock, task_config, task_weights, max_tilt, max_tilt_option] {
     if (max_tilt_option->count() > 0) o->max_tilt_rad = *max_tilt;
     if (!task_config->empty() || !task_weights->empty()) {
       const training::TaskConfig task = task_config->empty()
@@ -55,14 +61,12 @@ void setup(CLI::App& sub) {
     }
     o->source = *source == "policy" ? SetpointSource::kPolicy : SetpointSource::kGoal;
     o->goal_offset_W = Eigen::Vector3d((*offset)[0], (*offset)[1], (*offset)[2]);
-    o->lockstep = !*realtime;
+    o->lockstep = *clock == "lockstep";
     o->validate();
     ShutdownSignal shutdown;
-    cli::command_exit_code() = run_control_participant(*o, shutdown);
-  });
+    return run_control_participant(*o, shutdown);
+  };
 }
 
-const cli::CommandRegistrar reg{"control", "Geometric controller as a DDS participant", &setup};
 
-}  // namespace
 }  // namespace perch::twin

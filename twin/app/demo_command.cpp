@@ -31,7 +31,7 @@
 #include "training/landing_rules.h"
 #include "training/landing_task.h"
 #include "twin/app/child_process.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_participant.h"
@@ -87,7 +87,7 @@ void check_options(const DemoOptions& o) {
 }
 
 // The verdict and the files, shared by both paths.
-void report(const DemoOptions& o, bool goal_reached, const viewer::EpisodeRecord& episode,
+int report(const DemoOptions& o, bool goal_reached, const viewer::EpisodeRecord& episode,
             const physics::Airframe& airframe) {
   const viewer::EpisodeOutcome& judge = episode.outcome;
   std::printf("  goal reached (all tolerances, before contact): %s\n", goal_reached ? "yes" : "no");
@@ -109,10 +109,10 @@ void report(const DemoOptions& o, bool goal_reached, const viewer::EpisodeRecord
               out / "filmstrip.png");
   }
   // The demo succeeds when the landing does (design.md §8: goal reached and judged landed).
-  cli::command_exit_code() = goal_reached && judge.result == "landed" ? 0 : 3;
+  return goal_reached && judge.result == "landed" ? 0 : 3;
 }
 
-void run_in_process(const DemoOptions& o) {
+int run_in_process(const DemoOptions& o) {
   check_options(o);
 
   training::ActorSnapshot actor;
@@ -135,7 +135,7 @@ void run_in_process(const DemoOptions& o) {
               o.angle_rad, o.weights.c_str(), o.seed);
   const training::BenchmarkEpisode result = training::run_benchmark_episode(
       task, config, actor, o.angle_rad, static_cast<std::uint64_t>(o.seed), record);
-  report(o, result.goal_reached, recorder->finish(task.twin()), airframe);
+  return report(o, result.goal_reached, recorder->finish(task.twin()), airframe);
 }
 
 std::string self_path() {
@@ -203,7 +203,7 @@ viewer::EpisodeRecord episode_from_stream(const CollectedEpisode& e, const physi
   return r;
 }
 
-void run_over_dds(const DemoOptions& o) {
+int run_over_dds(const DemoOptions& o) {
   check_options(o);
   training::TaskConfig task = training::task_config_for_weights(o.weights, o.config);
   task.tolerance = training::GoalTolerance{};  // the evaluation contract's tolerances
@@ -228,7 +228,7 @@ void run_over_dds(const DemoOptions& o) {
       o.config.empty() ? std::vector<std::string>{"--task-of-weights", o.weights} : std::vector<std::string>{"--task-config", o.config};
   std::vector<DemoChild> children;
   std::vector<std::string> policy{perch, "policy", "--ns", ns, "--domain", d, "--weights", o.weights};
-  if (!o.config.empty()) policy.insert(policy.end(), {"--config", o.config});
+  if (!o.config.empty()) policy.insert(policy.end(), {"--task-config", o.config});
   std::vector<std::string> control{perch, "control", "--ns", ns, "--domain", d, "--setpoint", "policy"};
   control.insert(control.end(), task_args.begin(), task_args.end());
   std::vector<std::string> twin{perch, "twin", "--ns", ns, "--domain", d, "--episodes", "1", "--seed",
@@ -264,8 +264,7 @@ void run_over_dds(const DemoOptions& o) {
     c.pump(true);
   }
   if (shutdown.requested()) {
-    cli::command_exit_code() = 130;
-    return;
+    return 130;
   }
   if (!episode) {
     throw std::runtime_error(
@@ -283,13 +282,15 @@ void run_over_dds(const DemoOptions& o) {
   }
   const bool goal_reached = goal.reached();
   std::printf("perch demo: episode of %zu physics steps received over DDS\n", episode->steps.size());
-  report(o, goal_reached, episode_from_stream(*episode, airframe, o.angle_rad), airframe);
+  return report(o, goal_reached, episode_from_stream(*episode, airframe, o.angle_rad), airframe);
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+CommandRun demo_command(CLI::App& sub) {
   auto o = std::make_shared<DemoOptions>();
   sub.add_option("--weights", o->weights, "actor weights file")->capture_default_str()->check(CLI::ExistingFile);
-  sub.add_option("--config", o->config, "task config TOML (default: NAME.config.toml beside the weights)")
+  sub.add_option("--task-config", o->config, "task config TOML (default: NAME.config.toml beside the weights)")
       ->check(CLI::ExistingFile);
   sub.add_option("--angle", o->angle_rad, "plate incline, rad")->capture_default_str();
   sub.add_option("--seed", o->seed, "episode seed (start pose)")->capture_default_str();
@@ -301,11 +302,8 @@ void setup(CLI::App& sub) {
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (default: drawn at random)");
   sub.add_option("--timeout", o->timeout_s, "DDS: give up on the episode after this, s")->capture_default_str();
   sub.footer("Exit code 0 when the landing succeeded (goal reached and judged landed), 3 otherwise.");
-  sub.callback([o] { o->in_process ? run_in_process(*o) : run_over_dds(*o); });
+  return [o] { return o->in_process ? run_in_process(*o) : run_over_dds(*o); };
 }
 
-const cli::CommandRegistrar kRegistrar{
-    "demo", "Land once on the inclined camera with the shipped policy; print the verdict, write pictures", &setup};
 
-}  // namespace
 }  // namespace perch::twin

@@ -10,7 +10,7 @@
 #include "physics/airframe.h"
 #include "physics/drop_scenario.h"
 #include "physics/twin.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 
 namespace perch::physics {
 namespace {
@@ -54,8 +54,13 @@ void run(const DropOptions& opt) {
               static_cast<unsigned long long>(r.steps), twin.options().dt_s * 1e3);
 }
 
-void setup(CLI::App& sub) {
-  auto opt = std::make_shared<DropOptions>();
+}  // namespace
+}  // namespace perch::physics
+
+namespace perch::twin {
+
+CommandRun drop_command(CLI::App& sub) {
+  auto opt = std::make_shared<physics::DropOptions>();
   sub.add_option("--airframe", opt->airframe, "airframe name (a file physics/airframes/<name>.toml)")
       ->capture_default_str();
   sub.add_option("--angle", opt->angle_rad, "plate incline about +x_W, rad, |angle| < pi/2")
@@ -73,12 +78,11 @@ void setup(CLI::App& sub) {
   sub.add_option("--friction", opt->plate_friction, "plate friction coefficient (rubber pad 1.2)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  sub.callback([opt] { run(*opt); });
+  return [opt] {
+    physics::run(*opt);
+    return 0;
+  };
 }
 
-const perch::cli::CommandRegistrar kRegistrar{
-    "drop", "Scripted feet-first touchdown on the inclined plate in the Bullet twin; prints the landing verdict",
-    &setup};
 
-}  // namespace
-}  // namespace perch::physics
+}  // namespace perch::twin

@@ -9,7 +9,7 @@
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_task.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 
 namespace {
 
@@ -76,12 +76,16 @@ void run_eval(const EvalOptions& o) {
   }
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+namespace perch::twin {
+
+CommandRun eval_command(CLI::App& sub) {
   auto o = std::make_shared<EvalOptions>();
   sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->check(CLI::ExistingFile);
   sub.add_flag("--demonstrator", o->demonstrator,
                "fly the task's demonstrator instead of a policy (task from --config, else the defaults)");
-  sub.add_option("--config", o->config, "task config TOML (default: the run's config.toml next to the weights)")
+  sub.add_option("--task-config", o->config, "task config TOML (default: the run's config.toml next to the weights)")
       ->check(CLI::ExistingFile);
   sub.add_option("--episodes", o->episodes, "episodes per angle")->check(CLI::Range(1, 100000));
   sub.add_option("--angles", o->angles, "comma-separated incline angles, rad (default: 0, π/16, …, π/3)");
@@ -90,9 +94,11 @@ void setup(CLI::App& sub) {
   sub.add_flag("--json", o->json, "print JSON instead of the table");
   sub.add_flag("--randomize", o->randomize, "draw the dynamics μ per episode (thesis §3.1.1)");
   sub.add_option("--threads", o->threads, "threads over episodes")->check(CLI::Range(1, 2));
-  sub.callback([o] { run_eval(*o); });
+  return [o] {
+    run_eval(*o);
+    return 0;
+  };
 }
 
-perch::cli::CommandRegistrar reg{"eval", "Landing benchmark of a trained policy (design.md §8)", &setup};
 
-}  // namespace
+}  // namespace perch::twin

@@ -25,7 +25,7 @@
 #include <toml++/toml.h>
 
 #include "twin/app/child_process.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_participant.h"
 #include "twin/dds/dds_waiter.h"
@@ -169,7 +169,7 @@ int run_launch(const LaunchSpec& spec) {
     const bool realtime = s.clock == "realtime";
     const bool with_policy = !s.policy.empty();
     std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain};
-    if (realtime) control.push_back("--realtime");
+    if (realtime) control.insert(control.end(), {"--clock", "realtime"});
     if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
     control.insert(control.end(), s.control_args.begin(), s.control_args.end());
     procs.push_back({s.ns + "/control", i, false, nullptr});
@@ -260,7 +260,9 @@ int run_launch(const LaunchSpec& spec) {
   return 0;
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+CommandRun launch_command(CLI::App& sub) {
   auto spec = std::make_shared<LaunchSpec>();
   auto file = std::make_shared<std::string>();
   auto namespaces = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"twin0"});
@@ -278,7 +280,7 @@ void setup(CLI::App& sub) {
                  "three fly the task that trained them)");
   sub.add_option("--twin-args", set->twin_args, "Extra arguments for every `perch twin` (e.g. \"--time-limit=2\")")
       ->delimiter(' ');
-  sub.callback([spec, file, namespaces, set] {
+  return [spec, file, namespaces, set] {
     LaunchSpec s = *spec;
     if (!file->empty()) {
       s = load_launch_file(*file);
@@ -290,11 +292,9 @@ void setup(CLI::App& sub) {
         s.sets.push_back(one);
       }
     }
-    cli::command_exit_code() = run_launch(s);
-  });
+    return run_launch(s);
+  };
 }
 
-const cli::CommandRegistrar reg{"launch", "Start twin sets (twin + control [+ policy]) as child processes", &setup};
 
-}  // namespace
 }  // namespace perch::twin

@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "viewer/training_plot.h"
 
 namespace {
@@ -31,7 +31,11 @@ void run_plot(const PlotOptions& o) {
               curves.q_updates.size(), curves.q_updates.back());
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+namespace perch::twin {
+
+CommandRun plot_command(CLI::App& sub) {
   auto o = std::make_shared<PlotOptions>();
   sub.add_option("RUN_DIR", o->run, "run directory holding metrics.csv, or a metrics CSV file")->required();
   sub.add_option("--out", o->out, "output PNG (default: RUN_DIR/training_curves.png)");
@@ -39,10 +43,11 @@ void setup(CLI::App& sub) {
   sub.add_option("--height", o->params.height_px, "image height, px")->capture_default_str();
   sub.add_option("--title", o->params.title, "plot title")->capture_default_str();
   sub.footer("metrics.csv columns: q_updates, then success_<angle_rad> per angle (see docs/viewer.md).");
-  sub.callback([o] { run_plot(*o); });
+  return [o] {
+    run_plot(*o);
+    return 0;
+  };
 }
 
-const perch::cli::CommandRegistrar kRegistrar{"plot", "Plot training curves (success vs Q-function updates) as PNG",
-                                              &setup};
 
-}  // namespace
+}  // namespace perch::twin

@@ -1,14 +1,16 @@
 // `perch px4-bridge`: PX4's uXRCE-DDS topics ↔ a perch set's topics (twin/px4/px4_bridge.h, docs/px4.md).
 #include <CLI/CLI.hpp>
 
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/px4/px4_bridge.h"
 
 namespace perch::twin {
 namespace {
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+CommandRun px4_bridge_command(CLI::App& sub) {
   auto o = std::make_shared<Px4BridgeOptions>();
   auto origin = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 0.0});
   sub.add_option("--ns", o->ns, "perch namespace of the drone's set: rt/<ns>/perch/...")->capture_default_str();
@@ -52,17 +54,14 @@ void setup(CLI::App& sub) {
       ->expected(3);
   sub.add_option("--plate-angle", o->plate_angle_rad, "--goal: incline of the real plate about x_W, rad, (-pi/2, pi/2)")
       ->capture_default_str();
-  sub.callback([o, origin, goal] {
+  return [o, origin, goal] {
     o->alignment.origin_W = Eigen::Vector3d((*origin)[0], (*origin)[1], (*origin)[2]);
     if (!goal->empty()) o->goal_p_W = Eigen::Vector3d((*goal)[0], (*goal)[1], (*goal)[2]);
     o->validate();
     ShutdownSignal shutdown;
-    cli::command_exit_code() = run_px4_bridge(*o, shutdown);
-  });
+    return run_px4_bridge(*o, shutdown);
+  };
 }
 
-const cli::CommandRegistrar reg{"px4-bridge", "Real-drone bridge: PX4 uXRCE-DDS topics <-> perch topics (NED/FRD <-> ENU/FLU)",
-                                &setup};
 
-}  // namespace
 }  // namespace perch::twin

@@ -8,7 +8,7 @@
 #include "control/geometric_controller.h"
 #include "control/step_response.h"
 #include "physics/airframe.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 
 namespace {
 
@@ -60,7 +60,11 @@ void run(const Options& o) {
   }
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+namespace perch::twin {
+
+CommandRun step_response_command(CLI::App& sub) {
   auto o = std::make_shared<Options>();
   sub.add_option("--airframe", o->airframes, "Airframes (physics/airframes/<name>.toml), repeatable")
       ->capture_default_str();
@@ -82,14 +86,13 @@ void setup(CLI::App& sub) {
   sub.add_option("--inertia-scale", o->inertia_scale, "Twin inertia x this, in [0.5, 2]")
       ->capture_default_str()
       ->check(CLI::Range(0.5, 2.0));
-  sub.callback([o] {
+  return [o] {
     if (o->step_m == 0.0) throw CLI::ValidationError("--step", "must be non-zero, got 0");
     if (o->yaw_step_rad == 0.0) throw CLI::ValidationError("--yaw-step", "must be non-zero, got 0");
     run(*o);
-  });
+    return 0;
+  };
 }
 
-const perch::cli::CommandRegistrar kRegistrar{
-    "step-response", "Closed-loop step responses of the geometric controller (table of docs/control.md)", &setup};
 
-}  // namespace
+}  // namespace perch::twin

@@ -13,7 +13,9 @@
 #include "training/landing_task.h"
 #include "training/run_directory.h"
 #include "training/trainer.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/trainer/dds_train.h"
 
 namespace {
 
@@ -53,6 +55,9 @@ struct TrainOptions {
   std::string resume;
   int threads = 0;
   bool quiet = false;
+  std::string source = "local";         // local: in-process rollouts; dds: twin sets over DDS
+  perch::twin::DdsTrainOptions dds;     // --source dds: domain, sets, publication, end conditions
+  std::string ns_allow;                 // --source dds: comma-separated namespaces
 };
 
 // Reads a checkpoint's six networks into the learner. Copies into the existing parameter vectors
@@ -88,7 +93,7 @@ std::string command_line(const TrainOptions& o) {
   return os.str();
 }
 
-void run_train(const TrainOptions& o) {
+int run_train(const TrainOptions& o) {
   const bool resuming = !o.resume.empty();
   TrainingConfig config;
   std::unique_ptr<RunDirectory> run;
@@ -173,26 +178,70 @@ void run_train(const TrainOptions& o) {
               g_stop ? "interrupted" : "done", static_cast<long long>(s.updates), final_state.wall_s - wall0,
               (s.updates - updates0) / std::max(1e-9, final_state.wall_s - wall0),
               (run->path() / "final" / "actor.pnw").string().c_str());
-  if (g_stop) perch::cli::command_exit_code() = 130;
+  return g_stop ? 130 : 0;
 }
 
-void setup(CLI::App& sub) {
+// `--source dds`: the trainer fed by twin sets over DDS (twin/trainer/dds_train.h).
+int run_dds(const TrainOptions& o) {
+  perch::twin::DdsTrainOptions d = o.dds;
+  d.config = load_training_config(o.config);
+  if (o.updates >= 0) d.config.schedule.updates = o.updates;
+  if (o.seed >= 0) d.config.seed = static_cast<std::uint64_t>(o.seed);
+  std::stringstream ss(o.ns_allow);
+  for (std::string ns; std::getline(ss, ns, ',');) {
+    if (!ns.empty()) d.ns_allow.insert(ns);
+  }
+  d.out = o.out;
+  d.quiet = o.quiet;
+  d.command = "perch train --source dds --config " + o.config + (o.out.empty() ? "" : " --out " + o.out);
+  d.validate();
+  perch::twin::ShutdownSignal shutdown;
+  return perch::twin::run_dds_trainer(d, shutdown);
+}
+
+}  // namespace
+
+namespace perch::twin {
+
+CommandRun train_command(CLI::App& sub) {
   auto o = std::make_shared<TrainOptions>();
   sub.add_option("--config", o->config, "training config TOML (training/configs/*.toml)")->check(CLI::ExistingFile);
   sub.add_option("--seed", o->seed, "seed (overrides the config's)")->check(CLI::NonNegativeNumber);
   sub.add_option("--updates", o->updates, "Q-function updates (overrides schedule.updates)")->check(CLI::NonNegativeNumber);
-  sub.add_option("--out", o->out, "new run directory (default runs/seed<S>)");
-  sub.add_option("--resume", o->resume, "resume the run in this directory from its latest checkpoint")
-      ->check(CLI::ExistingDirectory);
-  sub.add_option("--threads", o->threads, "1: sequential, reproducible; 2: rollouts overlapped with updates")
-      ->check(CLI::Range(1, 2));
+  sub.add_option("--out", o->out, "new run directory (default runs/seed<S>; --source dds: none unless given)");
   sub.add_flag("--quiet", o->quiet, "no progress lines");
+  sub.add_option("--source", o->source,
+                 "where episodes come from: local (in-process rollouts) or dds (twin sets streaming over DDS, "
+                 "twin/trainer/dds_train.h; the actor is published on rt/perch/policy_weights)")
+      ->check(CLI::IsMember({"local", "dds"}))
+      ->capture_default_str();
+  CLI::Option_group* local = sub.add_option_group("--source local");
+  local->add_option("--resume", o->resume, "resume the run in this directory from its latest checkpoint")
+      ->check(CLI::ExistingDirectory);
+  local->add_option("--threads", o->threads, "1: sequential, reproducible; 2: rollouts overlapped with updates")
+      ->check(CLI::Range(1, 2));
+  CLI::Option_group* dds = sub.add_option_group("--source dds");
+  dds->add_option("--domain", o->dds.domain_id, "DDS domain id, 0..232")->capture_default_str();
+  dds->add_option("--ns-allow", o->ns_allow, "comma-separated twin-set namespaces to accept (default: every set)");
+  dds->add_option("--publish-every", o->dds.publish_every_updates, "publish the actor every K updates")
+      ->capture_default_str();
+  dds->add_option("--episodes", o->dds.max_episodes, "stop after this many accepted episodes (0: no limit)")
+      ->capture_default_str();
+  dds->add_option("--idle-timeout", o->dds.idle_timeout_s, "stop when no episode arrived for this long, s (0: never)")
+      ->capture_default_str();
   sub.get_option("--resume")->excludes(sub.get_option("--config"));
   sub.get_option("--resume")->excludes(sub.get_option("--seed"));
   sub.get_option("--resume")->excludes(sub.get_option("--out"));
-  sub.callback([o] { run_train(*o); });
+  sub.footer("Exit codes: 0 done, 130 interrupted (a checkpoint and the final weights are still written).");
+  return [o, local, dds] {
+    const CLI::Option_group* unused = o->source == "dds" ? local : dds;
+    for (const CLI::Option* opt : unused->get_options()) {
+      if (opt->count() > 0) {
+        throw std::invalid_argument(opt->get_name() + " does not apply with --source " + o->source);
+      }
+    }
+    return o->source == "dds" ? run_dds(*o) : run_train(*o);
+  };
 }
 
-perch::cli::CommandRegistrar reg{"train", "Train the landing policy (TD3 + HER + demonstrations) into a run directory", &setup};
-
-}  // namespace
+}  // namespace perch::twin

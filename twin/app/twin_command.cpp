@@ -3,7 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/twin_participant.h"
 #include "training/landing_benchmark.h"
@@ -11,7 +11,9 @@
 namespace perch::twin {
 namespace {
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+CommandRun twin_command(CLI::App& sub) {
   auto o = std::make_shared<TwinParticipantOptions>();
   auto clock = std::make_shared<std::string>("lockstep");
   auto start = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 2.5});
@@ -54,7 +56,7 @@ void setup(CLI::App& sub) {
   sub.add_option("--task-of-weights", *task_weights,
                  "Like --task-config, with the config that trained these weights (NAME.config.toml beside NAME.pnw)")
       ->check(CLI::ExistingFile);
-  sub.callback([o, clock, start, task_config, task_weights] {
+  return [o, clock, start, task_config, task_weights] {
     if (!task_config->empty() || !task_weights->empty()) {
       o->with_task(task_config->empty() ? training::task_config_for_weights(*task_weights)
                                         : training::load_training_config(*task_config).task);
@@ -63,11 +65,9 @@ void setup(CLI::App& sub) {
     o->start_p_WB_W = Eigen::Vector3d((*start)[0], (*start)[1], (*start)[2]);
     o->validate();
     ShutdownSignal shutdown;
-    cli::command_exit_code() = run_twin_participant(*o, shutdown);
-  });
+    return run_twin_participant(*o, shutdown);
+  };
 }
 
-const cli::CommandRegistrar reg{"twin", "Physics twin as a DDS participant (lockstep or real time)", &setup};
 
-}  // namespace
 }  // namespace perch::twin

@@ -23,7 +23,7 @@
 #include "physics/airframe.h"
 #include "physics/drop_scenario.h"
 #include "physics/twin.h"
-#include "twin/app/command_registry.h"
+#include "twin/app/command.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
@@ -265,7 +265,11 @@ void run_view(const ViewOptions& o) {
   }
 }
 
-void setup(CLI::App& sub) {
+}  // namespace
+
+namespace perch::twin {
+
+CommandRun view_command(CLI::App& sub) {
   auto o = std::make_shared<ViewOptions>();
   sub.add_option("--episode", o->episode_file, "episode file to view (JSON, see docs/viewer.md)");
   sub.add_option("--drop", o->drop_angle_rad,
@@ -296,10 +300,11 @@ void setup(CLI::App& sub) {
       ->capture_default_str();
   sub.footer("With no output flag, writes touchdown.png and filmstrip.png.\n"
              "Example: perch view --drop 0.3927 --out view   (π/8 incline)");
-  sub.callback([o] { run_view(*o); });
+  return [o] {
+    run_view(*o);
+    return 0;
+  };
 }
 
-const perch::cli::CommandRegistrar kRegistrar{"view", "Render an episode off-screen (OSMesa): snapshots, filmstrip",
-                                              &setup};
 
-}  // namespace
+}  // namespace perch::twin

@@ -46,7 +46,7 @@ void PolicyParticipantOptions::validate() const {
 }
 
 void WeightsPublishOptions::validate() const {
-  const auto bad = [](const std::string& what) { throw std::invalid_argument("policy --publish-weights: " + what); };
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("publish-weights: " + what); };
   validate_domain_id(domain_id);
   if (!std::filesystem::is_regular_file(weights)) bad("weights file '" + weights + "' does not exist");
   if (version < 1) bad("version must be >= 1, got " + std::to_string(version));

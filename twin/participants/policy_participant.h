@@ -56,7 +56,7 @@ struct WeightsPublishOptions {
   void validate() const;
 };
 
-/// `perch policy --publish-weights`: publishes one weights file on rt/perch/policy_weights, waits
+/// `perch publish-weights`: publishes one weights file on rt/perch/policy_weights, waits
 /// until `expected_readers` readers matched and acknowledged it, exits 0 (3 on timeout).
 [[nodiscard]] int publish_weights_file(const WeightsPublishOptions& options, ShutdownSignal& shutdown);
 

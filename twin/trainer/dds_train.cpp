@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -24,7 +25,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 void DdsTrainOptions::validate() const {
-  const auto bad = [](const std::string& what) { throw std::invalid_argument("train-dds: " + what); };
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("train --source dds: " + what); };
   validate_domain_id(domain_id);
   for (const auto& ns : ns_allow) validate_namespace(ns);
   if (publish_every_updates < 1) bad("publish every must be >= 1 update, got " + std::to_string(publish_every_updates));
@@ -53,15 +54,15 @@ class DdsTrainerRunner {
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
     collector_.attach_stop(shutdown_.condition());
     if (!o_.out.empty()) {
-      std::filesystem::create_directories(o_.out);
-      std::ofstream(o_.out / "config.toml") << training::to_toml(o_.config);
+      run_.emplace(training::RunDirectory::create(o_.out, o_.config, metric_columns(), o_.command));
     }
+    t0_ = Clock::now();
   }
 
   int run(DdsTrainReport& r) {
     const training::ScheduleConfig& sch = o_.config.schedule;
     const std::int64_t demo = trainer_.collect_demonstrations();
-    spdlog::info("train-dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
+    spdlog::info("train --source dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
                  "policy tick every {} physics steps",
                  o_.domain_id, o_.ns_allow.empty() ? std::string("every twin set") : "sets " + join(o_.ns_allow),
                  sch.updates, o_.publish_every_updates, shared_topic(kPolicyWeightsTopic), demo,
@@ -92,7 +93,7 @@ class DdsTrainerRunner {
       if (episodes_done && r.updates >= std::min(allowed_updates(), sch.updates)) break;
       if (o_.idle_timeout_s > 0 && r.updates >= allowed_updates() &&
           Clock::now() - last_episode > std::chrono::duration<double>(o_.idle_timeout_s)) {
-        spdlog::info("train-dds: no episode for {} s: stopping", o_.idle_timeout_s);
+        spdlog::info("train --source dds: no episode for {} s: stopping", o_.idle_timeout_s);
         break;
       }
     }
@@ -102,7 +103,7 @@ class DdsTrainerRunner {
     const eprosima::fastrtps::Duration_t ack(2, 0);
     if (weights_.matched_readers() > 0 &&
         weights_.raw().wait_for_acknowledgments(ack) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      spdlog::warn("train-dds: last weights not acknowledged by every policy within 2 s");
+      spdlog::warn("train --source dds: last weights not acknowledged by every policy within 2 s");
     }
     return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
   }
@@ -128,14 +129,14 @@ class DdsTrainerRunner {
     SourcedEpisode s;
     if (const std::string why = source_.convert(e, s); !why.empty()) {
       ++r.episodes_rejected;
-      spdlog::warn("train-dds: rejected {}", why);
+      spdlog::warn("train --source dds: rejected {}", why);
       return;
     }
     ++r.episodes_accepted;
     ++r.episodes_by_ns[e.twin_ns];
     r.steps_used += s.steps_used;
     r.transitions += s.episode.length();
-    spdlog::info("train-dds: {} episode {}: {} steps → {} transitions ({}, {}{})", e.twin_ns, e.episode_id,
+    spdlog::info("train --source dds: {} episode {}: {} steps → {} transitions ({}, {}{})", e.twin_ns, e.episode_id,
                  e.steps.size(), s.episode.length(), e.finished.outcome().to_string(),
                  s.episode.end == training::EpisodeEnd::kTerminal ? "terminal" : "truncated",
                  s.goal_reached ? ", goal reached" : "");
@@ -147,32 +148,41 @@ class DdsTrainerRunner {
     const std::uint64_t version = r.last_version + 1;
     const PolicyWeightsMsg m = to_message(actor.spec(), actor.params(), version);
     if (!weights_.write(m)) {
-      spdlog::warn("train-dds: weights version {} not published", version);
+      spdlog::warn("train --source dds: weights version {} not published", version);
       return;
     }
     r.last_version = version;
     r.last_version_updates = r.updates;
     ++r.weights_published;
-    if (!o_.out.empty()) {
-      // Write then rename, so a reader never sees half a file.
-      const std::filesystem::path tmp = o_.out / "actor.pnw.tmp";
-      {
-        std::ofstream f(tmp, std::ios::binary);
-        f.write(reinterpret_cast<const char*>(m.blob().data()), static_cast<std::streamsize>(m.blob().size()));
-        if (!f) throw std::runtime_error("train-dds: cannot write " + tmp.string());
-      }
-      std::filesystem::rename(tmp, o_.out / "actor.pnw");
-    }
+    if (run_) save_run(r);
     if (!o_.quiet) {
-      spdlog::info("train-dds: weights version {} published at {} updates ({} episodes, {} transitions, "
+      spdlog::info("train --source dds: weights version {} published at {} updates ({} episodes, {} transitions, "
                    "critic loss {:.4f}, Q {:.3f})",
                    version, r.updates, r.episodes_accepted, r.transitions, trainer_.status().last.critic_loss,
                    trainer_.status().last.q_mean);
     }
   }
 
+  static std::vector<std::string> metric_columns() {
+    return {"q_updates", "env_steps", "episodes", "wall_s", "critic_loss", "q_mean", "weights_version"};
+  }
+
+  // The run directory at a publication: a metrics row, a checkpoint and final/ (the published actor).
+  void save_run(const DdsTrainReport& r) {
+    const training::TrainerStatus& s = trainer_.status();
+    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    run_->append_metrics({static_cast<double>(r.updates), static_cast<double>(s.env_steps),
+                          static_cast<double>(r.episodes_accepted), wall, s.last.critic_loss, s.last.q_mean,
+                          static_cast<double>(r.last_version)});
+    const training::CheckpointState state{r.updates, s.env_steps, s.parameter_noise_sigma, wall};
+    run_->save_checkpoint(trainer_.td3(), state);
+    run_->save_final(trainer_.td3(), state);
+  }
+
   DdsTrainOptions o_;
   ShutdownSignal& shutdown_;
+  std::optional<training::RunDirectory> run_;
+  Clock::time_point t0_;
   training::Trainer trainer_;
   DdsEpisodeSource source_;
   DdsParticipant dds_;
@@ -193,7 +203,7 @@ int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, Dd
              std::to_string(r.steps_by_ns[ns]) + " steps";
   }
   const CollectorStats& c = r.collector;
-  spdlog::info("train-dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
+  spdlog::info("train --source dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
                "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
                "malformed {}, unknown namespace {}, incomplete episodes {}",
                rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received,

@@ -1,5 +1,5 @@
 #pragma once
-// The trainer fed over DDS (`perch train-dds`, design.md §6, Ape-X style): collects the episodes
+// The trainer fed over DDS (`perch train --source dds`, design.md §6, Ape-X style): collects the episodes
 // that any number of twin sets stream (EpisodeCollector, episode_stream.h), turns them into replay
 // rows (DdsEpisodeSource, dds_episode_source.h), runs TD3 + HER updates on them
 // (training::Trainer::update_external, thesis Alg. 4–5) at the config's ratio of policy steps per
@@ -20,6 +20,7 @@
 #include <set>
 #include <string>
 
+#include "training/run_directory.h"
 #include "training/training_config.h"
 #include "twin/dds/episode_stream.h"
 
@@ -34,7 +35,10 @@ struct DdsTrainOptions {
   std::int64_t publish_every_updates = 1000;  ///< K: weights published every K updates, ≥ 1
   std::int64_t max_episodes = 0;          ///< stop after this many accepted episodes (0: no limit)
   double idle_timeout_s = 0.0;            ///< stop when no episode arrived for this long, s (0: never)
-  std::filesystem::path out;              ///< if set: actor.pnw (each publication) and config.toml here
+  /// If set: a run directory as `perch train` writes (training/run_directory.h: config.toml, seed,
+  /// command, git_revision, metrics.csv), with a checkpoint and final/ rewritten at each publication.
+  std::filesystem::path out;
+  std::string command = "perch train --source dds";  ///< the command line, for the run directory
   bool quiet = false;                     ///< no per-publication progress lines
 
   /// Throws std::invalid_argument naming the bad field and value.

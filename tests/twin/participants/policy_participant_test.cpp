@@ -4,7 +4,7 @@
 //     state at every policy tick, the same step count, outcome and final state, bit for bit;
 //   - weights over DDS: the wrong architecture, an equal and a lower version, a corrupted blob
 //     (and a NaN state) are rejected with a logged reason and no crash; a good newer version is
-//     picked up (the setpoints carry it); `perch policy --publish-weights` delivers a file;
+//     picked up (the setpoints carry it); `perch publish-weights` delivers a file;
 //   - `perch launch --policy` flies a set of three (the in-process episode's step count and outcome).
 #include "twin/participants/policy_participant.h"
 
@@ -272,9 +272,9 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
 }
 
 TEST(PolicyParticipant, PublisherDeliversAFileAndBadInputIsNamed) {
-  // `perch policy --publish-weights` to a running policy participant: accepted as version 4.
+  // `perch publish-weights` to a running policy participant: accepted as version 4.
   auto policy = test::start_perch({"policy", "--ns", "pub", "--weights", kWeights});
-  auto pub = test::start_perch({"policy", "--publish-weights", kWeights, "--version", "4"});
+  auto pub = test::start_perch({"publish-weights", kWeights, "--version", "4"});
   const auto rc = pub->wait_for(30s);
   std::string pub_log = pub->drain_output();
   ASSERT_TRUE(rc.has_value()) << pub_log;

@@ -69,7 +69,7 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);
   DdsParticipant observer({test::test_domain_id(), "test_observer"});
   ModeWatcher watcher(observer);
-  auto control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
+  auto control = test::start_perch({"control", "--ns", "rtw", "--clock", "realtime", "--goal-offset", "0,0,4"});
   auto twin = test::start_perch({"twin", "--ns", "rtw", "--clock", "realtime", "--episodes", "1",
                                  "--start", "0,0,6", "--time-limit", "60", "--no-stream",
                                  "--command-timeout", std::to_string(kCommandTimeoutS)});
@@ -99,7 +99,7 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   EXPECT_TRUE(watcher.stay(msg::TWIN_MODE_SAFE, 1500ms)) << "left the safe state without control";
   EXPECT_NEAR(watcher.last().v_WB_W()[2], -0.5, 0.2) << twin->drain_output();
 
-  control = test::start_perch({"control", "--ns", "rtw", "--realtime", "--goal-offset", "0,0,4"});
+  control = test::start_perch({"control", "--ns", "rtw", "--clock", "realtime", "--goal-offset", "0,0,4"});
   if (!watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) {
     control->terminate();
     twin->terminate();

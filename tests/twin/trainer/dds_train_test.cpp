@@ -5,8 +5,8 @@
 //    the trainer (in this process) ingests every step exactly once, runs the updates the data
 //    allows and publishes weights whose header matches the actor and whose blob loads; episodes
 //    with a gap or a NaN published beside them are rejected and counted;
-//  - `perch train --source dds` is this trainer (`perch train-dds`), `--source local` the
-//    in-process one, and any other source is refused naming it.
+//  - `perch train` is one command for both sources: an option of the other source, or an unknown
+//    source, is refused naming it.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -364,7 +364,15 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   EXPECT_EQ(w.act_dim(), 2u);
   EXPECT_EQ(w.hidden(), (std::vector<std::uint32_t>{32, 32, 32}));
   policy::NetworkSpec file_spec;
-  const policy::Vec<float> file_params = policy::read_weights(out / "actor.pnw", file_spec);
+  // The run directory of `perch train`: its config, a metrics row per publication, final/ weights.
+  EXPECT_TRUE(fs::exists(out / "config.toml"));
+  EXPECT_TRUE(fs::exists(out / "checkpoints" / "latest"));
+  std::ifstream metrics(out / "metrics.csv");
+  std::string header, row;
+  ASSERT_TRUE(std::getline(metrics, header));
+  EXPECT_EQ(header.rfind("q_updates,", 0), 0u) << header;
+  EXPECT_TRUE(std::getline(metrics, row)) << "no metrics row";
+  const policy::Vec<float> file_params = policy::read_weights(out / "final" / "actor.pnw", file_spec);
   EXPECT_EQ(check_header(w, file_spec), "");
   const DecodedWeights decoded = from_message(w);
   EXPECT_TRUE(decoded.spec == file_spec);
@@ -387,34 +395,27 @@ std::pair<int, std::string> run_perch(std::vector<std::string> args) {
   return {rc.value_or(-1), p.drain_output()};
 }
 
-TEST(TrainCommand, SourceDdsIsTheDdsTrainer) {
-  const auto [rc, out] = run_perch({"train", "--source", "dds", "--help"});
+TEST(TrainCommand, OneCommandForBothSources) {
+  const auto [rc, out] = run_perch({"train", "--help"});
   EXPECT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("train-dds"), std::string::npos) << out;
-  EXPECT_NE(out.find("--ns-allow"), std::string::npos) << out;  // an option only the DDS trainer has
-  const auto [rc_eq, out_eq] = run_perch({"train", "--source=dds", "--help"});
-  EXPECT_EQ(rc_eq, 0) << out_eq;
-  EXPECT_NE(out_eq.find("--ns-allow"), std::string::npos) << out_eq;
+  for (const char* option : {"--source", "--resume", "--threads", "--ns-allow", "--publish-every", "--idle-timeout"}) {
+    EXPECT_NE(out.find(option), std::string::npos) << option << " missing from\n" << out;
+  }
 }
 
-TEST(TrainCommand, SourceLocalAndTheDefaultAreTheInProcessTrainer) {
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"train", "--help"}, std::vector<std::string>{"train", "--source", "local", "--help"}}) {
-    const auto [rc, out] = run_perch(args);
-    EXPECT_EQ(rc, 0) << out;
-    EXPECT_NE(out.find("--resume"), std::string::npos) << out;  // only the in-process trainer resumes
-    EXPECT_EQ(out.find("--ns-allow"), std::string::npos) << out;
-    EXPECT_NE(out.find("--source"), std::string::npos) << out;  // the help says where dds goes
-  }
+TEST(TrainCommand, OptionsOfTheOtherSourceAreRefusedNamingThem) {
+  const auto [rc, out] = run_perch({"train", "--source", "dds", "--threads", "2", "--updates", "1"});
+  EXPECT_NE(rc, 0) << out;
+  EXPECT_NE(out.find("--threads does not apply with --source dds"), std::string::npos) << out;
+  const auto [rc_local, out_local] = run_perch({"train", "--ns-allow", "twin0", "--updates", "1"});
+  EXPECT_NE(rc_local, 0) << out_local;
+  EXPECT_NE(out_local.find("--ns-allow does not apply with --source local"), std::string::npos) << out_local;
 }
 
 TEST(TrainCommand, UnknownSourceIsRefusedNamingIt) {
   const auto [rc, out] = run_perch({"train", "--source", "x", "--updates", "1"});
   EXPECT_NE(rc, 0) << out;
-  EXPECT_NE(out.find("--source must be local or dds, got 'x'"), std::string::npos) << out;
-  const auto [rc_missing, out_missing] = run_perch({"train", "--source"});
-  EXPECT_NE(rc_missing, 0) << out_missing;
-  EXPECT_NE(out_missing.find("--source needs a value"), std::string::npos) << out_missing;
+  EXPECT_NE(out.find("--source: x not in {local,dds}"), std::string::npos) << out;
 }
 
 }  // namespace

@@ -1,0 +1,33 @@
+#pragma once
+// The subcommands of the `perch` executable. Each lives in twin/app/<name>_command.cpp and is one
+// function: it adds its options to `sub` and returns what runs the command once the command line
+// parsed, which returns the process's exit code (0 success; each command's --help lists its
+// others). perch_main.cpp holds the table of commands, in the order `perch --help` shows them.
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace perch::twin {
+
+using CommandRun = std::function<int()>;
+using CommandSetup = CommandRun (*)(CLI::App& sub);
+
+// Learning and evaluation
+CommandRun train_command(CLI::App& sub);
+CommandRun eval_command(CLI::App& sub);
+CommandRun plot_command(CLI::App& sub);
+// Seeing it
+CommandRun demo_command(CLI::App& sub);
+CommandRun view_command(CLI::App& sub);
+CommandRun drop_command(CLI::App& sub);
+CommandRun step_response_command(CLI::App& sub);
+// DDS participants and tools
+CommandRun launch_command(CLI::App& sub);
+CommandRun twin_command(CLI::App& sub);
+CommandRun control_command(CLI::App& sub);
+CommandRun policy_command(CLI::App& sub);
+CommandRun publish_weights_command(CLI::App& sub);
+CommandRun px4_bridge_command(CLI::App& sub);
+
+}  // namespace perch::twin
