@@ -39,3 +39,14 @@ if(PERCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# `cmake --install build --prefix DIR`: DIR/bin/perch and its data files under DIR/share/perch (the
+# source tree's layout; physics/data_dir.h finds them from the executable), so it runs anywhere.
+include(GNUInstallDirs)
+install(TARGETS perch RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(PERCH_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/perch)
+install(DIRECTORY physics/airframes DESTINATION ${PERCH_DATA_INSTALL_DIR}/physics FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY control/gains DESTINATION ${PERCH_DATA_INSTALL_DIR}/control FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY training/configs DESTINATION ${PERCH_DATA_INSTALL_DIR}/training FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY policy/models DESTINATION ${PERCH_DATA_INSTALL_DIR}/policy)
+install(FILES idl/qos_profiles.xml DESTINATION ${PERCH_DATA_INSTALL_DIR}/idl)

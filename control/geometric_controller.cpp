@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "physics/data_dir.h"
 #include "physics/drag_model.h"
 
 namespace perch::control {
@@ -116,7 +117,7 @@ GeometricControllerParams load_controller_params(const std::filesystem::path& fi
 
 GeometricControllerParams load_controller_params_by_name(const std::string& airframe_name) {
   const std::filesystem::path file =
-      std::filesystem::path(PERCH_SOURCE_DIR) / "control" / "gains" / (airframe_name + ".toml");
+      physics::data_dir() / "control" / "gains" / (airframe_name + ".toml");
   if (!std::filesystem::exists(file)) {
     throw std::runtime_error("controller gains: no gains file for airframe '" + airframe_name + "' (looked for " +
                              file.string() + ")");

@@ -2,6 +2,7 @@
 # judge and dynamics randomization. No DDS (design.md §1).
 add_library(perch_physics STATIC
   airframe.cpp
+  data_dir.cpp
   bullet_world.cpp
   drag_model.cpp
   drop_scenario.cpp

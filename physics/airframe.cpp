@@ -10,6 +10,8 @@
 
 #include <toml++/toml.h>
 
+#include "physics/data_dir.h"
+
 namespace perch::physics {
 namespace {
 
@@ -252,7 +254,7 @@ Airframe load_airframe(const std::filesystem::path& file) {
 
 std::filesystem::path airframe_directory() {
   if (const char* dir = std::getenv("PERCH_AIRFRAME_DIR"); dir != nullptr && *dir != '\0') return dir;
-  return std::filesystem::path(PERCH_SOURCE_DIR) / "physics" / "airframes";
+  return data_dir() / "physics" / "airframes";
 }
 
 Airframe load_airframe_by_name(const std::string& name) {

@@ -69,7 +69,7 @@ namespace perch::physics {
 [[nodiscard]] Airframe load_airframe(const std::filesystem::path& file);
 
 /// Loads a shipped airframe by name ("x500", "crazyflie2") from physics/airframes/ (under
-/// PERCH_SOURCE_DIR, or $PERCH_AIRFRAME_DIR when set). Throws, listing the known names, if absent.
+/// physics::data_dir(), or $PERCH_AIRFRAME_DIR when set). Throws, listing the known names, if absent.
 [[nodiscard]] Airframe load_airframe_by_name(const std::string& name);
 
 /// Height of the body origin above a surface every foot rests on with z_B along its normal: the
@@ -82,7 +82,7 @@ namespace perch::physics {
 [[nodiscard]] Eigen::Vector3d landing_point_W(const Airframe& airframe, const PlateFrame& plate,
                                               double clearance_m = 0.0);
 
-/// The folder load_airframe_by_name reads: $PERCH_AIRFRAME_DIR, else PERCH_SOURCE_DIR/physics/airframes.
+/// The folder load_airframe_by_name reads: $PERCH_AIRFRAME_DIR, else data_dir()/physics/airframes.
 [[nodiscard]] std::filesystem::path airframe_directory();
 
 }  // namespace perch::physics

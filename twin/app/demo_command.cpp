@@ -25,6 +25,7 @@
 #include <CLI/CLI.hpp>
 
 #include "physics/airframe.h"
+#include "physics/data_dir.h"
 #include "physics/landing_judge.h"
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
@@ -50,7 +51,7 @@ namespace fs = std::filesystem;
 
 // The shipped policy the demo flies: the one place that names it (its task config is found
 // beside it as NAME.config.toml; the airframe comes from there).
-const std::string kDemoWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw";
+const std::string kDemoWeights = (physics::data_dir() / "policy" / "models" / "landing_mlp_seed1.pnw").string();
 
 struct DemoOptions {
   std::string weights = kDemoWeights;

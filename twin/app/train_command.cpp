@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "physics/data_dir.h"
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_task.h"
@@ -48,7 +49,7 @@ std::vector<std::string> metric_columns() {
 }
 
 struct TrainOptions {
-  std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml";
+  std::string config = (perch::physics::data_dir() / "training" / "configs" / "default.toml").string();
   std::int64_t seed = -1;
   std::int64_t updates = -1;
   std::string out;

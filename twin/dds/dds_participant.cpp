@@ -8,6 +8,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/types/TypesBase.h>
 
+#include "physics/data_dir.h"
 #include "twin/dds/dds_names.h"
 
 namespace perch::twin {
@@ -17,7 +18,7 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 std::filesystem::path default_qos_file() {
   if (const char* env = std::getenv("PERCH_QOS_FILE"); env != nullptr && *env != '\0') return env;
-  return std::filesystem::path(PERCH_SOURCE_DIR) / "idl" / "qos_profiles.xml";
+  return physics::data_dir() / "idl" / "qos_profiles.xml";
 }
 
 namespace {

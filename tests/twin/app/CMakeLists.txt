@@ -30,3 +30,11 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/plot_smoke/metrics.csv
 add_test(NAME perch_plot_smoke COMMAND perch plot ${CMAKE_CURRENT_BINARY_DIR}/plot_smoke)
 set_tests_properties(perch_plot_smoke PROPERTIES TIMEOUT 30 LABELS viewer
                      PASS_REGULAR_EXPRESSION "wrote .*training_curves.png \\(2 curves, 3 rows")
+
+# `cmake --install` puts perch and its data files on a prefix; the installed perch runs from any
+# directory and reads its data from PREFIX/share/perch (physics/data_dir.h), not the source tree.
+set(install_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_smoke)
+add_test(NAME perch_install_smoke
+         COMMAND sh -c "rm -rf '${install_prefix}' && '${CMAKE_COMMAND}' --install '${CMAKE_BINARY_DIR}' --prefix '${install_prefix}' >/dev/null && cd / && '${install_prefix}/bin/perch' demo --in-process --no-render --out '${install_prefix}/demo' && test -s '${install_prefix}/demo/episode.json' && echo install_smoke_ok")
+set_tests_properties(perch_install_smoke PROPERTIES TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "install_smoke/share/perch/policy/models/landing_mlp_seed1.pnw.*landing judge: landed.*install_smoke_ok")
