@@ -38,6 +38,13 @@ struct Td3Config {
   double target_max = 1.0;
   double weight_decay = 0.0;        ///< Adam decoupled weight decay, both nets, ≥ 0
   double max_grad_norm = 0.0;       ///< clip of the global gradient norm, both nets; 0 = off
+
+  // Read by the trainer that runs Td3 (training/trainer.h), not by Td3 itself:
+  /// Anneal both step sizes linearly to 0 over schedule.updates (update k of N steps with
+  /// (1 − k/N) × lr; CleanRL's `anneal_lr`): the late updates settle the actor instead of letting
+  /// it wander from one minibatch's fit to the next's.
+  bool anneal_lr = false;
+  int n_step = 1;                   ///< n-step returns on R samples, [1, 64] (hindsight_relabel.h)
 };
 
 /// Throws std::invalid_argument naming the bad field and value.

@@ -25,15 +25,7 @@ policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& c
 }
 
 Td3Config td3_config(const TrainingConfig& config) {
-  Td3Config c;
-  c.actor_lr = config.td3.actor_lr;
-  c.critic_lr = config.td3.critic_lr;
-  c.gamma = config.td3.gamma;
-  c.tau = config.td3.tau;
-  c.policy_delay = config.td3.policy_delay;
-  c.target_noise = config.td3.target_noise;
-  c.target_noise_clip = config.td3.target_noise_clip;
-  c.batch_size = config.td3.batch;
+  Td3Config c = config.td3;
   c.demo_batch_size = config.demos.episodes > 0 ? config.demos.batch : 0;
   c.lambda_actor = config.demos.lambda1;
   c.lambda_bc = config.demos.behaviour_cloning ? config.demos.lambda2 : 0.0;
@@ -42,7 +34,6 @@ Td3Config td3_config(const TrainingConfig& config) {
   c.q_filter_margin = config.demos.q_filter_margin;
   c.normalize_q = config.demos.normalize_q;
   // The sparse goal-terminal reward (eq. 6.1–6.2) makes every return a discounted 0 or 1.
-  c.clip_targets = config.td3.clip_targets;
   c.target_min = 0.0;
   c.target_max = 1.0;
   return c;
@@ -228,14 +219,22 @@ std::int64_t Trainer::update_external(std::int64_t n) {
   std::int64_t done = 0;
   for (; done < n && replay_.size() > 0; ++done) {
     learn_step(rng_);
-    if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
-    if (status_.updates % 100 == 0) adapt_parameter_noise();
+    after_update();
   }
+  refresh_status();
+  return done;
+}
+
+void Trainer::after_update() {
+  if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
+  if (status_.updates % 100 == 0) adapt_parameter_noise();
+}
+
+void Trainer::refresh_status() {
   status_.parameter_noise_sigma = sigma_;
   status_.recent_goal_rate = recent_goal_.empty()
       ? 0.0
       : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
-  return done;
 }
 
 void Trainer::adapt_parameter_noise() {
@@ -259,7 +258,7 @@ void Trainer::learn_step(std::mt19937_64& rng) {
   }
   // The task's curricula (its reward may follow them): labels are judged at this update's point.
   env_->set_progress(progress(status_.updates));
-  (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch, rng, batch_,
+  (void)assemble_batch(spec_, her_, replay_, dims_, config_.td3.batch_size, rng, batch_,
                        ReturnParams{config_.td3.n_step, config_.td3.gamma});
   const Td3Batch* demo = nullptr;
   if (demos_ && demos_->size() > 0) {
@@ -280,50 +279,55 @@ void Trainer::learn_step(std::mt19937_64& rng) {
   }
 }
 
+std::int64_t Trainer::allowed_env_steps(std::int64_t updates) const {
+  // Counted from the restore point: a resumed run has an empty R and warms it up again.
+  return resume_env_steps_ + config_.schedule.warmup_env_steps +
+         static_cast<std::int64_t>(config_.schedule.env_steps_per_update * static_cast<double>(updates - resume_updates_));
+}
+
+void Trainer::report(const std::function<void(const TrainerStatus&)>& every) {
+  if (n_updates_acc_ == 0) return;  // nothing new since the last report
+  refresh_status();
+  status_.mean_critic_loss = n_updates_acc_ ? sum_critic_loss_ / n_updates_acc_ : 0.0;
+  status_.mean_q = n_updates_acc_ ? sum_q_ / n_updates_acc_ : 0.0;
+  status_.bc_active_fraction = bc_total_acc_ ? static_cast<double>(bc_active_acc_) / bc_total_acc_ : 0.0;
+  if (every) every(status_);
+  sum_critic_loss_ = sum_q_ = 0.0;
+  n_updates_acc_ = bc_active_acc_ = bc_total_acc_ = 0;
+}
+
 void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
                   std::int64_t every_updates, const std::function<void(const TrainerStatus&)>& every) {
-  const auto stopped = [&] { return stop != nullptr && stop->load(); };
-  // Counted from the restore point: a resumed run has an empty R and warms it up again.
-  const auto allowed_env_steps = [&](std::int64_t updates) {
-    return resume_env_steps_ + config_.schedule.warmup_env_steps +
-           static_cast<std::int64_t>(config_.schedule.env_steps_per_update *
-                                     static_cast<double>(updates - resume_updates_));
-  };
-  const auto report = [&] {
-    if (n_updates_acc_ == 0) return;  // nothing new since the last report
-    status_.parameter_noise_sigma = sigma_;
-    status_.recent_goal_rate = recent_goal_.empty()
-        ? 0.0
-        : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
-    status_.mean_critic_loss = n_updates_acc_ ? sum_critic_loss_ / n_updates_acc_ : 0.0;
-    status_.mean_q = n_updates_acc_ ? sum_q_ / n_updates_acc_ : 0.0;
-    status_.bc_active_fraction = bc_total_acc_ ? static_cast<double>(bc_active_acc_) / bc_total_acc_ : 0.0;
-    if (every) every(status_);
-    sum_critic_loss_ = sum_q_ = 0.0;
-    n_updates_acc_ = bc_active_acc_ = bc_total_acc_ = 0;
-  };
-  std::int64_t next_report = (status_.updates / every_updates + 1) * every_updates;
-
   if (config_.schedule.threads == 1) {
-    // One thread: collect whole episodes until the step budget allows the next update.
-    while (status_.updates < updates_target && !stopped()) {
-      if (status_.env_steps < allowed_env_steps(status_.updates) || replay_.size() == 0) {
-        add_episode(collect_episode(*env_, shared_->snapshot, sigma_, status_.updates, rng_));
-        continue;
-      }
-      learn_step(rng_);
-      if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
-      if (status_.updates % 100 == 0) adapt_parameter_noise();
-      if (status_.updates >= next_report) {
-        report();
-        next_report += every_updates;
-      }
-    }
-    report();
-    return;
+    run_sequential(updates_target, stop, every_updates, every);
+  } else {
+    run_overlapped(updates_target, stop, every_updates, every);
   }
+  report(every);
+}
 
-  // Two threads: rollouts overlapped with updates.
+// One thread: collect whole episodes until the step budget allows the next update.
+void Trainer::run_sequential(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+                             const std::function<void(const TrainerStatus&)>& every) {
+  std::int64_t next_report = (status_.updates / every_updates + 1) * every_updates;
+  while (status_.updates < updates_target && !(stop != nullptr && stop->load())) {
+    if (status_.env_steps < allowed_env_steps(status_.updates) || replay_.size() == 0) {
+      add_episode(collect_episode(*env_, shared_->snapshot, sigma_, status_.updates, rng_));
+      continue;
+    }
+    learn_step(rng_);
+    after_update();
+    if (status_.updates >= next_report) {
+      report(every);
+      next_report += every_updates;
+    }
+  }
+}
+
+// Two threads: rollouts overlapped with updates.
+void Trainer::run_overlapped(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+                             const std::function<void(const TrainerStatus&)>& every) {
+  std::int64_t next_report = (status_.updates / every_updates + 1) * every_updates;
   Shared& sh = *shared_;
   sh.done = false;
   sh.env_steps = status_.env_steps;
@@ -337,8 +341,7 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
         std::unique_lock<std::mutex> lock(sh.mutex);
         // Run up to one episode ahead of the learner so it rarely waits for data.
         sh.cv.wait(lock, [&] {
-          return sh.done || sh.replay_empty ||
-                 sh.env_steps < allowed_env_steps(sh.updates) + rollout_env->max_steps();
+          return sh.done || sh.replay_empty || sh.env_steps < allowed_env_steps(sh.updates) + rollout_env->max_steps();
         });
         if (sh.done) break;
       }
@@ -353,19 +356,14 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
       sh.cv.notify_all();
     }
   });
-  while (status_.updates < updates_target && !stopped()) {
+  while (status_.updates < updates_target && !(stop != nullptr && stop->load())) {
     {
       std::unique_lock<std::mutex> lock(sh.mutex);
       // Wait for data when the updates have run ahead of the collected steps.
       sh.cv.wait_for(lock, std::chrono::milliseconds(50), [&] {
-        return !sh.finished.empty() ||
-               (replay_.size() > 0 && status_.env_steps >= allowed_env_steps(status_.updates));
+        return !sh.finished.empty() || (replay_.size() > 0 && status_.env_steps >= allowed_env_steps(status_.updates));
       });
-      while (!sh.finished.empty()) {
-        RolloutResult r = std::move(sh.finished.front());
-        sh.finished.pop_front();
-        add_episode(std::move(r));
-      }
+      for (; !sh.finished.empty(); sh.finished.pop_front()) add_episode(std::move(sh.finished.front()));
       sh.replay_empty = replay_.size() == 0;
     }
     if (sh.replay_empty) sh.cv.notify_all();
@@ -373,13 +371,10 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
     learn_step(rng_);
     sh.updates = status_.updates;
     sh.cv.notify_all();
-    if (status_.updates % config_.td3.policy_delay == 0) publish_snapshot();
-    if (status_.updates % 100 == 0) {
-      adapt_parameter_noise();
-      sh.sigma = sigma_;
-    }
+    after_update();
+    sh.sigma = sigma_;
     if (status_.updates >= next_report) {
-      report();
+      report(every);
       next_report += every_updates;
     }
   }
@@ -390,11 +385,7 @@ void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
   sh.cv.notify_all();
   rollout.join();
   // Episodes finished after the last update still count as collected data.
-  while (!sh.finished.empty()) {
-    add_episode(std::move(sh.finished.front()));
-    sh.finished.pop_front();
-  }
-  report();
+  for (; !sh.finished.empty(); sh.finished.pop_front()) add_episode(std::move(sh.finished.front()));
 }
 
 }  // namespace perch::training

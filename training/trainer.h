@@ -92,8 +92,21 @@ class Trainer {
   [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot,
                                               double sigma, std::int64_t updates, std::mt19937_64& rng);
   void learn_step(std::mt19937_64& rng);
+  // After every update, whoever runs it (run() with one or two threads, update_external()):
+  // the actor snapshot every policy_delay updates, parameter noise adapted every 100.
+  void after_update();
   void adapt_parameter_noise();
   void publish_snapshot();
+  // σ and the recent goal rate into status_.
+  void refresh_status();
+  // The updates the collected steps allow (schedule.env_steps_per_update, from the restore point).
+  [[nodiscard]] std::int64_t allowed_env_steps(std::int64_t updates) const;
+  // run(): the status callback with the means since the last one.
+  void report(const std::function<void(const TrainerStatus&)>& every);
+  void run_sequential(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+                      const std::function<void(const TrainerStatus&)>& every);
+  void run_overlapped(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+                      const std::function<void(const TrainerStatus&)>& every);
   void add_episode(RolloutResult result);
 
   TrainingConfig config_;

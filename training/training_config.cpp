@@ -14,21 +14,19 @@ namespace perch::training {
 namespace {
 
 // One list of fields drives parsing, validation and writing, so they cannot drift apart
-// (style.md §10). Each field: section, key, reference, and a check returning an error or "".
-template <typename Visitor>
-void visit_fields(TrainingConfig& c, Visitor&& v) {
-  auto positive = [](double x) { return x > 0.0 ? "" : "must be > 0"; };
-  auto non_negative = [](double x) { return x >= 0.0 ? "" : "must be >= 0"; };
-  auto unit = [](double x) { return x >= 0.0 && x <= 1.0 ? "" : "must be in [0, 1]"; };
-  auto any = [](auto) { return ""; };
-  GoalTolerance contract;
-  // Tolerances may be tightened but never loosened past the evaluation contract (issue 5).
-  auto within = [](double limit) {
-    return [limit](double x) { return x > 0.0 && x <= limit ? "" : "must be in (0, contract value] (never loosened)"; };
-  };
+// (style.md §10). Each field: section, key, reference, and a check returning an error or "". The
+// order of the fields is the order of the written config.toml.
+const auto positive = [](double x) { return x > 0.0 ? "" : "must be > 0"; };
+const auto non_negative = [](double x) { return x >= 0.0 ? "" : "must be >= 0"; };
+const auto unit = [](double x) { return x >= 0.0 && x <= 1.0 ? "" : "must be in [0, 1]"; };
+const auto any = [](auto) { return ""; };
+const auto n_step = [](int n) { return n >= 1 && n <= 64 ? "" : "must be in [1, 64]"; };
+const auto at_least_one = [](std::int64_t n) { return n >= 1 ? "" : "must be >= 1"; };
+const auto angle = [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; };
+const auto gain = [](double x) { return x >= 1.0 ? "" : "must be >= 1"; };
 
-  v.field("", "seed", c.seed, any);
-  TaskConfig& t = c.task;
+template <typename Visitor>
+void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "airframe", t.airframe, [](const std::string& s) { return s.empty() ? "must not be empty" : ""; });
   v.field("task", "physics_dt_s", t.physics_dt_s, [](double x) { return x > 0.0 && x <= 0.01 ? "" : "must be in (0, 0.01] s"; });
   v.field("task", "policy_rate_hz", t.policy_rate_hz, positive);
@@ -36,16 +34,16 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "action_scale_m", t.action_scale_m, positive);
   v.field("task", "start_height_m", t.start_height_m, positive);
   v.field("task", "start_jitter_m", t.start_jitter_m, non_negative);
-  v.field("task", "angle_min_rad", t.angle_min_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
-  v.field("task", "angle_max_rad", t.angle_max_rad, [](double x) { return x >= 0.0 && x <= 1.2 ? "" : "must be in [0, 1.2] rad"; });
+  v.field("task", "angle_min_rad", t.angle_min_rad, angle);
+  v.field("task", "angle_max_rad", t.angle_max_rad, angle);
   v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
   v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
   v.field("task", "demonstrator", t.demonstrator, [](const std::string& s) { return s == "perching" || s == "hover" ? "" : "must be \"perching\" or \"hover\""; });
   v.field("task", "demo_duration_s", t.perching.duration_s, positive);
   v.field("task", "demo_braking_thrust_ratio", t.perching.braking_thrust_ratio, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
   v.field("task", "demo_lead_s", t.perching.lead_s, non_negative);
-  v.field("task", "demo_position_gain", t.perching.position_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
-  v.field("task", "demo_velocity_gain", t.perching.velocity_gain, [](double x) { return x >= 1.0 ? "" : "must be >= 1"; });
+  v.field("task", "demo_position_gain", t.perching.position_gain, gain);
+  v.field("task", "demo_velocity_gain", t.perching.velocity_gain, gain);
   v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
   v.field("task", "max_tilt_rad", t.max_tilt_rad, [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
   v.field("task", "commit_at_goal", t.commit_at_goal, any);
@@ -57,15 +55,21 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("task", "verify_landing_s", t.verify_landing_s, positive);
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
   v.field("task", "tolerance_scale_final", t.tolerance_scale_final, [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  // Tolerances may be tightened but never loosened past the evaluation contract (issue 5).
+  const GoalTolerance contract;
+  const auto within = [](double limit) {
+    return [limit](double x) { return x > 0.0 && x <= limit ? "" : "must be in (0, contract value] (never loosened)"; };
+  };
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
   v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));
   v.field("tolerance", "z_axis", t.tolerance.z_axis, within(contract.z_axis));
   v.field("tolerance", "angular_velocity_radps", t.tolerance.angular_velocity_radps, within(contract.angular_velocity_radps));
+}
 
-  v.field("her", "strategy", c.her.strategy, any);
-  v.field("her", "k", c.her.k, [](int k) { return k >= 0 && k <= 16 ? "" : "must be in [0, 16]"; });
-
-  DemoConfig& d = c.demos;
+template <typename Visitor>
+void visit_demo_fields(HerConfig& her, DemoConfig& d, Visitor& v) {
+  v.field("her", "strategy", her.strategy, any);
+  v.field("her", "k", her.k, [](int k) { return k >= 0 && k <= 16 ? "" : "must be in [0, 16]"; });
   v.field("demos", "episodes", d.episodes, [](int n) { return n >= 0 ? "" : "must be >= 0"; });
   v.field("demos", "reset_probability", d.reset_probability, unit);
   v.field("demos", "reset_near_goal_s", d.reset_near_goal_s, positive);
@@ -77,9 +81,7 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("demos", "batch", d.batch, [](int n) { return n >= 1 ? "" : "must be >= 1"; });
   v.field("demos", "her", d.her, any);
   v.field("demos", "dagger", d.dagger, any);
-  v.field("demos", "dagger_capacity", d.dagger_capacity,
-          [](std::int64_t n) { return n >= 1 ? "" : "must be >= 1"; });
-  auto n_step = [](int n) { return n >= 1 && n <= 64 ? "" : "must be in [1, 64]"; };
+  v.field("demos", "dagger_capacity", d.dagger_capacity, at_least_one);
   v.field("demos", "clean_labels", d.clean_labels, any);
   v.field("demos", "clean_label_under_hindsight", d.clean_label_under_hindsight, any);
   v.field("demos", "keep_failed", d.keep_failed, any);
@@ -88,15 +90,15 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("demos", "q_filter_min", d.q_filter_min, any);
   v.field("demos", "q_filter_margin", d.q_filter_margin, non_negative);
   v.field("demos", "normalize_q", d.normalize_q, any);
+}
 
-  NetworkConfig& n = c.network;
+template <typename Visitor>
+void visit_learner_fields(NetworkConfig& n, Td3Config& p, Visitor& v) {
   v.field("network", "kind", n.kind, [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
   v.field("network", "hidden", n.hidden, [](int h) { return h >= 1 && h <= 4096 ? "" : "must be in [1, 4096]"; });
   v.field("network", "history", n.history, [](int h) { return h >= 1 && h <= 64 ? "" : "must be in [1, 64]"; });
   v.field("network", "omniscient_critic", n.omniscient_critic, any);
   v.field("network", "layer_norm", n.layer_norm, any);
-
-  Td3HyperParams& p = c.td3;
   v.field("td3", "actor_lr", p.actor_lr, positive);
   v.field("td3", "critic_lr", p.critic_lr, positive);
   v.field("td3", "gamma", p.gamma, [](double x) { return x > 0.0 && x < 1.0 ? "" : "must be in (0, 1)"; });
@@ -104,12 +106,14 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("td3", "policy_delay", p.policy_delay, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
   v.field("td3", "target_noise", p.target_noise, non_negative);
   v.field("td3", "target_noise_clip", p.target_noise_clip, non_negative);
-  v.field("td3", "batch", p.batch, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
+  v.field("td3", "batch", p.batch_size, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
   v.field("td3", "anneal_lr", p.anneal_lr, any);
   v.field("td3", "n_step", p.n_step, n_step);
   v.field("td3", "clip_targets", p.clip_targets, any);
+}
 
-  ExplorationConfig& e = c.exploration;
+template <typename Visitor>
+void visit_schedule_fields(ExplorationConfig& e, ScheduleConfig& s, Visitor& v) {
   v.field("exploration", "action_noise", e.action_noise, non_negative);
   v.field("exploration", "random_action_probability", e.random_action_probability, unit);
   v.field("exploration", "parameter_noise", e.parameter_noise, any);
@@ -118,17 +122,24 @@ void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("exploration", "parameter_noise_target", e.parameter_noise_target, positive);
   v.field("exploration", "action_noise_final", e.action_noise_final, any);
   v.field("exploration", "noise_free_probability", e.noise_free_probability, unit);
-
-  ScheduleConfig& s = c.schedule;
-  auto pos64 = [](std::int64_t x) { return x >= 1 ? "" : "must be >= 1"; };
-  v.field("schedule", "updates", s.updates, [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; });
+  const auto non_negative_count = [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; };
+  v.field("schedule", "updates", s.updates, non_negative_count);
   v.field("schedule", "env_steps_per_update", s.env_steps_per_update, positive);
-  v.field("schedule", "warmup_env_steps", s.warmup_env_steps, [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; });
-  v.field("schedule", "replay_capacity", s.replay_capacity, pos64);
-  v.field("schedule", "eval_every_updates", s.eval_every_updates, pos64);
+  v.field("schedule", "warmup_env_steps", s.warmup_env_steps, non_negative_count);
+  v.field("schedule", "replay_capacity", s.replay_capacity, at_least_one);
+  v.field("schedule", "eval_every_updates", s.eval_every_updates, at_least_one);
   v.field("schedule", "eval_episodes", s.eval_episodes, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
-  v.field("schedule", "checkpoint_every_updates", s.checkpoint_every_updates, pos64);
+  v.field("schedule", "checkpoint_every_updates", s.checkpoint_every_updates, at_least_one);
   v.field("schedule", "threads", s.threads, [](int x) { return x == 1 || x == 2 ? "" : "must be 1 or 2"; });
+}
+
+template <typename Visitor>
+void visit_fields(TrainingConfig& c, Visitor&& v) {
+  v.field("", "seed", c.seed, any);
+  visit_task_fields(c.task, v);
+  visit_demo_fields(c.her, c.demos, v);
+  visit_learner_fields(c.network, c.td3, v);
+  visit_schedule_fields(c.exploration, c.schedule, v);
 }
 
 std::string qualified(const std::string& section, const std::string& key) {

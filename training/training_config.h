@@ -10,6 +10,7 @@
 
 #include "control/perching_demonstrator.h"
 #include "training/hindsight_relabel.h"
+#include "training/td3_config.h"
 #include "training/landing_goal.h"
 
 namespace perch::training {
@@ -127,24 +128,6 @@ struct NetworkConfig {
 };
 
 /// TD3 hyper-parameters (Alg. 4, Table A.1), mapped onto the NN engineer's Td3Config.
-struct Td3HyperParams {
-  double actor_lr = 1e-3;       ///< Adam step size of the actor
-  double critic_lr = 1e-3;      ///< Adam step size of the critics
-  double gamma = 0.99;          ///< discount, (0, 1)
-  double tau = 5e-3;            ///< target (Polyak) rate, (0, 1]
-  int policy_delay = 2;         ///< actor updates every d critic updates (Alg. 4)
-  double target_noise = 0.2;    ///< target policy smoothing σ̃
-  double target_noise_clip = 0.5;  ///< clip c on the smoothing noise
-  int batch = 256;              ///< replay minibatch (Table A.1)
-  /// Anneal both step sizes linearly to 0 over schedule.updates (update k of N steps with
-  /// (1 − k/N) × lr; CleanRL's `anneal_lr`): the late updates settle the actor instead of letting
-  /// it wander from one minibatch's fit to the next's.
-  bool anneal_lr = false;
-  int n_step = 1;               ///< n-step returns on R samples, [1, 64] (hindsight_relabel.h)
-  /// Clip the critic targets to [0, 1], the range of the sparse goal-terminal return (td3_config.h).
-  bool clip_targets = true;
-};
-
 struct ExplorationConfig {
   double action_noise = 0.2;          ///< Gaussian action noise σ on a ∈ [−1,1]² (Table A.1: 0.2)
   double random_action_probability = 0.0;  ///< uniform random actions, as in Andrychowicz et al., [0, 1]
@@ -177,7 +160,15 @@ struct TrainingConfig {
   HerConfig her;
   DemoConfig demos;
   NetworkConfig network;
-  Td3HyperParams td3;
+  /// TOML [td3]: actor_lr, critic_lr, gamma, tau, policy_delay, target_noise, target_noise_clip,
+  /// batch (batch_size), anneal_lr, n_step, clip_targets. The BC and Q-filter fields come from
+  /// [demos] (td3_config() in trainer.h). clip_targets is on by default here: the landing task's
+  /// sparse goal-terminal return lies in [0, 1].
+  Td3Config td3 = [] {
+    Td3Config c;
+    c.clip_targets = true;
+    return c;
+  }();
   ExplorationConfig exploration;
   ScheduleConfig schedule;
 };

@@ -15,7 +15,7 @@ TrainingConfig point_mass_config() {
   TrainingConfig c;
   c.seed = 3;
   c.network.hidden = 64;
-  c.td3.batch = 128;
+  c.td3.batch_size = 128;
   c.demos.episodes = 0;
   c.her.strategy = HerStrategy::kFuture;
   c.exploration.parameter_noise = false;

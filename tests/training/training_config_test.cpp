@@ -22,7 +22,7 @@ TEST(TrainingConfigTest, EmptyFileGivesTheDefaults) {
   EXPECT_EQ(c.her.strategy, HerStrategy::kFuture);
   EXPECT_EQ(c.her.k, 4);
   EXPECT_EQ(c.schedule.replay_capacity, 1000000);
-  EXPECT_EQ(c.td3.batch, 256);
+  EXPECT_EQ(c.td3.batch_size, 256);
   EXPECT_EQ(c.demos.batch, 128);
   EXPECT_DOUBLE_EQ(c.task.tolerance.position_m, 0.1);
 }

@@ -145,16 +145,12 @@ void emit_lines(Proc& p, bool flush) {
   std::fflush(stdout);
 }
 
-int run_launch(const LaunchSpec& spec) {
-  validate(spec);
-  ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
-  const std::string perch = self_path();
-  const std::string domain = std::to_string(spec.domain_id);
-  // Real time: a process may die beside the others (what the watchdog is for), so the whole domain
-  // runs the UDP-only participant profile, as realtime_watchdog_test does (idl/qos_profiles.xml:
-  // a killed process can leave a shared-memory lock taken). Every participant of a domain must use
-  // the same profile, so it goes to every child (they inherit the environment); a PERCH_DDS_PROFILE
-  // the user set wins.
+// Real time: a process may die beside the others (what the watchdog is for), so the whole domain
+// runs the UDP-only participant profile, as realtime_watchdog_test does (idl/qos_profiles.xml: a
+// killed process can leave a shared-memory lock taken). Every participant of a domain must use the
+// same profile, so it goes to every child (they inherit the environment); a PERCH_DDS_PROFILE the
+// user set wins.
+void choose_participant_profile(const LaunchSpec& spec) {
   const bool any_realtime =
       std::any_of(spec.sets.begin(), spec.sets.end(), [](const SetSpec& s) { return s.clock == "realtime"; });
   if (const char* env = std::getenv("PERCH_DDS_PROFILE"); env != nullptr && *env != '\0') {
@@ -163,101 +159,120 @@ int run_launch(const LaunchSpec& spec) {
     ::setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1);
     std::printf("launch: real-time set(s): DDS participant profile %s (UDP only) for every process\n", kUdpOnlyProfile);
   }
-  std::vector<Proc> procs;
-  for (std::size_t i = 0; i < spec.sets.size(); ++i) {
-    const SetSpec& s = spec.sets[i];
-    const bool realtime = s.clock == "realtime";
-    const bool with_policy = !s.policy.empty();
-    std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain};
-    if (realtime) control.insert(control.end(), {"--clock", "realtime"});
-    if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
-    control.insert(control.end(), s.control_args.begin(), s.control_args.end());
-    procs.push_back({s.ns + "/control", i, false, nullptr});
-    procs.back().child = std::make_unique<ChildProcess>(control);
-    if (with_policy) {
-      std::vector<std::string> policy{perch, "policy", "--ns", s.ns, "--domain", domain, "--weights", s.policy,
-                                      "--clock", s.clock};
-      policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
-      procs.push_back({s.ns + "/policy", i, false, nullptr});
-      procs.back().child = std::make_unique<ChildProcess>(policy);
-    }
-    std::vector<std::string> twin{perch, "twin", "--ns", s.ns, "--domain", domain, "--clock", s.clock,
-                                  "--episodes", std::to_string(s.episodes), "--seed", std::to_string(s.seed),
-                                  "--expect-readers", with_policy ? "2" : "1"};
-    if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
-    twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
-    procs.push_back({s.ns + "/twin", i, true, nullptr});
-    procs.back().child = std::make_unique<ChildProcess>(twin);
-  }
-  for (std::size_t i = 0; i < procs.size(); ++i) {
-    std::printf("launch: process #%zu %s (pid %d)\n", i, procs[i].label.c_str(), procs[i].child->pid());
-  }
-  std::fflush(stdout);
+}
 
-  std::vector<bool> set_done(spec.sets.size(), false);
-  int failed = -1;
-  const auto stop_set = [&](std::size_t set) {
-    for (auto& p : procs) {
+// The processes of set i: control, the policy (if the set has one), then the twin.
+void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const std::string& domain,
+               std::vector<Proc>& procs) {
+  const bool with_policy = !s.policy.empty();
+  std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain, "--clock", s.clock};
+  if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
+  control.insert(control.end(), s.control_args.begin(), s.control_args.end());
+  procs.push_back({s.ns + "/control", i, false, nullptr});
+  procs.back().child = std::make_unique<ChildProcess>(control);
+  if (with_policy) {
+    std::vector<std::string> policy{perch, "policy", "--ns", s.ns, "--domain", domain, "--weights", s.policy,
+                                    "--clock", s.clock};
+    policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
+    procs.push_back({s.ns + "/policy", i, false, nullptr});
+    procs.back().child = std::make_unique<ChildProcess>(policy);
+  }
+  std::vector<std::string> twin{perch, "twin", "--ns", s.ns, "--domain", domain, "--clock", s.clock,
+                                "--episodes", std::to_string(s.episodes), "--seed", std::to_string(s.seed),
+                                "--expect-readers", with_policy ? "2" : "1"};
+  if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
+  twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
+  procs.push_back({s.ns + "/twin", i, true, nullptr});
+  procs.back().child = std::make_unique<ChildProcess>(twin);
+}
+
+// Watches the children until every pipe closed: a twin that ends with 0 finishes its set (the
+// set's other processes are stopped); any other ending stops every set; a signal stops them all.
+class LaunchSupervisor {
+ public:
+  LaunchSupervisor(std::vector<Proc>& procs, std::size_t sets, ShutdownSignal& shutdown)
+      : procs_(procs), set_done_(sets, false), shutdown_(shutdown) {}
+
+  int run() {
+    for (;;) {
+      std::vector<pollfd> fds;
+      std::vector<std::size_t> who;
+      for (std::size_t i = 0; i < procs_.size(); ++i) {
+        if (procs_[i].child->output_fd() >= 0) {
+          fds.push_back({procs_[i].child->output_fd(), POLLIN, 0});
+          who.push_back(i);
+        }
+      }
+      if (fds.empty()) break;
+      fds.push_back({shutdown_.wake_fd(), POLLIN, 0});
+      if (::poll(fds.data(), fds.size(), -1) < 0) continue;
+      if (fds.back().revents != 0 && failed_ < 0 && !procs_.empty()) {
+        std::printf("launch: stopping every set (signal)\n");
+        stop_all();
+      }
+      for (std::size_t f = 0; f + 1 < fds.size(); ++f) {
+        if (fds[f].revents != 0) on_output(who[f]);
+      }
+      std::fflush(stdout);
+    }
+    if (failed_ >= 0) return 10 + failed_;
+    if (shutdown_.requested()) return 130;
+    if (std::find(set_done_.begin(), set_done_.end(), false) != set_done_.end()) return 1;
+    std::printf("launch: every set finished\n");
+    return 0;
+  }
+
+ private:
+  void on_output(std::size_t i) {
+    Proc& p = procs_[i];
+    const bool open = p.child->read_output(p.partial);
+    emit_lines(p, !open);
+    if (open) return;
+    // End of output: the child ended (or closed its output; wait for it).
+    const int code = p.child->wait_for(std::chrono::seconds(5)).value_or(p.child->terminate());
+    p.ended = true;
+    std::printf("launch: %s exited with code %d\n", p.label.c_str(), code);
+    if (p.stopping || shutdown_.requested()) return;
+    if (p.is_twin && code == 0) {
+      set_done_[p.set] = true;
+      stop_set(p.set);
+    } else if (failed_ < 0) {
+      failed_ = static_cast<int>(i);
+      std::printf("launch: process #%d %s failed (code %d): stopping every set\n", failed_, p.label.c_str(), code);
+      stop_all();
+    }
+  }
+  void stop_set(std::size_t set) {
+    for (auto& p : procs_) {
       if (p.set == set && !p.ended && !p.stopping) {
         p.stopping = true;
         ::kill(p.child->pid(), SIGTERM);
       }
     }
-  };
-  const auto stop_all = [&] {
-    for (std::size_t s = 0; s < spec.sets.size(); ++s) stop_set(s);
-  };
-  // Event loop: children's output pipes (EOF = the child ended) and the shutdown pipe.
-  for (;;) {
-    std::vector<pollfd> fds;
-    std::vector<std::size_t> who;
-    for (std::size_t i = 0; i < procs.size(); ++i) {
-      if (procs[i].child->output_fd() >= 0) {
-        fds.push_back({procs[i].child->output_fd(), POLLIN, 0});
-        who.push_back(i);
-      }
-    }
-    if (fds.empty()) break;
-    fds.push_back({shutdown.wake_fd(), POLLIN, 0});
-    if (::poll(fds.data(), fds.size(), -1) < 0) continue;
-    if (fds.back().revents != 0 && failed < 0 && !procs.empty()) {
-      std::printf("launch: stopping every set (signal)\n");
-      stop_all();
-      fds.back().fd = -1;
-    }
-    for (std::size_t f = 0; f + 1 < fds.size(); ++f) {
-      if (fds[f].revents == 0) continue;
-      Proc& p = procs[who[f]];
-      const bool open = p.child->read_output(p.partial);
-      emit_lines(p, !open);
-      if (open) continue;
-      // End of output: the child ended (or closed its output; wait for it).
-      const int code = p.child->wait_for(std::chrono::seconds(5)).value_or(p.child->terminate());
-      p.ended = true;
-      std::printf("launch: %s exited with code %d\n", p.label.c_str(), code);
-      if (p.stopping || shutdown.requested()) continue;
-      if (p.is_twin && code == 0) {
-        set_done[p.set] = true;
-        stop_set(p.set);
-      } else if (failed < 0) {
-        failed = static_cast<int>(who[f]);
-        std::printf("launch: process #%d %s failed (code %d): stopping every set\n", failed, p.label.c_str(), code);
-        stop_all();
-      }
-    }
-    std::fflush(stdout);
-    if (shutdown.requested()) {
-      // Every child got SIGTERM; the loop ends when their pipes close. Stragglers are killed
-      // by ChildProcess's destructor after its grace period.
-    }
   }
-  if (failed >= 0) return 10 + failed;
-  if (shutdown.requested()) return 130;
-  for (bool d : set_done) {
-    if (!d) return 1;
+  void stop_all() {
+    for (std::size_t s = 0; s < set_done_.size(); ++s) stop_set(s);
   }
-  std::printf("launch: every set finished\n");
-  return 0;
+
+  std::vector<Proc>& procs_;
+  std::vector<bool> set_done_;
+  ShutdownSignal& shutdown_;
+  int failed_ = -1;
+};
+
+int run_launch(const LaunchSpec& spec) {
+  validate(spec);
+  ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
+  const std::string perch = self_path();
+  const std::string domain = std::to_string(spec.domain_id);
+  choose_participant_profile(spec);
+  std::vector<Proc> procs;
+  for (std::size_t i = 0; i < spec.sets.size(); ++i) start_set(spec.sets[i], i, perch, domain, procs);
+  for (std::size_t i = 0; i < procs.size(); ++i) {
+    std::printf("launch: process #%zu %s (pid %d)\n", i, procs[i].label.c_str(), procs[i].child->pid());
+  }
+  std::fflush(stdout);
+  return LaunchSupervisor(procs, spec.sets.size(), shutdown).run();
 }
 
 }  // namespace

@@ -45,88 +45,99 @@ std::string step_problem(const EpisodeStepMsg& s) {
   return "";
 }
 
-}  // namespace
-
-std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out) const {
-  const std::string who = in.twin_ns + " episode " + std::to_string(in.episode_id) + ": ";
+// Why a collected episode cannot be converted ("" when it can): the events, μ, the goal, the plate
+// and every step (numbered 0..n−1, of this episode, finite, a unit quaternion, actions in [−1, 1]).
+std::string episode_problem(const CollectedEpisode& in, std::size_t period) {
   const msg::EpisodeEvent_& st = in.started;
-  if (st.kind() != msg::EPISODE_STARTED) return who + "start event of kind " + std::to_string(st.kind());
+  if (st.kind() != msg::EPISODE_STARTED) return "start event of kind " + std::to_string(st.kind());
   if (in.finished.step_count() != in.steps.size()) {
-    return who + std::to_string(in.steps.size()) + " steps, FINISHED announced " +
-           std::to_string(in.finished.step_count());
+    return std::to_string(in.steps.size()) + " steps, FINISHED announced " + std::to_string(in.finished.step_count());
   }
   // μ: the order of physics::DynamicsParams::to_vector (the privileged vector of the trainer).
   const std::vector<std::string> names = physics::DynamicsParams::names();
   if (st.mu().size() != names.size() || st.mu_names().size() != names.size()) {
-    return who + "μ has " + std::to_string(st.mu().size()) + " values, the task expects " +
-           std::to_string(names.size());
+    return "μ has " + std::to_string(st.mu().size()) + " values, the task expects " + std::to_string(names.size());
   }
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (st.mu_names()[i].to_string() != names[i]) {
-      return who + "μ[" + std::to_string(i) + "] is '" + st.mu_names()[i].to_string() + "', expected '" +
-             names[i] + "'";
+      return "μ[" + std::to_string(i) + "] is '" + st.mu_names()[i].to_string() + "', expected '" + names[i] + "'";
     }
-    if (!std::isfinite(st.mu()[i])) return who + "non-finite μ " + names[i];
+    if (!std::isfinite(st.mu()[i])) return "non-finite μ " + names[i];
   }
   if (!finite(st.goal_p_W()) || !finite(st.goal_v_W()) || !finite(st.goal_z_axis_W()) || !finite(st.goal_w_B())) {
-    return who + "no goal in the start event (non-finite goal fields)";
+    return "no goal in the start event (non-finite goal fields)";
   }
   if (!(std::abs(st.plate_angle_rad()) < M_PI / 2)) {
-    return who + "plate angle " + std::to_string(st.plate_angle_rad()) + " rad outside (-pi/2, pi/2)";
+    return "plate angle " + std::to_string(st.plate_angle_rad()) + " rad outside (-pi/2, pi/2)";
   }
-  const std::size_t n = in.steps.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < in.steps.size(); ++k) {
     if (in.steps[k].step() != k) {
-      return who + "step " + std::to_string(k) + " is numbered " + std::to_string(in.steps[k].step()) +
-             " (a gap or reordering)";
+      return "step " + std::to_string(k) + " is numbered " + std::to_string(in.steps[k].step()) + " (a gap or reordering)";
     }
     if (in.steps[k].episode_id() != in.episode_id) {
-      return who + "step " + std::to_string(k) + " belongs to episode " + std::to_string(in.steps[k].episode_id());
+      return "step " + std::to_string(k) + " belongs to episode " + std::to_string(in.steps[k].episode_id());
     }
-    if (const std::string why = step_problem(in.steps[k]); !why.empty()) {
-      return who + "step " + std::to_string(k) + ": " + why;
-    }
+    if (const std::string why = step_problem(in.steps[k]); !why.empty()) return "step " + std::to_string(k) + ": " + why;
   }
-  const std::size_t N = static_cast<std::size_t>(period_);
-  if (n < N + 1) {
-    return who + "too short: " + std::to_string(n) + " steps, one policy tick needs " + std::to_string(N + 1);
+  if (in.steps.size() < period + 1) {
+    return "too short: " + std::to_string(in.steps.size()) + " steps, one policy tick needs " + std::to_string(period + 1);
   }
+  return "";
+}
 
+// The action of the tick at streamed step `at`: the policy's when the set has one (echoed in the
+// command), else the action that asks for the same position setpoint (control::setpoint_to_action).
+Eigen::Vector2d tick_action(const EpisodeStepMsg& at, const control::PolicyActionParams& action_params) {
+  if (at.has_action()) return {at.action()[0], at.action()[1]};
+  control::PositionSetpoint sp;
+  sp.p_des_W = {at.p_des_W()[0], at.p_des_W()[1], at.p_des_W()[2]};
+  sp.v_des_W = {at.v_des_W()[0], at.v_des_W()[1], at.v_des_W()[2]};
+  return control::clip_action(control::setpoint_to_action(sp, body_state(at), action_params));
+}
+
+// Columns into the episode's matrices.
+void fill_rows(const std::vector<Eigen::VectorXd>& features, const std::vector<Eigen::VectorXd>& achieved,
+               const std::vector<Eigen::VectorXd>& actions, training::Episode& ep) {
+  const int L = static_cast<int>(actions.size());
+  ep.features.resize(LandingFeatures::kDim, L + 1);
+  ep.achieved_goal.resize(training::GoalLayout::kDim, L + 1);
+  ep.action.resize(2, L);
+  for (int t = 0; t <= L; ++t) {
+    ep.features.col(t) = features[static_cast<std::size_t>(t)];
+    ep.achieved_goal.col(t) = achieved[static_cast<std::size_t>(t)];
+    if (t < L) ep.action.col(t) = actions[static_cast<std::size_t>(t)];
+  }
+}
+
+}  // namespace
+
+std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out) const {
+  const std::string who = in.twin_ns + " episode " + std::to_string(in.episode_id) + ": ";
+  const std::size_t N = static_cast<std::size_t>(period_);
+  if (const std::string why = episode_problem(in, N); !why.empty()) return who + why;
+  const msg::EpisodeEvent_& st = in.started;
+  const std::size_t n = in.steps.size();
   const training::Goal goal = goal_of(landing_goal_fields(st));
   physics::SceneParams scene;
   scene.plate_angle_rad = st.plate_angle_rad();
   const physics::PlateFrame plate = physics::plate_frame(scene);
   control::PolicyActionParams action_params;
   action_params.scale_m = task_.action_scale_m;
-
   const physics::RigidBodyState s0 = body_state(in.steps[0]);
   // The in-process learning rollout stops after the physics step into state j (landing_rules.h).
   const auto terminal_at = [&](std::size_t j) {
     return training::learning_terminal(task_, plate, body_state(in.steps[j]).p_WB_W, s0.p_WB_W, in.steps[j].in_contact());
   };
 
-  std::vector<Eigen::VectorXd> features, achieved, actions;
-  Eigen::Vector2d a_prev = Eigen::Vector2d::Zero();
-  features.push_back(training::landing_features(s0, a_prev, 0.0));
-  achieved.push_back(training::achieved_goal(s0));
+  std::vector<Eigen::VectorXd> features{training::landing_features(s0, Eigen::Vector2d::Zero(), 0.0)};
+  std::vector<Eigen::VectorXd> achieved{training::achieved_goal(s0)}, actions;
   training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
-  bool goal_reached = false;
-  bool last_counts = true;
+  bool goal_reached = false, last_counts = true;
   std::size_t last_state = 0;
   for (int t = 0; t < max_ticks_; ++t) {
     const std::size_t k = static_cast<std::size_t>(t) * N;
     if (k + N >= n) break;  // the next tick's state was not streamed: end at this tick
-    const EpisodeStepMsg& at = in.steps[k];
-    const physics::RigidBodyState s = body_state(at);
-    Eigen::Vector2d a;
-    if (at.has_action()) {
-      a = Eigen::Vector2d(at.action()[0], at.action()[1]);
-    } else {
-      control::PositionSetpoint sp;
-      sp.p_des_W = {at.p_des_W()[0], at.p_des_W()[1], at.p_des_W()[2]};
-      sp.v_des_W = {at.v_des_W()[0], at.v_des_W()[1], at.v_des_W()[2]};
-      a = control::clip_action(control::setpoint_to_action(sp, s, action_params));
-    }
+    const Eigen::Vector2d a = tick_action(in.steps[k], action_params);
     // The physics steps of this tick; a terminal one cuts the transition short (LandingTask::step).
     std::size_t next = k + N;
     for (std::size_t j = k + 1; j <= k + N; ++j) {
@@ -142,7 +153,6 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     // when a terminal physics step cuts it short).
     features.push_back(training::landing_features(sn, a, training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1))));
     achieved.push_back(training::achieved_goal(sn));
-    a_prev = a;
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
     // the first contact, so only the tick's last state can be one). Not mirrored here (partial):
@@ -157,18 +167,10 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     }
     if (end == training::EpisodeEnd::kTerminal) break;
   }
-  const int L = static_cast<int>(actions.size());
-  if (L == 0) return who + "no full policy tick before the episode ended";
+  if (actions.empty()) return who + "no full policy tick before the episode ended";
 
   training::Episode& ep = out.episode;
-  ep.features.resize(LandingFeatures::kDim, L + 1);
-  ep.achieved_goal.resize(training::GoalLayout::kDim, L + 1);
-  ep.action.resize(2, L);
-  for (int t = 0; t <= L; ++t) {
-    ep.features.col(t) = features[static_cast<std::size_t>(t)];
-    ep.achieved_goal.col(t) = achieved[static_cast<std::size_t>(t)];
-    if (t < L) ep.action.col(t) = actions[static_cast<std::size_t>(t)];
-  }
+  fill_rows(features, achieved, actions, ep);
   ep.goal = goal;
   ep.privileged = Eigen::Map<const Eigen::VectorXd>(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
   ep.context = Eigen::VectorXd::Constant(1, st.plate_angle_rad());

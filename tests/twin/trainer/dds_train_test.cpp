@@ -216,7 +216,7 @@ training::TrainingConfig small_config() {
   c.demos.episodes = 0;
   c.task.demonstrator = "hover";  // no demonstrations are flown here; the DDS data is what matters
   c.network.hidden = 32;
-  c.td3.batch = 32;
+  c.td3.batch_size = 32;
   c.schedule.updates = 100000;
   c.schedule.env_steps_per_update = 1.0;
   c.schedule.warmup_env_steps = 0;
