@@ -216,16 +216,9 @@ ControlOutput GeometricController::fly_last_valid(const physics::RigidBodyState&
   return compute(state, to_error_form(state, last_valid_), dt, ControllerStatus::kInvalidSetpoint);
 }
 
-ControlOutput GeometricController::compute(const physics::RigidBodyState& state, const ErrorSetpoint& e, double dt,
-                                           ControllerStatus status_in) {
+Eigen::Vector3d GeometricController::desired_force(const physics::RigidBodyState& state, const ErrorSetpoint& e,
+                                                   bool& limited) const {
   const GeometricControllerParams& p = params_;
-  ControlOutput out;
-  out.status = status_in;
-  bool limited = false;
-
-  const Eigen::Matrix3d R = state.q_WB.normalized().toRotationMatrix();
-  const Eigen::Vector3d z_b = R.col(2);
-
   // eq. 1.14–1.15, clipped so extreme errors stay bounded.
   const Eigen::Vector3d e_p = e.e_p_W.cwiseMax(-p.max_position_error_m).cwiseMin(p.max_position_error_m);
   const Eigen::Vector3d e_v = e.e_v_W.cwiseMax(-p.max_velocity_error_mps).cwiseMin(p.max_velocity_error_mps);
@@ -252,6 +245,32 @@ ControlOutput GeometricController::compute(const physics::RigidBodyState& state,
     f_des.head<2>() *= f_h_max / f_h;
     limited = true;
   }
+  return f_des;
+}
+
+Eigen::Vector3d GeometricController::desired_rate(const Eigen::Matrix3d& R_des, double dt) {
+  // R_des,k-1ᵀ R_des,k = exp(ω̂_des dt), expressed in the desired frame; clipped (see params).
+  Eigen::Vector3d w_des = Eigen::Vector3d::Zero();
+  if (has_prev_R_des_) {
+    const Eigen::AngleAxisd step(prev_R_des_.transpose() * R_des);
+    w_des = step.axis() * (step.angle() / dt);
+    const double n = w_des.norm();
+    if (n > params_.max_desired_rate_radps) w_des *= params_.max_desired_rate_radps / n;
+  }
+  prev_R_des_ = R_des;
+  has_prev_R_des_ = true;
+  return w_des;
+}
+
+ControlOutput GeometricController::compute(const physics::RigidBodyState& state, const ErrorSetpoint& e, double dt,
+                                           ControllerStatus status_in) {
+  const GeometricControllerParams& p = params_;
+  ControlOutput out;
+  out.status = status_in;
+  bool limited = false;
+  const Eigen::Matrix3d R = state.q_WB.normalized().toRotationMatrix();
+  const Eigen::Vector3d z_b = R.col(2);
+  const Eigen::Vector3d f_des = desired_force(state, e, limited);
   out.f_des_W = f_des;
 
   // eq. 1.17: thrust is the projection on the current body z axis (rotors cannot pull).
@@ -266,17 +285,7 @@ ControlOutput GeometricController::compute(const physics::RigidBodyState& state,
   R_des << x_des, y_des, z_des;
   out.R_des = R_des;
 
-  // eq. 1.19: ω_des from the discrete derivative of R_des, R_des,k-1ᵀ R_des,k = exp(ω̂_des dt),
-  // expressed in the desired frame; clipped (see params).
-  Eigen::Vector3d w_des = Eigen::Vector3d::Zero();
-  if (has_prev_R_des_) {
-    const Eigen::AngleAxisd step(prev_R_des_.transpose() * R_des);
-    w_des = step.axis() * (step.angle() / dt);
-    const double n = w_des.norm();
-    if (n > p.max_desired_rate_radps) w_des *= p.max_desired_rate_radps / n;
-  }
-  prev_R_des_ = R_des;
-  has_prev_R_des_ = true;
+  const Eigen::Vector3d w_des = desired_rate(R_des, dt);  // eq. 1.19
 
   // eq. 1.18: attitude error, vee of the skew part of R_desᵀ R (size sin θ).
   const Eigen::Matrix3d R_err = R_des.transpose() * R;

@@ -127,6 +127,11 @@ class GeometricController {
  private:
   ControlOutput compute(const physics::RigidBodyState& state, const ErrorSetpoint& e, double dt,
                         ControllerStatus status_in);
+  // eq. 1.14–1.16 with the error clips and the force limits; `limited` is set when one acted.
+  [[nodiscard]] Eigen::Vector3d desired_force(const physics::RigidBodyState& state, const ErrorSetpoint& e,
+                                              bool& limited) const;
+  // eq. 1.19: ω_des from the discrete derivative of R_des (in the desired frame), clipped.
+  [[nodiscard]] Eigen::Vector3d desired_rate(const Eigen::Matrix3d& R_des, double dt);
   ControlOutput hover_output(ControllerStatus status) const;
   ControlOutput fly_last_valid(const physics::RigidBodyState& state, double dt);
 

@@ -133,28 +133,11 @@ std::string episode_to_json(const EpisodeRecord& e) {
   return j.dump();
 }
 
-EpisodeRecord episode_from_json(std::string_view text, const std::string& source) {
-  const Reader r(source);
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    r.fail("(document)", std::string("not valid JSON: ") + e.what());
-  }
-  if (!j.is_object()) r.fail("(document)", "expected a JSON object");
-  if (r.string(j, "", "format") != kFormat) {
-    r.fail("format", "expected \"" + std::string(kFormat) + "\", got " + Reader::truncated(j["format"]));
-  }
-  const double version = r.number(j, "", "version");
-  if (version != kVersion) r.fail("version", "expected " + std::to_string(kVersion) + ", got " + j["version"].dump());
+namespace {
 
-  EpisodeRecord e;
-  e.airframe = r.string(j, "", "airframe");
-  if (e.airframe.empty()) r.fail("airframe", "empty name");
-
-  // Scene: absent fields keep SceneParams' defaults; present ones must be well-typed and in range.
-  const Json& js = r.member(j, "", "scene");
-  physics::SceneParams& s = e.scene;
+// Scene: absent fields keep SceneParams' defaults; present ones must be well-typed and in range.
+physics::SceneParams read_scene(const Reader& r, const Json& js) {
+  physics::SceneParams s;
   s.pole_base_W = r.vector_or<3>(js, "scene", "pole_base_W", s.pole_base_W);
   s.pole_radius_m = r.number_or(js, "scene", "pole_radius_m", s.pole_radius_m);
   s.pole_height_m = r.number_or(js, "scene", "pole_height_m", s.pole_height_m);
@@ -174,6 +157,75 @@ EpisodeRecord episode_from_json(std::string_view text, const std::string& source
   } catch (const std::invalid_argument& ex) {
     r.fail("scene", ex.what());
   }
+  return s;
+}
+
+EpisodeOutcome read_outcome(const Reader& r, const Json& jo) {
+  EpisodeOutcome o;
+  o.result = r.string(jo, "outcome", "result");
+  if (std::find(kResults.begin(), kResults.end(), o.result) == kResults.end()) {
+    r.fail("outcome.result", "unknown outcome \"" + o.result +
+                                 "\" (expected in_flight, landed, crashed, slid_off, tipped_over, "
+                                 "out_of_bounds or timeout)");
+  }
+  o.touchdown_time_s = r.number_or(jo, "outcome", "touchdown_time_s", -1.0);
+  o.touchdown_speed_mps = r.number_or(jo, "outcome", "touchdown_speed_mps", -1.0);
+  o.tilt_error_rad = r.number_or(jo, "outcome", "tilt_error_rad", -1.0);
+  o.time_to_rest_s = r.number_or(jo, "outcome", "time_to_rest_s", -1.0);
+  return o;
+}
+
+// Step i (`path` names it in errors); `previous` is step i − 1 (null for the first).
+EpisodeStep read_step(const Reader& r, const Json& js_i, const std::string& path, const EpisodeStep* previous) {
+  EpisodeStep st;
+  st.time_s = r.number(js_i, path, "t");
+  if (previous != nullptr && st.time_s < previous->time_s) {
+    r.fail(path + ".t", "time goes backwards (" + std::to_string(st.time_s) + " s after " +
+                            std::to_string(previous->time_s) + " s)");
+  }
+  st.state.p_WB_W = r.vector<3>(js_i, path, "p");
+  const Eigen::Vector4d q = r.vector<4>(js_i, path, "q");
+  if (q.norm() < 1e-9) r.fail(path + ".q", "zero quaternion");
+  st.state.q_WB = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  st.state.v_WB_W = r.vector_or<3>(js_i, path, "v", Eigen::Vector3d::Zero());
+  st.state.w_WB_B = r.vector_or<3>(js_i, path, "w", Eigen::Vector3d::Zero());
+  if (js_i.contains("rotors")) {
+    const Json& jr = js_i["rotors"];
+    if (!jr.is_array()) r.fail(path + ".rotors", "expected an array of numbers, got " + Reader::truncated(jr));
+    for (std::size_t k = 0; k < jr.size(); ++k) {
+      st.rotor_speed_radps.push_back(r.number(jr[k], path + ".rotors[" + std::to_string(k) + "]"));
+    }
+  }
+  if (js_i.contains("contact")) {
+    if (!js_i["contact"].is_boolean()) {
+      r.fail(path + ".contact", "expected true or false, got " + Reader::truncated(js_i["contact"]));
+    }
+    st.in_contact = js_i["contact"].get<bool>();
+  }
+  return st;
+}
+
+}  // namespace
+
+EpisodeRecord episode_from_json(std::string_view text, const std::string& source) {
+  const Reader r(source);
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    r.fail("(document)", std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) r.fail("(document)", "expected a JSON object");
+  if (r.string(j, "", "format") != kFormat) {
+    r.fail("format", "expected \"" + std::string(kFormat) + "\", got " + Reader::truncated(j["format"]));
+  }
+  const double version = r.number(j, "", "version");
+  if (version != kVersion) r.fail("version", "expected " + std::to_string(kVersion) + ", got " + j["version"].dump());
+
+  EpisodeRecord e;
+  e.airframe = r.string(j, "", "airframe");
+  if (e.airframe.empty()) r.fail("airframe", "empty name");
+  e.scene = read_scene(r, r.member(j, "", "scene"));
 
   const Json& jg = r.member(j, "", "goal");
   e.goal.p_W = r.vector<3>(jg, "goal", "p_W");
@@ -182,52 +234,14 @@ EpisodeRecord episode_from_json(std::string_view text, const std::string& source
   e.goal.w_B = r.vector_or<3>(jg, "goal", "w_B", e.goal.w_B);
   if (e.goal.z_W.norm() < 1e-9) r.fail("goal.z_W", "zero vector (needs a direction)");
   e.goal.z_W.normalize();
-
-  const Json& jo = r.member(j, "", "outcome");
-  e.outcome.result = r.string(jo, "outcome", "result");
-  if (std::find(kResults.begin(), kResults.end(), e.outcome.result) == kResults.end()) {
-    r.fail("outcome.result", "unknown outcome \"" + e.outcome.result +
-                                 "\" (expected in_flight, landed, crashed, slid_off, tipped_over, "
-                                 "out_of_bounds or timeout)");
-  }
-  e.outcome.touchdown_time_s = r.number_or(jo, "outcome", "touchdown_time_s", -1.0);
-  e.outcome.touchdown_speed_mps = r.number_or(jo, "outcome", "touchdown_speed_mps", -1.0);
-  e.outcome.tilt_error_rad = r.number_or(jo, "outcome", "tilt_error_rad", -1.0);
-  e.outcome.time_to_rest_s = r.number_or(jo, "outcome", "time_to_rest_s", -1.0);
+  e.outcome = read_outcome(r, r.member(j, "", "outcome"));
 
   const Json& jsteps = r.member(j, "", "steps");
   if (!jsteps.is_array()) r.fail("steps", "expected an array");
   if (jsteps.empty()) r.fail("steps", "no steps recorded");
   e.steps.reserve(jsteps.size());
   for (std::size_t i = 0; i < jsteps.size(); ++i) {
-    const std::string path = "steps[" + std::to_string(i) + "]";
-    const Json& js_i = jsteps[i];
-    EpisodeStep st;
-    st.time_s = r.number(js_i, path, "t");
-    if (i > 0 && st.time_s < e.steps.back().time_s) {
-      r.fail(path + ".t", "time goes backwards (" + std::to_string(st.time_s) + " s after " +
-                              std::to_string(e.steps.back().time_s) + " s)");
-    }
-    st.state.p_WB_W = r.vector<3>(js_i, path, "p");
-    const Eigen::Vector4d q = r.vector<4>(js_i, path, "q");
-    if (q.norm() < 1e-9) r.fail(path + ".q", "zero quaternion");
-    st.state.q_WB = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
-    st.state.v_WB_W = r.vector_or<3>(js_i, path, "v", Eigen::Vector3d::Zero());
-    st.state.w_WB_B = r.vector_or<3>(js_i, path, "w", Eigen::Vector3d::Zero());
-    if (js_i.contains("rotors")) {
-      const Json& jr = js_i["rotors"];
-      if (!jr.is_array()) r.fail(path + ".rotors", "expected an array of numbers, got " + Reader::truncated(jr));
-      for (std::size_t k = 0; k < jr.size(); ++k) {
-        st.rotor_speed_radps.push_back(r.number(jr[k], path + ".rotors[" + std::to_string(k) + "]"));
-      }
-    }
-    if (js_i.contains("contact")) {
-      if (!js_i["contact"].is_boolean()) {
-        r.fail(path + ".contact", "expected true or false, got " + Reader::truncated(js_i["contact"]));
-      }
-      st.in_contact = js_i["contact"].get<bool>();
-    }
-    e.steps.push_back(std::move(st));
+    e.steps.push_back(read_step(r, jsteps[i], "steps[" + std::to_string(i) + "]", i > 0 ? &e.steps.back() : nullptr));
   }
   return e;
 }

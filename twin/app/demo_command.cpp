@@ -204,30 +204,14 @@ viewer::EpisodeRecord episode_from_stream(const CollectedEpisode& e, const physi
   return r;
 }
 
-int run_over_dds(const DemoOptions& o) {
-  check_options(o);
-  training::TaskConfig task = training::task_config_for_weights(o.weights, o.config);
-  task.tolerance = training::GoalTolerance{};  // the evaluation contract's tolerances
-  const physics::Airframe airframe = physics::load_airframe_by_name(task.airframe);
-  std::random_device entropy;
-  const int domain = o.domain_id >= 0 ? o.domain_id : std::uniform_int_distribution<int>(1, 232)(entropy);
-  const std::string ns = "demo";
+// twin, control and policy as three children on `domain`, flying the task of the weights.
+std::vector<DemoChild> start_participants(const DemoOptions& o, int domain, const std::string& ns) {
   char angle[64];
   std::snprintf(angle, sizeof angle, "%.17g", o.angle_rad);  // exact: the start is drawn at this angle
-  std::printf("perch demo: %s on a %.4f rad plate, policy %s, seed %lld — over DDS (domain %d): twin, control and "
-              "policy as separate processes, lockstep\n",
-              airframe.name.c_str(), o.angle_rad, o.weights.c_str(), o.seed, domain);
-  std::fflush(stdout);
-
-  ShutdownSignal shutdown;  // before any DDS entity and child (children unblock the signals at exec)
-  DdsParticipant dds({domain, "perch_demo"});
-  EpisodeCollector collector(dds, {ns});
-  collector.attach_stop(shutdown.condition());
   const std::string perch = self_path();
   const std::string d = std::to_string(domain);
   const std::vector<std::string> task_args =
       o.config.empty() ? std::vector<std::string>{"--task-of-weights", o.weights} : std::vector<std::string>{"--task-config", o.config};
-  std::vector<DemoChild> children;
   std::vector<std::string> policy{perch, "policy", "--ns", ns, "--domain", d, "--weights", o.weights};
   if (!o.config.empty()) policy.insert(policy.end(), {"--task-config", o.config});
   std::vector<std::string> control{perch, "control", "--ns", ns, "--domain", d, "--setpoint", "policy"};
@@ -236,16 +220,22 @@ int run_over_dds(const DemoOptions& o) {
                                 std::to_string(o.seed), "--plate-angle", angle, "--expect-readers", "2",
                                 "--expect-trainers", "1"};
   twin.insert(twin.end(), task_args.begin(), task_args.end());
+  std::vector<DemoChild> children;
   children.push_back({"policy", std::make_unique<ChildProcess>(policy), {}});
   children.push_back({"control", std::make_unique<ChildProcess>(control), {}});
   children.push_back({"twin", std::make_unique<ChildProcess>(twin), {}});
-  DemoChild& twin_child = children.back();
+  return children;
+}
 
-  // Collect the episode; stop early if the twin fails or on Ctrl-C.
+// Collects the twin's episode (the twin is the last child); stops early if it fails or on Ctrl-C.
+// Every child is ended and its output printed before this returns; `twin_rc` is the twin's code.
+std::optional<CollectedEpisode> collect_episode(EpisodeCollector& collector, std::vector<DemoChild>& children,
+                                                const ShutdownSignal& shutdown, double timeout_s,
+                                                std::optional<int>& twin_rc) {
+  DemoChild& twin_child = children.back();
   std::optional<CollectedEpisode> episode;
-  std::optional<int> twin_rc;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                              std::chrono::duration<double>(o.timeout_s));
+                                                              std::chrono::duration<double>(timeout_s));
   while (!episode && !shutdown.requested() && std::chrono::steady_clock::now() < deadline) {
     for (auto& e : collector.poll(std::chrono::milliseconds(100))) episode = std::move(e);
     for (auto& c : children) c.pump();
@@ -264,6 +254,29 @@ int run_over_dds(const DemoOptions& o) {
     c.partial += c.child->drain_output();
     c.pump(true);
   }
+  return episode;
+}
+
+int run_over_dds(const DemoOptions& o) {
+  check_options(o);
+  training::TaskConfig task = training::task_config_for_weights(o.weights, o.config);
+  task.tolerance = training::GoalTolerance{};  // the evaluation contract's tolerances
+  const physics::Airframe airframe = physics::load_airframe_by_name(task.airframe);
+  std::random_device entropy;
+  const int domain = o.domain_id >= 0 ? o.domain_id : std::uniform_int_distribution<int>(1, 232)(entropy);
+  const std::string ns = "demo";
+  std::printf("perch demo: %s on a %.4f rad plate, policy %s, seed %lld — over DDS (domain %d): twin, control and "
+              "policy as separate processes, lockstep\n",
+              airframe.name.c_str(), o.angle_rad, o.weights.c_str(), o.seed, domain);
+  std::fflush(stdout);
+
+  ShutdownSignal shutdown;  // before any DDS entity and child (children unblock the signals at exec)
+  DdsParticipant dds({domain, "perch_demo"});
+  EpisodeCollector collector(dds, {ns});
+  collector.attach_stop(shutdown.condition());
+  std::vector<DemoChild> children = start_participants(o, domain, ns);
+  std::optional<int> twin_rc;
+  const std::optional<CollectedEpisode> episode = collect_episode(collector, children, shutdown, o.timeout_s, twin_rc);
   if (shutdown.requested()) {
     return 130;
   }

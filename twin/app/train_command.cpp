@@ -61,25 +61,6 @@ struct TrainOptions {
   std::string ns_allow;                 // --source dds: comma-separated namespaces
 };
 
-// Reads a checkpoint's six networks into the learner. Copies into the existing parameter vectors
-// (a copy assignment keeps their buffers, which the layers view) instead of Td3::load, whose
-// `net.params() = decode_weights(...)` move-assigns a new buffer and leaves those views dangling
-// (reported to the NN engineer; the crash showed up on the first update after a resume).
-void load_checkpoint(Td3& td3, const fs::path& dir) {
-  const std::pair<const char*, perch::policy::Network<float>*> nets[] = {
-      {"actor.pnw", &td3.actor()},               {"critic1.pnw", &td3.critic1()},
-      {"critic2.pnw", &td3.critic2()},           {"actor_target.pnw", &td3.actor_target()},
-      {"critic1_target.pnw", &td3.critic1_target()}, {"critic2_target.pnw", &td3.critic2_target()}};
-  for (const auto& [file, net] : nets) {
-    perch::policy::NetworkSpec spec;
-    const perch::policy::Vec<float> params = perch::policy::read_weights(dir / file, spec);
-    if (!(spec == net->spec()) || params.size() != net->params().size()) {
-      throw std::runtime_error("checkpoint " + (dir / file).string() + ": network shape differs from the run's config");
-    }
-    net->params() = params;
-  }
-}
-
 std::string command_line(const TrainOptions& o) {
   std::ostringstream os;
   os << "perch train";
@@ -94,11 +75,10 @@ std::string command_line(const TrainOptions& o) {
   return os.str();
 }
 
-int run_train(const TrainOptions& o) {
-  const bool resuming = !o.resume.empty();
-  TrainingConfig config;
+// The run directory: a resumed one (its config, with --updates/--threads applied) or a new one.
+std::unique_ptr<RunDirectory> open_run(const TrainOptions& o, TrainingConfig& config) {
   std::unique_ptr<RunDirectory> run;
-  if (resuming) {
+  if (!o.resume.empty()) {
     run = std::make_unique<RunDirectory>(RunDirectory::open(o.resume, command_line(o)));
     config = run->config();
   } else {
@@ -107,18 +87,46 @@ int run_train(const TrainOptions& o) {
   }
   if (o.updates >= 0) config.schedule.updates = o.updates;
   if (o.threads > 0) config.schedule.threads = o.threads;
-  if (!resuming) {
+  if (!run) {
     const std::string out = o.out.empty() ? "runs/seed" + std::to_string(config.seed) : o.out;
     run = std::make_unique<RunDirectory>(RunDirectory::create(out, config, metric_columns(), command_line(o)));
   }
+  return run;
+}
 
+// A metrics.csv row (metric_columns()) and the progress line.
+std::vector<double> metrics_row(const TrainerStatus& s, const std::vector<AngleResult>& eval, double wall_s, double ups) {
+  std::vector<double> row = {static_cast<double>(s.updates), static_cast<double>(s.env_steps),
+                             static_cast<double>(s.episodes), wall_s, ups, s.mean_critic_loss, s.mean_q,
+                             s.bc_active_fraction, s.parameter_noise_sigma, s.recent_goal_rate};
+  for (const AngleResult& a : eval) {
+    row.push_back(a.success_rate);
+    row.push_back(a.goal_reached_rate);
+    row.push_back(a.landed_rate);
+  }
+  return row;
+}
+
+void print_progress(const TrainerStatus& s, std::int64_t target, const std::vector<AngleResult>& eval, double ups) {
+  const double eta = ups > 0 ? (target - s.updates) / ups : 0.0;
+  std::printf("updates %7lld/%lld | env steps %8lld | π/8 goal %3.0f%% landed %3.0f%% | π/4 goal %3.0f%% landed %3.0f%%"
+              " | train goal %3.0f%% | Q %.3f | σ %.3f | %.0f upd/s | ETA %.0f s\n",
+              static_cast<long long>(s.updates), static_cast<long long>(target), static_cast<long long>(s.env_steps),
+              100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate, 100 * eval[1].goal_reached_rate,
+              100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q, s.parameter_noise_sigma, ups, eta);
+  std::fflush(stdout);
+}
+
+int run_train(const TrainOptions& o) {
+  TrainingConfig config;
+  const std::unique_ptr<RunDirectory> run = open_run(o, config);
   const TaskConfig task = config.task;
   Trainer trainer(config, [task] { return std::make_unique<LandingTask>(task, LandingTask::Mode::kLearning); });
   const std::int64_t demo = trainer.collect_demonstrations();
   CheckpointState state;
   fs::path ckpt;
-  if (resuming && run->latest_checkpoint(ckpt, state)) {
-    load_checkpoint(trainer.td3(), ckpt);
+  if (!o.resume.empty() && run->latest_checkpoint(ckpt, state)) {
+    trainer.td3().load(ckpt);
     trainer.restore(state.updates, state.env_steps, state.parameter_noise_sigma);
     std::printf("resumed %s at %lld updates\n", ckpt.string().c_str(), static_cast<long long>(state.updates));
   }
@@ -134,7 +142,6 @@ int run_train(const TrainOptions& o) {
   const std::int64_t updates0 = trainer.status().updates;
   const auto wall = [&] { return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   std::int64_t last_ckpt = updates0;
-
   const auto every = [&](const TrainerStatus& s) {
     BenchmarkOptions bo;
     bo.angles_rad = kProgressAngles;
@@ -144,25 +151,8 @@ int run_train(const TrainOptions& o) {
     const std::vector<AngleResult> eval = run_benchmark(task, trainer.snapshot(), bo);
     const double elapsed = wall();
     const double ups = (s.updates - updates0) / std::max(1e-9, elapsed - wall0);
-    std::vector<double> row = {static_cast<double>(s.updates), static_cast<double>(s.env_steps),
-                               static_cast<double>(s.episodes), elapsed, ups, s.mean_critic_loss, s.mean_q,
-                               s.bc_active_fraction, s.parameter_noise_sigma, s.recent_goal_rate};
-    for (const AngleResult& a : eval) {
-      row.push_back(a.success_rate);
-      row.push_back(a.goal_reached_rate);
-      row.push_back(a.landed_rate);
-    }
-    run->append_metrics(row);
-    const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
-    if (!o.quiet) {
-      std::printf("updates %7lld/%lld | env steps %8lld | π/8 goal %3.0f%% landed %3.0f%% | π/4 goal %3.0f%% landed %3.0f%%"
-                  " | train goal %3.0f%% | Q %.3f | σ %.3f | %.0f upd/s | ETA %.0f s\n",
-                  static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
-                  static_cast<long long>(s.env_steps), 100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate,
-                  100 * eval[1].goal_reached_rate, 100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q,
-                  s.parameter_noise_sigma, ups, eta);
-      std::fflush(stdout);
-    }
+    run->append_metrics(metrics_row(s, eval, elapsed, ups));
+    if (!o.quiet) print_progress(s, config.schedule.updates, eval, ups);
     if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
       run->save_checkpoint(trainer.td3(), {s.updates, s.env_steps, s.parameter_noise_sigma, elapsed});
       last_ckpt = s.updates;
@@ -175,8 +165,8 @@ int run_train(const TrainOptions& o) {
   const CheckpointState final_state{s.updates, s.env_steps, s.parameter_noise_sigma, wall()};
   run->save_checkpoint(trainer.td3(), final_state);
   run->save_final(trainer.td3(), final_state);
-  std::printf("%s after %lld updates in %.1f s (%.1f updates/s); weights: %s\n",
-              g_stop ? "interrupted" : "done", static_cast<long long>(s.updates), final_state.wall_s - wall0,
+  std::printf("%s after %lld updates in %.1f s (%.1f updates/s); weights: %s\n", g_stop ? "interrupted" : "done",
+              static_cast<long long>(s.updates), final_state.wall_s - wall0,
               (s.updates - updates0) / std::max(1e-9, final_state.wall_s - wall0),
               (run->path() / "final" / "actor.pnw").string().c_str());
   return g_stop ? 130 : 0;

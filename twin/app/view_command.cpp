@@ -167,7 +167,7 @@ void run_live(const ViewOptions& o, const fs::path& out, const viewer::CameraOve
   }
 }
 
-void run_view(const ViewOptions& o) {
+void check_options(const ViewOptions& o) {
   if (int(!o.episode_file.empty()) + int(o.drop_angle_rad.has_value()) + int(o.live) != 1) {
     throw std::invalid_argument("give exactly one of --episode FILE, --drop ANGLE_RAD or --live");
   }
@@ -182,14 +182,57 @@ void run_view(const ViewOptions& o) {
   if (o.fov_deg && !(*o.fov_deg > 0 && *o.fov_deg < 180)) {
     throw std::invalid_argument("--fov-deg must be in (0, 180), got " + std::to_string(*o.fov_deg));
   }
+}
 
+// Snapshots: at touchdown, at the given times, every N steps.
+void write_snapshots(const ViewOptions& o, const viewer::EpisodeRecord& episode, const physics::Airframe& airframe,
+                     const viewer::CameraOverride& camera, bool at_touchdown, const fs::path& out) {
+  viewer::EpisodeView view(episode, airframe, {o.width, o.height, o.msaa}, camera);
+  if (at_touchdown) {
+    const auto td = viewer::touchdown_step(episode);
+    if (!td) std::fprintf(stderr, "perch view: the drone never touched anything; snapshot of the last step\n");
+    write(view.render_step(td.value_or(episode.steps.size() - 1)), out / "touchdown.png");
+  }
+  for (const double t : o.at_times_s) {
+    char name[64];
+    std::snprintf(name, sizeof name, "t_%.3f.png", t);
+    write(view.render_step(viewer::step_at_time(episode, t)), out / name);
+  }
+  if (o.every > 0) {
+    for (std::size_t k = 0; k < episode.steps.size(); k += static_cast<std::size_t>(o.every)) {
+      char name[64];
+      std::snprintf(name, sizeof name, "step_%06zu.png", k);
+      write(view.render_step(k), out / name);
+    }
+  }
+}
+
+// Real time at animation_fps: one frame per 1/fps s of episode time, at most kMaxFrames (longer
+// episodes play faster), half-size frames to keep the file small.
+void write_animation(const ViewOptions& o, const viewer::EpisodeRecord& episode, const physics::Airframe& airframe,
+                     const viewer::CameraOverride& camera, const fs::path& out) {
+  constexpr std::size_t kMaxFrames = 250;
+  const double duration_s = episode.steps.back().time_s - episode.steps.front().time_s;
+  const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(duration_s * o.animation_fps) + 1, 1, kMaxFrames);
+  viewer::EpisodeView view(episode, airframe, {std::max(16, o.width / 2), std::max(16, o.height / 2), o.msaa}, camera);
+  std::vector<viewer::Image> frames;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = episode.steps.front().time_s + (n > 1 ? duration_s * i / (n - 1) : 0.0);
+    frames.push_back(view.render_step(viewer::step_at_time(episode, t)));
+  }
+  const fs::path file = out / "animation.png";
+  viewer::write_apng(frames, 1.0 / o.animation_fps, file);
+  std::printf("wrote %s (APNG, %zu frames at %.0f fps)\n", file.c_str(), frames.size(), o.animation_fps);
+}
+
+void run_view(const ViewOptions& o) {
+  check_options(o);
   // The output directory first, so a bad path fails before any rendering.
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec || !fs::is_directory(o.out_dir)) {
     throw std::runtime_error("cannot create output directory " + o.out_dir + (ec ? ": " + ec.message() : ""));
   }
-
   viewer::CameraOverride camera;
   if (!o.eye.empty()) camera.eye_W = vec3(o.eye, "eye");
   if (!o.target.empty()) camera.target_W = vec3(o.target, "target");
@@ -214,30 +257,9 @@ void run_view(const ViewOptions& o) {
 
   const bool any_output = o.at_touchdown || !o.at_times_s.empty() || o.every > 0 || o.filmstrip || o.animation;
   const bool at_touchdown = o.at_touchdown || !any_output;
-  const bool filmstrip = o.filmstrip || !any_output;
   const fs::path out(o.out_dir);
-
-  if (at_touchdown || !o.at_times_s.empty() || o.every > 0) {
-    viewer::EpisodeView view(episode, airframe, {o.width, o.height, o.msaa}, camera);
-    if (at_touchdown) {
-      const auto td = viewer::touchdown_step(episode);
-      if (!td) std::fprintf(stderr, "perch view: the drone never touched anything; snapshot of the last step\n");
-      write(view.render_step(td.value_or(episode.steps.size() - 1)), out / "touchdown.png");
-    }
-    for (const double t : o.at_times_s) {
-      char name[64];
-      std::snprintf(name, sizeof name, "t_%.3f.png", t);
-      write(view.render_step(viewer::step_at_time(episode, t)), out / name);
-    }
-    if (o.every > 0) {
-      for (std::size_t k = 0; k < episode.steps.size(); k += static_cast<std::size_t>(o.every)) {
-        char name[64];
-        std::snprintf(name, sizeof name, "step_%06zu.png", k);
-        write(view.render_step(k), out / name);
-      }
-    }
-  }
-  if (filmstrip) {
+  if (at_touchdown || !o.at_times_s.empty() || o.every > 0) write_snapshots(o, episode, airframe, camera, at_touchdown, out);
+  if (o.filmstrip || !any_output) {
     // Half-size frames keep an 8-frame sheet near 1300 px wide at the default 640×480.
     viewer::FilmstripParams fp;
     fp.columns = o.columns;
@@ -246,23 +268,7 @@ void run_view(const ViewOptions& o) {
                                    camera, o.frames, fp),
           out / "filmstrip.png");
   }
-  if (o.animation) {
-    // Real time at animation_fps: one frame per 1/fps s of episode time, at most kMaxFrames
-    // (longer episodes play faster), half-size frames to keep the file small.
-    constexpr std::size_t kMaxFrames = 250;
-    const double duration_s = episode.steps.back().time_s - episode.steps.front().time_s;
-    const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(duration_s * o.animation_fps) + 1, 1, kMaxFrames);
-    viewer::EpisodeView view(episode, airframe, {std::max(16, o.width / 2), std::max(16, o.height / 2), o.msaa},
-                             camera);
-    std::vector<viewer::Image> frames;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double t = episode.steps.front().time_s + (n > 1 ? duration_s * i / (n - 1) : 0.0);
-      frames.push_back(view.render_step(viewer::step_at_time(episode, t)));
-    }
-    const fs::path file = out / "animation.png";
-    viewer::write_apng(frames, 1.0 / o.animation_fps, file);
-    std::printf("wrote %s (APNG, %zu frames at %.0f fps)\n", file.c_str(), frames.size(), o.animation_fps);
-  }
+  if (o.animation) write_animation(o, episode, airframe, camera, out);
 }
 
 }  // namespace
