@@ -1,5 +1,5 @@
 #pragma once
-// The closed loop shared by training, tests and the CLI: physics twin + geometric controller at
+// The closed loop shared by the landing task, tests and the CLI: physics twin + geometric controller at
 // the physics rate, a policy (any callback in the §6.1.3 action space) at the policy rate.
 //
 //   policy tick k:  a_k = policy(state)  →  setpoint (position form, held)  →

@@ -23,7 +23,7 @@ Adam<S>::Adam(const AdamConfig& config, Eigen::Index size)
     : config_((validate(config), config)), m_(Vec<S>::Zero(size)), v_(Vec<S>::Zero(size)) {}
 
 template <class S>
-S Adam<S>::step(Vec<S>& params, Vec<S>& grads) {
+S Adam<S>::step(Eigen::Ref<Vec<S>> params, Vec<S>& grads) {
   if (params.size() != m_.size() || grads.size() != m_.size())
     throw std::invalid_argument("adam: vector of size " + std::to_string(params.size()) +
                                 " for an optimizer of size " + std::to_string(m_.size()));

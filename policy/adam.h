@@ -28,7 +28,7 @@ class Adam {
 
   /// One step: θ −= α · m̂ / (sqrt(v̂) + ε) (− α·wd·θ). The gradient is taken as given
   /// (scaled in place if clipping applies). Returns the gradient norm before clipping.
-  S step(Vec<S>& params, Vec<S>& grads);
+  S step(Eigen::Ref<Vec<S>> params, Vec<S>& grads);
 
   std::int64_t steps() const { return t_; }
   /// Changes α from the next step on (a learning-rate schedule); > 0, throws otherwise.

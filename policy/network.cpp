@@ -113,6 +113,15 @@ void Network<S>::init(std::mt19937_64& rng) {
 }
 
 template <class S>
+void Network<S>::set_params(const Eigen::Ref<const Vec<S>>& p) {
+  if (p.size() != params_.size()) {
+    throw std::invalid_argument("network: " + std::to_string(p.size()) + " parameters for a layout of " +
+                                std::to_string(params_.size()));
+  }
+  params_ = p;  // into the existing buffer, which the layers view
+}
+
+template <class S>
 void Network<S>::copy_params_from(const Network& other) {
   if (!(other.spec_ == spec_)) throw std::invalid_argument("network: copy between different specs");
   params_ = other.params_;

@@ -55,8 +55,12 @@ class Network {
   int max_batch() const { return max_batch_; }
   const ParameterLayout& layout() const { return layout_; }
   /// The flat parameter vector and its gradient (same layout).
-  Vec<S>& params() { return params_; }
   const Vec<S>& params() const { return params_; }
+  /// The parameters in place (optimizers, Polyak, parameter noise): a fixed-size view, so nothing
+  /// can hand the network a new buffer while its layers view the old one.
+  Eigen::Map<Vec<S>> mutable_params() { return Eigen::Map<Vec<S>>(params_.data(), params_.size()); }
+  /// Copies `p` into the parameters. Throws std::invalid_argument if its size is not the layout's.
+  void set_params(const Eigen::Ref<const Vec<S>>& p);
   Vec<S>& grads() { return grads_; }
   const Vec<S>& grads() const { return grads_; }
 

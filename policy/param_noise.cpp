@@ -19,7 +19,7 @@ template <class S>
 void perturb(const Network<S>& actor, S sigma, std::mt19937_64& rng, Network<S>& perturbed) {
   perturbed.copy_params_from(actor);
   std::normal_distribution<double> n01(0.0, 1.0);
-  S* p = perturbed.params().data();
+  S* p = perturbed.mutable_params().data();
   for (const ParameterSlot& slot : actor.layout().slots()) {
     if (!slot.perturbable) continue;
     const std::int64_t end = slot.offset + static_cast<std::int64_t>(slot.rows) * slot.cols;

@@ -25,7 +25,7 @@ PolicyInference::PolicyInference(const NetworkSpec& spec, const Vec<float>& para
     throw WeightFileError("policy inference: " + std::to_string(params.size()) +
                           " parameters for an actor that has " +
                           std::to_string(net_.params().size()));
-  net_.params() = params;
+  net_.set_params(params);
 }
 
 InferenceState PolicyInference::make_state() const {

@@ -179,9 +179,7 @@ void save_weights(const Network<float>& net, const std::filesystem::path& path) 
 void load_weights(const std::filesystem::path& path, Network<float>& net) {
   NetworkSpec spec;
   const Vec<float> loaded = decode_weights(read_file(path), path.string(), spec, &net.spec());
-  // Copy into the existing buffer: the layers hold views of it, and a move assignment would hand
-  // the network a new buffer and leave those views dangling.
-  net.params() = loaded;
+  net.set_params(loaded);
 }
 
 Vec<float> read_weights(const std::filesystem::path& path, NetworkSpec& spec_out) {

@@ -21,7 +21,7 @@ struct GoalLayout {
 using Goal = Eigen::Matrix<double, GoalLayout::kDim, 1>;
 
 /// Per-component tolerances ε_k of eq. 6.1. The defaults are the evaluation contract: never
-/// loosen them to make a number look better (issue 5).
+/// loosen them to make a number look better (design.md §8).
 struct GoalTolerance {
   double position_m = 0.1;              ///< |p_g − p| per axis, m
   double velocity_mps = 0.3;            ///< |ṗ_g − ṗ| per axis, m/s

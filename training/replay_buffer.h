@@ -34,7 +34,6 @@ class ReplayBuffer {
   [[nodiscard]] std::int64_t episodes() const { return static_cast<std::int64_t>(episodes_.size()); }
   [[nodiscard]] std::int64_t total_added() const { return next_id_; }  ///< transitions ever added
   [[nodiscard]] const Episode& episode(std::int64_t i) const { return episodes_[i].episode; }
-  [[nodiscard]] bool overwrites() const { return overwrite_; }
 
  private:
   struct Stored {

@@ -12,7 +12,7 @@ ActorRunner::ActorRunner(const ActorSnapshot& snapshot, const ExplorationNoise& 
   if (noise.parameter_noise_sigma > 0.0) {
     // Appendix B.2: explore with a perturbed copy; LayerNorm keeps one σ meaningful for all layers.
     policy::Network<float> clean(snapshot.spec, 1);
-    clean.params() = snapshot.params;
+    clean.set_params(snapshot.params);
     policy::Network<float> perturbed(snapshot.spec, 1);
     policy::perturb(clean, static_cast<float>(noise.parameter_noise_sigma), rng, perturbed);
     inference_ = std::make_unique<policy::PolicyInference>(snapshot.spec, perturbed.params());

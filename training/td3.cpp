@@ -236,7 +236,7 @@ Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
     loss_sum += dq.squaredNorm() / n;
     dq *= 2.0f / static_cast<float>(n);
     critics[j]->backward(dq);
-    opts[j]->step(critics[j]->params(), critics[j]->grads());
+    opts[j]->step(critics[j]->mutable_params(), critics[j]->grads());
   }
   stats.critic_loss = loss_sum / 2.0;
   ++updates_;
@@ -245,9 +245,9 @@ Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
   if (updates_ % config_.policy_delay == 0) {
     actor_step(batch, demo_batch, stats);
     const float tau = static_cast<float>(config_.tau);
-    policy::polyak_update(critic1_->params(), tau, critic1_target_->params());
-    policy::polyak_update(critic2_->params(), tau, critic2_target_->params());
-    policy::polyak_update(actor_->params(), tau, actor_target_->params());
+    policy::polyak_update(critic1_->params(), tau, critic1_target_->mutable_params());
+    policy::polyak_update(critic2_->params(), tau, critic2_target_->mutable_params());
+    policy::polyak_update(actor_->params(), tau, actor_target_->mutable_params());
   }
   stats.flops = total_flops() - flops0;
   return stats;
@@ -317,7 +317,7 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
   stats.bc_active = active;
 
   actor_->backward(d_pi);
-  actor_opt_->step(actor_->params(), actor_->grads());
+  actor_opt_->step(actor_->mutable_params(), actor_->grads());
 }
 
 void Td3::set_learning_rate_scale(double f) {
@@ -376,10 +376,6 @@ void Td3::act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action)
   assemble_actor_only(obs, goal);
   act_with(*actor_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()), window(), action,
            dims_.act_dim);
-}
-
-void Td3::act_one(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
-  act(obs, goal, action);
 }
 
 void Td3::perturb_actor(double sigma, std::mt19937_64& rng) {

@@ -86,8 +86,6 @@ class Td3 {
   /// Deterministic actor: obs (obs_dim × B·T), goal (goal_dim × B) → action (act_dim × B).
   /// B ≤ batch_size + demo_batch_size.
   void act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
-  /// Same for one sample: obs (obs_dim × T), goal (goal_dim) → action (act_dim).
-  void act_one(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action);
 
   /// Critic targets y = r + γ·bootstrap·min_j Q'_j(s', clip(π'(s') + ε)) (Alg. 4) for batch ∪
   /// demo_batch, 1 × B_total, clipped to [target_min, target_max] with clip_targets. Draws the

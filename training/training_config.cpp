@@ -55,7 +55,7 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "verify_landing_s", t.verify_landing_s, positive);
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
   v.field("task", "tolerance_scale_final", t.tolerance_scale_final, [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
-  // Tolerances may be tightened but never loosened past the evaluation contract (issue 5).
+  // Tolerances may be tightened but never loosened past the evaluation contract (design.md §8).
   const GoalTolerance contract;
   const auto within = [](double limit) {
     return [limit](double x) { return x > 0.0 && x <= limit ? "" : "must be in (0, contract value] (never loosened)"; };

@@ -8,9 +8,9 @@ perch_add_benchmark(nn_bench SOURCES nn_bench.cpp LIBS perch_training)
 if(TARGET nn_bench)
   target_compile_options(nn_bench PRIVATE -Wno-maybe-uninitialized)  # GCC bug 105593
 endif()
-# Physics twin step vs a bare Bullet step of the same world (issue 2).
+# Physics twin step vs a bare Bullet step of the same world.
 perch_add_benchmark(physics_bench SOURCES physics_bench.cpp LIBS perch_physics)
-# Off-screen render of one 640x480 frame, MSAA on and off, vs clear + readback only (issue 7).
+# Off-screen render of one 640x480 frame, MSAA on and off, vs clear + readback only.
 perch_add_benchmark(viewer_bench SOURCES viewer_bench.cpp LIBS perch_viewer)
-# Closed-loop step (geometric controller + twin) vs the bare twin step (issue 3).
+# Closed-loop step (geometric controller + twin) vs the bare twin step.
 perch_add_benchmark(control_bench SOURCES control_bench.cpp LIBS perch_control)

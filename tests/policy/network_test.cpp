@@ -30,7 +30,7 @@ void check_network_gradients(const NetworkSpec& spec, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   net.init(rng);
   // Larger head weights than the ±3e-3 init so every layer's gradient is well above round-off.
-  net.params() += testing::random_matrix(static_cast<int>(net.params().size()), 1, rng, 0.3);
+  net.mutable_params() += testing::random_matrix(static_cast<int>(net.params().size()), 1, rng, 0.3);
   Mat<double> x = testing::random_matrix(spec.step_input_dim, spec.window * kBatch, rng);
   Mat<double> late = testing::random_matrix(spec.late_input_dim, kBatch, rng);
   const Mat<double> w = testing::random_matrix(spec.output_dim, kBatch, rng);
@@ -43,7 +43,7 @@ void check_network_gradients(const NetworkSpec& spec, std::uint64_t seed) {
   net.zero_grads();
   net.backward(w);
   const Vec<double> g_analytic = net.grads();
-  const Vec<double> num_p = testing::numeric_gradient(net.params().data(), net.params().size(), loss);
+  const Vec<double> num_p = testing::numeric_gradient(net.mutable_params().data(), net.params().size(), loss);
   EXPECT_LT(testing::relative_error(g_analytic, num_p), testing::kTolerance);
   if (spec.late_input_dim > 0) {
     loss();
@@ -141,7 +141,7 @@ TEST(Network, MlpFitsRegressionTarget) {
     dy = 2.0f * (y - target) / kBatch;
     net.zero_grads();
     net.backward(dy);
-    adam.step(net.params(), net.grads());
+    adam.step(net.mutable_params(), net.grads());
   }
   EXPECT_LT(mse(), initial / 100.0f) << "initial " << initial;
 }

@@ -23,7 +23,7 @@ TEST(PolicyInference, MatchesTheBatchedActorOnTheSameWindow) {
   Network<float> actor(actor_spec(dims()), 1);
   std::mt19937_64 rng(1);
   actor.init(rng);
-  actor.params() *= 3.0f;  // make actions clearly non-zero
+  actor.mutable_params() *= 3.0f;  // make actions clearly non-zero
   const auto path = std::filesystem::temp_directory_path() / "perch_inference_test.pnw";
   save_weights(actor, path);
   PolicyInference policy(path);

@@ -4,7 +4,7 @@
 // the contact judge says what happened — then writes the episode file, a touchdown snapshot and
 // a filmstrip.
 //
-// By default over DDS (issue 6): `perch twin`, `perch control --setpoint policy` and
+// By default over DDS: `perch twin`, `perch control --setpoint policy` and
 // `perch policy` run as three child processes under lockstep on one DDS domain, all flying the
 // task config that trained the weights (airframe, rates, tilt limit, start); this process
 // collects the twin's episode stream (twin/dds/episode_stream.h) and builds the episode from it.
@@ -57,9 +57,9 @@ struct DemoOptions {
   std::string weights = kDemoWeights;
   std::string config;                  // task config; default: the one beside the weights
   double angle_rad = M_PI / 8.0;       // plate incline
-  // The benchmark's first evaluation seed at this angle (design.md §8). The shipped policy reaches
-  // the goal and lands at π/8 in 100 of its 100 benchmark episodes, but not at π/4 (0 of 100):
-  // `perch demo --angle 0.7854` shows that failure (docs/results.md).
+  // The benchmark's first evaluation seed at this angle (design.md §8). The shipped policy lands at
+  // π/8 and π/4 in 100 of its 100 benchmark episodes each, and never from 5π/16 on: `perch demo
+  // --angle 0.9817` shows that failure (docs/results.md).
   long long seed = 20260101;
   std::string out_dir = "out/demo";
   bool render = true;

@@ -86,8 +86,6 @@ class EpisodeCollector {
   /// Attach this to stop a poll() from another thread (e.g. ShutdownSignal's condition).
   void attach_stop(eprosima::fastdds::dds::Condition& stop) { waiter_.attach(stop); }
   [[nodiscard]] const CollectorStats& stats() const { return stats_; }
-  /// Twin sets currently publishing steps.
-  [[nodiscard]] int matched_twins() const { return steps_.matched_writers(); }
 
  private:
   struct Pending {
