@@ -21,7 +21,7 @@
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/episode_stream.h"
 #include "twin/participants/episode_spec.h"
-#include "twin/participants/lockstep_timing.h"
+#include "twin/participants/twin_log.h"
 #include "twin/participants/safe_state_watchdog.h"
 #include "training/landing_rules.h"
 
@@ -208,15 +208,7 @@ class TwinRunner {
       e.episode_id(episode_id_);
       if (!stream_->publish_end(e)) spdlog::warn("twin {}: episode {} end event not published", o_.ns, episode_id_);
     }
-    spdlog::info("twin {}: episode {} finished after {} steps ({:.3f} s): {} ({}), touchdown {:.3f} m/s, tilt {:.3f} rad",
-                 o_.ns, episode_id_, twin_.step_index(), twin_.time_s(), outcome, j.detail, j.touchdown_speed_mps,
-                 j.tilt_error_rad);
-    // Exact (hex) final state, for comparisons with in-process episodes (policy_participant_test).
-    const physics::RigidBodyState& s = twin_.state();
-    spdlog::info("twin {}: episode {} final state p {:a} {:a} {:a} v {:a} {:a} {:a} q {:a} {:a} {:a} {:a} w {:a} {:a} {:a}",
-                 o_.ns, episode_id_, s.p_WB_W.x(), s.p_WB_W.y(), s.p_WB_W.z(), s.v_WB_W.x(), s.v_WB_W.y(),
-                 s.v_WB_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.w_WB_B.x(), s.w_WB_B.y(),
-                 s.w_WB_B.z());
+    log_episode_end(o_.ns, episode_id_, twin_, outcome);
   }
 
   // TwinControl: RESET queues (or interrupts with) a new episode; SHUTDOWN ends the process.
