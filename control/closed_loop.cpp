@@ -34,12 +34,11 @@ ClosedLoop::ClosedLoop(const physics::Airframe& airframe, const physics::ScenePa
     : twin_(airframe, scene, twin_options), controller_(airframe, gains), options_(options) {
   options_.validate();
   rotor_cmd_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(airframe.rotors.size()));
-  idle_cmd_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe.rotors.size()), airframe.rotor_speed_min_radps);
+  idle_cmd_ =
+      Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe.rotors.size()), airframe.rotor_speed_min_radps);
 }
 
-double ClosedLoop::policy_dt_s() const {
-  return options_.physics_steps_per_policy_step * twin_.options().dt_s;
-}
+double ClosedLoop::policy_dt_s() const { return options_.physics_steps_per_policy_step * twin_.options().dt_s; }
 
 void ClosedLoop::reset(const physics::RigidBodyState& s0, const physics::DynamicsParams& mu) {
   twin_.reset(s0, mu);

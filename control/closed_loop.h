@@ -40,17 +40,17 @@ struct ClosedLoopOptions {
 
 /// One policy step: the state the policy saw, what it did, and what came of it.
 struct PolicyStepRecord {
-  int index = 0;                                  ///< policy step k
-  double time_s = 0.0;                            ///< twin time at the tick (before the action), s
-  physics::RigidBodyState state;                  ///< state at the tick (what the policy saw)
-  Eigen::Vector2d action = Eigen::Vector2d::Zero();  ///< a_k, clipped to [−1, 1]²
-  PositionSetpoint setpoint;                      ///< the reference held for this step
-  RotorVector rotor_speed_cmd_radps;              ///< the last command of the step, rad/s
-  ControllerStatus controller_status = ControllerStatus::kOk;  ///< worst status during the step
+  int index = 0;                                                    ///< policy step k
+  double time_s = 0.0;                                              ///< twin time at the tick (before the action), s
+  physics::RigidBodyState state;                                    ///< state at the tick (what the policy saw)
+  Eigen::Vector2d action = Eigen::Vector2d::Zero();                 ///< a_k, clipped to [−1, 1]²
+  PositionSetpoint setpoint;                                        ///< the reference held for this step
+  RotorVector rotor_speed_cmd_radps;                                ///< the last command of the step, rad/s
+  ControllerStatus controller_status = ControllerStatus::kOk;       ///< worst status during the step
   physics::StepStatus step_status = physics::StepStatus::kRunning;  ///< last twin status
   physics::Outcome outcome = physics::Outcome::kInFlight;           ///< judge after the step
-  bool camera_contact = false;                    ///< any camera contact during the step
-  physics::RigidBodyState next_state;             ///< state after the step
+  bool camera_contact = false;                                      ///< any camera contact during the step
+  physics::RigidBodyState next_state;                               ///< state after the step
 };
 
 /// Why run() stopped.
@@ -109,8 +109,8 @@ class ClosedLoop {
   physics::Twin twin_;
   GeometricController controller_;
   ClosedLoopOptions options_;
-  Eigen::VectorXd rotor_cmd_;   ///< preallocated command buffer for Twin::step
-  Eigen::VectorXd idle_cmd_;    ///< every rotor at its minimum speed (set_motors_idle)
+  Eigen::VectorXd rotor_cmd_;  ///< preallocated command buffer for Twin::step
+  Eigen::VectorXd idle_cmd_;   ///< every rotor at its minimum speed (set_motors_idle)
   bool motors_idle_ = false;
   int policy_step_ = 0;
 };

@@ -24,8 +24,8 @@ namespace perch::control {
 
 struct DemonstratorParams {
   enum class Kind {
-    kDirect,        ///< straight for the goal position
-    kViaWaypoint,   ///< first to a random waypoint above and in front of the goal, then the goal
+    kDirect,       ///< straight for the goal position
+    kViaWaypoint,  ///< first to a random waypoint above and in front of the goal, then the goal
   };
   Kind kind = Kind::kViaWaypoint;
   /// Action per metre of distance to the target, × s (dimensionless when s = 1 m), > 0.

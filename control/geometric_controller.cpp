@@ -33,8 +33,8 @@ void require_range(double value, double lo_excl, double hi_excl, const char* fie
 }
 
 // Reads `[table] key = [x, y, z]`; a missing key keeps the default.
-Eigen::Vector3d read_vec3(const toml::table& root, const char* table, const char* key,
-                          const Eigen::Vector3d& fallback, const std::string& where) {
+Eigen::Vector3d read_vec3(const toml::table& root, const char* table, const char* key, const Eigen::Vector3d& fallback,
+                          const std::string& where) {
   const auto node = root[table][key];
   if (!node) return fallback;
   const toml::array* arr = node.as_array();
@@ -95,7 +95,8 @@ GeometricControllerParams load_controller_params(const std::filesystem::path& fi
   p.max_tilt_rad = read_double(root, "limits", "max_tilt_rad", p.max_tilt_rad, where);
   p.max_position_error_m = read_double(root, "limits", "max_position_error_m", p.max_position_error_m, where);
   p.max_velocity_error_mps = read_double(root, "limits", "max_velocity_error_mps", p.max_velocity_error_mps, where);
-  p.min_vertical_force_ratio = read_double(root, "limits", "min_vertical_force_ratio", p.min_vertical_force_ratio, where);
+  p.min_vertical_force_ratio =
+      read_double(root, "limits", "min_vertical_force_ratio", p.min_vertical_force_ratio, where);
   p.max_desired_rate_radps = read_double(root, "limits", "max_desired_rate_radps", p.max_desired_rate_radps, where);
   if (const auto node = root["attitude"]["large_angle_error"]) {
     const auto b = node.value<bool>();
@@ -116,8 +117,7 @@ GeometricControllerParams load_controller_params(const std::filesystem::path& fi
 }
 
 GeometricControllerParams load_controller_params_by_name(const std::string& airframe_name) {
-  const std::filesystem::path file =
-      physics::data_dir() / "control" / "gains" / (airframe_name + ".toml");
+  const std::filesystem::path file = physics::data_dir() / "control" / "gains" / (airframe_name + ".toml");
   if (!std::filesystem::exists(file)) {
     throw std::runtime_error("controller gains: no gains file for airframe '" + airframe_name + "' (looked for " +
                              file.string() + ")");

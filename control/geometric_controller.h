@@ -68,7 +68,7 @@ struct PositionSetpoint {
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();  ///< r_des, m
   Eigen::Vector3d v_des_W = Eigen::Vector3d::Zero();  ///< ṙ_des, m/s
   Eigen::Vector3d a_des_W = Eigen::Vector3d::Zero();  ///< r̈_des (feed-forward, eq. 1.16), m/s²
-  double yaw_des = 0.0;                                ///< heading of x_B about +z_W, rad
+  double yaw_des = 0.0;                               ///< heading of x_B about +z_W, rad
 };
 
 /// Reference in error form (eq. 1.14–1.15): what the learning action of §6.1.3 defines directly.
@@ -76,30 +76,30 @@ struct ErrorSetpoint {
   Eigen::Vector3d e_p_W = Eigen::Vector3d::Zero();    ///< e_p = r − r_des, m
   Eigen::Vector3d e_v_W = Eigen::Vector3d::Zero();    ///< e_v = ṙ − ṙ_des, m/s
   Eigen::Vector3d a_des_W = Eigen::Vector3d::Zero();  ///< r̈_des, m/s²
-  double yaw_des = 0.0;                                ///< rad
+  double yaw_des = 0.0;                               ///< rad
 };
 
 /// Position form → error form at the given state (eq. 1.14–1.15).
 [[nodiscard]] ErrorSetpoint to_error_form(const physics::RigidBodyState& state, const PositionSetpoint& sp);
 
 enum class ControllerStatus {
-  kOk,                ///< nominal
-  kSaturated,         ///< rotor limits or the tilt limit changed the command (still safe)
-  kInvalidSetpoint,   ///< non-finite setpoint: rejected, the last valid one is flown instead
-  kInvalidState,      ///< non-finite state or dt ≤ 0: hover-thrust rotor speeds, no feedback
+  kOk,               ///< nominal
+  kSaturated,        ///< rotor limits or the tilt limit changed the command (still safe)
+  kInvalidSetpoint,  ///< non-finite setpoint: rejected, the last valid one is flown instead
+  kInvalidState,     ///< non-finite state or dt ≤ 0: hover-thrust rotor speeds, no feedback
 };
 [[nodiscard]] const char* to_string(ControllerStatus status);
 
 struct ControlOutput {
-  RotorVector rotor_speed_radps;                            ///< to the motors, rad/s, always finite
+  RotorVector rotor_speed_radps;  ///< to the motors, rad/s, always finite
   ControllerStatus status = ControllerStatus::kOk;
-  Eigen::Vector3d f_des_W = Eigen::Vector3d::Zero();        ///< desired force after limits, N
-  double thrust_N = 0.0;                                    ///< F_u requested (eq. 1.17), N
-  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();          ///< τ requested (eq. 1.20), N m
-  Eigen::Matrix3d R_des = Eigen::Matrix3d::Identity();      ///< desired attitude, body→world
-  Eigen::Vector3d e_R = Eigen::Vector3d::Zero();            ///< eq. 1.18, rad
-  Eigen::Vector3d e_w_B = Eigen::Vector3d::Zero();          ///< eq. 1.19, rad/s
-  AllocationResult allocation;                              ///< what the rotors actually do
+  Eigen::Vector3d f_des_W = Eigen::Vector3d::Zero();    ///< desired force after limits, N
+  double thrust_N = 0.0;                                ///< F_u requested (eq. 1.17), N
+  Eigen::Vector3d tau_B = Eigen::Vector3d::Zero();      ///< τ requested (eq. 1.20), N m
+  Eigen::Matrix3d R_des = Eigen::Matrix3d::Identity();  ///< desired attitude, body→world
+  Eigen::Vector3d e_R = Eigen::Vector3d::Zero();        ///< eq. 1.18, rad
+  Eigen::Vector3d e_w_B = Eigen::Vector3d::Zero();      ///< eq. 1.19, rad/s
+  AllocationResult allocation;                          ///< what the rotors actually do
 };
 
 class GeometricController {

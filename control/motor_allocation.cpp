@@ -10,19 +10,18 @@
 
 namespace perch::control {
 
-MotorAllocation::MotorAllocation(const MixerMatrix& mixer, double rotor_speed_min_radps,
-                                 double rotor_speed_max_radps)
+MotorAllocation::MotorAllocation(const MixerMatrix& mixer, double rotor_speed_min_radps, double rotor_speed_max_radps)
     : mixer_(mixer), w_min_(rotor_speed_min_radps), w_max_(rotor_speed_max_radps) {
   const auto n = mixer.cols();
   if (n < 4 || n > kMaxRotors) {
-    throw std::invalid_argument("motor allocation: rotor count must be in [4, " +
-                                std::to_string(kMaxRotors) + "], got " + std::to_string(n));
+    throw std::invalid_argument("motor allocation: rotor count must be in [4, " + std::to_string(kMaxRotors) +
+                                "], got " + std::to_string(n));
   }
   if (!mixer.allFinite()) throw std::invalid_argument("motor allocation: mixer has non-finite entries");
   if (!(w_min_ >= 0.0) || !(w_max_ > w_min_) || !std::isfinite(w_max_)) {
     std::ostringstream msg;
-    msg << "motor allocation: rotor speed range must satisfy 0 <= min < max rad/s, got [" << w_min_
-        << ", " << w_max_ << "]";
+    msg << "motor allocation: rotor speed range must satisfy 0 <= min < max rad/s, got [" << w_min_ << ", " << w_max_
+        << "]";
     throw std::invalid_argument(msg.str());
   }
   // Rows differ by orders of magnitude (k_f vs k_f L vs k_m): work with M = D M̃, D = row norms.
@@ -30,7 +29,8 @@ MotorAllocation::MotorAllocation(const MixerMatrix& mixer, double rotor_speed_mi
   Eigen::Vector4d row_norm;
   for (int r = 0; r < 4; ++r) {
     row_norm(r) = scaled.row(r).norm();
-    if (row_norm(r) == 0.0) throw std::invalid_argument("motor allocation: mixer row " + std::to_string(r) + " is zero");
+    if (row_norm(r) == 0.0)
+      throw std::invalid_argument("motor allocation: mixer row " + std::to_string(r) + " is zero");
     scaled.row(r) /= row_norm(r);
   }
   const Eigen::FullPivLU<Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxRotors>> lu(scaled);

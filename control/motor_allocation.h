@@ -28,13 +28,13 @@ using MixerMatrix = Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxRotors>;
 using BodyWrench = Eigen::Vector4d;
 
 struct AllocationResult {
-  RotorVector rotor_speed_radps;    ///< commanded ω_i, rad/s, within [ω_min, ω_max]
-  RotorVector rotor_speed_sq;       ///< ω_i², (rad/s)²
-  BodyWrench wrench_achieved;       ///< mixer · ω²: what the rotors produce, [N, N m, N m, N m]
-  double roll_pitch_scale = 1.0;    ///< factor applied to (τx, τy), [0, 1]; 1 = in full
-  double yaw_scale = 1.0;           ///< factor applied to τz, [0, 1]; 1 = in full
-  double collective_change_N = 0.0; ///< F_u achieved − requested (before yaw), N
-  bool saturated = false;           ///< true when the raw inverse left the rotor range
+  RotorVector rotor_speed_radps;     ///< commanded ω_i, rad/s, within [ω_min, ω_max]
+  RotorVector rotor_speed_sq;        ///< ω_i², (rad/s)²
+  BodyWrench wrench_achieved;        ///< mixer · ω²: what the rotors produce, [N, N m, N m, N m]
+  double roll_pitch_scale = 1.0;     ///< factor applied to (τx, τy), [0, 1]; 1 = in full
+  double yaw_scale = 1.0;            ///< factor applied to τz, [0, 1]; 1 = in full
+  double collective_change_N = 0.0;  ///< F_u achieved − requested (before yaw), N
+  bool saturated = false;            ///< true when the raw inverse left the rotor range
 };
 
 class MotorAllocation {

@@ -36,11 +36,11 @@
 namespace perch::control {
 
 struct PerchingDemonstratorParams {
-  double duration_s = 2.5;             ///< T: start to goal, s, > 0
-  double braking_thrust_ratio = 1.4;   ///< c: thrust at the goal = c m g, > 1 (x500: ≤ 1.74, its T/W)
-  double lead_s = 0.08;                ///< feed-forward lead on r̈ (attitude lag), s, ≥ 0
-  double position_gain = 2.0;          ///< G_p: position feedback × the controller's K_p, ≥ 1
-  double velocity_gain = 1.5;          ///< G_v: velocity feedback × the controller's K_v, ≥ 1
+  double duration_s = 2.5;            ///< T: start to goal, s, > 0
+  double braking_thrust_ratio = 1.4;  ///< c: thrust at the goal = c m g, > 1 (x500: ≤ 1.74, its T/W)
+  double lead_s = 0.08;               ///< feed-forward lead on r̈ (attitude lag), s, ≥ 0
+  double position_gain = 2.0;         ///< G_p: position feedback × the controller's K_p, ≥ 1
+  double velocity_gain = 1.5;         ///< G_v: velocity feedback × the controller's K_v, ≥ 1
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -55,8 +55,8 @@ struct ReferencePoint {
 
 class PerchingDemonstrator {
  public:
-  PerchingDemonstrator(const PerchingDemonstratorParams& params, const GeometricControllerParams& gains,
-                       double mass_kg, const PolicyActionParams& action);
+  PerchingDemonstrator(const PerchingDemonstratorParams& params, const GeometricControllerParams& gains, double mass_kg,
+                       const PolicyActionParams& action);
 
   /// Plans a new episode from the (hovering) start position to the goal position p_goal_W with
   /// body z along n_goal_W (a unit vector in the y–z plane, n_z > 0).

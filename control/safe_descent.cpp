@@ -15,7 +15,8 @@ GeometricControllerParams with_large_angle_error(GeometricControllerParams gains
 
 void SafeDescentParams::validate(const std::string& where) const {
   if (!(descent_speed_mps > 0.0)) {
-    throw std::invalid_argument(where + ": descent_speed_mps must be > 0 m/s, got " + std::to_string(descent_speed_mps));
+    throw std::invalid_argument(where + ": descent_speed_mps must be > 0 m/s, got " +
+                                std::to_string(descent_speed_mps));
   }
 }
 

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <cstdlib>
+#include <initializer_list>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -134,8 +134,7 @@ void validate_airframe(const Airframe& a, const std::string& where) {
   }
   // A physical rigid body's principal moments obey the triangle inequality.
   const Eigen::Vector3d& I = a.inertia_diag_kgm2;
-  if (I.x() + I.y() < I.z() * (1 - 1e-9) || I.y() + I.z() < I.x() * (1 - 1e-9) ||
-      I.z() + I.x() < I.y() * (1 - 1e-9)) {
+  if (I.x() + I.y() < I.z() * (1 - 1e-9) || I.y() + I.z() < I.x() * (1 - 1e-9) || I.z() + I.x() < I.y() * (1 - 1e-9)) {
     fail(where, "inertia_diag_kgm2", "must satisfy the triangle inequality (each <= sum of the others)", str(I));
   }
   if (a.rotors.empty()) fail(where, "rotors", "must list at least one [[rotors]] table", "0");
@@ -154,8 +153,8 @@ void validate_airframe(const Airframe& a, const std::string& where) {
     fail(where, "rotor_speed_max_radps", "must be > rotor_speed_min_radps (" + str(a.rotor_speed_min_radps) + ")",
          str(a.rotor_speed_max_radps));
   }
-  const double max_thrust_n = static_cast<double>(a.rotors.size()) * a.thrust_coefficient *
-                              a.rotor_speed_max_radps * a.rotor_speed_max_radps;
+  const double max_thrust_n =
+      static_cast<double>(a.rotors.size()) * a.thrust_coefficient * a.rotor_speed_max_radps * a.rotor_speed_max_radps;
   const double weight_n = a.mass_kg * 9.80665;
   if (max_thrust_n <= weight_n) {
     fail(where, "rotor_speed_max_radps", "must give a total thrust above the weight " + str(weight_n) + " N",
@@ -168,15 +167,16 @@ void validate_airframe(const Airframe& a, const std::string& where) {
     non_negative("drag_coefficient[" + std::to_string(i) + "]", a.drag_coefficient[i], "");
     positive("body_half_extents_m[" + std::to_string(i) + "]", a.body_half_extents_m[i], "m");
   }
-  if (a.feet.size() < 3) fail(where, "feet", "must list at least 3 [[feet]] tables to stand", std::to_string(a.feet.size()));
+  if (a.feet.size() < 3)
+    fail(where, "feet", "must list at least 3 [[feet]] tables to stand", std::to_string(a.feet.size()));
   for (size_t i = 0; i < a.feet.size(); ++i) {
     const std::string f = "feet[" + std::to_string(i) + "]";
     if (!a.feet[i].p_BF_B.allFinite()) fail(where, f + ".p_BF_B_m", "must be finite", str(a.feet[i].p_BF_B));
     positive(f + ".radius_m", a.feet[i].radius_m, "m");
     // A foot must reach below the frame box, or the frame would touch down first.
     if (a.feet[i].p_BF_B.z() - a.feet[i].radius_m >= -a.body_half_extents_m.z()) {
-      fail(where, f + ".p_BF_B_m", "must put the foot's bottom below the frame box (z - r < -" +
-                                       str(a.body_half_extents_m.z()) + " m)",
+      fail(where, f + ".p_BF_B_m",
+           "must put the foot's bottom below the frame box (z - r < -" + str(a.body_half_extents_m.z()) + " m)",
            str(a.feet[i].p_BF_B));
     }
   }
@@ -200,11 +200,10 @@ Airframe load_airframe(const std::filesystem::path& file) {
   }
 
   Reader r(root, where, "");
-  r.reject_unknown_keys({"name", "source", "mass_kg", "inertia_diag_kgm2", "thrust_coefficient",
-                         "moment_coefficient", "rotor_speed_min_radps", "rotor_speed_max_radps",
-                         "motor_time_constant_s", "air_density_kgpm3", "drag_area_m2", "drag_coefficient",
-                         "body_half_extents_m", "arm_length_m", "rotor_radius_m", "contact_friction",
-                         "contact_restitution", "rotors", "feet"});
+  r.reject_unknown_keys({"name", "source", "mass_kg", "inertia_diag_kgm2", "thrust_coefficient", "moment_coefficient",
+                         "rotor_speed_min_radps", "rotor_speed_max_radps", "motor_time_constant_s", "air_density_kgpm3",
+                         "drag_area_m2", "drag_coefficient", "body_half_extents_m", "arm_length_m", "rotor_radius_m",
+                         "contact_friction", "contact_restitution", "rotors", "feet"});
   Airframe a;
   a.name = r.text("name");
   a.source = r.text("source");
@@ -231,7 +230,8 @@ Airframe load_airframe(const std::filesystem::path& file) {
     RotorSpec rotor;
     rotor.p_BR_B = rr.vector3("p_BR_B_m");
     const double sign = rr.number("yaw_sign");
-    if (sign != 1.0 && sign != -1.0) fail(where, "rotors[" + std::to_string(i) + "].yaw_sign", "must be +1 or -1", str(sign));
+    if (sign != 1.0 && sign != -1.0)
+      fail(where, "rotors[" + std::to_string(i) + "].yaw_sign", "must be +1 or -1", str(sign));
     rotor.yaw_sign = static_cast<int>(sign);
     a.rotors.push_back(rotor);
   }
@@ -269,8 +269,8 @@ Airframe load_airframe_by_name(const std::string& name) {
       }
       for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
     }
-    throw std::runtime_error("airframe \"" + name + "\": no file " + file.string() + " (known: " +
-                             (known.empty() ? "none" : known) + ")");
+    throw std::runtime_error("airframe \"" + name + "\": no file " + file.string() +
+                             " (known: " + (known.empty() ? "none" : known) + ")");
   }
   return load_airframe(file);
 }

@@ -27,29 +27,29 @@ struct FootSpec {
 };
 
 struct Airframe {
-  std::string name;                 ///< e.g. "x500"
-  std::string source;               ///< where the numbers came from (free text)
+  std::string name;    ///< e.g. "x500"
+  std::string source;  ///< where the numbers came from (free text)
 
-  double mass_kg = 0.0;                                  ///< m (eq. 1.3, 1.11)
+  double mass_kg = 0.0;                                         ///< m (eq. 1.3, 1.11)
   Eigen::Vector3d inertia_diag_kgm2 = Eigen::Vector3d::Zero();  ///< principal inertia I_cm (eq. 1.11), kg m²
 
   std::vector<RotorSpec> rotors;
-  double thrust_coefficient = 0.0;  ///< k_f: thrust per rotor = k_f ω², N/(rad/s)²  (eq. 1.1)
-  double moment_coefficient = 0.0;  ///< k_m: drag moment per rotor = k_m ω², N m/(rad/s)² (eq. 1.1)
-  double rotor_speed_min_radps = 0.0;   ///< idle / minimum commanded rotor speed, rad/s
-  double rotor_speed_max_radps = 0.0;   ///< maximum rotor speed, rad/s
-  double motor_time_constant_s = 0.0;   ///< first-order motor lag; 0 = instantaneous (thesis §1.1.1)
+  double thrust_coefficient = 0.0;     ///< k_f: thrust per rotor = k_f ω², N/(rad/s)²  (eq. 1.1)
+  double moment_coefficient = 0.0;     ///< k_m: drag moment per rotor = k_m ω², N m/(rad/s)² (eq. 1.1)
+  double rotor_speed_min_radps = 0.0;  ///< idle / minimum commanded rotor speed, rad/s
+  double rotor_speed_max_radps = 0.0;  ///< maximum rotor speed, rad/s
+  double motor_time_constant_s = 0.0;  ///< first-order motor lag; 0 = instantaneous (thesis §1.1.1)
 
   // Quadratic body-frame drag (eq. 1.4): F = −½ ρ diag(A) diag(C_d) v |v|.
-  double air_density_kgpm3 = 1.225;                              ///< ρ, kg/m³ (ISA sea level)
-  Eigen::Vector3d drag_area_m2 = Eigen::Vector3d::Zero();        ///< A_x, A_y, A_z, m²
-  Eigen::Vector3d drag_coefficient = Eigen::Vector3d::Zero();    ///< C_dx, C_dy, C_dz, dimensionless
+  double air_density_kgpm3 = 1.225;                            ///< ρ, kg/m³ (ISA sea level)
+  Eigen::Vector3d drag_area_m2 = Eigen::Vector3d::Zero();      ///< A_x, A_y, A_z, m²
+  Eigen::Vector3d drag_coefficient = Eigen::Vector3d::Zero();  ///< C_dx, C_dy, C_dz, dimensionless
 
   // Collision geometry: a box for the frame plus spherical feet.
-  Eigen::Vector3d body_half_extents_m = Eigen::Vector3d::Zero(); ///< central frame box, half sizes in B, m
+  Eigen::Vector3d body_half_extents_m = Eigen::Vector3d::Zero();  ///< central frame box, half sizes in B, m
   std::vector<FootSpec> feet;
-  double arm_length_m = 0.0;        ///< for rendering; derived from rotor positions if 0
-  double rotor_radius_m = 0.0;      ///< for rendering
+  double arm_length_m = 0.0;    ///< for rendering; derived from rotor positions if 0
+  double rotor_radius_m = 0.0;  ///< for rendering
 
   // Contact material of the drone's shapes. Bullet multiplies the two bodies' coefficients, so with
   // the default 1.0 the scene's friction and restitution (SceneParams) are the effective ones.

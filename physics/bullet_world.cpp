@@ -70,8 +70,8 @@ BulletWorld::BulletWorld(const Airframe& airframe, const SceneParams& scene) : s
   const ScenePrimitive& g = prims[static_cast<int>(ScenePrimitive::Role::kGround)];
   ground_shape_ = std::make_unique<PaddedAabb<btBoxShape>>(btVector3(g.half_extents_m.x(), g.half_extents_m.y(), 0.5));
   ground_shape_->setMargin(0.002);
-  add_static(ground_, ground_shape_.get(), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)),
-             g.role, scene_.ground_friction, scene_.ground_restitution);
+  add_static(ground_, ground_shape_.get(), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)), g.role,
+             scene_.ground_friction, scene_.ground_restitution);
 
   const ScenePrimitive& pole = prims[static_cast<int>(ScenePrimitive::Role::kPole)];
   pole_shape_ = std::make_unique<PaddedAabb<btCylinderShapeZ>>(bt(pole.half_extents_m));

@@ -13,7 +13,8 @@ DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const Dro
   };
   if (!(spec.height_m >= 0.0) || !std::isfinite(spec.height_m)) bad("height_m", spec.height_m, ">= 0 m");
   if (!(spec.speed_mps >= 0.0) || !std::isfinite(spec.speed_mps)) bad("speed_mps", spec.speed_mps, ">= 0 m/s");
-  if (!(spec.thrust_fraction >= 0.0 && spec.thrust_fraction < 1.0)) bad("thrust_fraction", spec.thrust_fraction, "in [0, 1)");
+  if (!(spec.thrust_fraction >= 0.0 && spec.thrust_fraction < 1.0))
+    bad("thrust_fraction", spec.thrust_fraction, "in [0, 1)");
   if (!(spec.settle_time_s > 0.0)) bad("settle_time_s", spec.settle_time_s, "> 0 s");
 
   validate_scene(scene);
@@ -55,12 +56,12 @@ DropPlan plan_drop(const Airframe& airframe, const SceneParams& scene, const Dro
   if (lowest_z < 0.05) {
     throw std::invalid_argument("drop: the scripted swing would start " + std::to_string(y0) +
                                 " m downhill with its feet at z = " + std::to_string(lowest_z) +
-                                " m (below 0.05 m above the ground); use a smaller height (got " +
-                                std::to_string(h) + " m) or a larger speed (got " + std::to_string(v0) + " m/s)");
+                                " m (below 0.05 m above the ground); use a smaller height (got " + std::to_string(h) +
+                                " m) or a larger speed (got " + std::to_string(v0) + " m/s)");
   }
   const double thrust_n = spec.thrust_fraction * a.mass_kg * g * std::cos(theta);
-  plan.rotor_speed_radps = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(a.rotors.size()),
-                                                     equal_rotor_speed_for_thrust(a, thrust_n));
+  plan.rotor_speed_radps =
+      Eigen::VectorXd::Constant(static_cast<Eigen::Index>(a.rotors.size()), equal_rotor_speed_for_thrust(a, thrust_n));
   return plan;
 }
 

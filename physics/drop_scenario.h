@@ -18,16 +18,16 @@
 namespace perch::physics {
 
 struct DropSpec {
-  double height_m = 0.3;          ///< start clearance of the lowest foot above the plate, along its normal, m, ≥ 0
-  double speed_mps = 0.2;         ///< initial approach speed along −normal, m/s, ≥ 0
-  double thrust_fraction = 0.9;   ///< total thrust / (m g cos θ), in [0, 1)
-  double settle_time_s = 3.0;     ///< simulated time allowed after the planned touchdown, s, > 0
+  double height_m = 0.3;         ///< start clearance of the lowest foot above the plate, along its normal, m, ≥ 0
+  double speed_mps = 0.2;        ///< initial approach speed along −normal, m/s, ≥ 0
+  double thrust_fraction = 0.9;  ///< total thrust / (m g cos θ), in [0, 1)
+  double settle_time_s = 3.0;    ///< simulated time allowed after the planned touchdown, s, > 0
 };
 
 struct DropPlan {
-  RigidBodyState s0;                   ///< initial state
-  Eigen::VectorXd rotor_speed_radps;   ///< constant rotor speeds until touchdown
-  double planned_touchdown_time_s = 0; ///< from the closed-form motion, s
+  RigidBodyState s0;                       ///< initial state
+  Eigen::VectorXd rotor_speed_radps;       ///< constant rotor speeds until touchdown
+  double planned_touchdown_time_s = 0;     ///< from the closed-form motion, s
   double planned_touchdown_speed_mps = 0;  ///< along the normal, s
 };
 

@@ -40,12 +40,19 @@ std::vector<double> DynamicsParams::to_vector() const {
 }
 
 const std::vector<std::string>& DynamicsParams::names() {
-  static const std::vector<std::string> kNames = {
-      "mass_scale",           "inertia_scale_x",        "inertia_scale_y",
-      "inertia_scale_z",      "thrust_coefficient_scale", "moment_coefficient_scale",
-      "drag_scale",           "motor_time_constant_s",  "position_noise_std_m",
-      "velocity_noise_std_mps", "attitude_noise_std_rad", "rate_noise_std_radps",
-      "latency_steps"};
+  static const std::vector<std::string> kNames = {"mass_scale",
+                                                  "inertia_scale_x",
+                                                  "inertia_scale_y",
+                                                  "inertia_scale_z",
+                                                  "thrust_coefficient_scale",
+                                                  "moment_coefficient_scale",
+                                                  "drag_scale",
+                                                  "motor_time_constant_s",
+                                                  "position_noise_std_m",
+                                                  "velocity_noise_std_mps",
+                                                  "attitude_noise_std_rad",
+                                                  "rate_noise_std_radps",
+                                                  "latency_steps"};
   return kNames;
 }
 
@@ -139,8 +146,8 @@ Airframe apply(const Airframe& nominal, const DynamicsParams& mu) {
 
 DynamicsParams DynamicsParams::from_vector(const Eigen::VectorXd& v) {
   if (v.size() != static_cast<Eigen::Index>(names().size())) {
-    throw std::invalid_argument("DynamicsParams::from_vector: " + std::to_string(names().size()) + " values expected, got " +
-                                std::to_string(v.size()));
+    throw std::invalid_argument("DynamicsParams::from_vector: " + std::to_string(names().size()) +
+                                " values expected, got " + std::to_string(v.size()));
   }
   DynamicsParams mu;
   mu.mass_scale = v[0];

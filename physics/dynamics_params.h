@@ -19,20 +19,20 @@ struct DynamicsParams {
   /// Use the airframe's own motor time constant (motor_time_constant_s < 0 means "nominal").
   static constexpr double kNominalMotorTimeConstant = -1.0;
 
-  double mass_scale = 1.0;                                    ///< × m, dimensionless, > 0
-  Eigen::Vector3d inertia_scale = Eigen::Vector3d::Ones();    ///< × I_xx, I_yy, I_zz, dimensionless, > 0
-  double thrust_coefficient_scale = 1.0;                      ///< × k_f, dimensionless, > 0
-  double moment_coefficient_scale = 1.0;                      ///< × k_m, dimensionless, ≥ 0
-  double drag_scale = 1.0;                                    ///< × (A C_d) on all axes, dimensionless, ≥ 0
-  double motor_time_constant_s = kNominalMotorTimeConstant;   ///< s, ≥ 0; < 0 keeps the airframe's
+  double mass_scale = 1.0;                                   ///< × m, dimensionless, > 0
+  Eigen::Vector3d inertia_scale = Eigen::Vector3d::Ones();   ///< × I_xx, I_yy, I_zz, dimensionless, > 0
+  double thrust_coefficient_scale = 1.0;                     ///< × k_f, dimensionless, > 0
+  double moment_coefficient_scale = 1.0;                     ///< × k_m, dimensionless, ≥ 0
+  double drag_scale = 1.0;                                   ///< × (A C_d) on all axes, dimensionless, ≥ 0
+  double motor_time_constant_s = kNominalMotorTimeConstant;  ///< s, ≥ 0; < 0 keeps the airframe's
 
   // Observation channel (applied by whoever builds observations, e.g. ObservationModel; the
   // twin's state() is always the truth).
-  double position_noise_std_m = 0.0;       ///< σ of white noise on p_WB_W, m
-  double velocity_noise_std_mps = 0.0;     ///< σ of white noise on v_WB_W, m/s
-  double attitude_noise_std_rad = 0.0;     ///< σ of a small random rotation applied to q_WB, per axis, rad
-  double rate_noise_std_radps = 0.0;       ///< σ of white noise on w_WB_B, rad/s
-  int latency_steps = 0;                   ///< observation delay in physics steps, ≥ 0
+  double position_noise_std_m = 0.0;    ///< σ of white noise on p_WB_W, m
+  double velocity_noise_std_mps = 0.0;  ///< σ of white noise on v_WB_W, m/s
+  double attitude_noise_std_rad = 0.0;  ///< σ of a small random rotation applied to q_WB, per axis, rad
+  double rate_noise_std_radps = 0.0;    ///< σ of white noise on w_WB_B, rad/s
+  int latency_steps = 0;                ///< observation delay in physics steps, ≥ 0
 
   /// The fields above in declaration order, the inertia as three entries (13 values).
   [[nodiscard]] std::vector<double> to_vector() const;
@@ -55,7 +55,7 @@ struct Range {
 /// σ of a consumer IMU-fused state estimate (1 cm, 5 cm/s, 0.01 rad, 0.05 rad/s), latency 0–2 steps.
 struct RandomizationRanges {
   Range mass_scale{0.9, 1.1};
-  Range inertia_scale{0.9, 1.1};          ///< drawn independently per axis
+  Range inertia_scale{0.9, 1.1};  ///< drawn independently per axis
   Range thrust_coefficient_scale{0.95, 1.05};
   Range moment_coefficient_scale{0.95, 1.05};
   Range drag_scale{0.5, 1.5};

@@ -92,7 +92,8 @@ Outcome LandingJudge::update(const JudgeStepInput& in) {
     bool all_feet_on_plate = true;
     for (int i = 0; i < 32 && ((all_feet_mask_ >> i) & 1u) != 0; ++i) {
       if ((c.feet_on_plate_mask >> i) & 1u) foot_on_plate_time_s_[static_cast<size_t>(i)] = in.time_s;
-      all_feet_on_plate &= in.time_s - foot_on_plate_time_s_[static_cast<size_t>(i)] <= params_.foot_contact_hold_s + 1e-9;
+      all_feet_on_plate &=
+          in.time_s - foot_on_plate_time_s_[static_cast<size_t>(i)] <= params_.foot_contact_hold_s + 1e-9;
     }
     const bool at_rest = after.v_WB_W.norm() < params_.rest_speed_mps &&
                          after.w_WB_B.norm() < params_.rest_rate_radps && all_feet_on_plate && in.rotors_at_idle;

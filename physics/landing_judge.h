@@ -25,17 +25,17 @@ enum class Outcome { kInFlight, kLanded, kCrashed, kSlidOff, kTippedOver, kOutOf
 
 /// Every threshold of the judge, in one place.
 struct LandingJudgeParams {
-  double max_touchdown_speed_mps = 1.0;    ///< |v| just before the first contact, m/s
-  double max_touchdown_tilt_rad = 0.25;    ///< angle(z_B, plate normal) at the first contact, rad
-  double rest_speed_mps = 0.05;            ///< "at rest": |v| below this, m/s
-  double rest_rate_radps = 0.1;            ///< "at rest": |ω| below this, rad/s
-  double rest_hold_s = 0.5;                ///< "at rest" must hold this long (all feet on the plate, motors idle), s
+  double max_touchdown_speed_mps = 1.0;  ///< |v| just before the first contact, m/s
+  double max_touchdown_tilt_rad = 0.25;  ///< angle(z_B, plate normal) at the first contact, rad
+  double rest_speed_mps = 0.05;          ///< "at rest": |v| below this, m/s
+  double rest_rate_radps = 0.1;          ///< "at rest": |ω| below this, rad/s
+  double rest_hold_s = 0.5;              ///< "at rest" must hold this long (all feet on the plate, motors idle), s
   /// A rotor is "at idle" at or below rotor_speed_min + this fraction of (max − min).
   double idle_fraction = 0.02;
   /// After touchdown, a tilt from the plate normal beyond this (or a frame–plate contact) is
   /// tipped_over, rad.
   double tipped_over_tilt_rad = 0.7;
-  double out_of_bounds_m = 20.0;           ///< distance from the start position, m
+  double out_of_bounds_m = 20.0;  ///< distance from the start position, m
   /// A Bullet manifold point counts as touching at or below this signed distance, m.
   double contact_distance_m = 0.002;
   /// For "all feet on the plate" a foot counts if it touched the plate within this window, s.
@@ -46,10 +46,10 @@ struct LandingJudgeParams {
 
 /// Which of the drone's shapes touch which scene part at this step (from the contact manifolds).
 struct ContactSummary {
-  uint32_t feet_on_plate_mask = 0;    ///< bit i: foot i touches the plate
-  uint32_t feet_on_other_mask = 0;    ///< bit i: foot i touches ground, pole or housing
-  bool frame_on_plate = false;        ///< the frame box touches the plate
-  bool frame_on_other = false;        ///< the frame box touches ground, pole or housing
+  uint32_t feet_on_plate_mask = 0;  ///< bit i: foot i touches the plate
+  uint32_t feet_on_other_mask = 0;  ///< bit i: foot i touches ground, pole or housing
+  bool frame_on_plate = false;      ///< the frame box touches the plate
+  bool frame_on_other = false;      ///< the frame box touches ground, pole or housing
   bool touches_ground = false;
   bool touches_pole = false;
   bool touches_housing = false;
@@ -65,23 +65,23 @@ struct ContactSummary {
 
 struct JudgeReport {
   Outcome outcome = Outcome::kInFlight;
-  bool touched_down = false;          ///< a feet-first touchdown on the plate happened
-  double touchdown_time_s = -1.0;     ///< time of the first contact, s (−1: none yet)
-  double touchdown_speed_mps = -1.0;  ///< |v| just before the first contact, m/s
-  double touchdown_normal_speed_mps = -1.0;  ///< −v·n (approach speed along the plate normal), m/s
-  double tilt_error_rad = -1.0;       ///< angle(z_B, plate normal) at the first contact, rad
+  bool touched_down = false;                                   ///< a feet-first touchdown on the plate happened
+  double touchdown_time_s = -1.0;                              ///< time of the first contact, s (−1: none yet)
+  double touchdown_speed_mps = -1.0;                           ///< |v| just before the first contact, m/s
+  double touchdown_normal_speed_mps = -1.0;                    ///< −v·n (approach speed along the plate normal), m/s
+  double tilt_error_rad = -1.0;                                ///< angle(z_B, plate normal) at the first contact, rad
   Eigen::Vector3d touchdown_p_PB_P = Eigen::Vector3d::Zero();  ///< CoM in the plate frame at the first contact, m
-  double time_to_rest_s = -1.0;       ///< touchdown → start of the final rest window, s (landed only)
-  double end_time_s = -1.0;           ///< time the outcome was decided, s
-  const char* detail = "";            ///< one-line reason for the outcome (static string)
+  double time_to_rest_s = -1.0;  ///< touchdown → start of the final rest window, s (landed only)
+  double end_time_s = -1.0;      ///< time the outcome was decided, s
+  const char* detail = "";       ///< one-line reason for the outcome (static string)
 };
 
 /// One step's input to the judge.
 struct JudgeStepInput {
-  double time_s = 0.0;                        ///< simulated time after the step, s
+  double time_s = 0.0;                           ///< simulated time after the step, s
   const RigidBodyState* state_before = nullptr;  ///< state at the start of the step
   const RigidBodyState* state_after = nullptr;   ///< state at the end of the step
-  bool rotors_at_idle = false;                ///< every rotor at or below the idle threshold
+  bool rotors_at_idle = false;                   ///< every rotor at or below the idle threshold
   ContactSummary contacts;
 };
 
@@ -110,7 +110,7 @@ class LandingJudge {
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
   uint32_t all_feet_mask_ = 0;
   double time_limit_s_ = 0.0;
-  double rest_since_s_ = -1.0;   ///< start of the current rest window, s (−1: not at rest)
+  double rest_since_s_ = -1.0;                     ///< start of the current rest window, s (−1: not at rest)
   std::array<double, 32> foot_on_plate_time_s_{};  ///< last time foot i touched the plate, s
   JudgeReport report_;
 };

@@ -28,7 +28,7 @@ class ObservationModel {
  private:
   DynamicsParams mu_;
   std::vector<RigidBodyState> delay_line_;  // ring buffer of latency_steps + 1 states
-  size_t head_ = 0;                          // slot of the newest state
+  size_t head_ = 0;                         // slot of the newest state
 };
 
 }  // namespace perch::physics

@@ -38,8 +38,8 @@ void clamp_rotor_speeds(const Airframe& airframe, Eigen::VectorXd& rotor_speed_r
   }
 }
 
-void motor_lag_step(const Eigen::VectorXd& rotor_speed_cmd_radps, double motor_time_constant_s,
-                    double dt_s, Eigen::VectorXd& rotor_speed_radps) {
+void motor_lag_step(const Eigen::VectorXd& rotor_speed_cmd_radps, double motor_time_constant_s, double dt_s,
+                    Eigen::VectorXd& rotor_speed_radps) {
   if (motor_time_constant_s <= 0.0) {
     rotor_speed_radps = rotor_speed_cmd_radps;
     return;

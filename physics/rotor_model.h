@@ -24,8 +24,8 @@ void clamp_rotor_speeds(const Airframe& airframe, Eigen::VectorXd& rotor_speed_r
 
 /// First-order motor lag τ ω̇ = ω_cmd − ω, advanced by dt with the exact discretization
 /// ω ← ω + (1 − e^(−dt/τ)) (ω_cmd − ω). τ = 0 means instantaneous (ω ← ω_cmd), as in thesis §1.1.1.
-void motor_lag_step(const Eigen::VectorXd& rotor_speed_cmd_radps, double motor_time_constant_s,
-                    double dt_s, Eigen::VectorXd& rotor_speed_radps);
+void motor_lag_step(const Eigen::VectorXd& rotor_speed_cmd_radps, double motor_time_constant_s, double dt_s,
+                    Eigen::VectorXd& rotor_speed_radps);
 
 /// The equal rotor speed at which the total thrust equals `thrust_n` (N): sqrt(F / (n k_f)).
 [[nodiscard]] double equal_rotor_speed_for_thrust(const Airframe& airframe, double thrust_n);

@@ -32,7 +32,8 @@ void validate_scene(const SceneParams& s) {
   }
   require(s.plate_thickness_m > 0 && std::isfinite(s.plate_thickness_m), "plate_thickness_m", "> 0 m",
           s.plate_thickness_m);
-  for (auto [name, v] : {std::pair{"plate_friction", s.plate_friction}, {"structure_friction", s.structure_friction},
+  for (auto [name, v] : {std::pair{"plate_friction", s.plate_friction},
+                         {"structure_friction", s.structure_friction},
                          {"ground_friction", s.ground_friction}}) {
     require(v >= 0 && std::isfinite(v), name, ">= 0", v);
   }
@@ -91,8 +92,7 @@ std::vector<ScenePrimitive> scene_primitives(const SceneParams& s) {
   out[3].kind = Kind::kBox;
   out[3].role = Role::kPlate;
   out[3].X_WS = plate_box_pose(s);
-  out[3].half_extents_m =
-      Eigen::Vector3d(s.plate_half_size_m.x(), s.plate_half_size_m.y(), 0.5 * s.plate_thickness_m);
+  out[3].half_extents_m = Eigen::Vector3d(s.plate_half_size_m.x(), s.plate_half_size_m.y(), 0.5 * s.plate_thickness_m);
   return out;
 }
 

@@ -18,21 +18,21 @@ namespace perch::physics {
 
 struct SceneParams {
   Eigen::Vector3d pole_base_W = Eigen::Vector3d(0.0, -2.0, 0.0);  ///< pole foot on the ground, m
-  double pole_radius_m = 0.05;                 ///< m, > 0
-  double pole_height_m = 1.5;                  ///< ground to the housing's underside, m, > 0
+  double pole_radius_m = 0.05;                                    ///< m, > 0
+  double pole_height_m = 1.5;                                     ///< ground to the housing's underside, m, > 0
   Eigen::Vector3d housing_half_extents_m = Eigen::Vector3d(0.15, 0.15, 0.10);  ///< camera box, m
-  double plate_angle_rad = 0.0;                ///< incline of the top plate (sign: see above), rad, |θ| < π/2
+  double plate_angle_rad = 0.0;  ///< incline of the top plate (sign: see above), rad, |θ| < π/2
   Eigen::Vector2d plate_half_size_m = Eigen::Vector2d(0.35, 0.35);  ///< plate half extents in its plane (x, y), m
-  double plate_thickness_m = 0.02;             ///< m, > 0
+  double plate_thickness_m = 0.02;                                  ///< m, > 0
   /// Coulomb friction of the plate's top (a rubber pad). Bullet multiplies it by the drone's
   /// contact_friction (1.0 for the shipped airframes), so 1.2 is the effective coefficient:
   /// a plate at π/4 (tan = 1) holds a resting drone, π/3 (tan = 1.73) lets it slide.
   double plate_friction = 1.2;
-  double plate_restitution = 0.05;             ///< dimensionless, [0, 1]
-  double structure_friction = 0.6;             ///< pole and housing (painted metal), dimensionless
-  double structure_restitution = 0.05;         ///< pole and housing, [0, 1]
-  double ground_friction = 0.8;                ///< dimensionless
-  double ground_restitution = 0.05;            ///< dimensionless, [0, 1]
+  double plate_restitution = 0.05;      ///< dimensionless, [0, 1]
+  double structure_friction = 0.6;      ///< pole and housing (painted metal), dimensionless
+  double structure_restitution = 0.05;  ///< pole and housing, [0, 1]
+  double ground_friction = 0.8;         ///< dimensionless
+  double ground_restitution = 0.05;     ///< dimensionless, [0, 1]
   /// Half size of the ground's square footprint around the world origin, m. Past it there is no
   /// ground; keep it beyond the judge's out-of-bounds distance (20 m).
   double ground_half_size_m = 50.0;
@@ -40,8 +40,8 @@ struct SceneParams {
 
 /// Pose of the inclined plate's top-surface centre: the landing point and the landing attitude.
 struct PlateFrame {
-  Eigen::Vector3d p_WP_W;   ///< centre of the plate's top surface in W, m (the goal position's base)
-  Eigen::Matrix3d R_WP;     ///< plate frame → world; z column is the surface normal (the goal z axis)
+  Eigen::Vector3d p_WP_W;  ///< centre of the plate's top surface in W, m (the goal position's base)
+  Eigen::Matrix3d R_WP;    ///< plate frame → world; z column is the surface normal (the goal z axis)
 
   [[nodiscard]] Eigen::Vector3d normal_W() const { return R_WP.col(2); }
 };
@@ -52,8 +52,8 @@ struct ScenePrimitive {
   /// a 1 m thick box under it). kBox: a box of half_extents_m. kCylinderZ: axis z_S, radius
   /// half_extents_m.x(), half height half_extents_m.z().
   enum class Kind { kPlane, kBox, kCylinderZ } kind = Kind::kBox;
-  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();  ///< shape frame → world
-  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero(); ///< box: half sizes; cylinder: (r, r, h/2)
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();    ///< shape frame → world
+  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  ///< box: half sizes; cylinder: (r, r, h/2)
   enum class Role { kGround, kPole, kHousing, kPlate } role = Role::kHousing;
 };
 

@@ -55,8 +55,9 @@ void Twin::reset(const RigidBodyState& s0, const DynamicsParams& mu, const Eigen
   airframe_ = apply(nominal_, mu);
   mu_ = mu;
   mixer_ = mixer_matrix(airframe_);
-  idle_threshold_radps_ = airframe_.rotor_speed_min_radps +
-                          options_.judge.idle_fraction * (airframe_.rotor_speed_max_radps - airframe_.rotor_speed_min_radps);
+  idle_threshold_radps_ =
+      airframe_.rotor_speed_min_radps +
+      options_.judge.idle_fraction * (airframe_.rotor_speed_max_radps - airframe_.rotor_speed_min_radps);
 
   // State.
   world_->set_mass_properties(airframe_.mass_kg, airframe_.inertia_diag_kgm2);

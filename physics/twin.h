@@ -22,19 +22,19 @@ namespace perch::physics {
 class BulletWorld;
 
 struct TwinOptions {
-  double dt_s = 0.002;                     ///< fixed physics step, s (design.md §3), > 0
-  LandingJudgeParams judge;                ///< landing judge thresholds
-  double time_limit_s = 20.0;              ///< episode length before the judge says timeout, s
+  double dt_s = 0.002;         ///< fixed physics step, s (design.md §3), > 0
+  LandingJudgeParams judge;    ///< landing judge thresholds
+  double time_limit_s = 20.0;  ///< episode length before the judge says timeout, s
   /// After a feet-first touchdown, command every rotor to idle (rotor_speed_min) whatever
   /// step() is given: the landing detector of a real autopilot. Off: the caller must idle them.
   bool motor_idle_after_touchdown = true;
 };
 
 enum class StepStatus {
-  kRunning,           ///< stepped; the judge has not decided
-  kEnded,             ///< stepped; the judge's outcome is decided (stepping on is allowed)
-  kRejectedCommand,   ///< not stepped: command has the wrong size or a non-finite entry
-  kDiverged,          ///< the state became non-finite; the twin refuses to step until reset()
+  kRunning,          ///< stepped; the judge has not decided
+  kEnded,            ///< stepped; the judge's outcome is decided (stepping on is allowed)
+  kRejectedCommand,  ///< not stepped: command has the wrong size or a non-finite entry
+  kDiverged,         ///< the state became non-finite; the twin refuses to step until reset()
 };
 
 /// "running", "ended", "rejected_command", "diverged".

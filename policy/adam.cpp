@@ -25,8 +25,8 @@ Adam<S>::Adam(const AdamConfig& config, Eigen::Index size)
 template <class S>
 S Adam<S>::step(Eigen::Ref<Vec<S>> params, Vec<S>& grads) {
   if (params.size() != m_.size() || grads.size() != m_.size())
-    throw std::invalid_argument("adam: vector of size " + std::to_string(params.size()) +
-                                " for an optimizer of size " + std::to_string(m_.size()));
+    throw std::invalid_argument("adam: vector of size " + std::to_string(params.size()) + " for an optimizer of size " +
+                                std::to_string(m_.size()));
   const S norm = grads.norm();
   // Global gradient-norm clip.
   if (config_.max_grad_norm > 0 && norm > static_cast<S>(config_.max_grad_norm)) {

@@ -10,12 +10,10 @@ void validate(const PolicyDims& d) {
   if (d.goal_dim < 0) fail("goal_dim must be >= 0, got " + std::to_string(d.goal_dim));
   if (d.obs_dim < 1) fail("obs_dim must be >= 1, got " + std::to_string(d.obs_dim));
   if (d.act_dim < 1) fail("act_dim must be >= 1, got " + std::to_string(d.act_dim));
-  if (d.privileged_dim < 0)
-    fail("privileged_dim must be >= 0, got " + std::to_string(d.privileged_dim));
+  if (d.privileged_dim < 0) fail("privileged_dim must be >= 0, got " + std::to_string(d.privileged_dim));
   if (d.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(d.hidden));
   if (d.window < 1) fail("window must be >= 1, got " + std::to_string(d.window));
-  if (!d.recurrent && d.window != 1)
-    fail("window must be 1 for the MLP networks, got " + std::to_string(d.window));
+  if (!d.recurrent && d.window != 1) fail("window must be 1 for the MLP networks, got " + std::to_string(d.window));
 }
 
 NetworkSpec actor_spec(const PolicyDims& d) {

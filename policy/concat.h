@@ -24,8 +24,8 @@ void concat_rows(std::initializer_list<CRef<S>> parts, MRef<S> out) {
 /// [t·block_width + col, t·block_width + col + m) for t = 0 … steps−1. (col and block_width let
 /// two batches share one window: batch at col 0, demo batch at col = batch size.)
 template <class S>
-void broadcast_over_steps(CRef<S> per_sample, int steps, Eigen::Index block_width,
-                          Eigen::Index col, Eigen::Index row, MRef<S> out) {
+void broadcast_over_steps(CRef<S> per_sample, int steps, Eigen::Index block_width, Eigen::Index col, Eigen::Index row,
+                          MRef<S> out) {
   const Eigen::Index m = per_sample.cols();
   for (int t = 0; t < steps; ++t) {
     out.block(row, t * block_width + col, per_sample.rows(), m) = per_sample;

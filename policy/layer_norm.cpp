@@ -4,8 +4,12 @@ namespace perch::policy {
 
 template <class S>
 LayerNorm<S>::LayerNorm(int dim, int max_cols, S epsilon)
-    : dim_(dim), epsilon_(epsilon), xhat_(dim, max_cols), inv_std_(1, max_cols),
-      stats_(2, max_cols), dxhat_(dim, max_cols) {}
+    : dim_(dim),
+      epsilon_(epsilon),
+      xhat_(dim, max_cols),
+      inv_std_(1, max_cols),
+      stats_(2, max_cols),
+      dxhat_(dim, max_cols) {}
 
 template <class S>
 void LayerNorm<S>::declare(ParameterLayout& layout) {

@@ -33,10 +33,10 @@ class LayerNorm {
   ParameterSlot g_slot_, b_slot_;
   MatMap<S> gamma_{nullptr, 0, 0}, beta_{nullptr, 0, 0};
   MatMap<S> dgamma_{nullptr, 0, 0}, dbeta_{nullptr, 0, 0};
-  Mat<S> xhat_;       // dim × max_cols
-  Mat<S> inv_std_;    // 1 × max_cols
-  Mat<S> stats_;      // 2 × max_cols: per-column means (workspace, so nothing allocates)
-  Mat<S> dxhat_;      // dim × max_cols
+  Mat<S> xhat_;     // dim × max_cols
+  Mat<S> inv_std_;  // 1 × max_cols
+  Mat<S> stats_;    // 2 × max_cols: per-column means (workspace, so nothing allocates)
+  Mat<S> dxhat_;    // dim × max_cols
   Eigen::Index cols_ = 0;
 };
 

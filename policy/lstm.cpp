@@ -6,11 +6,16 @@ namespace perch::policy {
 
 template <class S>
 Lstm<S>::Lstm(int in_dim, int hidden, int max_steps, int max_batch)
-    : in_dim_(in_dim), hidden_(hidden),
-      xh_(in_dim + hidden, max_steps * max_batch), dxh_(in_dim + hidden, max_batch),
-      gates_(4 * hidden, max_steps * max_batch), cell_(hidden, max_steps * max_batch),
-      tanh_c_(hidden, max_steps * max_batch), dz_(4 * hidden, max_steps * max_batch),
-      dh_next_(hidden, max_batch), dc_next_(hidden, max_batch) {}
+    : in_dim_(in_dim),
+      hidden_(hidden),
+      xh_(in_dim + hidden, max_steps * max_batch),
+      dxh_(in_dim + hidden, max_batch),
+      gates_(4 * hidden, max_steps * max_batch),
+      cell_(hidden, max_steps * max_batch),
+      tanh_c_(hidden, max_steps * max_batch),
+      dz_(4 * hidden, max_steps * max_batch),
+      dh_next_(hidden, max_batch),
+      dc_next_(hidden, max_batch) {}
 
 template <class S>
 void Lstm<S>::declare(ParameterLayout& layout) {
@@ -110,8 +115,7 @@ void Lstm<S>::backward(CRef<S> dh, MRef<S> dx) {
     dzt.topRows(H).array() = dcn.array() * g * i * (S(1) - i);
     dzt.middleRows(2 * H, H).array() = dcn.array() * i * (S(1) - g.square());
     if (t > 0) {
-      dzt.middleRows(H, H).array() =
-          dcn.array() * cell_.middleCols((t - 1) * B, B).array() * f * (S(1) - f);
+      dzt.middleRows(H, H).array() = dcn.array() * cell_.middleCols((t - 1) * B, B).array() * f * (S(1) - f);
       dcn.array() *= f;
       // [dx_t; dh_{t−1}] = Wᵀ dz_t in one product.
       dxh.noalias() = W_.transpose() * dzt;

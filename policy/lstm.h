@@ -48,12 +48,12 @@ class Lstm {
   ParameterSlot w_slot_, b_slot_;
   MatMap<S> W_{nullptr, 0, 0}, b_{nullptr, 0, 0};
   MatMap<S> dW_{nullptr, 0, 0}, db_{nullptr, 0, 0};
-  Mat<S> xh_;      // (in + H) × T·B: block t = [x_t; h_{t−1}] (h_{−1} = 0)
-  Mat<S> dxh_;     // (in + H) × B: Wᵀ dz_t
-  Mat<S> gates_;   // 4H × T·B: activated gates i, f, g, o per step
-  Mat<S> cell_;    // H × T·B: c_t
-  Mat<S> tanh_c_;  // H × T·B: tanh(c_t)
-  Mat<S> dz_;      // 4H × T·B: dL/d(pre-activation gates)
+  Mat<S> xh_;                 // (in + H) × T·B: block t = [x_t; h_{t−1}] (h_{−1} = 0)
+  Mat<S> dxh_;                // (in + H) × B: Wᵀ dz_t
+  Mat<S> gates_;              // 4H × T·B: activated gates i, f, g, o per step
+  Mat<S> cell_;               // H × T·B: c_t
+  Mat<S> tanh_c_;             // H × T·B: tanh(c_t)
+  Mat<S> dz_;                 // 4H × T·B: dL/d(pre-activation gates)
   Mat<S> dh_next_, dc_next_;  // H × B: gradients flowing from step t+1 into step t
 };
 

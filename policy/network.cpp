@@ -11,34 +11,31 @@ namespace perch::policy {
 
 void validate(const NetworkSpec& spec) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("network spec: " + what); };
-  if (spec.step_input_dim < 1)
-    fail("step_input_dim must be >= 1, got " + std::to_string(spec.step_input_dim));
+  if (spec.step_input_dim < 1) fail("step_input_dim must be >= 1, got " + std::to_string(spec.step_input_dim));
   if (spec.goal_dim < 0 || spec.goal_dim > spec.step_input_dim)
-    fail("goal_dim must be in [0, step_input_dim = " + std::to_string(spec.step_input_dim) +
-         "], got " + std::to_string(spec.goal_dim));
-  if (spec.late_input_dim < 0)
-    fail("late_input_dim must be >= 0, got " + std::to_string(spec.late_input_dim));
+    fail("goal_dim must be in [0, step_input_dim = " + std::to_string(spec.step_input_dim) + "], got " +
+         std::to_string(spec.goal_dim));
+  if (spec.late_input_dim < 0) fail("late_input_dim must be >= 0, got " + std::to_string(spec.late_input_dim));
   if (spec.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(spec.hidden));
   if (spec.output_dim < 1) fail("output_dim must be >= 1, got " + std::to_string(spec.output_dim));
   if (spec.window < 1) fail("window must be >= 1, got " + std::to_string(spec.window));
   if (!spec.recurrent && spec.window != 1)
     fail("window must be 1 for a non-recurrent network, got " + std::to_string(spec.window));
   if (spec.head != Head::kLinear && spec.head != Head::kTanh)
-    fail("head must be 0 (linear) or 1 (tanh), got " +
-         std::to_string(static_cast<std::uint32_t>(spec.head)));
+    fail("head must be 0 (linear) or 1 (tanh), got " + std::to_string(static_cast<std::uint32_t>(spec.head)));
 }
 
 namespace {
 int checked_batch(int max_batch) {
-  if (max_batch < 1)
-    throw std::invalid_argument("network: max_batch must be >= 1, got " + std::to_string(max_batch));
+  if (max_batch < 1) throw std::invalid_argument("network: max_batch must be >= 1, got " + std::to_string(max_batch));
   return max_batch;
 }
 }  // namespace
 
 template <class S>
 Network<S>::Network(const NetworkSpec& spec, int max_batch)
-    : spec_((validate(spec), spec)), max_batch_(checked_batch(max_batch)),
+    : spec_((validate(spec), spec)),
+      max_batch_(checked_batch(max_batch)),
       l1_(spec.step_input_dim, spec.hidden),
       l3_(spec.hidden + spec.late_input_dim, spec.hidden),
       head_(spec.hidden, spec.output_dim) {
@@ -128,8 +125,7 @@ void Network<S>::copy_params_from(const Network& other) {
 }
 
 template <class S>
-void Network<S>::hidden_forward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, MRef<S> pre,
-                                MRef<S> act) {
+void Network<S>::hidden_forward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, MRef<S> pre, MRef<S> act) {
   if (ln) {
     dense.forward(x, pre);
     ln->forward(pre, act);
@@ -141,8 +137,8 @@ void Network<S>::hidden_forward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, MR
 }
 
 template <class S>
-MRef<S> Network<S>::hidden_backward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, CRef<S> act,
-                                    MRef<S> d_act, MRef<S> d_pre, bool param_grads) {
+MRef<S> Network<S>::hidden_backward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, CRef<S> act, MRef<S> d_act,
+                                    MRef<S> d_pre, bool param_grads) {
   Relu<S>::backward(act, d_act, d_act);
   if (ln) {
     ln->backward(d_act, d_pre, param_grads);
@@ -160,8 +156,7 @@ void Network<S>::forward_trunk(CRef<S> x_in, int batch) {
   if (batch < 1 || batch > max_batch_ || x_in.cols() != static_cast<Eigen::Index>(spec_.window) * batch ||
       x_in.rows() != spec_.step_input_dim)
     throw std::invalid_argument("network: trunk input " + std::to_string(x_in.rows()) + "x" +
-                                std::to_string(x_in.cols()) + " does not fit batch " +
-                                std::to_string(batch));
+                                std::to_string(x_in.cols()) + " does not fit batch " + std::to_string(batch));
   batch_ = batch;
   const int H = spec_.hidden;
   const Eigen::Index n = static_cast<Eigen::Index>(spec_.window) * batch;
@@ -175,8 +170,7 @@ void Network<S>::forward_trunk(CRef<S> x_in, int batch) {
     flops_ += l2_lstm_->forward_flops(spec_.window, batch);
     joined_.topRows(H).leftCols(batch) = a2_.middleCols(n - batch, batch);
   } else {
-    hidden_forward(*l2_dense_, ln2_.get(), a1_.leftCols(batch), pre2_.leftCols(ln2_ ? batch : 0),
-                   a2_.leftCols(batch));
+    hidden_forward(*l2_dense_, ln2_.get(), a1_.leftCols(batch), pre2_.leftCols(ln2_ ? batch : 0), a2_.leftCols(batch));
     joined_.topRows(H).leftCols(batch) = a2_.leftCols(batch);
   }
 }
@@ -185,15 +179,12 @@ template <class S>
 void Network<S>::forward_head(CRef<S> late, MRef<S> y) {
   const int H = spec_.hidden;
   const int B = batch_;
-  if (late.rows() != spec_.late_input_dim || late.cols() != B || y.rows() != spec_.output_dim ||
-      y.cols() != B)
+  if (late.rows() != spec_.late_input_dim || late.cols() != B || y.rows() != spec_.output_dim || y.cols() != B)
     throw std::invalid_argument("network: head input " + std::to_string(late.rows()) + "x" +
-                                std::to_string(late.cols()) + " or output does not fit batch " +
-                                std::to_string(B));
+                                std::to_string(late.cols()) + " or output does not fit batch " + std::to_string(B));
   // [z; late] → Dense → [LN] → ReLU → Dense → (tanh | linear).
   if (spec_.late_input_dim > 0) joined_.bottomRows(spec_.late_input_dim).leftCols(B) = late;
-  hidden_forward(l3_, ln3_.get(), joined_.leftCols(B), pre3_.leftCols(ln3_ ? B : 0),
-                 a3_.leftCols(B));
+  hidden_forward(l3_, ln3_.get(), joined_.leftCols(B), pre3_.leftCols(ln3_ ? B : 0), a3_.leftCols(B));
   auto yy = y_.leftCols(B);
   head_.forward(a3_.leftCols(B), yy);
   flops_ += gemm_flops(head_.out_dim(), H, B);
@@ -220,8 +211,8 @@ void Network<S>::head_backward(CRef<S> dy, bool param_grads) {
   }
   head_.backward_input(d_y, d_a3_.leftCols(B));
   flops_ += gemm_flops(H, head_.out_dim(), B);
-  MRef<S> g = hidden_backward(l3_, ln3_.get(), joined_.leftCols(B), a3_.leftCols(B),
-                              d_a3_.leftCols(B), d_pre3_.leftCols(ln3_ ? B : 0), param_grads);
+  MRef<S> g = hidden_backward(l3_, ln3_.get(), joined_.leftCols(B), a3_.leftCols(B), d_a3_.leftCols(B),
+                              d_pre3_.leftCols(ln3_ ? B : 0), param_grads);
   l3_.backward_input(g, d_joined_.leftCols(B));
   flops_ += gemm_flops(l3_.in_dim(), H, B);
 }
@@ -245,8 +236,8 @@ void Network<S>::backward(CRef<S> dy) {
     flops_ += gemm_flops(H, H, B);
   }
   // Layer 1 (its input gradient is not needed).
-  hidden_backward(l1_, ln1_.get(), x_.leftCols(n), a1_.leftCols(n), d_a1_.leftCols(n),
-                  d_pre1_.leftCols(ln1_ ? n : 0), true);
+  hidden_backward(l1_, ln1_.get(), x_.leftCols(n), a1_.leftCols(n), d_a1_.leftCols(n), d_pre1_.leftCols(ln1_ ? n : 0),
+                  true);
 }
 
 template <class S>

@@ -28,14 +28,14 @@ enum class Head : std::uint32_t { kLinear = 0, kTanh = 1 };
 
 /// Shape of a network. Validated by the Network constructor and by weight-file loading.
 struct NetworkSpec {
-  int step_input_dim = 0;  ///< features fed at every step of the window, ≥ 1
-  int goal_dim = 0;        ///< leading rows of the per-step input that are the goal g, in [0, step_input_dim]
-  int late_input_dim = 0;  ///< features joined to the trunk output (critic: act_dim), ≥ 0
-  int hidden = 128;        ///< width of every hidden layer (Fig. B.1: 128), ≥ 1
-  int output_dim = 1;      ///< head size (actor: act_dim; critic: 1), ≥ 1
-  int window = 1;          ///< T, steps per window (thesis Table A.1: 8); 1 for the MLP
-  bool recurrent = false;  ///< second layer is an LSTM (Fig. B.1) instead of Dense+ReLU
-  bool layer_norm = false; ///< LayerNorm before each hidden ReLU (actor, for parameter noise)
+  int step_input_dim = 0;   ///< features fed at every step of the window, ≥ 1
+  int goal_dim = 0;         ///< leading rows of the per-step input that are the goal g, in [0, step_input_dim]
+  int late_input_dim = 0;   ///< features joined to the trunk output (critic: act_dim), ≥ 0
+  int hidden = 128;         ///< width of every hidden layer (Fig. B.1: 128), ≥ 1
+  int output_dim = 1;       ///< head size (actor: act_dim; critic: 1), ≥ 1
+  int window = 1;           ///< T, steps per window (thesis Table A.1: 8); 1 for the MLP
+  bool recurrent = false;   ///< second layer is an LSTM (Fig. B.1) instead of Dense+ReLU
+  bool layer_norm = false;  ///< LayerNorm before each hidden ReLU (actor, for parameter noise)
   Head head = Head::kLinear;
 
   bool operator==(const NetworkSpec&) const = default;
@@ -88,8 +88,8 @@ class Network {
  private:
   void hidden_forward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, MRef<S> pre, MRef<S> act);
   // Backward of Dense → [LN] → ReLU: d_act is overwritten; returns the pre-activation gradient.
-  MRef<S> hidden_backward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, CRef<S> act, MRef<S> d_act,
-                          MRef<S> d_pre, bool param_grads);
+  MRef<S> hidden_backward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, CRef<S> act, MRef<S> d_act, MRef<S> d_pre,
+                          bool param_grads);
   // Head and third layer backward; leaves dL/d[z; late] in d_joined_.
   void head_backward(CRef<S> dy, bool param_grads);
 
@@ -105,12 +105,12 @@ class Network {
   std::unique_ptr<LayerNorm<S>> ln1_, ln2_, ln3_;
 
   // Activations (columns: window·batch for the first two layers, batch after the trunk).
-  Mat<S> x_;           // step_input × T·B: copy of the trunk input
-  Mat<S> pre1_, a1_;   // hidden × T·B
-  Mat<S> pre2_, a2_;   // hidden × T·B (LSTM: a2_ holds h_t of every step)
-  Mat<S> joined_;      // (hidden + late) × B: [z; late]
-  Mat<S> pre3_, a3_;   // hidden × B
-  Mat<S> y_;           // output × B
+  Mat<S> x_;          // step_input × T·B: copy of the trunk input
+  Mat<S> pre1_, a1_;  // hidden × T·B
+  Mat<S> pre2_, a2_;  // hidden × T·B (LSTM: a2_ holds h_t of every step)
+  Mat<S> joined_;     // (hidden + late) × B: [z; late]
+  Mat<S> pre3_, a3_;  // hidden × B
+  Mat<S> y_;          // output × B
   // Gradients of the activations.
   Mat<S> d_y_, d_a3_, d_pre3_, d_joined_, d_a2_, d_pre2_, d_a1_, d_pre1_;
 

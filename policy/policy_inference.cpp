@@ -13,17 +13,15 @@ PolicyInference::PolicyInference(const std::filesystem::path& weights_path)
         return loaded;
       }()) {}
 
-PolicyInference::PolicyInference(const Loaded& loaded)
-    : PolicyInference(loaded.spec, loaded.params) {}
+PolicyInference::PolicyInference(const Loaded& loaded) : PolicyInference(loaded.spec, loaded.params) {}
 
 PolicyInference::PolicyInference(const NetworkSpec& spec, const Vec<float>& params)
     : net_(spec, 1), late_(0, 1), out_(spec.output_dim, 1) {
   if (spec.late_input_dim != 0)
-    throw WeightFileError("policy inference: not an actor (late_input_dim " +
-                          std::to_string(spec.late_input_dim) + ", expected 0)");
+    throw WeightFileError("policy inference: not an actor (late_input_dim " + std::to_string(spec.late_input_dim) +
+                          ", expected 0)");
   if (params.size() != net_.params().size())
-    throw WeightFileError("policy inference: " + std::to_string(params.size()) +
-                          " parameters for an actor that has " +
+    throw WeightFileError("policy inference: " + std::to_string(params.size()) + " parameters for an actor that has " +
                           std::to_string(net_.params().size()));
   net_.set_params(params);
 }
@@ -35,13 +33,11 @@ InferenceState PolicyInference::make_state() const {
   return s;
 }
 
-InferenceStatus PolicyInference::act(const float* goal, const float* obs, InferenceState& state,
-                                     float* action) {
+InferenceStatus PolicyInference::act(const float* goal, const float* obs, InferenceState& state, float* action) {
   const int G = goal_dim();
   const int O = obs_dim();
   const int T = spec().window;
-  if (state.window.rows() != spec().step_input_dim || state.window.cols() != T)
-    return InferenceStatus::kBadSize;
+  if (state.window.rows() != spec().step_input_dim || state.window.cols() != T) return InferenceStatus::kBadSize;
   for (int i = 0; i < G; ++i)
     if (!std::isfinite(goal[i])) return InferenceStatus::kNonFiniteInput;
   for (int i = 0; i < O; ++i)

@@ -42,8 +42,7 @@ class PolicyInference {
 
   /// goal (goal_dim), obs (obs_dim, including a_{t−1}) → action (act_dim) ∈ [−1, 1].
   /// Advances state by one step. No allocation; returns a status instead of throwing.
-  [[nodiscard]] InferenceStatus act(const float* goal, const float* obs, InferenceState& state,
-                                    float* action);
+  [[nodiscard]] InferenceStatus act(const float* goal, const float* obs, InferenceState& state, float* action);
 
  private:
   struct Loaded {
@@ -53,8 +52,8 @@ class PolicyInference {
   explicit PolicyInference(const Loaded& loaded);
 
   Network<float> net_;
-  Mat<float> late_;   // 0 × 1 (actors have no late input)
-  Mat<float> out_;    // act_dim × 1
+  Mat<float> late_;  // 0 × 1 (actors have no late input)
+  Mat<float> out_;   // act_dim × 1
 };
 
 }  // namespace perch::policy

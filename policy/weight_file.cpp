@@ -9,13 +9,12 @@
 
 namespace perch::policy {
 
-static_assert(std::endian::native == std::endian::little,
-              "weight files are little-endian and written by memcpy");
+static_assert(std::endian::native == std::endian::little, "weight files are little-endian and written by memcpy");
 
 namespace {
 
-constexpr std::size_t kHeaderBytes = 60;   // magic 8, version 4, arch size 4, arch 36, count 8
-constexpr std::uint32_t kArchBytes = 36;   // nine 32-bit fields
+constexpr std::size_t kHeaderBytes = 60;  // magic 8, version 4, arch size 4, arch 36, count 8
+constexpr std::uint32_t kArchBytes = 36;  // nine 32-bit fields
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> table{};
@@ -46,11 +45,10 @@ T get(const std::vector<std::uint8_t>& in, std::size_t offset) {
 }
 
 std::string describe(const NetworkSpec& s) {
-  return "step_input_dim " + std::to_string(s.step_input_dim) + ", goal_dim " +
-         std::to_string(s.goal_dim) + ", late_input_dim " + std::to_string(s.late_input_dim) +
-         ", hidden " + std::to_string(s.hidden) + ", output_dim " + std::to_string(s.output_dim) +
-         ", window " + std::to_string(s.window) + ", recurrent " + std::to_string(s.recurrent) +
-         ", layer_norm " + std::to_string(s.layer_norm) + ", head " +
+  return "step_input_dim " + std::to_string(s.step_input_dim) + ", goal_dim " + std::to_string(s.goal_dim) +
+         ", late_input_dim " + std::to_string(s.late_input_dim) + ", hidden " + std::to_string(s.hidden) +
+         ", output_dim " + std::to_string(s.output_dim) + ", window " + std::to_string(s.window) + ", recurrent " +
+         std::to_string(s.recurrent) + ", layer_norm " + std::to_string(s.layer_norm) + ", head " +
          std::to_string(static_cast<std::uint32_t>(s.head));
 }
 
@@ -85,39 +83,36 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
   return out;
 }
 
-Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string& source,
-                          NetworkSpec& spec, const NetworkSpec* expected) {
+Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string& source, NetworkSpec& spec,
+                          const NetworkSpec* expected) {
   auto fail = [&](const std::string& what) { throw WeightFileError(source + ": " + what); };
   if (in.size() < 8 || std::memcmp(in.data(), kWeightFileMagic, 8) != 0)
     fail("not a perch weight file (bad magic; expected \"PERCHNN\\0\")");
   if (in.size() < kHeaderBytes + 4)
-    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " +
-         std::to_string(kHeaderBytes + 4) + "-byte header and checksum");
+    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " + std::to_string(kHeaderBytes + 4) +
+         "-byte header and checksum");
   const auto version = get<std::uint32_t>(in, 8);
   if (version != kWeightFileVersion)
     fail("unsupported format version " + std::to_string(version) + " (this build reads " +
          std::to_string(kWeightFileVersion) + ")");
   const auto arch_bytes = get<std::uint32_t>(in, 12);
   if (arch_bytes != kArchBytes)
-    fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " +
-         std::to_string(kArchBytes));
+    fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " + std::to_string(kArchBytes));
   const auto count = get<std::uint64_t>(in, 52);
   if (count > (in.size() - kHeaderBytes) / 4)
     fail("truncated: header announces " + std::to_string(count) + " parameters (" +
-         std::to_string(kHeaderBytes + 4 * count + 4) + " bytes) but the file has " +
-         std::to_string(in.size()) + " bytes");
+         std::to_string(kHeaderBytes + 4 * count + 4) + " bytes) but the file has " + std::to_string(in.size()) +
+         " bytes");
   const std::size_t expected_size = kHeaderBytes + 4 * count + 4;
   if (in.size() < expected_size)
-    fail("truncated: expected " + std::to_string(expected_size) + " bytes, got " +
-         std::to_string(in.size()));
+    fail("truncated: expected " + std::to_string(expected_size) + " bytes, got " + std::to_string(in.size()));
   if (in.size() > expected_size)
-    fail("trailing data: expected " + std::to_string(expected_size) + " bytes, got " +
-         std::to_string(in.size()));
+    fail("trailing data: expected " + std::to_string(expected_size) + " bytes, got " + std::to_string(in.size()));
   const auto stored_crc = get<std::uint32_t>(in, expected_size - 4);
   const auto actual_crc = crc32(in.data(), expected_size - 4);
   if (stored_crc != actual_crc)
-    fail("checksum mismatch (stored CRC-32 " + std::to_string(stored_crc) + ", computed " +
-         std::to_string(actual_crc) + "): the file is corrupted");
+    fail("checksum mismatch (stored CRC-32 " + std::to_string(stored_crc) + ", computed " + std::to_string(actual_crc) +
+         "): the file is corrupted");
 
   spec.step_input_dim = get<std::int32_t>(in, 16);
   spec.goal_dim = get<std::int32_t>(in, 20);
@@ -129,8 +124,8 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   const auto layer_norm = get<std::uint32_t>(in, 44);
   const auto head = get<std::uint32_t>(in, 48);
   if (recurrent > 1 || layer_norm > 1)
-    fail("invalid architecture: recurrent and layer_norm must be 0 or 1, got " +
-         std::to_string(recurrent) + " and " + std::to_string(layer_norm));
+    fail("invalid architecture: recurrent and layer_norm must be 0 or 1, got " + std::to_string(recurrent) + " and " +
+         std::to_string(layer_norm));
   spec.recurrent = recurrent == 1;
   spec.layer_norm = layer_norm == 1;
   spec.head = static_cast<Head>(head);
@@ -140,19 +135,17 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
     fail(std::string("invalid architecture: ") + e.what());
   }
   if (expected && !(spec == *expected))
-    fail("wrong architecture: file has {" + describe(spec) + "}, expected {" +
-         describe(*expected) + "}");
+    fail("wrong architecture: file has {" + describe(spec) + "}, expected {" + describe(*expected) + "}");
   const Network<float> shape(spec, 1);
   if (static_cast<std::uint64_t>(shape.layout().size()) != count)
-    fail("parameter count " + std::to_string(count) + " does not match the architecture {" +
-         describe(spec) + "}, which has " + std::to_string(shape.layout().size()));
+    fail("parameter count " + std::to_string(count) + " does not match the architecture {" + describe(spec) +
+         "}, which has " + std::to_string(shape.layout().size()));
 
   Vec<float> params(static_cast<Eigen::Index>(count));
   std::memcpy(params.data(), in.data() + kHeaderBytes, 4 * count);
   for (Eigen::Index i = 0; i < params.size(); ++i) {
     if (!std::isfinite(params[i]))
-      fail("non-finite parameter at index " + std::to_string(i) + " (value " +
-           std::to_string(params[i]) + ")");
+      fail("non-finite parameter at index " + std::to_string(i) + " (value " + std::to_string(params[i]) + ")");
   }
   return params;
 }
@@ -162,8 +155,7 @@ namespace {
 std::vector<std::uint8_t> read_file(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw WeightFileError(path.string() + ": cannot open for reading");
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f),
-                                   std::istreambuf_iterator<char>());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
 }  // namespace

@@ -30,8 +30,8 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
 /// Parses bytes; throws WeightFileError (prefixed with `source`) for a bad magic, an unsupported
 /// version, an invalid architecture, a truncated or oversized file, a checksum mismatch, or
 /// non-finite parameters. If `expected` is given, a different architecture is also rejected.
-Vec<float> decode_weights(const std::vector<std::uint8_t>& bytes, const std::string& source,
-                          NetworkSpec& spec_out, const NetworkSpec* expected = nullptr);
+Vec<float> decode_weights(const std::vector<std::uint8_t>& bytes, const std::string& source, NetworkSpec& spec_out,
+                          const NetworkSpec* expected = nullptr);
 
 /// Writes a network's weights (float32) to path.
 void save_weights(const Network<float>& net, const std::filesystem::path& path);

@@ -4,8 +4,8 @@
 
 namespace perch::training {
 
-void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i,
-                  int batch_size, Td3Batch& batch) {
+void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i, int batch_size,
+                  Td3Batch& batch) {
   const Episode& ep = *tr.ref.episode;
   Eigen::VectorXd obs(spec.obs_dim);
   // Time-major window ending at s_t (obs) and at s_{t+k} (next_obs, k = tr.steps); before the episode start the

@@ -28,7 +28,7 @@ BatchStats assemble_batch(const GoalTaskSpec& spec, const HerParams& her, const 
 
 /// Writes one sample's columns (for tests and for assemble_batch): sample i of a batch of
 /// `batch_size`, window `window`.
-void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i,
-                  int batch_size, Td3Batch& batch);
+void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i, int batch_size,
+                  Td3Batch& batch);
 
 }  // namespace perch::training

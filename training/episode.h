@@ -15,8 +15,8 @@ namespace perch::training {
 
 /// How an episode ended, which decides the bootstrap of its last transition.
 enum class EpisodeEnd {
-  kTerminal,    ///< a terminal state (forbidden sphere, camera contact, out of bounds): no bootstrap
-  kTruncated,   ///< the time limit: not a property of the state, bootstrapped (design.md §5)
+  kTerminal,   ///< a terminal state (forbidden sphere, camera contact, out of bounds): no bootstrap
+  kTruncated,  ///< the time limit: not a property of the state, bootstrapped (design.md §5)
 };
 
 struct Episode {
@@ -27,10 +27,10 @@ struct Episode {
   /// episode (DAgger labels, Ross et al. 2011; DemoConfig::dagger). When present it, not `action`,
   /// is the behaviour-cloning target of s_t; `action` stays what was flown (the critic's a_t).
   Eigen::MatrixXd expert_action;
-  Eigen::VectorXd goal;           ///< goal_dim: the goal the episode was flown toward
-  Eigen::VectorXd privileged;     ///< μ, the drawn dynamics (omniscient critic); may be empty
-  Eigen::VectorXd context;        ///< what else rebuilds the episode's world (task-defined, e.g.
-                                  ///< incline and plate offset), for resets to demo states
+  Eigen::VectorXd goal;        ///< goal_dim: the goal the episode was flown toward
+  Eigen::VectorXd privileged;  ///< μ, the drawn dynamics (omniscient critic); may be empty
+  Eigen::VectorXd context;     ///< what else rebuilds the episode's world (task-defined, e.g.
+                               ///< incline and plate offset), for resets to demo states
   EpisodeEnd end = EpisodeEnd::kTruncated;
   /// false: the last state s_L may not count as reaching any goal, its own or a hindsight one
   /// (the landing task's step into contact: the benchmark judges the goal before contact only,
@@ -61,8 +61,8 @@ struct GoalTaskSpec {
                        const Eigen::Ref<const Eigen::VectorXd>& desired)>
       reward;
   /// Observation of a state's features under a goal (goal-relative parts recomputed on relabel).
-  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& features,
-                     const Eigen::Ref<const Eigen::VectorXd>& goal, Eigen::Ref<Eigen::VectorXd> obs)>
+  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& features, const Eigen::Ref<const Eigen::VectorXd>& goal,
+                     Eigen::Ref<Eigen::VectorXd> obs)>
       observe;
   /// Reaching the goal ends the episode: a transition with reward 1 is terminal (not
   /// bootstrapped). The value then reads as the discounted probability of reaching the goal.

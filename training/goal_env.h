@@ -21,10 +21,10 @@ struct EpisodeStart {
 };
 
 enum class StepStatus {
-  kRunning,   ///< nothing ended the episode
-  kTerminal,  ///< a terminal state: forbidden region, contact, out of bounds, or a failed step
-  kTimeLimit, ///< the task's own clock ran out before max_steps() (an episode reset to a state
-              ///< mid-way, TaskConfig::clock_in_range): a truncation, bootstrapped
+  kRunning,    ///< nothing ended the episode
+  kTerminal,   ///< a terminal state: forbidden region, contact, out of bounds, or a failed step
+  kTimeLimit,  ///< the task's own clock ran out before max_steps() (an episode reset to a state
+               ///< mid-way, TaskConfig::clock_in_range): a truncation, bootstrapped
 };
 
 class GoalEnv {

@@ -10,8 +10,7 @@ HerStrategy parse_her_strategy(const std::string& name) {
   if (name == "future") return HerStrategy::kFuture;
   if (name == "episode") return HerStrategy::kEpisode;
   if (name == "final") return HerStrategy::kFinal;
-  throw std::invalid_argument("her.strategy must be one of none|future|episode|final, got \"" +
-                              name + "\"");
+  throw std::invalid_argument("her.strategy must be one of none|future|episode|final, got \"" + name + "\"");
 }
 
 const char* to_string(HerStrategy strategy) {
@@ -45,15 +44,13 @@ int hindsight_index(HerStrategy strategy, int t, int length, std::mt19937_64& rn
       return pick(rng);
     }
     case HerStrategy::kFinal:
-    case HerStrategy::kNone:
-      return last >= 1 ? last : -1;
+    case HerStrategy::kNone: return last >= 1 ? last : -1;
   }
   return last;
 }
 
-RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef ref,
-                                      const Eigen::VectorXd& goal, bool relabelled,
-                                      const ReturnParams& returns) {
+RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef ref, const Eigen::VectorXd& goal,
+                                      bool relabelled, const ReturnParams& returns) {
   const Episode& ep = *ref.episode;
   RelabelledTransition out;
   out.ref = ref;
@@ -86,8 +83,8 @@ RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef re
   return out;
 }
 
-RelabelledTransition relabel(const GoalTaskSpec& spec, const HerParams& params, TransitionRef ref,
-                             std::mt19937_64& rng, const ReturnParams& returns) {
+RelabelledTransition relabel(const GoalTaskSpec& spec, const HerParams& params, TransitionRef ref, std::mt19937_64& rng,
+                             const ReturnParams& returns) {
   const Episode& ep = *ref.episode;
   std::bernoulli_distribution coin(params.relabel_probability());
   if (params.relabel_probability() > 0.0 && coin(rng)) {

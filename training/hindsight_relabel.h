@@ -42,19 +42,19 @@ struct HerParams {
 /// The intermediate actions are the behaviour policy's, so for n > 1 the target is biased toward
 /// that policy's value (uncorrected, as in DDPGfD and Ape-X).
 struct ReturnParams {
-  int n_step = 1;      ///< n ≥ 1
-  double gamma = 0.99; ///< the learner's discount γ, (0, 1)
+  int n_step = 1;       ///< n ≥ 1
+  double gamma = 0.99;  ///< the learner's discount γ, (0, 1)
 };
 
 /// A transition ready for the learner: goal (possibly relabelled), recomputed return, bootstrap.
 struct RelabelledTransition {
   TransitionRef ref;
   Eigen::VectorXd goal;
-  double reward = 0.0;     ///< Σ_{i<k} γ^i r_{t+i} (the one-step reward for k = 1)
+  double reward = 0.0;  ///< Σ_{i<k} γ^i r_{t+i} (the one-step reward for k = 1)
   /// Multiplier of γ·Q'(s_{t+k}) in the target: 0 when s_{t+k} is terminal, else γ^{k−1}
   /// (1 for k = 1, truncations included)
   double bootstrap = 1.0;
-  int steps = 1;           ///< k: the target bootstraps from s_{t+k}
+  int steps = 1;  ///< k: the target bootstraps from s_{t+k}
   bool relabelled = false;
 };
 
@@ -74,8 +74,7 @@ struct RelabelledTransition {
                                                     const ReturnParams& returns = {});
 
 /// Draws the goal for a sampled transition per `params` and labels it.
-[[nodiscard]] RelabelledTransition relabel(const GoalTaskSpec& spec, const HerParams& params,
-                                           TransitionRef ref, std::mt19937_64& rng,
-                                           const ReturnParams& returns = {});
+[[nodiscard]] RelabelledTransition relabel(const GoalTaskSpec& spec, const HerParams& params, TransitionRef ref,
+                                           std::mt19937_64& rng, const ReturnParams& returns = {});
 
 }  // namespace perch::training

@@ -48,12 +48,14 @@ BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& conf
   ActorRunner runner(actor, ExplorationNoise{}, rng);
   return fly_benchmark_episode(
       task, config, rng, start,
-      [&](const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& g) { return runner.act(goal, obs, g); },
+      [&](const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& g) {
+        return runner.act(goal, obs, g);
+      },
       observer);
 }
 
-BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& config, double angle,
-                                          std::uint64_t seed, const BenchmarkObserver& observer) {
+BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& config, double angle, std::uint64_t seed,
+                                          const BenchmarkObserver& observer) {
   std::mt19937_64 rng(seed);
   const EpisodeStart start = task.sample_start(rng, angle);
   return fly_benchmark_episode(
@@ -87,8 +89,9 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
       LandingTask env(task, LandingTask::Mode::kBenchmark);
       for (int i = part; i < options.episodes; i += threads) {
         const std::uint64_t seed = options.seed + 1000 * j + static_cast<std::uint64_t>(i);
-        episodes[static_cast<std::size_t>(i)] = actor != nullptr ? run_benchmark_episode(env, task, *actor, angles[j], seed)
-                                                                 : run_demonstrator_episode(env, task, angles[j], seed);
+        episodes[static_cast<std::size_t>(i)] = actor != nullptr
+                                                    ? run_benchmark_episode(env, task, *actor, angles[j], seed)
+                                                    : run_demonstrator_episode(env, task, angles[j], seed);
       }
     };
     std::vector<std::thread> pool;
@@ -139,8 +142,8 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
 std::string format_table(const std::vector<AngleResult>& results) {
   std::ostringstream os;
   char line[256];
-  std::snprintf(line, sizeof line, "%-10s %8s %8s %8s %8s %10s %9s %8s  %s\n", "angle", "episodes", "goal",
-                "landed", "success", "td_speed", "td_tilt", "min_d/eps", "outcomes (landed/crashed/slid/tipped/oob/timeout)");
+  std::snprintf(line, sizeof line, "%-10s %8s %8s %8s %8s %10s %9s %8s  %s\n", "angle", "episodes", "goal", "landed",
+                "success", "td_speed", "td_tilt", "min_d/eps", "outcomes (landed/crashed/slid/tipped/oob/timeout)");
   os << line;
   for (const AngleResult& a : results) {
     char outcomes[96];

@@ -21,30 +21,30 @@ namespace perch::training {
 struct AngleResult {
   double angle_rad = 0.0;
   int episodes = 0;
-  double goal_reached_rate = 0.0;   ///< sparse goal hit at any step before the first contact
-  double landed_rate = 0.0;         ///< the landing judge said landed
-  double success_rate = 0.0;        ///< both (design.md §8's success)
-  double touchdown_speed_mps = -1.0;  ///< mean |v| at the first feet-first touchdown (−1: none)
-  double tilt_error_rad = -1.0;       ///< mean angle(z_B, plate normal) at that touchdown (−1: none)
-  int touchdowns = 0;                 ///< episodes with a feet-first touchdown
+  double goal_reached_rate = 0.0;        ///< sparse goal hit at any step before the first contact
+  double landed_rate = 0.0;              ///< the landing judge said landed
+  double success_rate = 0.0;             ///< both (design.md §8's success)
+  double touchdown_speed_mps = -1.0;     ///< mean |v| at the first feet-first touchdown (−1: none)
+  double tilt_error_rad = -1.0;          ///< mean angle(z_B, plate normal) at that touchdown (−1: none)
+  int touchdowns = 0;                    ///< episodes with a feet-first touchdown
   double min_goal_distance_ratio = 0.0;  ///< mean over episodes of min_t max_k |k_g − k|/ε_k (< 1: reached)
   /// Mean over episodes of goal_part_ratios (position, velocity, z-axis, ω) at each episode's
   /// closest approach: which tolerance the misses miss.
   Eigen::Vector4d closest_approach = Eigen::Vector4d::Zero();
-  std::vector<int> outcome_counts;    ///< per physics::Outcome value
+  std::vector<int> outcome_counts;  ///< per physics::Outcome value
 };
 
 struct BenchmarkOptions {
   std::vector<double> angles_rad;  ///< default: the seven benchmark angles
   int episodes = 100;
-  std::uint64_t seed = 20260101;   ///< episode i of angle j uses seed + 1000·j + i
-  int threads = 2;                 ///< episodes split over this many threads (1 or 2)
+  std::uint64_t seed = 20260101;  ///< episode i of angle j uses seed + 1000·j + i
+  int threads = 2;                ///< episodes split over this many threads (1 or 2)
 };
 
 /// One benchmark episode: how close it came to the goal and what the judge said.
 struct BenchmarkEpisode {
-  bool goal_reached = false;     ///< sparse goal hit at some step before the first contact
-  physics::JudgeReport report;   ///< the twin's landing judge at the end
+  bool goal_reached = false;    ///< sparse goal hit at some step before the first contact
+  physics::JudgeReport report;  ///< the twin's landing judge at the end
   /// goal_part_ratios (position, velocity, z-axis, ω) at the step closest to the goal, the one
   /// with the smallest largest ratio.
   Eigen::Vector4d closest_parts = Eigen::Vector4d::Zero();
@@ -57,8 +57,8 @@ using BenchmarkObserver = std::function<void(const LandingTask& task)>;
 
 /// Runs one benchmark episode on `task` (Mode::kBenchmark) from the start drawn with `seed`.
 [[nodiscard]] BenchmarkEpisode run_benchmark_episode(LandingTask& task, const TaskConfig& config,
-                                                     const ActorSnapshot& actor, double angle_rad,
-                                                     std::uint64_t seed, const BenchmarkObserver& observer = {});
+                                                     const ActorSnapshot& actor, double angle_rad, std::uint64_t seed,
+                                                     const BenchmarkObserver& observer = {});
 
 /// The same episode (same seed, same start) flown by the task's demonstrator instead of an actor.
 [[nodiscard]] BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& config, double angle_rad,

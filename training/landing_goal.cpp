@@ -31,8 +31,7 @@ Eigen::Vector4d goal_part_ratios(const Eigen::Ref<const Eigen::VectorXd>& achiev
 }
 
 double goal_distance_ratio(const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                           const Eigen::Ref<const Eigen::VectorXd>& desired,
-                           const GoalTolerance& tolerance) {
+                           const Eigen::Ref<const Eigen::VectorXd>& desired, const GoalTolerance& tolerance) {
   return goal_part_ratios(achieved, desired, tolerance).maxCoeff();
 }
 

@@ -38,8 +38,7 @@ struct GoalTolerance {
 /// eq. 6.1–6.2: 1 when every component is strictly within its tolerance, else 0. Inputs of any
 /// 12-vector expression (columns of a buffer matrix included).
 [[nodiscard]] double sparse_reward(const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                                   const Eigen::Ref<const Eigen::VectorXd>& desired,
-                                   const GoalTolerance& tolerance);
+                                   const Eigen::Ref<const Eigen::VectorXd>& desired, const GoalTolerance& tolerance);
 
 /// Per goal part (position, velocity, z-axis, ω: GoalLayout order), the largest ratio
 /// |k_g − k| / ε_k over its three components. For diagnostics (which tolerance an episode missed).

@@ -90,8 +90,9 @@ void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen
 EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe, std::mt19937_64& rng,
                                   double angle_rad) {
   EpisodeStart start;
-  const double angle =
-      angle_rad >= 0.0 ? angle_rad : std::uniform_real_distribution<double>(task.angle_min_rad, task.angle_max_rad)(rng);
+  const double angle = angle_rad >= 0.0
+                           ? angle_rad
+                           : std::uniform_real_distribution<double>(task.angle_min_rad, task.angle_max_rad)(rng);
   std::uniform_real_distribution<double> jitter(-task.start_jitter_m, task.start_jitter_m);
   const Eigen::Vector3d p0(jitter(rng), jitter(rng), task.start_height_m + jitter(rng));
   const physics::RandomizationRanges ranges =
@@ -147,7 +148,9 @@ Eigen::VectorXd idle_command(const physics::Airframe& airframe) {
 }
 
 GoalInFlight::GoalInFlight(const TaskConfig& task, const Goal& goal)
-    : period_steps_(static_cast<std::uint64_t>(physics_steps_per_action(task))), goal_(goal), tolerance_(task.tolerance) {}
+    : period_steps_(static_cast<std::uint64_t>(physics_steps_per_action(task))),
+      goal_(goal),
+      tolerance_(task.tolerance) {}
 
 void GoalInFlight::observe(std::uint64_t step_index, const physics::RigidBodyState& state, bool contact) {
   contact_ = contact_ || contact;

@@ -88,10 +88,10 @@ void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen
 
 /// A benchmark episode's start as the twin flies it: run_benchmark_episode's draw for `seed`.
 struct TaskEpisodeStart {
-  physics::RigidBodyState s0;     ///< start state (hovering at rest)
-  physics::DynamicsParams mu;     ///< dynamics of the episode
-  double plate_angle_rad = 0.0;   ///< incline, rad
-  Goal goal = Goal::Zero();       ///< g = [p_g, ṗ_g, z_g, ω_g]
+  physics::RigidBodyState s0;           ///< start state (hovering at rest)
+  physics::DynamicsParams mu;           ///< dynamics of the episode
+  double plate_angle_rad = 0.0;         ///< incline, rad
+  Goal goal = Goal::Zero();             ///< g = [p_g, ṗ_g, z_g, ω_g]
   std::uint64_t max_physics_steps = 0;  ///< the benchmark's policy-step cap × N
 };
 /// The start run_benchmark_episode draws for `seed` at `angle_rad` (< 0: from the task's range).

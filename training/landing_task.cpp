@@ -31,7 +31,9 @@ control::PolicyActionParams task_action_params(const TaskConfig& task) {
 
 }  // namespace
 
-GoalTolerance LandingTask::learning_tolerance() const { return scaled_tolerance(task_.tolerance, tolerance_scale_->load()); }
+GoalTolerance LandingTask::learning_tolerance() const {
+  return scaled_tolerance(task_.tolerance, tolerance_scale_->load());
+}
 
 void LandingTask::set_progress(double f) {
   progress_ = std::clamp(f, 0.0, 1.0);
@@ -52,7 +54,8 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
       max_steps_(max_policy_steps(task, mode)) {
   control::GeometricControllerParams gains = task_controller_params(task);
   if (task.demonstrator == "perching") {
-    perching_ = std::make_unique<control::PerchingDemonstrator>(task.perching, gains, airframe_.mass_kg, action_params_);
+    perching_ =
+        std::make_unique<control::PerchingDemonstrator>(task.perching, gains, airframe_.mass_kg, action_params_);
   }
   for (const physics::FootSpec& foot : airframe_.feet) {
     feet_half_span_m_ = std::max(feet_half_span_m_, std::abs(foot.p_BF_B.y()));
@@ -60,7 +63,8 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   control::ClosedLoopOptions loop;
   loop.physics_steps_per_policy_step = physics_steps_per_action(task);
   loop.action = action_params_;
-  loop_ = std::make_unique<control::ClosedLoop>(airframe_, physics::SceneParams{}, gains, loop, task_twin_options(task));
+  loop_ =
+      std::make_unique<control::ClosedLoop>(airframe_, physics::SceneParams{}, gains, loop, task_twin_options(task));
 
   spec_.feature_dim = LandingFeatures::kDim;
   spec_.goal_dim = GoalLayout::kDim;
@@ -69,11 +73,12 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   spec_.privileged_dim = static_cast<int>(physics::DynamicsParams::names().size());
   const GoalTolerance tolerance = task.tolerance;
   spec_.reward = [tolerance, scale = tolerance_scale_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                                                     const Eigen::Ref<const Eigen::VectorXd>& desired) {
+                                                       const Eigen::Ref<const Eigen::VectorXd>& desired) {
     return sparse_reward(achieved, desired, scaled_tolerance(tolerance, scale->load()));
   };
   const double episode_time_s = task.episode_time_s;
-  spec_.observe = [episode_time_s](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
+  spec_.observe = [episode_time_s](const Eigen::Ref<const Eigen::VectorXd>& f,
+                                   const Eigen::Ref<const Eigen::VectorXd>& g,
                                    Eigen::Ref<Eigen::VectorXd> obs) { landing_observation(f, g, episode_time_s, obs); };
   spec_.goal_is_terminal = true;
 }

@@ -27,8 +27,8 @@
 
 #include "control/closed_loop.h"
 #include "control/demonstrator.h"
-#include "control/perching_demonstrator.h"
 #include "control/geometric_controller.h"
+#include "control/perching_demonstrator.h"
 #include "control/policy_action.h"
 #include "physics/airframe.h"
 #include "physics/dynamics_params.h"
@@ -57,9 +57,7 @@ class LandingTask final : public GoalEnv {
   Eigen::VectorXd achieved_goal() const override;
   /// false after a learning step that touched anything (TaskConfig::reward_before_contact) and
   /// at a goal whose perch commit the judge did not call `landed` (TaskConfig::verify_landing).
-  bool goal_counts() const override {
-    return !(task_.reward_before_contact && contact_this_step_) && !commit_failed_;
-  }
+  bool goal_counts() const override { return !(task_.reward_before_contact && contact_this_step_) && !commit_failed_; }
   /// Learning curricula: the tolerance scale (TaskConfig::tolerance_scale_final) and from when
   /// verify_landing applies. Never called in the benchmark, which keeps the contract.
   void set_progress(double f) override;
@@ -93,7 +91,7 @@ class LandingTask final : public GoalEnv {
   /// The perching demonstrator (TaskConfig::demonstrator == "perching"), planned in reset().
   std::unique_ptr<control::PerchingDemonstrator> perching_;
   double feet_half_span_m_ = 0.0;  // largest |y| of a foot in B, m
-  Eigen::VectorXd idle_command_;  // every rotor at its minimum speed (verify_landing's commit)
+  Eigen::VectorXd idle_command_;   // every rotor at its minimum speed (verify_landing's commit)
   int max_steps_ = 1;
 
   // Episode state.
@@ -102,7 +100,7 @@ class LandingTask final : public GoalEnv {
   Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
   Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
   bool camera_touched_ = false;
-  PerchCommit commit_;  // benchmark: the perch commit (landing_rules.h); inactive in learning
+  PerchCommit commit_;              // benchmark: the perch commit (landing_rules.h); inactive in learning
   bool contact_this_step_ = false;  // the last learning step touched something
   // The curriculum's tolerance scale, shared with the reward of spec_ (and its copies).
   std::shared_ptr<std::atomic<double>> tolerance_scale_ = std::make_shared<std::atomic<double>>(1.0);

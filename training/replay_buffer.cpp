@@ -9,8 +9,7 @@ namespace perch::training {
 ReplayBuffer::ReplayBuffer(std::int64_t capacity_transitions, bool overwrite)
     : capacity_(capacity_transitions), overwrite_(overwrite) {
   if (capacity_ <= 0) {
-    throw std::invalid_argument("replay buffer: capacity must be > 0 transitions, got " +
-                                std::to_string(capacity_));
+    throw std::invalid_argument("replay buffer: capacity must be > 0 transitions, got " + std::to_string(capacity_));
   }
 }
 

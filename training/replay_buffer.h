@@ -29,7 +29,7 @@ class ReplayBuffer {
   /// A transition drawn uniformly over all stored transitions. Requires size() > 0.
   [[nodiscard]] TransitionRef sample(std::mt19937_64& rng) const;
 
-  [[nodiscard]] std::int64_t size() const { return size_; }       ///< stored transitions
+  [[nodiscard]] std::int64_t size() const { return size_; }  ///< stored transitions
   [[nodiscard]] std::int64_t capacity() const { return capacity_; }
   [[nodiscard]] std::int64_t episodes() const { return static_cast<std::int64_t>(episodes_.size()); }
   [[nodiscard]] std::int64_t total_added() const { return next_id_; }  ///< transitions ever added

@@ -6,8 +6,7 @@
 
 namespace perch::training {
 
-ActorRunner::ActorRunner(const ActorSnapshot& snapshot, const ExplorationNoise& noise,
-                         std::mt19937_64& rng)
+ActorRunner::ActorRunner(const ActorSnapshot& snapshot, const ExplorationNoise& noise, std::mt19937_64& rng)
     : noise_(noise) {
   if (noise.parameter_noise_sigma > 0.0) {
     // Appendix B.2: explore with a perturbed copy; LayerNorm keeps one σ meaningful for all layers.
@@ -27,17 +26,14 @@ ActorRunner::ActorRunner(const ActorSnapshot& snapshot, const ExplorationNoise& 
 
 void ActorRunner::reset() { policy::PolicyInference::reset(state_); }
 
-Eigen::VectorXd ActorRunner::act(const Eigen::VectorXd& goal, const Eigen::VectorXd& obs,
-                                 std::mt19937_64& rng) {
+Eigen::VectorXd ActorRunner::act(const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& rng) {
   goal_f_ = goal.cast<float>();
   obs_f_ = obs.cast<float>();
   Eigen::VectorXd a = Eigen::VectorXd::Zero(action_f_.size());
-  if (inference_->act(goal_f_.data(), obs_f_.data(), state_, action_f_.data()) ==
-      policy::InferenceStatus::kOk) {
+  if (inference_->act(goal_f_.data(), obs_f_.data(), state_, action_f_.data()) == policy::InferenceStatus::kOk) {
     a = action_f_.cast<double>();
   }
-  if (noise_.random_action_probability > 0.0 &&
-      std::bernoulli_distribution(noise_.random_action_probability)(rng)) {
+  if (noise_.random_action_probability > 0.0 && std::bernoulli_distribution(noise_.random_action_probability)(rng)) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
     return a;

@@ -21,7 +21,7 @@ struct ActorSnapshot {
 /// Exploration applied to the actor's action while collecting training data.
 struct ExplorationNoise {
   double action_noise = 0.0;               ///< σ of Gaussian noise added to a, then clipped
-  double random_action_probability = 0.0; ///< chance of a uniform random action instead
+  double random_action_probability = 0.0;  ///< chance of a uniform random action instead
   double parameter_noise_sigma = 0.0;      ///< > 0: act with a perturbed copy of the actor
 };
 
@@ -32,8 +32,7 @@ class ActorRunner {
   ActorRunner(const ActorSnapshot& snapshot, const ExplorationNoise& noise, std::mt19937_64& rng);
   void reset();
   /// a = π(s | g) (+ exploration), clipped to [−1, 1].
-  [[nodiscard]] Eigen::VectorXd act(const Eigen::VectorXd& goal, const Eigen::VectorXd& obs,
-                                    std::mt19937_64& rng);
+  [[nodiscard]] Eigen::VectorXd act(const Eigen::VectorXd& goal, const Eigen::VectorXd& obs, std::mt19937_64& rng);
 
  private:
   std::unique_ptr<policy::PolicyInference> inference_;
@@ -43,8 +42,8 @@ class ActorRunner {
 };
 
 /// Which controller flies an episode.
-using ActionSource = std::function<Eigen::VectorXd(GoalEnv& env, const Eigen::VectorXd& goal,
-                                                   const Eigen::VectorXd& obs)>;
+using ActionSource =
+    std::function<Eigen::VectorXd(GoalEnv& env, const Eigen::VectorXd& goal, const Eigen::VectorXd& obs)>;
 
 struct RolloutResult {
   Episode episode;

@@ -31,8 +31,10 @@ std::string read_text(const fs::path& file) {
 }
 
 void write_state(const fs::path& file, const CheckpointState& st) {
-  nlohmann::json j{{"updates", st.updates}, {"env_steps", st.env_steps},
-                   {"parameter_noise_sigma", st.parameter_noise_sigma}, {"wall_s", st.wall_s}};
+  nlohmann::json j{{"updates", st.updates},
+                   {"env_steps", st.env_steps},
+                   {"parameter_noise_sigma", st.parameter_noise_sigma},
+                   {"wall_s", st.wall_s}};
   write_text(file, j.dump(2) + "\n");
 }
 
@@ -55,8 +57,8 @@ RunDirectory::RunDirectory(fs::path dir, TrainingConfig config) : dir_(std::move
 RunDirectory RunDirectory::create(const fs::path& dir, const TrainingConfig& config,
                                   const std::vector<std::string>& metric_columns, const std::string& command) {
   if (fs::exists(dir / "config.toml")) {
-    throw std::runtime_error("run directory " + dir.string() + " already holds a run (use --resume " +
-                             dir.string() + " or another --out)");
+    throw std::runtime_error("run directory " + dir.string() + " already holds a run (use --resume " + dir.string() +
+                             " or another --out)");
   }
   fs::create_directories(dir / "checkpoints");
   write_text(dir / "config.toml", to_toml(config));

@@ -82,9 +82,8 @@ Td3::Td3(const Td3Config& config, const policy::PolicyDims& dims, std::uint64_t 
   critic2_target_->copy_params_from(*critic2_);
   actor_perturbed_->copy_params_from(*actor_);
 
-  policy::AdamConfig actor_adam{.learning_rate = config.actor_lr,
-                                .weight_decay = config.weight_decay,
-                                .max_grad_norm = config.max_grad_norm};
+  policy::AdamConfig actor_adam{
+      .learning_rate = config.actor_lr, .weight_decay = config.weight_decay, .max_grad_norm = config.max_grad_norm};
   policy::AdamConfig critic_adam = actor_adam;
   critic_adam.learning_rate = config.critic_lr;
   actor_opt_ = std::make_unique<policy::Adam<float>>(actor_adam, actor_->params().size());
@@ -120,11 +119,9 @@ Td3::~Td3() = default;
 void Td3::check_batch(const Td3Batch& b, int max_size, const char* name) const {
   const Eigen::Index n = b.size();
   const Eigen::Index nt = n * window();
-  auto fail = [&](const std::string& field, Eigen::Index r, Eigen::Index c, Eigen::Index er,
-                  Eigen::Index ec) {
-    throw std::invalid_argument("td3: " + std::string(name) + "." + field + " is " +
-                                std::to_string(r) + "x" + std::to_string(c) + ", expected " +
-                                std::to_string(er) + "x" + std::to_string(ec));
+  auto fail = [&](const std::string& field, Eigen::Index r, Eigen::Index c, Eigen::Index er, Eigen::Index ec) {
+    throw std::invalid_argument("td3: " + std::string(name) + "." + field + " is " + std::to_string(r) + "x" +
+                                std::to_string(c) + ", expected " + std::to_string(er) + "x" + std::to_string(ec));
   };
   if (n > max_size)
     throw std::invalid_argument("td3: " + std::string(name) + " has " + std::to_string(n) +
@@ -162,8 +159,7 @@ void Td3::assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next
     const Mat<float>& obs = next ? b.next_obs : b.obs;
     policy::broadcast_over_steps<float>(b.goal, window(), n, col0, 0, w.actor_in);
     policy::broadcast_over_steps<float>(b.goal, window(), n, col0, 0, w.critic_in);
-    if (P > 0)
-      policy::broadcast_over_steps<float>(b.privileged, window(), n, col0, G + O, w.critic_in);
+    if (P > 0) policy::broadcast_over_steps<float>(b.privileged, window(), n, col0, G + O, w.critic_in);
     for (int t = 0; t < window(); ++t) {
       w.actor_in.block(G, t * n + col0, O, m) = obs.middleCols(t * m, m);
       w.critic_in.block(G, t * n + col0, O, m) = obs.middleCols(t * m, m);
@@ -177,8 +173,8 @@ void Td3::assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next
 }
 
 std::uint64_t Td3::total_flops() const {
-  return actor_->flops() + critic1_->flops() + critic2_->flops() + actor_target_->flops() +
-         critic1_target_->flops() + critic2_target_->flops() + actor_perturbed_->flops();
+  return actor_->flops() + critic1_->flops() + critic2_->flops() + actor_target_->flops() + critic1_target_->flops() +
+         critic2_target_->flops() + actor_perturbed_->flops();
 }
 
 void Td3::compute_targets(const Td3Batch& batch, const Td3Batch* demo, Mat<float>& y) {
@@ -194,17 +190,16 @@ void Td3::compute_targets(const Td3Batch& batch, const Td3Batch* demo, Mat<float
   if (config_.target_noise > 0) {
     std::normal_distribution<float> noise(0.0f, static_cast<float>(config_.target_noise));
     const float c = static_cast<float>(config_.target_noise_clip);
-    for (Eigen::Index i = 0; i < a_next.size(); ++i)
-      a_next.data()[i] += std::clamp(noise(rng_), -c, c);
+    for (Eigen::Index i = 0; i < a_next.size(); ++i) a_next.data()[i] += std::clamp(noise(rng_), -c, c);
   }
   a_next = a_next.cwiseMax(-1.0f).cwiseMin(1.0f);
   // Clipped double-Q: y = r + γ · bootstrap · min(Q1', Q2') (Alg. 4); bootstrap = 0 at terminals.
   critic1_target_->forward(w.critic_in.leftCols(tn), a_next, n, w.q1_next.leftCols(n));
   critic2_target_->forward(w.critic_in.leftCols(tn), a_next, n, w.q2_next.leftCols(n));
   y.resize(1, n);
-  y = w.reward.leftCols(n) + static_cast<float>(config_.gamma) *
-                                 w.bootstrap.leftCols(n).cwiseProduct(
-                                     w.q1_next.leftCols(n).cwiseMin(w.q2_next.leftCols(n)));
+  y = w.reward.leftCols(n) +
+      static_cast<float>(config_.gamma) *
+          w.bootstrap.leftCols(n).cwiseProduct(w.q1_next.leftCols(n).cwiseMin(w.q2_next.leftCols(n)));
   // No return of the task leaves [target_min, target_max]: a bootstrapped estimate outside it is
   // an over- (or under-) estimate, not information.
   if (config_.clip_targets) {
@@ -321,7 +316,8 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
 }
 
 void Td3::set_learning_rate_scale(double f) {
-  if (!(f > 0.0 && f <= 1.0)) throw std::invalid_argument("td3: learning-rate scale must be in (0, 1], got " + std::to_string(f));
+  if (!(f > 0.0 && f <= 1.0))
+    throw std::invalid_argument("td3: learning-rate scale must be in (0, 1], got " + std::to_string(f));
   actor_opt_->set_learning_rate(config_.actor_lr * f);
   critic1_opt_->set_learning_rate(config_.critic_lr * f);
   critic2_opt_->set_learning_rate(config_.critic_lr * f);
@@ -346,11 +342,10 @@ void Td3::set_bc_scale(double f) {
 
 namespace {
 
-void act_with(Network<float>& net, const Mat<float>& actor_in, const Mat<float>& no_late, int n,
-              int window, Mat<float>& action, int act_dim) {
+void act_with(Network<float>& net, const Mat<float>& actor_in, const Mat<float>& no_late, int n, int window,
+              Mat<float>& action, int act_dim) {
   action.resize(act_dim, n);
-  net.forward(actor_in.leftCols(static_cast<Eigen::Index>(n) * window), no_late.leftCols(n), n,
-              action);
+  net.forward(actor_in.leftCols(static_cast<Eigen::Index>(n) * window), no_late.leftCols(n), n, action);
 }
 
 }  // namespace
@@ -358,15 +353,12 @@ void act_with(Network<float>& net, const Mat<float>& actor_in, const Mat<float>&
 void Td3::assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal) {
   const Eigen::Index n = goal.cols();
   const int max_b = config_.batch_size + config_.demo_batch_size;
-  if (n < 1 || n > max_b || goal.rows() != dims_.goal_dim || obs.rows() != dims_.obs_dim ||
-      obs.cols() != n * window())
-    throw std::invalid_argument("td3 act: obs " + std::to_string(obs.rows()) + "x" +
-                                std::to_string(obs.cols()) + " and goal " +
-                                std::to_string(goal.rows()) + "x" + std::to_string(goal.cols()) +
-                                " do not fit obs_dim " + std::to_string(dims_.obs_dim) +
-                                ", goal_dim " + std::to_string(dims_.goal_dim) + ", window " +
-                                std::to_string(window()) + ", at most " + std::to_string(max_b) +
-                                " samples");
+  if (n < 1 || n > max_b || goal.rows() != dims_.goal_dim || obs.rows() != dims_.obs_dim || obs.cols() != n * window())
+    throw std::invalid_argument("td3 act: obs " + std::to_string(obs.rows()) + "x" + std::to_string(obs.cols()) +
+                                " and goal " + std::to_string(goal.rows()) + "x" + std::to_string(goal.cols()) +
+                                " do not fit obs_dim " + std::to_string(dims_.obs_dim) + ", goal_dim " +
+                                std::to_string(dims_.goal_dim) + ", window " + std::to_string(window()) + ", at most " +
+                                std::to_string(max_b) + " samples");
   const int G = dims_.goal_dim, O = dims_.obs_dim;
   policy::broadcast_over_steps<float>(goal, window(), n, 0, 0, ws_->actor_in);
   for (int t = 0; t < window(); ++t) ws_->actor_in.block(G, t * n, O, n) = obs.middleCols(t * n, n);
@@ -374,8 +366,7 @@ void Td3::assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal) {
 
 void Td3::act(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
   assemble_actor_only(obs, goal);
-  act_with(*actor_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()), window(), action,
-           dims_.act_dim);
+  act_with(*actor_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()), window(), action, dims_.act_dim);
 }
 
 void Td3::perturb_actor(double sigma, std::mt19937_64& rng) {
@@ -384,8 +375,8 @@ void Td3::perturb_actor(double sigma, std::mt19937_64& rng) {
 
 void Td3::act_perturbed(const Mat<float>& obs, const Mat<float>& goal, Mat<float>& action) {
   assemble_actor_only(obs, goal);
-  act_with(*actor_perturbed_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()),
-           window(), action, dims_.act_dim);
+  act_with(*actor_perturbed_, ws_->actor_in, ws_->no_late, static_cast<int>(goal.cols()), window(), action,
+           dims_.act_dim);
 }
 
 double Td3::perturbation_distance(const Mat<float>& obs, const Mat<float>& goal) {

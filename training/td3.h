@@ -49,8 +49,8 @@ struct Td3Batch {
   /// the target is `action` and every sample counts. Otherwise bc_action is the target (the
   /// demonstrator's label, which may differ from the flown action the critic learns from) and
   /// the BC loss counts sample j only where bc_weight(0, j) > 0. resize() leaves them empty.
-  Mat<float> bc_action;   ///< act_dim × B or empty
-  Mat<float> bc_weight;   ///< 1 × B or empty
+  Mat<float> bc_action;  ///< act_dim × B or empty
+  Mat<float> bc_weight;  ///< 1 × B or empty
 
   Eigen::Index size() const { return goal.cols(); }
   /// Allocates every field for batch samples of these dims (contents undefined).
@@ -59,14 +59,14 @@ struct Td3Batch {
 
 /// What one update did.
 struct Td3Stats {
-  double critic_loss = 0.0;      ///< mean over both critics of mean (Q − y)²
-  double q_mean = 0.0;           ///< mean Q1(s, a) over the critic batch
-  bool actor_updated = false;    ///< this update ran the delayed actor step
-  double actor_q = 0.0;          ///< mean Q1(s, π(s)) (when actor_updated)
-  double bc_loss = 0.0;          ///< Σ over passing demos of ‖π(s) − a_demo‖² (when actor_updated)
-  int bc_active = 0;             ///< demos that passed the Q-filter (when actor_updated)
-  double lambda_actor = 0.0;     ///< the policy-gradient weight used (λ1, or λ1 / mean |Q| with normalize_q)
-  std::uint64_t flops = 0;       ///< matrix-product FLOPs of this update
+  double critic_loss = 0.0;    ///< mean over both critics of mean (Q − y)²
+  double q_mean = 0.0;         ///< mean Q1(s, a) over the critic batch
+  bool actor_updated = false;  ///< this update ran the delayed actor step
+  double actor_q = 0.0;        ///< mean Q1(s, π(s)) (when actor_updated)
+  double bc_loss = 0.0;        ///< Σ over passing demos of ‖π(s) − a_demo‖² (when actor_updated)
+  int bc_active = 0;           ///< demos that passed the Q-filter (when actor_updated)
+  double lambda_actor = 0.0;   ///< the policy-gradient weight used (λ1, or λ1 / mean |Q| with normalize_q)
+  std::uint64_t flops = 0;     ///< matrix-product FLOPs of this update
 };
 
 class Td3 {

@@ -173,15 +173,15 @@ ExplorationNoise Trainer::exploration_noise(double sigma, std::int64_t updates, 
   // Some episodes show the deterministic actor (the coin is drawn only when the option is on).
   if (e.noise_free_probability > 0.0 && std::bernoulli_distribution(e.noise_free_probability)(rng)) return noise;
   const double f = progress(updates);
-  noise.action_noise = e.action_noise_final >= 0.0 ? (1.0 - f) * e.action_noise + f * e.action_noise_final
-                                                   : e.action_noise;
+  noise.action_noise =
+      e.action_noise_final >= 0.0 ? (1.0 - f) * e.action_noise + f * e.action_noise_final : e.action_noise;
   noise.random_action_probability = e.random_action_probability;
   noise.parameter_noise_sigma = sigma;
   return noise;
 }
 
-RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
-                                       std::int64_t updates, std::mt19937_64& rng) {
+RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma, std::int64_t updates,
+                                       std::mt19937_64& rng) {
   const ExplorationNoise noise = exploration_noise(sigma, updates, rng);
   env.set_progress(progress(updates));
   ActorRunner runner(snapshot, noise, rng);
@@ -204,8 +204,7 @@ void Trainer::add_episode(RolloutResult result) {
   status_.episodes += 1;
   recent_goal_.push_back(result.goal_reached);
   if (recent_goal_.size() > 100) recent_goal_.pop_front();
-  if (demos_ && result.episode.expert_action.cols() > 0 && result.episode.length() > 0 &&
-      demos_->add(result.episode)) {
+  if (demos_ && result.episode.expert_action.cols() > 0 && result.episode.length() > 0 && demos_->add(result.episode)) {
     status_.demo_transitions = demos_->size();
   }
   (void)replay_.add(std::move(result.episode));
@@ -232,9 +231,10 @@ void Trainer::after_update() {
 
 void Trainer::refresh_status() {
   status_.parameter_noise_sigma = sigma_;
-  status_.recent_goal_rate = recent_goal_.empty()
-      ? 0.0
-      : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
+  status_.recent_goal_rate =
+      recent_goal_.empty()
+          ? 0.0
+          : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
 }
 
 void Trainer::adapt_parameter_noise() {
@@ -282,7 +282,8 @@ void Trainer::learn_step(std::mt19937_64& rng) {
 std::int64_t Trainer::allowed_env_steps(std::int64_t updates) const {
   // Counted from the restore point: a resumed run has an empty R and warms it up again.
   return resume_env_steps_ + config_.schedule.warmup_env_steps +
-         static_cast<std::int64_t>(config_.schedule.env_steps_per_update * static_cast<double>(updates - resume_updates_));
+         static_cast<std::int64_t>(config_.schedule.env_steps_per_update *
+                                   static_cast<double>(updates - resume_updates_));
 }
 
 void Trainer::report(const std::function<void(const TrainerStatus&)>& every) {
@@ -296,8 +297,8 @@ void Trainer::report(const std::function<void(const TrainerStatus&)>& every) {
   n_updates_acc_ = bc_active_acc_ = bc_total_acc_ = 0;
 }
 
-void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop,
-                  std::int64_t every_updates, const std::function<void(const TrainerStatus&)>& every) {
+void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
+                  const std::function<void(const TrainerStatus&)>& every) {
   if (config_.schedule.threads == 1) {
     run_sequential(updates_target, stop, every_updates, every);
   } else {

@@ -29,17 +29,17 @@ namespace perch::training {
 
 /// Counters of a run so far.
 struct TrainerStatus {
-  std::int64_t updates = 0;           ///< Q-function updates done
-  std::int64_t env_steps = 0;         ///< policy steps collected (demos excluded)
-  std::int64_t episodes = 0;          ///< training episodes collected
-  std::int64_t demo_transitions = 0;  ///< transitions in R_D (demonstrations + DAgger labels)
-  std::int64_t demos_rejected = 0;    ///< demonstrations flown again: they crashed (DemoConfig::keep_failed)
-  double recent_goal_rate = 0.0;      ///< goal reached in the last 100 training episodes
-  double parameter_noise_sigma = 0.0; ///< current σ of eq. B.1
-  Td3Stats last;                      ///< the latest update's numbers
-  double mean_critic_loss = 0.0;      ///< since the previous callback
-  double mean_q = 0.0;                ///< since the previous callback
-  double bc_active_fraction = 0.0;    ///< Q-filter pass rate since the previous callback
+  std::int64_t updates = 0;            ///< Q-function updates done
+  std::int64_t env_steps = 0;          ///< policy steps collected (demos excluded)
+  std::int64_t episodes = 0;           ///< training episodes collected
+  std::int64_t demo_transitions = 0;   ///< transitions in R_D (demonstrations + DAgger labels)
+  std::int64_t demos_rejected = 0;     ///< demonstrations flown again: they crashed (DemoConfig::keep_failed)
+  double recent_goal_rate = 0.0;       ///< goal reached in the last 100 training episodes
+  double parameter_noise_sigma = 0.0;  ///< current σ of eq. B.1
+  Td3Stats last;                       ///< the latest update's numbers
+  double mean_critic_loss = 0.0;       ///< since the previous callback
+  double mean_q = 0.0;                 ///< since the previous callback
+  double bc_active_fraction = 0.0;     ///< Q-filter pass rate since the previous callback
 };
 
 /// Policy dims of a task under a config (MLP or LSTM window, μ only with the omniscient critic).
@@ -89,8 +89,8 @@ class Trainer {
   [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_demo);
   // Fraction of the budget (schedule.updates) done after `updates`, in [0, 1].
   [[nodiscard]] double progress(std::int64_t updates) const;
-  [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot,
-                                              double sigma, std::int64_t updates, std::mt19937_64& rng);
+  [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
+                                              std::int64_t updates, std::mt19937_64& rng);
   void learn_step(std::mt19937_64& rng);
   // After every update, whoever runs it (run() with one or two threads, update_external()):
   // the actor snapshot every policy_delay updates, parameter noise adapted every 100.
@@ -130,7 +130,7 @@ class Trainer {
   double sum_critic_loss_ = 0.0, sum_q_ = 0.0;
   std::int64_t n_updates_acc_ = 0, bc_active_acc_ = 0, bc_total_acc_ = 0;
   std::int64_t resume_updates_ = 0, resume_env_steps_ = 0;  // counters at restore()
-  std::deque<bool> recent_goal_;  // goal reached, last 100 training episodes
+  std::deque<bool> recent_goal_;                            // goal reached, last 100 training episodes
 };
 
 }  // namespace perch::training

@@ -28,7 +28,8 @@ const auto gain = [](double x) { return x >= 1.0 ? "" : "must be >= 1"; };
 template <typename Visitor>
 void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "airframe", t.airframe, [](const std::string& s) { return s.empty() ? "must not be empty" : ""; });
-  v.field("task", "physics_dt_s", t.physics_dt_s, [](double x) { return x > 0.0 && x <= 0.01 ? "" : "must be in (0, 0.01] s"; });
+  v.field("task", "physics_dt_s", t.physics_dt_s,
+          [](double x) { return x > 0.0 && x <= 0.01 ? "" : "must be in (0, 0.01] s"; });
   v.field("task", "policy_rate_hz", t.policy_rate_hz, positive);
   v.field("task", "episode_time_s", t.episode_time_s, positive);
   v.field("task", "action_scale_m", t.action_scale_m, positive);
@@ -38,14 +39,18 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "angle_max_rad", t.angle_max_rad, angle);
   v.field("task", "forbidden_radius_m", t.forbidden_radius_m, positive);
   v.field("task", "out_of_bounds_m", t.out_of_bounds_m, positive);
-  v.field("task", "demonstrator", t.demonstrator, [](const std::string& s) { return s == "perching" || s == "hover" ? "" : "must be \"perching\" or \"hover\""; });
+  v.field("task", "demonstrator", t.demonstrator, [](const std::string& s) {
+    return s == "perching" || s == "hover" ? "" : "must be \"perching\" or \"hover\"";
+  });
   v.field("task", "demo_duration_s", t.perching.duration_s, positive);
-  v.field("task", "demo_braking_thrust_ratio", t.perching.braking_thrust_ratio, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
+  v.field("task", "demo_braking_thrust_ratio", t.perching.braking_thrust_ratio,
+          [](double x) { return x > 1.0 ? "" : "must be > 1"; });
   v.field("task", "demo_lead_s", t.perching.lead_s, non_negative);
   v.field("task", "demo_position_gain", t.perching.position_gain, gain);
   v.field("task", "demo_velocity_gain", t.perching.velocity_gain, gain);
   v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
-  v.field("task", "max_tilt_rad", t.max_tilt_rad, [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
+  v.field("task", "max_tilt_rad", t.max_tilt_rad,
+          [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
   v.field("task", "commit_at_goal", t.commit_at_goal, any);
   v.field("task", "run_on_s", t.run_on_s, positive);
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
@@ -54,7 +59,8 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "verify_landing", t.verify_landing, any);
   v.field("task", "verify_landing_s", t.verify_landing_s, positive);
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
-  v.field("task", "tolerance_scale_final", t.tolerance_scale_final, [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  v.field("task", "tolerance_scale_final", t.tolerance_scale_final,
+          [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
   // Tolerances may be tightened but never loosened past the evaluation contract (design.md §8).
   const GoalTolerance contract;
   const auto within = [](double limit) {
@@ -63,7 +69,8 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("tolerance", "position_m", t.tolerance.position_m, within(contract.position_m));
   v.field("tolerance", "velocity_mps", t.tolerance.velocity_mps, within(contract.velocity_mps));
   v.field("tolerance", "z_axis", t.tolerance.z_axis, within(contract.z_axis));
-  v.field("tolerance", "angular_velocity_radps", t.tolerance.angular_velocity_radps, within(contract.angular_velocity_radps));
+  v.field("tolerance", "angular_velocity_radps", t.tolerance.angular_velocity_radps,
+          within(contract.angular_velocity_radps));
 }
 
 template <typename Visitor>
@@ -94,7 +101,8 @@ void visit_demo_fields(HerConfig& her, DemoConfig& d, Visitor& v) {
 
 template <typename Visitor>
 void visit_learner_fields(NetworkConfig& n, Td3Config& p, Visitor& v) {
-  v.field("network", "kind", n.kind, [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
+  v.field("network", "kind", n.kind,
+          [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
   v.field("network", "hidden", n.hidden, [](int h) { return h >= 1 && h <= 4096 ? "" : "must be in [1, 4096]"; });
   v.field("network", "history", n.history, [](int h) { return h >= 1 && h <= 64 ? "" : "must be in [1, 64]"; });
   v.field("network", "omniscient_critic", n.omniscient_critic, any);
@@ -118,7 +126,8 @@ void visit_schedule_fields(ExplorationConfig& e, ScheduleConfig& s, Visitor& v) 
   v.field("exploration", "random_action_probability", e.random_action_probability, unit);
   v.field("exploration", "parameter_noise", e.parameter_noise, any);
   v.field("exploration", "parameter_noise_initial", e.parameter_noise_initial, positive);
-  v.field("exploration", "parameter_noise_alpha", e.parameter_noise_alpha, [](double x) { return x > 1.0 ? "" : "must be > 1"; });
+  v.field("exploration", "parameter_noise_alpha", e.parameter_noise_alpha,
+          [](double x) { return x > 1.0 ? "" : "must be > 1"; });
   v.field("exploration", "parameter_noise_target", e.parameter_noise_target, positive);
   v.field("exploration", "action_noise_final", e.action_noise_final, any);
   v.field("exploration", "noise_free_probability", e.noise_free_probability, unit);
@@ -233,8 +242,7 @@ struct Writer {
   }
 };
 
-void reject_unknown_keys(const toml::table& root, const std::set<std::string>& known,
-                         const std::string& origin) {
+void reject_unknown_keys(const toml::table& root, const std::set<std::string>& known, const std::string& origin) {
   for (const auto& [key, node] : root) {
     const std::string k{key.str()};
     if (const toml::table* tab = node.as_table()) {
@@ -271,10 +279,12 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
   const double steps = 1.0 / (config.task.policy_rate_hz * config.task.physics_dt_s);
   if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {
     throw std::runtime_error(origin + ": task.policy_rate_hz must divide the physics rate 1/physics_dt_s, got " +
-                             as_text(config.task.policy_rate_hz) + " Hz with dt " + as_text(config.task.physics_dt_s) + " s");
+                             as_text(config.task.policy_rate_hz) + " Hz with dt " + as_text(config.task.physics_dt_s) +
+                             " s");
   }
   if (config.demos.dagger && config.demos.episodes == 0) {
-    throw std::runtime_error(origin + ": demos.dagger needs demonstrations (R_D holds the labels), got demos.episodes = 0");
+    throw std::runtime_error(origin +
+                             ": demos.dagger needs demonstrations (R_D holds the labels), got demos.episodes = 0");
   }
   if (config.network.kind == "mlp" && config.network.history != 1) {
     throw std::runtime_error(origin + ": network.history must be 1 for network.kind = \"mlp\", got " +
@@ -298,6 +308,5 @@ std::string to_toml(const TrainingConfig& config) {
   visit_fields(copy, writer);
   return writer.out.str();
 }
-
 
 }  // namespace perch::training

@@ -10,41 +10,42 @@
 
 #include "control/perching_demonstrator.h"
 #include "training/hindsight_relabel.h"
-#include "training/td3_config.h"
 #include "training/landing_goal.h"
+#include "training/td3_config.h"
 
 namespace perch::training {
 
 /// The landing task (design.md §5, thesis §6.1.3).
 struct TaskConfig {
-  std::string airframe = "x500_perch"; ///< physics/airframes/<name>.toml (the x500 with a perching gear: its
-                                       ///< stock skids tip over on plates steeper than 30°)
-  double physics_dt_s = 0.002;         ///< Bullet fixed step (design.md §3), s, (0, 0.01]
-  double policy_rate_hz = 50.0;        ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
-  double episode_time_s = 6.0;         ///< time limit (a truncation, bootstrapped), s, > 0
-  double action_scale_m = 2.0;         ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
-  double start_height_m = 1.8;         ///< start CoM height above the origin, m (hovering start)
-  double start_jitter_m = 0.2;         ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0;
-                                       ///< with the pole fixed at y = −2 this is also the goal offset
-  double angle_min_rad = 0.0;          ///< incline drawn uniformly in [min, max] per episode, rad
+  std::string airframe = "x500_perch";        ///< physics/airframes/<name>.toml (the x500 with a perching gear: its
+                                              ///< stock skids tip over on plates steeper than 30°)
+  double physics_dt_s = 0.002;                ///< Bullet fixed step (design.md §3), s, (0, 0.01]
+  double policy_rate_hz = 50.0;               ///< policy (setpoint) rate, Hz; physics steps per action = 1/(rate·dt)
+  double episode_time_s = 6.0;                ///< time limit (a truncation, bootstrapped), s, > 0
+  double action_scale_m = 2.0;                ///< s in e_p = [x, s·a0, s·a1] (§6.1.3), m, > 0
+  double start_height_m = 1.8;                ///< start CoM height above the origin, m (hovering start)
+  double start_jitter_m = 0.2;                ///< uniform ± per axis around (0, 0, start_height), m, ≥ 0;
+                                              ///< with the pole fixed at y = −2 this is also the goal offset
+  double angle_min_rad = 0.0;                 ///< incline drawn uniformly in [min, max] per episode, rad
   double angle_max_rad = 1.0471975511965976;  ///< π/3, the largest benchmark angle (design.md §8), rad
-  double forbidden_radius_m = 0.5;     ///< sphere under the landing point (thesis §6.1.3), m, > 0
-  double out_of_bounds_m = 20.0;       ///< distance from the start that terminates (thesis §6.1.3), m
+  double forbidden_radius_m = 0.5;            ///< sphere under the landing point (thesis §6.1.3), m, > 0
+  double out_of_bounds_m = 20.0;              ///< distance from the start that terminates (thesis §6.1.3), m
   /// Demonstrator of R_D: "perching" (control/perching_demonstrator.h: plans a flare that reaches
   /// the whole goal) or "hover" (control/demonstrator.h kDirect: hovers above the goal position).
   std::string demonstrator = "perching";
   /// The perching demonstrator's plan (TOML: task.demo_duration_s, demo_braking_thrust_ratio,
   /// demo_lead_s, demo_position_gain, demo_velocity_gain; ranges in its header).
   control::PerchingDemonstratorParams perching;
-  double demo_hover_above_m = 0.05;    ///< hover: the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
-  double max_tilt_rad = 1.2;           ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
+  double demo_hover_above_m =
+      0.05;  ///< hover: the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
+  double max_tilt_rad = 1.2;  ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
   /// Benchmark: the first time the sparse goal is reached in flight, the motors are cut to idle
   /// (the perch commit: at the goal the feet are within the position tolerance of the plate, at
   /// rest, aligned with it), so the drone drops the last centimetres feet first and the judge
   /// decides. false: the policy keeps flying until the first contact.
   bool commit_at_goal = true;
-  double run_on_s = 4.0;               ///< benchmark: time after the policy's time limit for touchdown and rest, s, > 0
-  bool randomize_dynamics = false;     ///< draw μ per episode (thesis §3.1.1)
+  double run_on_s = 4.0;            ///< benchmark: time after the policy's time limit for touchdown and rest, s, > 0
+  bool randomize_dynamics = false;  ///< draw μ per episode (thesis §3.1.1)
   /// Learning: a state reached by a step that touched anything never counts as a goal, its own
   /// or a hindsight one (the benchmark judges the goal in flight, before contact). false: the
   /// old rule, the post-contact state is judged like any other.
@@ -60,14 +61,14 @@ struct TaskConfig {
   /// then the benchmark's own success, still a sparse binary reward. false: the goal counts as
   /// soon as it is reached.
   bool verify_landing = false;
-  double verify_landing_s = 1.0;      ///< at most this long after the commit for the judge to decide, s, > 0
-  double verify_landing_from = 0.0;   ///< verify_landing applies from this fraction of the budget on, [0, 1]
+  double verify_landing_s = 1.0;     ///< at most this long after the commit for the judge to decide, s, > 0
+  double verify_landing_from = 0.0;  ///< verify_landing applies from this fraction of the budget on, [0, 1]
   /// Learning: the sparse reward's position and velocity tolerances × a factor that falls
   /// linearly from 1 to this over the budget (a tolerance curriculum, Fournier et al. 2018), so
   /// the late policy aims inside the contract's box, not at its edge where the perch commit
   /// drops it too hard. The benchmark always judges the contract's tolerances. (0, 1]; 1 = off.
   double tolerance_scale_final = 1.0;
-  GoalTolerance tolerance;             ///< the evaluation contract (landing_goal.h); loosening is refused
+  GoalTolerance tolerance;  ///< the evaluation contract (landing_goal.h); loosening is refused
 };
 
 struct HerConfig {
@@ -76,19 +77,20 @@ struct HerConfig {
 };
 
 struct DemoConfig {
-  int episodes = 100;                 ///< demonstration episodes stored in R_D before training, ≥ 0 (0 = none)
-  double reset_probability = 0.5;     ///< training episodes that start from a demo state (§4.2.3), [0, 1]
-  double reset_near_goal_s = 1.5;     ///< demo reset states are drawn from the last this many seconds before the demo's end, s
-  bool behaviour_cloning = true;      ///< BC loss with Q-filter on demo samples (eq. 4.1–4.3)
+  int episodes = 100;              ///< demonstration episodes stored in R_D before training, ≥ 0 (0 = none)
+  double reset_probability = 0.5;  ///< training episodes that start from a demo state (§4.2.3), [0, 1]
+  double reset_near_goal_s =
+      1.5;  ///< demo reset states are drawn from the last this many seconds before the demo's end, s
+  bool behaviour_cloning = true;  ///< BC loss with Q-filter on demo samples (eq. 4.1–4.3)
   /// σ of Gaussian noise added to the demonstrator's actions while recording R_D (DART, Laskey et
   /// al. 2017): the demonstrations then also show how the demonstrator corrects a drone off its
   /// plan, and since the noise is zero-mean the cloned action is still the demonstrator's. 0: none.
   double action_noise = 0.1;
-  bool q_filter = true;               ///< BC only where Q(s, a_demo) > Q(s, π(s)) (eq. 4.3); false: BC on every demo sample
-  double lambda1 = 1.0;               ///< weight of the policy gradient (eq. 4.2), ≥ 0
-  double lambda2 = 1.0 / 128.0;       ///< weight of the BC loss (eq. 4.2), ≥ 0; Nair et al. use 1/N_D
-  int batch = 128;                    ///< demo minibatch (Table A.1), ≥ 1
-  bool her = true;                    ///< HER-relabel the demo minibatch too (false: demos keep their goal)
+  bool q_filter = true;          ///< BC only where Q(s, a_demo) > Q(s, π(s)) (eq. 4.3); false: BC on every demo sample
+  double lambda1 = 1.0;          ///< weight of the policy gradient (eq. 4.2), ≥ 0
+  double lambda2 = 1.0 / 128.0;  ///< weight of the BC loss (eq. 4.2), ≥ 0; Nair et al. use 1/N_D
+  int batch = 128;               ///< demo minibatch (Table A.1), ≥ 1
+  bool her = true;               ///< HER-relabel the demo minibatch too (false: demos keep their goal)
   /// DAgger (Ross et al. 2011): every training episode that starts from a sampled start (not a
   /// demo reset, whose plan the demonstrator does not know) also records the demonstrator's
   /// action in each state the learner visited, and goes into R_D beside the demonstrations, so
@@ -110,31 +112,31 @@ struct DemoConfig {
   /// episodes tries); a stable demonstration that misses its goal is kept and teaches through
   /// its own achieved goals (HER).
   bool keep_failed = false;
-  int n_step = 1;                     ///< n-step returns on R_D samples (DDPGfD), [1, 64]
+  int n_step = 1;  ///< n-step returns on R_D samples (DDPGfD), [1, 64]
   /// BC weight at the end of the budget: λ2 falls linearly from lambda2 to this over
   /// schedule.updates (a negative value: no schedule, λ2 throughout), ≥ 0 or < 0.
   double lambda2_final = -1.0;
-  bool q_filter_min = true;           ///< Q-filter on min(Q1, Q2) instead of Q1 (td3_config.h)
-  double q_filter_margin = 0.0;       ///< BC where Q(s, a_D) > Q(s, π(s)) − margin, ≥ 0
-  bool normalize_q = false;           ///< policy gradient weight λ1 / mean |Q| (TD3+BC)
+  bool q_filter_min = true;      ///< Q-filter on min(Q1, Q2) instead of Q1 (td3_config.h)
+  double q_filter_margin = 0.0;  ///< BC where Q(s, a_D) > Q(s, π(s)) − margin, ≥ 0
+  bool normalize_q = false;      ///< policy gradient weight λ1 / mean |Q| (TD3+BC)
 };
 
 struct NetworkConfig {
-  std::string kind = "mlp";     ///< "mlp" (this issue) | "lstm" (eq. 5.1–5.8, later)
-  int hidden = 128;             ///< width of every hidden layer (Fig. B.1)
-  int history = 1;              ///< history window T of the sample layout (LSTM: 8, Table A.1), [1, 64]
+  std::string kind = "mlp";        ///< "mlp" (this issue) | "lstm" (eq. 5.1–5.8, later)
+  int hidden = 128;                ///< width of every hidden layer (Fig. B.1)
+  int history = 1;                 ///< history window T of the sample layout (LSTM: 8, Table A.1), [1, 64]
   bool omniscient_critic = false;  ///< the critic sees μ (thesis §3.1.2)
-  bool layer_norm = true;       ///< layer-normalized actor for parameter noise (Appendix B.2)
+  bool layer_norm = true;          ///< layer-normalized actor for parameter noise (Appendix B.2)
 };
 
 /// TD3 hyper-parameters (Alg. 4, Table A.1), mapped onto the NN engineer's Td3Config.
 struct ExplorationConfig {
-  double action_noise = 0.2;          ///< Gaussian action noise σ on a ∈ [−1,1]² (Table A.1: 0.2)
+  double action_noise = 0.2;               ///< Gaussian action noise σ on a ∈ [−1,1]² (Table A.1: 0.2)
   double random_action_probability = 0.0;  ///< uniform random actions, as in Andrychowicz et al., [0, 1]
-  bool parameter_noise = true;        ///< perturbed actor per episode (Appendix B.2)
-  double parameter_noise_initial = 0.05;  ///< σ_0 of the perturbation, > 0
-  double parameter_noise_alpha = 1.01;    ///< α of eq. B.1, > 1
-  double parameter_noise_target = 0.2;    ///< δ of eq. B.1: target action-space distance, > 0
+  bool parameter_noise = true;             ///< perturbed actor per episode (Appendix B.2)
+  double parameter_noise_initial = 0.05;   ///< σ_0 of the perturbation, > 0
+  double parameter_noise_alpha = 1.01;     ///< α of eq. B.1, > 1
+  double parameter_noise_target = 0.2;     ///< δ of eq. B.1: target action-space distance, > 0
   /// Gaussian σ at the end of the budget: σ falls linearly from action_noise to this over
   /// schedule.updates (a negative value: no schedule), ≥ 0 or < 0.
   double action_noise_final = -1.0;
@@ -151,7 +153,7 @@ struct ScheduleConfig {
   std::int64_t eval_every_updates = 5120;  ///< progress evaluation period (success at π/8, π/4)
   int eval_episodes = 20;                  ///< episodes per angle in a progress evaluation
   std::int64_t checkpoint_every_updates = 5120;
-  int threads = 2;                         ///< 1: sequential; 2: rollouts overlapped with updates
+  int threads = 2;  ///< 1: sequential; 2: rollouts overlapped with updates
 };
 
 struct TrainingConfig {
@@ -178,8 +180,7 @@ struct TrainingConfig {
 [[nodiscard]] TrainingConfig load_training_config(const std::filesystem::path& file);
 
 /// The same from TOML text (`origin` names it in errors).
-[[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text,
-                                                   const std::string& origin);
+[[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text, const std::string& origin);
 /// The full resolved config as TOML text (every field), readable by parse_training_config.
 [[nodiscard]] std::string to_toml(const TrainingConfig& config);
 

@@ -53,8 +53,8 @@ Eigen::Matrix4d projection_matrix(const Camera& camera, double aspect) {
 
 std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, int width, int height,
                                                 const Eigen::Vector3d& p_W) {
-  const Eigen::Vector4d clip = projection_matrix(camera, static_cast<double>(width) / height) *
-                               view_matrix(camera) * p_W.homogeneous();
+  const Eigen::Vector4d clip =
+      projection_matrix(camera, static_cast<double>(width) / height) * view_matrix(camera) * p_W.homogeneous();
   if (clip.w() <= 0.0) return std::nullopt;
   const Eigen::Vector3d ndc = clip.head<3>() / clip.w();
   if (std::abs(ndc.z()) > 1.0) return std::nullopt;

@@ -14,9 +14,9 @@ struct Camera {
   Eigen::Vector3d eye_W = Eigen::Vector3d(4.0, -6.0, 3.0);     ///< camera centre in W, m
   Eigen::Vector3d target_W = Eigen::Vector3d(0.0, -2.0, 1.5);  ///< point on the optical axis, m
   Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();             ///< image "up" hint in W (not parallel to the axis)
-  double fov_y_rad = 0.7;        ///< vertical field of view, rad, in (0, π); 0.7 rad ≈ 40°
-  double near_m = 0.05;          ///< near clip distance, m, > 0
-  double far_m = 200.0;          ///< far clip distance, m, > near_m
+  double fov_y_rad = 0.7;  ///< vertical field of view, rad, in (0, π); 0.7 rad ≈ 40°
+  double near_m = 0.05;    ///< near clip distance, m, > 0
+  double far_m = 200.0;    ///< far clip distance, m, > near_m
 };
 
 /// Throws std::invalid_argument naming the bad field (coincident eye and target, up parallel to

@@ -10,8 +10,7 @@ namespace perch::viewer {
 
 /// Antialiased line from (x0, y0) to (x1, y1) in pixel coordinates (pixel centres at .5), width in
 /// pixels; coverage falls off linearly over the last pixel of the width.
-void draw_line(Image& image, double x0, double y0, double x1, double y1, Rgb colour,
-               double width_px = 1.0);
+void draw_line(Image& image, double x0, double y0, double x1, double y1, Rgb colour, double width_px = 1.0);
 
 /// Fills the pixels x ∈ [x0, x0 + w), y ∈ [y0, y0 + h), clipped to the image.
 void fill_rect(Image& image, int x0, int y0, int w, int h, Rgb colour, double alpha = 1.0);

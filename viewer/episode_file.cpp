@@ -16,7 +16,7 @@ using Json = nlohmann::ordered_json;
 
 constexpr std::string_view kFormat = "perch-episode";
 constexpr int kVersion = 1;
-constexpr std::array<std::string_view, 7> kResults = {"in_flight", "landed",        "crashed", "slid_off",
+constexpr std::array<std::string_view, 7> kResults = {"in_flight",   "landed",        "crashed", "slid_off",
                                                       "tipped_over", "out_of_bounds", "timeout"};
 
 template <int N>
@@ -111,8 +111,10 @@ std::string episode_to_json(const EpisodeRecord& e) {
                 {"ground_friction", s.ground_friction},
                 {"ground_restitution", s.ground_restitution},
                 {"ground_half_size_m", s.ground_half_size_m}};
-  j["goal"] = {{"p_W", vec<3>(e.goal.p_W)}, {"v_W", vec<3>(e.goal.v_W)},
-               {"z_W", vec<3>(e.goal.z_W)}, {"w_B", vec<3>(e.goal.w_B)}};
+  j["goal"] = {{"p_W", vec<3>(e.goal.p_W)},
+               {"v_W", vec<3>(e.goal.v_W)},
+               {"z_W", vec<3>(e.goal.z_W)},
+               {"w_B", vec<3>(e.goal.w_B)}};
   j["outcome"] = {{"result", e.outcome.result},
                   {"touchdown_time_s", e.outcome.touchdown_time_s},
                   {"touchdown_speed_mps", e.outcome.touchdown_speed_mps},

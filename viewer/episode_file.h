@@ -20,18 +20,18 @@ namespace perch::viewer {
 
 /// One recorded physics step.
 struct EpisodeStep {
-  double time_s = 0.0;                        ///< simulated time since the episode start, s, non-decreasing
-  physics::RigidBodyState state;              ///< body state at time_s (W/B frames of design.md §2)
-  std::vector<double> rotor_speed_radps;      ///< rotor speeds, rad/s, one per rotor (may be empty)
-  bool in_contact = false;                    ///< the drone touched anything this step
+  double time_s = 0.0;                    ///< simulated time since the episode start, s, non-decreasing
+  physics::RigidBodyState state;          ///< body state at time_s (W/B frames of design.md §2)
+  std::vector<double> rotor_speed_radps;  ///< rotor speeds, rad/s, one per rotor (may be empty)
+  bool in_contact = false;                ///< the drone touched anything this step
 };
 
 /// The goal g = [p, ṗ, z axis, ω] of eq. 6.1 (training/landing_goal.h has the same layout).
 struct EpisodeGoal {
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();     ///< goal body position, m
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();     ///< goal velocity, m/s
-  Eigen::Vector3d z_W = Eigen::Vector3d::UnitZ();    ///< goal body z axis in W, unit
-  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();     ///< goal angular velocity in B, rad/s
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();   ///< goal body position, m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();   ///< goal velocity, m/s
+  Eigen::Vector3d z_W = Eigen::Vector3d::UnitZ();  ///< goal body z axis in W, unit
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();   ///< goal angular velocity in B, rad/s
 };
 
 /// The landing judge's verdict (physics/landing_judge.h JudgeReport); −1 marks "not reached".
@@ -45,10 +45,10 @@ struct EpisodeOutcome {
 };
 
 struct EpisodeRecord {
-  std::string airframe = "x500";      ///< airframe name, loadable by physics::load_airframe_by_name
-  physics::SceneParams scene;         ///< the scene the episode was flown in
+  std::string airframe = "x500";  ///< airframe name, loadable by physics::load_airframe_by_name
+  physics::SceneParams scene;     ///< the scene the episode was flown in
   EpisodeGoal goal;
-  std::vector<EpisodeStep> steps;     ///< at least one step, oldest first
+  std::vector<EpisodeStep> steps;  ///< at least one step, oldest first
   EpisodeOutcome outcome;
 };
 

@@ -6,8 +6,8 @@
 
 namespace perch::viewer {
 
-EpisodeRecorder::EpisodeRecorder(std::string airframe_name, const physics::SceneParams& scene,
-                                 const EpisodeGoal& goal, int stride)
+EpisodeRecorder::EpisodeRecorder(std::string airframe_name, const physics::SceneParams& scene, const EpisodeGoal& goal,
+                                 int stride)
     : stride_(stride) {
   if (stride < 1) throw std::invalid_argument("episode recorder: stride must be ≥ 1, got " + std::to_string(stride));
   record_.airframe = std::move(airframe_name);

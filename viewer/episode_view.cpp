@@ -22,8 +22,8 @@ Camera frame_episode(const EpisodeRecord& e, double aspect) {
   return frame_points(points, aspect);
 }
 
-EpisodeView::EpisodeView(const EpisodeRecord& episode, const physics::Airframe& airframe,
-                         const RendererParams& params, const CameraOverride& over)
+EpisodeView::EpisodeView(const EpisodeRecord& episode, const physics::Airframe& airframe, const RendererParams& params,
+                         const CameraOverride& over)
     : episode_(episode), renderer_(params), touchdown_(touchdown_step(episode)) {
   if (episode.steps.empty()) throw std::invalid_argument("episode view: the episode has no steps");
   camera_ = frame_episode(episode, static_cast<double>(params.width_px) / params.height_px);

@@ -24,8 +24,8 @@ Image make_filmstrip(const std::vector<Image>& frames, const std::vector<std::st
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (frames[i].width != fw || frames[i].height != fh) {
       throw std::invalid_argument("filmstrip: frame " + std::to_string(i) + " is " + std::to_string(frames[i].width) +
-                                  "×" + std::to_string(frames[i].height) + ", frame 0 is " + std::to_string(fw) +
-                                  "×" + std::to_string(fh));
+                                  "×" + std::to_string(frames[i].height) + ", frame 0 is " + std::to_string(fw) + "×" +
+                                  std::to_string(fh));
     }
   }
   const int n = static_cast<int>(frames.size());

@@ -13,11 +13,11 @@
 namespace perch::viewer {
 
 struct FilmstripParams {
-  int columns = 4;                   ///< frames per row, ≥ 1
-  int gap_px = 4;                    ///< border between and around frames, px, ≥ 0
-  int label_scale = 2;               ///< bitmap-font scale of the labels (8 px × scale tall), ≥ 1
-  Rgb background{32, 33, 38};        ///< colour of the borders
-  Rgb label_colour{250, 250, 250};   ///< label text, on a translucent dark box
+  int columns = 4;                  ///< frames per row, ≥ 1
+  int gap_px = 4;                   ///< border between and around frames, px, ≥ 0
+  int label_scale = 2;              ///< bitmap-font scale of the labels (8 px × scale tall), ≥ 1
+  Rgb background{32, 33, 38};       ///< colour of the borders
+  Rgb label_colour{250, 250, 250};  ///< label text, on a translucent dark box
 };
 
 /// Lays the frames (all the same size) out row by row and draws labels[i] in frame i's top-left
@@ -34,7 +34,7 @@ struct FilmstripParams {
 /// Renders the `count` frames of filmstrip_steps(episode, count) at `frame_params` size, labelled
 /// by EpisodeView::label, and lays them out with make_filmstrip.
 [[nodiscard]] Image render_filmstrip(const EpisodeRecord& episode, const physics::Airframe& airframe,
-                                     const RendererParams& frame_params, const CameraOverride& camera,
-                                     int count, const FilmstripParams& params = {});
+                                     const RendererParams& frame_params, const CameraOverride& camera, int count,
+                                     const FilmstripParams& params = {});
 
 }  // namespace perch::viewer

@@ -3,9 +3,9 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csetjmp>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -29,9 +29,8 @@ Image::Image(int width_px, int height_px, Rgb fill) : width(width_px), height(he
 
 Rgb Image::at(int x, int y) const {
   if (!contains(x, y)) {
-    throw std::out_of_range("pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                            ") outside a " + std::to_string(width) + "×" + std::to_string(height) +
-                            " image");
+    throw std::out_of_range("pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") outside a " +
+                            std::to_string(width) + "×" + std::to_string(height) + " image");
   }
   const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
   return {rgb[i], rgb[i + 1], rgb[i + 2]};
@@ -76,16 +75,15 @@ void png_warning_ignore(png_structp, png_const_charp) {}
 
 void write_png(const Image& image, const std::filesystem::path& file) {
   if (image.width <= 0 || image.height <= 0) {
-    throw std::runtime_error("cannot write " + file.string() + ": image is empty (" +
-                             std::to_string(image.width) + "×" + std::to_string(image.height) + ")");
+    throw std::runtime_error("cannot write " + file.string() + ": image is empty (" + std::to_string(image.width) +
+                             "×" + std::to_string(image.height) + ")");
   }
   FilePtr f(std::fopen(file.c_str(), "wb"));
   if (!f) {
     throw std::runtime_error("cannot write PNG " + file.string() + ": " + std::strerror(errno));
   }
   std::string error;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to_jmp,
-                                            png_warning_ignore);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to_jmp, png_warning_ignore);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_write_struct(&png, nullptr);
@@ -114,8 +112,7 @@ Image read_png(const std::filesystem::path& file) {
   FilePtr f(std::fopen(file.c_str(), "rb"));
   if (!f) throw std::runtime_error("cannot read PNG " + file.string() + ": " + std::strerror(errno));
   std::string error;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to_jmp,
-                                           png_warning_ignore);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to_jmp, png_warning_ignore);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_read_struct(&png, nullptr, nullptr);
@@ -126,8 +123,9 @@ Image read_png(const std::filesystem::path& file) {
     throw std::runtime_error("cannot read PNG " + file.string() + ": " + error);
   }
   png_init_io(png, f.get());
-  png_read_png(png, info, PNG_TRANSFORM_STRIP_16 | PNG_TRANSFORM_PACKING | PNG_TRANSFORM_EXPAND |
-                              PNG_TRANSFORM_STRIP_ALPHA, nullptr);
+  png_read_png(png, info,
+               PNG_TRANSFORM_STRIP_16 | PNG_TRANSFORM_PACKING | PNG_TRANSFORM_EXPAND | PNG_TRANSFORM_STRIP_ALPHA,
+               nullptr);
   const int w = static_cast<int>(png_get_image_width(png, info));
   const int h = static_cast<int>(png_get_image_height(png, info));
   const int channels = png_get_channels(png, info);

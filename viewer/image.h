@@ -16,16 +16,16 @@ struct Rgb {
 
 /// Row-major RGB image, row 0 at the top (PNG order, not GL's bottom-up order).
 struct Image {
-  int width = 0;                     ///< pixels, ≥ 0
-  int height = 0;                    ///< pixels, ≥ 0
-  std::vector<std::uint8_t> rgb;     ///< width · height · 3 bytes
+  int width = 0;                  ///< pixels, ≥ 0
+  int height = 0;                 ///< pixels, ≥ 0
+  std::vector<std::uint8_t> rgb;  ///< width · height · 3 bytes
 
   Image() = default;
   Image(int width_px, int height_px, Rgb fill = {});
 
   [[nodiscard]] bool contains(int x, int y) const { return x >= 0 && y >= 0 && x < width && y < height; }
   [[nodiscard]] Rgb at(int x, int y) const;
-  void set(int x, int y, Rgb c);                 ///< ignores pixels outside the image
+  void set(int x, int y, Rgb c);  ///< ignores pixels outside the image
   /// Alpha-blends c over the pixel (alpha in [0, 1]); ignores pixels outside the image.
   void blend(int x, int y, Rgb c, double alpha);
 };

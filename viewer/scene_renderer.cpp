@@ -1,9 +1,9 @@
 #include "viewer/scene_renderer.h"
 
 #define GL_GLEXT_PROTOTYPES
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,9 +22,7 @@ struct SceneRenderer::Gl {
 
 namespace {
 
-void gl_colour(Rgb c, double alpha = 1.0) {
-  glColor4d(c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha);
-}
+void gl_colour(Rgb c, double alpha = 1.0) { glColor4d(c.r / 255.0, c.g / 255.0, c.b / 255.0, alpha); }
 
 void gl_multiply(const Eigen::Isometry3d& X) {
   const Eigen::Matrix4d m = X.matrix();
@@ -87,8 +85,7 @@ void draw_sphere(double r, int slices = 12, int stacks = 8) {
 }
 
 // A box whose x axis runs from a to b (an arm or a leg strut), with square cross-section.
-void draw_strut(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half_width,
-                const Eigen::Vector3d& up_hint) {
+void draw_strut(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double half_width, const Eigen::Vector3d& up_hint) {
   const Eigen::Vector3d d = b - a;
   const double length = d.norm();
   if (length < 1e-9) return;
@@ -223,9 +220,19 @@ SceneRenderer::SceneRenderer(const RendererParams& params) : params_(params), gl
     throw std::invalid_argument("renderer: msaa_samples must be 0 (off) or 2–16, got " +
                                 std::to_string(params.msaa_samples));
   }
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 2,
-                         OSMESA_CONTEXT_MINOR_VERSION, 1, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         2,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         1,
+                         0};
   gl_->context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!gl_->context) throw std::runtime_error("renderer: OSMesaCreateContextAttribs failed (is libosmesa6 installed?)");
   gl_->buffer.resize(static_cast<std::size_t>(params.width_px) * params.height_px * 4);
@@ -253,7 +260,11 @@ SceneRenderer::SceneRenderer(const RendererParams& params) : params_(params), gl
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
       throw std::runtime_error("renderer: multisampled framebuffer incomplete (status 0x" +
-                               [status] { char s[16]; std::snprintf(s, sizeof s, "%x", status); return std::string(s); }() +
+                               [status] {
+                                 char s[16];
+                                 std::snprintf(s, sizeof s, "%x", status);
+                                 return std::string(s);
+                               }() +
                                ", " + std::to_string(samples_) + " samples)");
     }
   } else {
@@ -272,8 +283,7 @@ SceneRenderer::~SceneRenderer() {
 }
 
 void SceneRenderer::make_current() {
-  if (!OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, params_.width_px,
-                         params_.height_px)) {
+  if (!OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, params_.width_px, params_.height_px)) {
     throw std::runtime_error("renderer: OSMesaMakeCurrent failed");
   }
 }
@@ -298,7 +308,8 @@ Image SceneRenderer::end_frame() {
   glFinish();
   Image out(params_.width_px, params_.height_px);
   for (int y = 0; y < params_.height_px; ++y) {
-    const std::uint8_t* src = gl_->buffer.data() + static_cast<std::size_t>(params_.height_px - 1 - y) * params_.width_px * 4;
+    const std::uint8_t* src =
+        gl_->buffer.data() + static_cast<std::size_t>(params_.height_px - 1 - y) * params_.width_px * 4;
     std::uint8_t* dst = out.rgb.data() + static_cast<std::size_t>(y) * params_.width_px * 3;
     for (int x = 0; x < params_.width_px; ++x) {
       dst[3 * x] = src[4 * x];

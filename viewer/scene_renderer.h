@@ -20,8 +20,8 @@
 namespace perch::viewer {
 
 struct RendererParams {
-  int width_px = 640;          ///< image width, pixels, in [16, 8192]
-  int height_px = 480;         ///< image height, pixels, in [16, 8192]
+  int width_px = 640;   ///< image width, pixels, in [16, 8192]
+  int height_px = 480;  ///< image height, pixels, in [16, 8192]
   /// Samples per pixel of the multisampled framebuffer: 0 renders straight into the OSMesa buffer
   /// (no antialiasing); 2–16 asks for MSAA, clamped to what the GL reports (llvmpipe: 4).
   int msaa_samples = 4;
@@ -29,11 +29,11 @@ struct RendererParams {
 
 /// What one frame shows. Everything in W, SI units.
 struct RenderScene {
-  std::vector<physics::ScenePrimitive> primitives;   ///< ground, pole, housing, plate
-  physics::Airframe airframe;                        ///< drone geometry: body box, rotors, feet
-  physics::RigidBodyState drone;                     ///< true pose of the drone
-  std::optional<Eigen::Isometry3d> goal_X_WB;        ///< goal pose, drawn as a translucent ghost
-  std::vector<Eigen::Vector3d> trail_W;              ///< past body positions, oldest first
+  std::vector<physics::ScenePrimitive> primitives;  ///< ground, pole, housing, plate
+  physics::Airframe airframe;                       ///< drone geometry: body box, rotors, feet
+  physics::RigidBodyState drone;                    ///< true pose of the drone
+  std::optional<Eigen::Isometry3d> goal_X_WB;       ///< goal pose, drawn as a translucent ghost
+  std::vector<Eigen::Vector3d> trail_W;             ///< past body positions, oldest first
 };
 
 /// Colours the renderer gives each part (before lighting), exposed so tests can classify pixels.
@@ -49,7 +49,7 @@ struct Palette {
   static constexpr Rgb kRotorPositiveYaw{230, 38, 38};   ///< rotor with yaw_sign = +1
   static constexpr Rgb kRotorNegativeYaw{235, 215, 30};  ///< rotor with yaw_sign = −1
   static constexpr Rgb kFoot{20, 20, 20};
-  static constexpr Rgb kGhost{240, 250, 255};            ///< drawn with alpha kGhostAlpha
+  static constexpr Rgb kGhost{240, 250, 255};  ///< drawn with alpha kGhostAlpha
   static constexpr double kGhostAlpha = 0.35;
   static constexpr Rgb kTrail{200, 30, 160};
 };

@@ -71,9 +71,7 @@ constexpr Rgb kGridLine{225, 225, 225};
 }  // namespace
 
 TrainingCurves parse_metrics_csv(std::string_view text, const std::string& source) {
-  const auto fail = [&](const std::string& what) {
-    throw std::runtime_error("metrics " + source + ": " + what);
-  };
+  const auto fail = [&](const std::string& what) { throw std::runtime_error("metrics " + source + ": " + what); };
   std::vector<std::string_view> lines;
   for (std::size_t pos = 0; pos <= text.size();) {
     const std::size_t nl = text.find('\n', pos);
@@ -144,7 +142,7 @@ Eigen::Vector2d PlotLayout::to_pixel(double q_updates, double success) const {
 PlotLayout plot_layout(const TrainingCurves& curves, const PlotParams& p) {
   PlotLayout l;
   l.left_px = 70;
-  l.right_px = p.width_px - 190;   // legend column on the right
+  l.right_px = p.width_px - 190;  // legend column on the right
   l.top_px = 40;
   l.bottom_px = p.height_px - 50;
   l.x_min = 0.0;
@@ -153,8 +151,8 @@ PlotLayout plot_layout(const TrainingCurves& curves, const PlotParams& p) {
 }
 
 Rgb curve_colour(std::size_t i) {
-  static constexpr std::array<Rgb, 7> kPalette = {{{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
-                                                   {148, 103, 189}, {140, 86, 75}, {227, 119, 194}}};
+  static constexpr std::array<Rgb, 7> kPalette = {
+      {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189}, {140, 86, 75}, {227, 119, 194}}};
   return kPalette[i % kPalette.size()];
 }
 

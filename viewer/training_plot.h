@@ -19,9 +19,9 @@
 namespace perch::viewer {
 
 struct TrainingCurves {
-  std::vector<double> q_updates;                 ///< x of every row
-  std::vector<double> angles_rad;                ///< one per curve, from the column names
-  std::vector<std::vector<double>> success;      ///< [curve][row] in [0, 1]; NaN = missing
+  std::vector<double> q_updates;             ///< x of every row
+  std::vector<double> angles_rad;            ///< one per curve, from the column names
+  std::vector<std::vector<double>> success;  ///< [curve][row] in [0, 1]; NaN = missing
 };
 
 /// Parses metrics.csv text; `source` names the file in errors (row/column and the bad value).
@@ -30,15 +30,15 @@ struct TrainingCurves {
 [[nodiscard]] TrainingCurves read_metrics_csv(const std::filesystem::path& file);
 
 struct PlotParams {
-  int width_px = 900;            ///< image width, px, ≥ 200
-  int height_px = 540;           ///< image height, px, ≥ 150
+  int width_px = 900;   ///< image width, px, ≥ 200
+  int height_px = 540;  ///< image height, px, ≥ 150
   std::string title = "success rate vs Q-function updates";
 };
 
 /// Where data coordinates land in the image (the same mapping the plot draws with).
 struct PlotLayout {
   int left_px = 0, right_px = 0, top_px = 0, bottom_px = 0;  ///< plot area, px (right/bottom exclusive)
-  double x_min = 0.0, x_max = 1.0;                            ///< q_updates range of the x axis
+  double x_min = 0.0, x_max = 1.0;                           ///< q_updates range of the x axis
   [[nodiscard]] Eigen::Vector2d to_pixel(double q_updates, double success) const;
 };
 

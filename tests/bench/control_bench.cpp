@@ -44,8 +44,8 @@ void BM_TwinStep(benchmark::State& state) {
     twin.reset(start_state());
     for (int k = 0; k < kStepsPerIteration; ++k) benchmark::DoNotOptimize(twin.step(hover));
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration,
-                                                 benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration, benchmark::Counter::kIsRate);
 }
 
 void BM_ClosedLoopStep(benchmark::State& state) {
@@ -63,8 +63,8 @@ void BM_ClosedLoopStep(benchmark::State& state) {
       benchmark::DoNotOptimize(twin.step(cmd));
     }
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration,
-                                                 benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration, benchmark::Counter::kIsRate);
 }
 
 void BM_ControllerUpdate(benchmark::State& state) {
@@ -79,8 +79,8 @@ void BM_ControllerUpdate(benchmark::State& state) {
       benchmark::DoNotOptimize(controller.update(s, sp, 0.002).rotor_speed_radps(0));
     }
   }
-  state.counters["updates/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration,
-                                                   benchmark::Counter::kIsRate);
+  state.counters["updates/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration, benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_TwinStep)->Unit(benchmark::kMicrosecond);

@@ -38,9 +38,9 @@
 #include "control/closed_loop.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
+#include "twin/app/child_process.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
-#include "twin/app/child_process.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/twin_participant.h"
 
@@ -203,7 +203,6 @@ void BM_DdsPingPong(benchmark::State& bench) {
 }
 BENCHMARK(BM_DdsPingPong)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 
-
 long futex(std::atomic<std::uint32_t>* word, int op, std::uint32_t value) {
   return syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(word), op, value, nullptr, nullptr, 0);
 }
@@ -217,7 +216,7 @@ void BM_FutexPingPong(benchmark::State& bench) {
     bench.SkipWithError("mmap failed");
     return;
   }
-  auto* words = new (page) std::atomic<std::uint32_t>[2]{};
+  auto* words = new (page) std::atomic<std::uint32_t>[2] {};
   const auto wait_for = [](std::atomic<std::uint32_t>& w, std::uint32_t v) {
     for (std::uint32_t seen; (seen = w.load()) != v;) (void)futex(&w, FUTEX_WAIT, seen);
   };
@@ -263,11 +262,13 @@ void BM_InProcessStep(benchmark::State& bench) {
   s0.p_WB_W = {0.0, 0.0, 2.5};
   loop.reset(s0);
   control::PositionSetpoint sp;
-  sp.p_des_W = perch::physics::landing_point_W(loop.twin().nominal_airframe(), loop.twin().plate()) + Eigen::Vector3d(0.0, 0.0, 1.0);
+  sp.p_des_W = perch::physics::landing_point_W(loop.twin().nominal_airframe(), loop.twin().plate()) +
+               Eigen::Vector3d(0.0, 0.0, 1.0);
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : bench) benchmark::DoNotOptimize(loop.step(sp));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  bench.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
+  bench.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
   g_inprocess_rate = static_cast<double>(bench.iterations()) / seconds;
 }
 BENCHMARK(BM_InProcessStep)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->UseRealTime();
@@ -294,8 +295,8 @@ void BM_DdsLockstepStep(benchmark::State& bench) {
   const std::string perch = perch_binary();
   for (auto _ : bench) {
     perch::twin::ChildProcess control({perch, "control", "--ns", kNs, "--domain", domain, "--goal-offset", "0,0,1"});
-    perch::twin::ChildProcess twin({perch, "twin", "--ns", kNs, "--domain", domain, "--episodes", "1",
-                                    "--time-limit", "10", "--no-stream"});
+    perch::twin::ChildProcess twin(
+        {perch, "twin", "--ns", kNs, "--domain", domain, "--episodes", "1", "--time-limit", "10", "--no-stream"});
     const auto rc = twin.wait_for(std::chrono::seconds(120));
     const std::string log = twin.drain_output();
     if (!rc || *rc != 0) {
@@ -319,9 +320,10 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  std::printf("\nsummary: lockstep %.0f steps/s; ping-pong %.0f round trips/s; futex floor %.0f round trips/s; "
-              "in-process %.0f steps/s\n",
-              g_lockstep_rate, g_pingpong_rate, g_futex_rate, g_inprocess_rate);
+  std::printf(
+      "\nsummary: lockstep %.0f steps/s; ping-pong %.0f round trips/s; futex floor %.0f round trips/s; "
+      "in-process %.0f steps/s\n",
+      g_lockstep_rate, g_pingpong_rate, g_futex_rate, g_inprocess_rate);
   if (g_futex_rate > 0) std::printf("ping-pong / futex floor = %.3f\n", g_pingpong_rate / g_futex_rate);
   if (g_pingpong_rate > 0) std::printf("lockstep / ping-pong = %.2f\n", g_lockstep_rate / g_pingpong_rate);
   if (g_inprocess_rate > 0) std::printf("lockstep / in-process = %.3f\n", g_lockstep_rate / g_inprocess_rate);

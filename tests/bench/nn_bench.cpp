@@ -85,8 +85,8 @@ void BM_GemmReference(benchmark::State& state) {
     benchmark::DoNotOptimize(c.data());
     benchmark::ClobberMemory();
   }
-  state.counters["gflops_per_s"] = benchmark::Counter(
-      2.0 * m * k * n * 1e-9 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["gflops_per_s"] =
+      benchmark::Counter(2.0 * m * k * n * 1e-9 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["threads"] = perch::policy::threads();
 }
 
@@ -144,8 +144,7 @@ int main(int argc, char** argv) {
   const double ref_lstm = get("BM_GemmReference/512/128/384/min_time:1.000");
   if (mlp > 0 && ref_mlp > 0 && lstm > 0 && ref_lstm > 0) {
     std::printf("\n%-18s %12s %26s %10s\n", "update", "GFLOP/s", "reference GEMM GFLOP/s", "ratio");
-    std::printf("%-18s %12.1f %16.1f (128x128x384) %9.0f%%\n", "TD3 update MLP", mlp, ref_mlp,
-                100.0 * mlp / ref_mlp);
+    std::printf("%-18s %12.1f %16.1f (128x128x384) %9.0f%%\n", "TD3 update MLP", mlp, ref_mlp, 100.0 * mlp / ref_mlp);
     std::printf("%-18s %12.1f %16.1f (512x128x384) %9.0f%%\n", "TD3 update LSTM", lstm, ref_lstm,
                 100.0 * lstm / ref_lstm);
     std::printf("target: both >= 60%% of the reference at the same thread count (%d)\n", actual);

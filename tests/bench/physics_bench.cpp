@@ -57,8 +57,8 @@ void BM_TwinStep(benchmark::State& state) {
     twin.reset(s0, {}, cmd);
     for (int k = 0; k < kStepsPerIteration; ++k) benchmark::DoNotOptimize(twin.step(cmd));
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration,
-                                                 benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration, benchmark::Counter::kIsRate);
 }
 
 void BM_BareBulletStep(benchmark::State& state) {
@@ -71,8 +71,8 @@ void BM_BareBulletStep(benchmark::State& state) {
     for (int k = 0; k < kStepsPerIteration; ++k) world.world().stepSimulation(dt, 0);
     benchmark::DoNotOptimize(world.drone().getWorldTransform().getOrigin().z());
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration,
-                                                 benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kStepsPerIteration, benchmark::Counter::kIsRate);
 }
 
 BENCHMARK(BM_TwinStep)->Arg(kFlying)->Arg(kResting)->ArgName("resting")->Unit(benchmark::kMicrosecond);
@@ -86,7 +86,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& run : runs) {
       if (run.run_type != Run::RT_Iteration || run.iterations == 0) continue;
       // CPU time of this thread: the shared machine's load inflates wall time, not this.
-      const double seconds_per_step = run.cpu_accumulated_time / static_cast<double>(run.iterations) / kStepsPerIteration;
+      const double seconds_per_step =
+          run.cpu_accumulated_time / static_cast<double>(run.iterations) / kStepsPerIteration;
       per_step_s[run.benchmark_name()] = seconds_per_step;
     }
   }

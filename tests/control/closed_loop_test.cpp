@@ -5,8 +5,8 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
 #include <new>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -146,7 +146,10 @@ TEST(ClosedLoop, NoHeapAllocationPerStep) {
   // The counter itself works.
   g_allocations = 0;
   g_count_allocations = true;
-  { const std::vector<double> probe(16, 1.0); (void)probe; }
+  {
+    const std::vector<double> probe(16, 1.0);
+    (void)probe;
+  }
   g_count_allocations = false;
   ASSERT_EQ(g_allocations.load(), 1);
 
@@ -161,7 +164,8 @@ TEST(ClosedLoop, NoHeapAllocationPerStep) {
   for (int k = 0; k < 200; ++k) (void)loop.step(Eigen::Vector2d(0.3 * std::sin(k * 0.1), 0.1));
   g_count_allocations = false;
   EXPECT_LE(g_allocations.load(), twin_allocations) << "twin alone: " << twin_allocations;
-  std::printf("heap allocations in 2000 steps: twin alone %ld, closed loop %ld\n", twin_allocations, g_allocations.load());
+  std::printf("heap allocations in 2000 steps: twin alone %ld, closed loop %ld\n", twin_allocations,
+              g_allocations.load());
 }
 
 TEST(ClosedLoop, RejectsBadOptions) {

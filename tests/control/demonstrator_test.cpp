@@ -74,8 +74,7 @@ TEST(Demonstrator, SeededWaypoint) {
 // (design.md §8) in turn, start near the origin at the goal's height ± 0.3 m, dynamics drawn from
 // the default randomization ranges — when flown for 5 s, then in ≥ 95 of them the drone enters
 // the goal-position region and never touches the camera.
-class DemonstratorEpisodes
-    : public ::testing::TestWithParam<std::tuple<const char*, DemonstratorParams::Kind>> {};
+class DemonstratorEpisodes : public ::testing::TestWithParam<std::tuple<const char*, DemonstratorParams::Kind>> {};
 
 TEST_P(DemonstratorEpisodes, ReachGoalRegionWithoutTouchingTheCamera) {
   const auto [airframe_name, kind] = GetParam();
@@ -114,10 +113,10 @@ TEST_P(DemonstratorEpisodes, ReachGoalRegionWithoutTouchingTheCamera) {
   EXPECT_GE(successes, 95) << "camera contacts: " << contacts;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AirframesAndKinds, DemonstratorEpisodes,
-    ::testing::Combine(::testing::Values("x500", "crazyflie2"),
-                       ::testing::Values(DemonstratorParams::Kind::kDirect, DemonstratorParams::Kind::kViaWaypoint)));
+INSTANTIATE_TEST_SUITE_P(AirframesAndKinds, DemonstratorEpisodes,
+                         ::testing::Combine(::testing::Values("x500", "crazyflie2"),
+                                            ::testing::Values(DemonstratorParams::Kind::kDirect,
+                                                              DemonstratorParams::Kind::kViaWaypoint)));
 
 // Given the goal helper, then the goal lies on the plate normal through the top-surface centre,
 // the lowest foot's depth plus the clearance above it.

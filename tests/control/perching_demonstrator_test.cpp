@@ -73,7 +73,8 @@ TEST(PerchingDemonstrator, ActionIsTheTrackingLaw) {
   physics::RigidBodyState on;
   on.p_WB_W = Eigen::Vector3d(0.0, r.p.x(), r.p.y());
   on.v_WB_W = Eigen::Vector3d(0.0, r.v.x(), r.v.y());
-  const Eigen::Vector2d expected(-(10.8 * r.v.x() + m * a_ff.x()) / (18.0 * s), -(20.0 * r.v.y() + m * a_ff.y()) / (50.0 * s));
+  const Eigen::Vector2d expected(-(10.8 * r.v.x() + m * a_ff.x()) / (18.0 * s),
+                                 -(20.0 * r.v.y() + m * a_ff.y()) / (50.0 * s));
   EXPECT_NEAR((demo.act(on, t) - expected).norm(), 0.0, 1e-12);
   physics::RigidBodyState off = on;
   off.p_WB_W.z() += 0.1;

@@ -18,20 +18,20 @@
 namespace perch::control {
 namespace {
 
-constexpr double kDtS = 0.002;            // the twin's physics step, s
-constexpr double kDescentMps = 0.5;       // perch twin --safe-descent default
-constexpr double kCommandTimeoutS = 0.25; // realtime_watchdog_test's --command-timeout
-constexpr double kCheckAfterS = 1.5;      // realtime_watchdog_test checks 1.5 s into the safe state
+constexpr double kDtS = 0.002;             // the twin's physics step, s
+constexpr double kDescentMps = 0.5;        // perch twin --safe-descent default
+constexpr double kCommandTimeoutS = 0.25;  // realtime_watchdog_test's --command-timeout
+constexpr double kCheckAfterS = 1.5;       // realtime_watchdog_test checks 1.5 s into the safe state
 
 double tilt_rad(const physics::RigidBodyState& s) { return std::acos(std::clamp(s.z_B_W().z(), -1.0, 1.0)); }
 
 struct Flight {
-  bool ended = false;                  // the judge decided (contact with anything) in the safe state
+  bool ended = false;  // the judge decided (contact with anything) in the safe state
   physics::Outcome outcome = physics::Outcome::kInFlight;
-  physics::RigidBodyState at_trip;     // state when the safe state engaged
-  physics::RigidBodyState at_check;    // kCheckAfterS later
+  physics::RigidBodyState at_trip;   // state when the safe state engaged
+  physics::RigidBodyState at_check;  // kCheckAfterS later
   Eigen::Vector2d hold_xy_W = Eigen::Vector2d::Zero();
-  double min_z_m = 1e9;                // lowest altitude in the safe state
+  double min_z_m = 1e9;  // lowest altitude in the safe state
 };
 
 // Control flies to the goal until t_kill; the newest command is held for hold_s (the watchdog
@@ -98,7 +98,8 @@ Flight fly(double t_kill_s, double hold_s, bool large_angle_attitude_error) {
 
 std::string describe(double t_kill_s, const Flight& f) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "t_kill %.2f s: at the trip tilt %.2f rad, |w| %.1f rad/s, v_y %.2f m/s; %s; "
+  std::snprintf(buf, sizeof buf,
+                "t_kill %.2f s: at the trip tilt %.2f rad, |w| %.1f rad/s, v_y %.2f m/s; %s; "
                 "after %.1f s v_z %.2f m/s, tilt %.2f rad, min z %.2f m",
                 t_kill_s, tilt_rad(f.at_trip), f.at_trip.w_WB_B.norm(), f.at_trip.v_WB_W.y(),
                 f.ended ? physics::to_string(f.outcome) : "in flight", kCheckAfterS, f.at_check.v_WB_W.z(),

@@ -94,8 +94,8 @@ TEST_P(StepResponse, SettlesWithMassAndInertiaOffByTenPercent) {
         spec.mu.mass_scale = mass;
         spec.mu.inertia_scale = Eigen::Vector3d::Constant(inertia);
         const StepResponseMetrics m = measure_step_response(airframe_, gains_, spec);
-        const std::string what = std::string("mass ×") + std::to_string(mass) + " inertia ×" +
-                                 std::to_string(inertia) + " axis " + to_string(axis);
+        const std::string what = std::string("mass ×") + std::to_string(mass) + " inertia ×" + std::to_string(inertia) +
+                                 " axis " + to_string(axis);
         ASSERT_TRUE(m.finite) << what;
         ASSERT_TRUE(m.settled()) << what;
         EXPECT_LE(m.settling_time_s, 3.0) << what;

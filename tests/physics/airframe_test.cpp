@@ -62,8 +62,8 @@ class MalformedAirframe : public ::testing::Test {
 
   void expect_error(const std::string& name, const std::string& pattern, const std::string& replacement,
                     const std::vector<std::string>& needles) {
-    const std::string text = std::regex_replace(original_, std::regex(pattern), replacement,
-                                                std::regex_constants::format_first_only);
+    const std::string text =
+        std::regex_replace(original_, std::regex(pattern), replacement, std::regex_constants::format_first_only);
     ASSERT_NE(text, original_) << "pattern did not match: " << pattern;
     const fs::path file = dir_ / (name + ".toml");
     std::ofstream(file) << text;
@@ -90,7 +90,8 @@ TEST_F(MalformedAirframe, MissingFieldIsNamed) {
 }
 
 TEST_F(MalformedAirframe, TypoedFieldIsRejected) {
-  expect_error("typo", "rotor_speed_max_radps", "rotor_speed_maxx_radps", {"rotor_speed_maxx_radps", "not a known field"});
+  expect_error("typo", "rotor_speed_max_radps", "rotor_speed_maxx_radps",
+               {"rotor_speed_maxx_radps", "not a known field"});
 }
 
 TEST_F(MalformedAirframe, BadYawSignNamesTheRotor) {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "physics/airframe.h"
 
@@ -18,13 +18,12 @@ TEST(MixerMatrix, ReproducesEquation1_1ForThePlusLayout) {
   const double L = 0.2, k_f = 2e-6, k_m = 3e-8;
   a.thrust_coefficient = k_f;
   a.moment_coefficient = k_m;
-  a.rotors = {{Eigen::Vector3d(L, 0, 0), 1}, {Eigen::Vector3d(0, L, 0), -1},
-              {Eigen::Vector3d(-L, 0, 0), 1}, {Eigen::Vector3d(0, -L, 0), -1}};
+  a.rotors = {{Eigen::Vector3d(L, 0, 0), 1},
+              {Eigen::Vector3d(0, L, 0), -1},
+              {Eigen::Vector3d(-L, 0, 0), 1},
+              {Eigen::Vector3d(0, -L, 0), -1}};
   Eigen::Matrix4d expected;
-  expected << k_f, k_f, k_f, k_f,
-              0, k_f * L, 0, -k_f * L,
-              -k_f * L, 0, k_f * L, 0,
-              k_m, -k_m, k_m, -k_m;
+  expected << k_f, k_f, k_f, k_f, 0, k_f * L, 0, -k_f * L, -k_f * L, 0, k_f * L, 0, k_m, -k_m, k_m, -k_m;
   const MixerMatrix m = mixer_matrix(a);
   ASSERT_EQ(m.cols(), 4);
   EXPECT_LT((m - expected).cwiseAbs().maxCoeff(), 1e-20);

@@ -29,9 +29,11 @@ TEST(PlateFrame, LowestEdgeRestsOnTheHousing) {
     s.plate_angle_rad = angle;
     const ScenePrimitive plate = scene_primitives(s)[3];
     double lowest = 1e9;
-    for (int sx : {-1, 1}) for (int sy : {-1, 1}) for (int sz : {-1, 1}) {
-      lowest = std::min(lowest, (plate.X_WS * plate.half_extents_m.cwiseProduct(Eigen::Vector3d(sx, sy, sz))).z());
-    }
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        for (int sz : {-1, 1}) {
+          lowest = std::min(lowest, (plate.X_WS * plate.half_extents_m.cwiseProduct(Eigen::Vector3d(sx, sy, sz))).z());
+        }
     EXPECT_NEAR(lowest, housing_top_z_m(s), 1e-12) << angle;
   }
 }

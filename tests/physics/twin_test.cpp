@@ -40,9 +40,9 @@ struct RefState {
 Eigen::Matrix3d rotation_eq_1_9(const Eigen::Vector4d& q) {
   const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
   Eigen::Matrix3d R;
-  R << q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2),
-      2 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1),
-      2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3;
+  R << q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q0 * q3), 2 * (q1 * q3 + q0 * q2), 2 * (q1 * q2 + q0 * q3),
+      q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2 * (q2 * q3 - q0 * q1), 2 * (q1 * q3 - q0 * q2), 2 * (q2 * q3 + q0 * q1),
+      q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3;
   return R;
 }
 
@@ -62,7 +62,8 @@ RefState derivative(const Airframe& a, const Eigen::VectorXd& omega_rotor, const
   const Eigen::Vector3d v_B = R.transpose() * s.v;
   const Eigen::Vector3d k = 0.5 * a.air_density_kgpm3 * a.drag_area_m2.cwiseProduct(a.drag_coefficient);
   const Eigen::Vector3d F_drag_B = -k.cwiseProduct(v_B) * v_B.norm();
-  const Eigen::Vector3d F = R * Eigen::Vector3d(0, 0, F_u) + a.mass_kg * Eigen::Vector3d(0, 0, -kGravityMps2) + R * F_drag_B;
+  const Eigen::Vector3d F =
+      R * Eigen::Vector3d(0, 0, F_u) + a.mass_kg * Eigen::Vector3d(0, 0, -kGravityMps2) + R * F_drag_B;
   // eq. 1.13.
   RefState d;
   d.p = s.v;
@@ -114,7 +115,8 @@ TEST(TwinCrossModel, MatchesRk4OfEquation1_13WithinTolerance) {
     Eigen::VectorXd u(4);
     const int steps = 1000, hold = 25, sub = 8;
     for (int k = 0; k < steps; ++k) {
-      if (k % hold == 0) for (int i = 0; i < 4; ++i) u[i] = w_hover * jitter(rng);
+      if (k % hold == 0)
+        for (int i = 0; i < 4; ++i) u[i] = w_hover * jitter(rng);
       ASSERT_EQ(twin.step(u), StepStatus::kRunning);
       for (int j = 0; j < sub; ++j) rk4_step(a, u, twin.options().dt_s / sub, ref);
     }
@@ -123,8 +125,8 @@ TEST(TwinCrossModel, MatchesRk4OfEquation1_13WithinTolerance) {
     const double pos_err = (s.p_WB_W - ref.p).norm();
     const double att_err = s.q_WB.angularDistance(q_ref);
     const double moved = (ref.p - s0.p_WB_W).norm();
-    std::printf("cross-model %s: moved %.3f m, position error %.2e m, attitude error %.2e rad after 2 s\n", name,
-                moved, pos_err, att_err);
+    std::printf("cross-model %s: moved %.3f m, position error %.2e m, attitude error %.2e rad after 2 s\n", name, moved,
+                pos_err, att_err);
     EXPECT_LT(pos_err, 0.03) << name << " (trajectory moved " << moved << " m)";
     EXPECT_LT(att_err, 0.02) << name;
     EXPECT_LT((s.w_WB_B - ref.w).norm(), 0.05) << name;
@@ -249,9 +251,8 @@ void random_episode(Twin& twin, uint64_t seed, std::vector<double>& trace) {
     for (int i = 0; i < 4; ++i) u[i] = plan.rotor_speed_radps[i] + noise(rng);
     (void)twin.step(u);
     const RigidBodyState& s = twin.state();
-    trace.insert(trace.end(), {s.p_WB_W.x(), s.p_WB_W.y(), s.p_WB_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(),
-                               s.q_WB.z(), s.v_WB_W.x(), s.v_WB_W.y(), s.v_WB_W.z(), s.w_WB_B.x(), s.w_WB_B.y(),
-                               s.w_WB_B.z()});
+    trace.insert(trace.end(), {s.p_WB_W.x(), s.p_WB_W.y(), s.p_WB_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(),
+                               s.v_WB_W.x(), s.v_WB_W.y(), s.v_WB_W.z(), s.w_WB_B.x(), s.w_WB_B.y(), s.w_WB_B.z()});
   }
 }
 

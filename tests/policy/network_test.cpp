@@ -56,12 +56,8 @@ void check_network_gradients(const NetworkSpec& spec, std::uint64_t seed) {
   }
 }
 
-TEST(Network, RecurrentActorGradients) {
-  check_network_gradients(actor_spec(small_dims(true)), 20);
-}
-TEST(Network, RecurrentCriticGradients) {
-  check_network_gradients(critic_spec(small_dims(true)), 21);
-}
+TEST(Network, RecurrentActorGradients) { check_network_gradients(actor_spec(small_dims(true)), 20); }
+TEST(Network, RecurrentCriticGradients) { check_network_gradients(critic_spec(small_dims(true)), 21); }
 TEST(Network, MlpActorGradients) { check_network_gradients(actor_spec(small_dims(false)), 22); }
 TEST(Network, MlpCriticGradients) { check_network_gradients(critic_spec(small_dims(false)), 23); }
 

@@ -69,8 +69,7 @@ TEST(LandingRules, PerchCommitCutsTheMotorsAtTheGoalOnly) {
   // At the goal (pose aligned with the plate, at rest) at a policy tick: committed.
   physics::RigidBodyState at_goal;
   at_goal.p_WB_W = goal.segment<3>(GoalLayout::kPosition);
-  at_goal.q_WB = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(),
-                                                    goal.segment<3>(GoalLayout::kZAxis));
+  at_goal.q_WB = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), goal.segment<3>(GoalLayout::kZAxis));
   twin.reset(at_goal);
   PerchCommit commit(task, goal, airframe);
   EXPECT_FALSE(commit.committed());

@@ -48,7 +48,7 @@ TEST(LandingTaskTest, ObservationIsGoalRelative) {
   task.spec().observe(s.features, shifted, obs2);
   EXPECT_NEAR((obs.head<3>() - obs2.head<3>() - Eigen::Vector3d(0.5, -0.25, 1.0)).norm(), 0.0, 1e-12);
   EXPECT_EQ(obs.tail<15>(), obs2.tail<15>());
-  EXPECT_EQ(obs[17], 0.0);  // the episode's clock starts at 0
+  EXPECT_EQ(obs[17], 0.0);                         // the episode's clock starts at 0
   EXPECT_NEAR(obs.segment<3>(6).z(), 1.0, 1e-12);  // starts level
 }
 
@@ -105,7 +105,8 @@ TEST(LandingTaskTest, BenchmarkCommitCutsTheMotorsAtTheGoal) {
       reached = reached || task.committed();
       // One policy step (20 ms, motor lag 12.5 ms) after the commit the rotors have spun down
       // from the ~900 rad/s of the braking thrust, whatever the demonstrator asks.
-      if (was_committed) EXPECT_LT(task.twin().rotor_speeds().maxCoeff(), 0.3 * task.twin().airframe().rotor_speed_max_radps);
+      if (was_committed)
+        EXPECT_LT(task.twin().rotor_speeds().maxCoeff(), 0.3 * task.twin().airframe().rotor_speed_max_radps);
       if (st == StepStatus::kTerminal) break;
     }
     EXPECT_EQ(reached, commit);
@@ -191,7 +192,8 @@ TEST(LandingTaskTest, VerifiedGoalsCountOnlyWhenTheCommitLands) {
   EXPECT_TRUE(soft.goal_reached);
   EXPECT_TRUE(soft.episode.last_state_counts);
   EXPECT_EQ(soft.episode.length(), 1);
-  EXPECT_GT(sparse_reward(soft.episode.achieved_goal.col(1), g, t.tolerance), 0.5);  // the goal state, not the rest pose after the drop
+  EXPECT_GT(sparse_reward(soft.episode.achieved_goal.col(1), g, t.tolerance),
+            0.5);  // the goal state, not the rest pose after the drop
   // 9 cm up, sinking at 0.28 m/s: inside every tolerance, but a drop from there hits at > 1 m/s.
   RolloutResult hard = run_episode(task, at_goal(0.09, -0.28), zero);
   EXPECT_FALSE(hard.goal_reached);
@@ -212,7 +214,7 @@ TEST(LandingTaskTest, ToleranceCurriculumTightensTheLearningReward) {
   const GoalTaskSpec copy = task.spec();
   const Goal g = task.goal_for_angle(0.3);
   Goal off = g;
-  off[GoalLayout::kPosition + 1] += 0.07;   // inside the contract's 0.1 m, outside 0.05 m
+  off[GoalLayout::kPosition + 1] += 0.07;  // inside the contract's 0.1 m, outside 0.05 m
   EXPECT_EQ(copy.reward(off, g), 1.0);
   task.set_progress(0.5);
   EXPECT_DOUBLE_EQ(task.learning_tolerance().position_m, 0.075);
@@ -244,11 +246,14 @@ TEST(LandingTaskTest, ResetEpisodesEndOnTheTasksClock) {
     };
     const RolloutResult r = run_episode(task, s, hover);
     EXPECT_EQ(r.episode.end, EpisodeEnd::kTruncated);
-    const int expected = rule ? static_cast<int>(std::lround((t.episode_time_s - t0) * t.policy_rate_hz)) : task.max_steps();
+    const int expected =
+        rule ? static_cast<int>(std::lround((t.episode_time_s - t0) * t.policy_rate_hz)) : task.max_steps();
     EXPECT_EQ(r.episode.length(), expected);
     const double last_clock = r.episode.features(LandingFeatures::kTime, r.episode.length()) / t.episode_time_s;
-    if (rule) EXPECT_NEAR(last_clock, 1.0, 1e-9);
-    else EXPECT_GT(last_clock, 1.5);
+    if (rule)
+      EXPECT_NEAR(last_clock, 1.0, 1e-9);
+    else
+      EXPECT_GT(last_clock, 1.5);
   }
 }
 

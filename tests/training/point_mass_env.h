@@ -12,15 +12,15 @@ namespace perch::training::testing {
 
 class PointMassEnv final : public GoalEnv {
  public:
-  static constexpr double kDt = 0.1;          // s per step
-  static constexpr double kMaxSpeed = 2.0;    // m/s at |a| = 1
-  static constexpr double kTolerance = 0.1;   // m per axis
+  static constexpr double kDt = 0.1;         // s per step
+  static constexpr double kMaxSpeed = 2.0;   // m/s at |a| = 1
+  static constexpr double kTolerance = 0.1;  // m per axis
   static constexpr int kSteps = 20;
 
   PointMassEnv() {
     spec_.feature_dim = 4;  // p (2), a_{t−1} (2)
     spec_.goal_dim = 2;
-    spec_.obs_dim = 4;      // p − g (2), a_{t−1} (2)
+    spec_.obs_dim = 4;  // p − g (2), a_{t−1} (2)
     spec_.action_dim = 2;
     spec_.reward = [](const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& d) {
       return (a - d).cwiseAbs().maxCoeff() < kTolerance ? 1.0 : 0.0;

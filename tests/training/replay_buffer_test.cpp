@@ -68,9 +68,7 @@ TEST(ReplayBufferTest, SamplingIsUniformOverStoredTransitions) {
   for (const auto& [key, c] : counts) EXPECT_NEAR(c / double(n), 0.25, 0.01);
 }
 
-TEST(ReplayBufferTest, RejectsBadCapacity) {
-  EXPECT_THROW(ReplayBuffer(0, true), std::invalid_argument);
-}
+TEST(ReplayBufferTest, RejectsBadCapacity) { EXPECT_THROW(ReplayBuffer(0, true), std::invalid_argument); }
 
 }  // namespace
 }  // namespace perch::training

@@ -43,8 +43,7 @@ Td3Batch random_batch(const policy::PolicyDims& d, int n, std::mt19937_64& rng) 
 }
 
 // Inputs of the critic and actor for a single batch, assembled independently of Td3.
-void inputs(const policy::PolicyDims& d, const Td3Batch& b, bool next, Mat<float>& actor_in,
-            Mat<float>& critic_in) {
+void inputs(const policy::PolicyDims& d, const Td3Batch& b, bool next, Mat<float>& actor_in, Mat<float>& critic_in) {
   const Eigen::Index n = b.size();
   const Mat<float>& obs = next ? b.next_obs : b.obs;
   actor_in.resize(d.goal_dim + d.obs_dim, n * d.window);
@@ -85,17 +84,16 @@ TEST(Td3, DemosFailingTheQFilterGiveNoBehaviourCloningGradient) {
   const auto d = dims(false);
   Td3Config c = small_config();
   c.policy_delay = 1;
-  c.lambda_actor = 0.0;   // the actor moves only through the BC term
+  c.lambda_actor = 0.0;  // the actor moves only through the BC term
   c.lambda_bc = 1.0;
-  c.critic_lr = 1e-12;    // critics effectively frozen, so the filter's verdict is stable
+  c.critic_lr = 1e-12;  // critics effectively frozen, so the filter's verdict is stable
   std::mt19937_64 rng(3);
   const Td3Batch batch = random_batch(d, 8, rng);
   Td3Batch demo = random_batch(d, 16, rng);
 
   // Make every demo action worse than π(s) under Q1: of π(s) ± 0.3 keep the lower-valued one.
   Td3 probe(c, d, 7);
-  Mat<float> ai, ci, pi(2, 16), plus(2, 16), minus(2, 16), q_plus(1, 16), q_minus(1, 16),
-      none(0, 16);
+  Mat<float> ai, ci, pi(2, 16), plus(2, 16), minus(2, 16), q_plus(1, 16), q_minus(1, 16), none(0, 16);
   inputs(d, demo, false, ai, ci);
   probe.actor().forward(ai, none, 16, pi);
   plus = (pi.array() + 0.3f).min(1.0f);
@@ -216,9 +214,7 @@ TEST(Td3, RejectsABatchOfWrongShapeNamingTheField) {
     td3.update(batch, nullptr);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("batch.privileged is 5x8, expected 2x8"),
-              std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("batch.privileged is 5x8, expected 2x8"), std::string::npos) << e.what();
   }
 }
 

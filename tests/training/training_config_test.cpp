@@ -28,7 +28,8 @@ TEST(TrainingConfigTest, EmptyFileGivesTheDefaults) {
 }
 
 TEST(TrainingConfigTest, RoundTripsThroughToToml) {
-  TrainingConfig c = parse_training_config("seed = 9\n[her]\nstrategy = \"final\"\nk = 2\n[task]\naction_scale_m = 1.5\n", "t.toml");
+  TrainingConfig c =
+      parse_training_config("seed = 9\n[her]\nstrategy = \"final\"\nk = 2\n[task]\naction_scale_m = 1.5\n", "t.toml");
   const TrainingConfig back = parse_training_config(to_toml(c), "round trip");
   EXPECT_EQ(back.seed, 9u);
   EXPECT_EQ(back.her.strategy, HerStrategy::kFinal);
@@ -47,7 +48,8 @@ TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
   EXPECT_NE(error_of("[network]\nhistory = 8\n").find("network.history"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger_capacity = 0\n").find("demos.dagger_capacity"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger = \"yes\"\n").find("demos.dagger"), std::string::npos);
-  EXPECT_NE(error_of("[demos]\ndagger = true\nepisodes = 0\n").find("demos.dagger needs demonstrations"), std::string::npos);
+  EXPECT_NE(error_of("[demos]\ndagger = true\nepisodes = 0\n").find("demos.dagger needs demonstrations"),
+            std::string::npos);
 }
 
 TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
@@ -84,7 +86,8 @@ TEST(TrainingConfigTest, ShippedConfigsLoad) {
     ++loaded;
   }
   EXPECT_GE(loaded, 6);
-  EXPECT_EQ(load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml").schedule.updates, 51200);
+  EXPECT_EQ(load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml").schedule.updates,
+            51200);
   EXPECT_THROW((void)load_training_config("/nonexistent.toml"), std::runtime_error);
 }
 

@@ -77,7 +77,9 @@ TEST(EpisodeFile, ErrorsNameTheBadField) {
     return load_error(j.dump());
   };
   EXPECT_EQ(with([](auto&) {}), "");
-  EXPECT_NE(with([](auto& j) { j["steps"][3]["q"] = {1, 0, 0}; }).find("ep.json: steps[3].q: expected an array of 4"),
+  EXPECT_NE(with([](auto& j) {
+              j["steps"][3]["q"] = {1, 0, 0};
+            }).find("ep.json: steps[3].q: expected an array of 4"),
             std::string::npos);
   EXPECT_NE(with([](auto& j) { j["steps"][2]["p"][1] = "north"; }).find("steps[2].p[1]: expected a number"),
             std::string::npos);

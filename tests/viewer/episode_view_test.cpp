@@ -48,8 +48,8 @@ TEST(EpisodeView, TouchdownSnapshotShowsTheDroneAtItsRecordedPose) {
   const Image img = view.render_step(*td);
   // Top face of the frame box, off the arms' diagonals: body blue.
   const physics::RigidBodyState& s = e.steps[*td].state;
-  const Eigen::Vector3d on_body_W =
-      s.p_WB_W + s.q_WB * Eigen::Vector3d(0.6 * airframe.body_half_extents_m.x(), 0, airframe.body_half_extents_m.z() + 1e-3);
+  const Eigen::Vector3d on_body_W = s.p_WB_W + s.q_WB * Eigen::Vector3d(0.6 * airframe.body_half_extents_m.x(), 0,
+                                                                        airframe.body_half_extents_m.z() + 1e-3);
   const auto px = project_to_pixel(view.camera(), 320, 240, on_body_W);
   ASSERT_TRUE(px);
   const Rgb c = img.at(static_cast<int>(px->x()), static_cast<int>(px->y()));

@@ -55,8 +55,8 @@ TEST_F(SceneRendererTest, DronePartsAppearWhereTheProjectionSays) {
   cam.target_W = scene.drone.p_WB_W;
   cam.fov_y_rad = 0.5;
 
-  // Given yaw 0, 0.5 rad (not a symmetry of the X-quad) and 90°, when rendered from above, then each rotor disc's centre shows its
-  // spin colour, the body centre is body blue, and a point beside the drone is sky.
+  // Given yaw 0, 0.5 rad (not a symmetry of the X-quad) and 90°, when rendered from above, then each rotor disc's
+  // centre shows its spin colour, the body centre is body blue, and a point beside the drone is sky.
   for (const double yaw : {0.0, 0.5, M_PI / 2}) {
     SCOPED_TRACE("yaw " + std::to_string(yaw));
     scene.drone.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
@@ -67,8 +67,9 @@ TEST_F(SceneRendererTest, DronePartsAppearWhereTheProjectionSays) {
     EXPECT_EQ(part_at(img, cam, top_of_body_W), Part::kBody);
     for (const auto& rotor : scene.airframe.rotors) {
       // Sample halfway between hub and rim, off the arm that runs under the hub.
-      const Eigen::Vector3d on_disc_B = rotor.p_BR_B + Eigen::Vector3d(0.05, -0.05, 0.01).cwiseProduct(
-                                                           Eigen::Vector3d(rotor.p_BR_B.y() > 0 ? 1 : -1, 1, 1));
+      const Eigen::Vector3d on_disc_B =
+          rotor.p_BR_B +
+          Eigen::Vector3d(0.05, -0.05, 0.01).cwiseProduct(Eigen::Vector3d(rotor.p_BR_B.y() > 0 ? 1 : -1, 1, 1));
       EXPECT_EQ(part_at(img, cam, scene.drone.p_WB_W + R_WB * on_disc_B),
                 rotor.yaw_sign > 0 ? Part::kRotorPositive : Part::kRotorNegative)
           << "rotor at " << rotor.p_BR_B.transpose();
@@ -97,7 +98,7 @@ TEST_F(SceneRendererTest, TiltedDroneMovesItsRotorsWithIt) {
         << "rotor at " << rotor.p_BR_B.transpose();
     const double row = project_to_pixel(cam, img.width, img.height, disc_W)->y();
     const double centre_row = project_to_pixel(cam, img.width, img.height, scene.drone.p_WB_W)->y();
-    EXPECT_EQ(row < centre_row, rotor.p_BR_B.y() > 0);
+    EXPECT_EQ(row<centre_row, rotor.p_BR_B.y()> 0);
   }
 }
 

@@ -67,8 +67,9 @@ TEST(TrainingPlot, ErrorsNameRowColumnAndValue) {
   EXPECT_NE(error_of("updates,success_0\n1,0\n").find("first column must be q_updates"), std::string::npos);
   EXPECT_NE(error_of("q_updates,loss\n1,0\n").find("no success_<angle_rad> column"), std::string::npos);
   EXPECT_NE(error_of("q_updates,success_pi\n1,0\n").find("\"success_pi\""), std::string::npos);
-  EXPECT_NE(error_of("q_updates,success_0\n1,1.5\n").find("row 2, column success_0: success must be in [0, 1], got \"1.5\""),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("q_updates,success_0\n1,1.5\n").find("row 2, column success_0: success must be in [0, 1], got \"1.5\""),
+      std::string::npos);
   EXPECT_NE(error_of("q_updates,success_0\n5,0\n3,0\n").find("row 3: q_updates goes backwards"), std::string::npos);
   EXPECT_NE(error_of("q_updates,success_0\n1\n").find("row 2: 1 cells, header has 2"), std::string::npos);
   EXPECT_NE(error_of("q_updates,success_0\n").find("no data rows"), std::string::npos);

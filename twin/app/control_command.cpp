@@ -1,16 +1,14 @@
 // `perch control`: the geometric controller as a DDS participant (control_participant.h).
 #include <CLI/CLI.hpp>
 
-#include "twin/app/command.h"
-#include "twin/participants/control_participant.h"
-#include "twin/dds/dds_waiter.h"
-#include "training/landing_rules.h"
 #include "training/landing_benchmark.h"
+#include "training/landing_rules.h"
+#include "twin/app/command.h"
+#include "twin/dds/dds_waiter.h"
+#include "twin/participants/control_participant.h"
 
 namespace perch::twin {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 CommandRun control_command(CLI::App& sub) {
   auto o = std::make_shared<ControlParticipantOptions>();
@@ -39,7 +37,8 @@ CommandRun control_command(CLI::App& sub) {
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
       ->capture_default_str();
   auto max_tilt = std::make_shared<double>(0.0);
-  CLI::Option* max_tilt_option = sub.add_option("--max-tilt", *max_tilt, "Override the gains' tilt limit, rad, (0, pi/2)");
+  CLI::Option* max_tilt_option =
+      sub.add_option("--max-tilt", *max_tilt, "Override the gains' tilt limit, rad, (0, pi/2)");
   sub.add_option("--task-config", *task_config,
                  "Fly the landing task of this training config TOML: airframe, dt, policy period and max tilt "
                  "from it (overrides those options)")
@@ -50,9 +49,8 @@ CommandRun control_command(CLI::App& sub) {
   return [o, source, offset, clock, task_config, task_weights, max_tilt, max_tilt_option] {
     if (max_tilt_option->count() > 0) o->max_tilt_rad = *max_tilt;
     if (!task_config->empty() || !task_weights->empty()) {
-      const training::TaskConfig task = task_config->empty()
-                                            ? training::task_config_for_weights(*task_weights)
-                                            : training::load_training_config(*task_config).task;
+      const training::TaskConfig task = task_config->empty() ? training::task_config_for_weights(*task_weights)
+                                                             : training::load_training_config(*task_config).task;
       // The task's airframe, physics step, policy period and tilt limit (training/landing_rules.h).
       o->airframe = task.airframe;
       o->dt_s = task.physics_dt_s;
@@ -67,6 +65,5 @@ CommandRun control_command(CLI::App& sub) {
     return run_control_participant(*o, shutdown);
   };
 }
-
 
 }  // namespace perch::twin

@@ -11,6 +11,7 @@
 // The same seed gives the same episode as `--in-process` (the libraries in this one process)
 // bit for bit (tests/twin/participants/policy_participant_test.cpp).
 
+#include <unistd.h>
 #include <chrono>
 #include <climits>
 #include <cmath>
@@ -20,7 +21,6 @@
 #include <memory>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -55,17 +55,17 @@ const std::string kDemoWeights = (physics::data_dir() / "policy" / "models" / "l
 
 struct DemoOptions {
   std::string weights = kDemoWeights;
-  std::string config;                  // task config; default: the one beside the weights
-  double angle_rad = M_PI / 8.0;       // plate incline
+  std::string config;             // task config; default: the one beside the weights
+  double angle_rad = M_PI / 8.0;  // plate incline
   // The benchmark's first evaluation seed at this angle (design.md §8). The shipped policy lands at
   // π/8 and π/4 in 100 of its 100 benchmark episodes each, and never from 5π/16 on: `perch demo
   // --angle 0.9817` shows that failure (docs/results.md).
   long long seed = 20260101;
   std::string out_dir = "out/demo";
   bool render = true;
-  bool in_process = false;             // the libraries in this process instead of DDS participants
-  int domain_id = -1;                  // DDS domain; < 0: drawn at random in 1..232
-  double timeout_s = 120.0;            // DDS: give up on the episode after this, s
+  bool in_process = false;   // the libraries in this process instead of DDS participants
+  int domain_id = -1;        // DDS domain; < 0: drawn at random in 1..232
+  double timeout_s = 120.0;  // DDS: give up on the episode after this, s
 };
 
 void save_png(const viewer::Image& image, const fs::path& file) {
@@ -89,25 +89,28 @@ void check_options(const DemoOptions& o) {
 
 // The verdict and the files, shared by both paths.
 int report(const DemoOptions& o, bool goal_reached, const viewer::EpisodeRecord& episode,
-            const physics::Airframe& airframe) {
+           const physics::Airframe& airframe) {
   const viewer::EpisodeOutcome& judge = episode.outcome;
   std::printf("  goal reached (all tolerances, before contact): %s\n", goal_reached ? "yes" : "no");
   std::printf("  landing judge: %s\n", judge.result.c_str());
   if (judge.touchdown_speed_mps >= 0) {
-    if (judge.touchdown_time_s >= 0) std::printf("  touchdown at t = %.2f s: ", judge.touchdown_time_s);
-    else std::printf("  touchdown: ");
+    if (judge.touchdown_time_s >= 0)
+      std::printf("  touchdown at t = %.2f s: ", judge.touchdown_time_s);
+    else
+      std::printf("  touchdown: ");
     std::printf("speed %.2f m/s, tilt error %.3f rad\n", judge.touchdown_speed_mps, judge.tilt_error_rad);
   }
-  if (judge.result == "landed" && judge.time_to_rest_s >= 0) std::printf("  at rest after %.2f s\n", judge.time_to_rest_s);
+  if (judge.result == "landed" && judge.time_to_rest_s >= 0)
+    std::printf("  at rest after %.2f s\n", judge.time_to_rest_s);
   const fs::path out(o.out_dir);
   viewer::save_episode(episode, out / "episode.json");
   std::printf("  wrote %s (%zu steps)\n", (out / "episode.json").c_str(), episode.steps.size());
   if (o.render) {
     viewer::EpisodeView view(episode, airframe, viewer::RendererParams{});
     save_png(view.render_step(viewer::touchdown_step(episode).value_or(episode.steps.size() - 1)),
-              out / "touchdown.png");
+             out / "touchdown.png");
     save_png(viewer::render_filmstrip(episode, airframe, {320, 240, 4}, {}, 8, viewer::FilmstripParams{}),
-              out / "filmstrip.png");
+             out / "filmstrip.png");
   }
   // The demo succeeds when the landing does (design.md §8: goal reached and judged landed).
   return goal_reached && judge.result == "landed" ? 0 : 3;
@@ -134,8 +137,8 @@ int run_in_process(const DemoOptions& o) {
 
   std::printf("perch demo (in-process): %s on a %.4f rad plate, policy %s, seed %lld\n", airframe.name.c_str(),
               o.angle_rad, o.weights.c_str(), o.seed);
-  const training::BenchmarkEpisode result = training::run_benchmark_episode(
-      task, config, actor, o.angle_rad, static_cast<std::uint64_t>(o.seed), record);
+  const training::BenchmarkEpisode result =
+      training::run_benchmark_episode(task, config, actor, o.angle_rad, static_cast<std::uint64_t>(o.seed), record);
   return report(o, result.goal_reached, recorder->finish(task.twin()), airframe);
 }
 
@@ -210,15 +213,28 @@ std::vector<DemoChild> start_participants(const DemoOptions& o, int domain, cons
   std::snprintf(angle, sizeof angle, "%.17g", o.angle_rad);  // exact: the start is drawn at this angle
   const std::string perch = self_path();
   const std::string d = std::to_string(domain);
-  const std::vector<std::string> task_args =
-      o.config.empty() ? std::vector<std::string>{"--task-of-weights", o.weights} : std::vector<std::string>{"--task-config", o.config};
+  const std::vector<std::string> task_args = o.config.empty() ? std::vector<std::string>{"--task-of-weights", o.weights}
+                                                              : std::vector<std::string>{"--task-config", o.config};
   std::vector<std::string> policy{perch, "policy", "--ns", ns, "--domain", d, "--weights", o.weights};
   if (!o.config.empty()) policy.insert(policy.end(), {"--task-config", o.config});
   std::vector<std::string> control{perch, "control", "--ns", ns, "--domain", d, "--setpoint", "policy"};
   control.insert(control.end(), task_args.begin(), task_args.end());
-  std::vector<std::string> twin{perch, "twin", "--ns", ns, "--domain", d, "--episodes", "1", "--seed",
-                                std::to_string(o.seed), "--plate-angle", angle, "--expect-readers", "2",
-                                "--expect-trainers", "1"};
+  std::vector<std::string> twin{perch,
+                                "twin",
+                                "--ns",
+                                ns,
+                                "--domain",
+                                d,
+                                "--episodes",
+                                "1",
+                                "--seed",
+                                std::to_string(o.seed),
+                                "--plate-angle",
+                                angle,
+                                "--expect-readers",
+                                "2",
+                                "--expect-trainers",
+                                "1"};
   twin.insert(twin.end(), task_args.begin(), task_args.end());
   std::vector<DemoChild> children;
   children.push_back({"policy", std::make_unique<ChildProcess>(policy), {}});
@@ -234,8 +250,9 @@ std::optional<CollectedEpisode> collect_episode(EpisodeCollector& collector, std
                                                 std::optional<int>& twin_rc) {
   DemoChild& twin_child = children.back();
   std::optional<CollectedEpisode> episode;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                              std::chrono::duration<double>(timeout_s));
+  const auto deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout_s));
   while (!episode && !shutdown.requested() && std::chrono::steady_clock::now() < deadline) {
     for (auto& e : collector.poll(std::chrono::milliseconds(100))) episode = std::move(e);
     for (auto& c : children) c.pump();
@@ -265,9 +282,10 @@ int run_over_dds(const DemoOptions& o) {
   std::random_device entropy;
   const int domain = o.domain_id >= 0 ? o.domain_id : std::uniform_int_distribution<int>(1, 232)(entropy);
   const std::string ns = "demo";
-  std::printf("perch demo: %s on a %.4f rad plate, policy %s, seed %lld — over DDS (domain %d): twin, control and "
-              "policy as separate processes, lockstep\n",
-              airframe.name.c_str(), o.angle_rad, o.weights.c_str(), o.seed, domain);
+  std::printf(
+      "perch demo: %s on a %.4f rad plate, policy %s, seed %lld — over DDS (domain %d): twin, control and "
+      "policy as separate processes, lockstep\n",
+      airframe.name.c_str(), o.angle_rad, o.weights.c_str(), o.seed, domain);
   std::fflush(stdout);
 
   ShutdownSignal shutdown;  // before any DDS entity and child (children unblock the signals at exec)
@@ -318,6 +336,5 @@ CommandRun demo_command(CLI::App& sub) {
   sub.footer("Exit code 0 when the landing succeeded (goal reached and judged landed), 3 otherwise.");
   return [o] { return o->in_process ? run_in_process(*o) : run_over_dds(*o); };
 }
-
 
 }  // namespace perch::twin

@@ -43,7 +43,8 @@ void run(const DropOptions& opt) {
     std::printf("  touchdown time     %.3f s\n", j.touchdown_time_s);
     std::printf("  touchdown speed    %.3f m/s (limit %.2f), %.3f m/s along the normal\n", j.touchdown_speed_mps,
                 twin.options().judge.max_touchdown_speed_mps, j.touchdown_normal_speed_mps);
-    std::printf("  tilt error         %.4f rad (limit %.2f)\n", j.tilt_error_rad, twin.options().judge.max_touchdown_tilt_rad);
+    std::printf("  tilt error         %.4f rad (limit %.2f)\n", j.tilt_error_rad,
+                twin.options().judge.max_touchdown_tilt_rad);
     std::printf("  touchdown offset   [%.3f, %.3f] m from the plate centre (plate frame)\n", j.touchdown_p_PB_P.x(),
                 j.touchdown_p_PB_P.y());
   } else {
@@ -83,6 +84,5 @@ CommandRun drop_command(CLI::App& sub) {
     return 0;
   };
 }
-
 
 }  // namespace perch::twin

@@ -70,8 +70,8 @@ void run_eval(const EvalOptions& o) {
     std::printf("%s\n", to_json(results).c_str());
   } else {
     std::printf("landing benchmark: %s, %d episodes per angle, seed %lld, dynamics %s\n",
-                o.demonstrator ? ("the " + task.demonstrator + " demonstrator").c_str() : o.weights.c_str(),
-                o.episodes, static_cast<long long>(o.seed), task.randomize_dynamics ? "randomized" : "nominal");
+                o.demonstrator ? ("the " + task.demonstrator + " demonstrator").c_str() : o.weights.c_str(), o.episodes,
+                static_cast<long long>(o.seed), task.randomize_dynamics ? "randomized" : "nominal");
     std::printf("%s", format_table(results).c_str());
   }
 }
@@ -99,6 +99,5 @@ CommandRun eval_command(CLI::App& sub) {
     return 0;
   };
 }
-
 
 }  // namespace perch::twin

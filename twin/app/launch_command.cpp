@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
+#include <CLI/CLI.hpp>
 
 #include "twin/app/child_process.h"
 #include "twin/app/command.h"
@@ -35,12 +35,12 @@ namespace {
 
 /// One twin set of a launch.
 struct SetSpec {
-  std::string ns;                       ///< namespace, e.g. "twin0"
-  int episodes = 1;                     ///< self-driven episodes of its twin, ≥ 1
-  std::uint64_t seed = 1;               ///< seed of its first episode
-  std::string clock = "lockstep";       ///< lockstep | realtime
-  std::string policy;                   ///< weights for a policy participant ("": goal setpoints, no policy)
-  std::vector<std::string> twin_args;   ///< extra arguments for `perch twin`
+  std::string ns;                      ///< namespace, e.g. "twin0"
+  int episodes = 1;                    ///< self-driven episodes of its twin, ≥ 1
+  std::uint64_t seed = 1;              ///< seed of its first episode
+  std::string clock = "lockstep";      ///< lockstep | realtime
+  std::string policy;                  ///< weights for a policy participant ("": goal setpoints, no policy)
+  std::vector<std::string> twin_args;  ///< extra arguments for `perch twin`
   std::vector<std::string> control_args;
   std::vector<std::string> policy_args;  ///< extra arguments for `perch policy`
 };
@@ -105,9 +105,11 @@ void validate(const LaunchSpec& spec) {
       throw std::invalid_argument("launch: namespace '" + s.ns + "' used by two sets");
     }
     seen.push_back(s.ns);
-    if (s.episodes < 1) throw std::invalid_argument("launch: set " + s.ns + ": episodes must be >= 1, got " + std::to_string(s.episodes));
+    if (s.episodes < 1)
+      throw std::invalid_argument("launch: set " + s.ns + ": episodes must be >= 1, got " + std::to_string(s.episodes));
     if (s.clock != "lockstep" && s.clock != "realtime") {
-      throw std::invalid_argument("launch: set " + s.ns + ": clock must be lockstep or realtime, got '" + s.clock + "'");
+      throw std::invalid_argument("launch: set " + s.ns + ": clock must be lockstep or realtime, got '" + s.clock +
+                                  "'");
     }
     if (!s.policy.empty() && !std::filesystem::is_regular_file(s.policy)) {
       throw std::invalid_argument("launch: set " + s.ns + ": policy weights file '" + s.policy + "' does not exist");
@@ -116,7 +118,7 @@ void validate(const LaunchSpec& spec) {
 }
 
 struct Proc {
-  std::string label;   // "<ns>/<role>"
+  std::string label;  // "<ns>/<role>"
   std::size_t set = 0;
   bool is_twin = false;
   std::unique_ptr<ChildProcess> child;
@@ -171,15 +173,26 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
   procs.push_back({s.ns + "/control", i, false, nullptr});
   procs.back().child = std::make_unique<ChildProcess>(control);
   if (with_policy) {
-    std::vector<std::string> policy{perch, "policy", "--ns", s.ns, "--domain", domain, "--weights", s.policy,
-                                    "--clock", s.clock};
+    std::vector<std::string> policy{perch,  "policy",    "--ns",   s.ns,      "--domain",
+                                    domain, "--weights", s.policy, "--clock", s.clock};
     policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
     procs.push_back({s.ns + "/policy", i, false, nullptr});
     procs.back().child = std::make_unique<ChildProcess>(policy);
   }
-  std::vector<std::string> twin{perch, "twin", "--ns", s.ns, "--domain", domain, "--clock", s.clock,
-                                "--episodes", std::to_string(s.episodes), "--seed", std::to_string(s.seed),
-                                "--expect-readers", with_policy ? "2" : "1"};
+  std::vector<std::string> twin{perch,
+                                "twin",
+                                "--ns",
+                                s.ns,
+                                "--domain",
+                                domain,
+                                "--clock",
+                                s.clock,
+                                "--episodes",
+                                std::to_string(s.episodes),
+                                "--seed",
+                                std::to_string(s.seed),
+                                "--expect-readers",
+                                with_policy ? "2" : "1"};
   if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
   twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
   procs.push_back({s.ns + "/twin", i, true, nullptr});
@@ -282,14 +295,19 @@ CommandRun launch_command(CLI::App& sub) {
   auto file = std::make_shared<std::string>();
   auto namespaces = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"twin0"});
   auto set = std::make_shared<SetSpec>();
-  sub.add_option("--config", *file, "Launch file (TOML: domain, [[set]] ns/episodes/seed/clock/policy/*_args); "
-                                    "overrides the flags below")
+  sub.add_option("--config", *file,
+                 "Launch file (TOML: domain, [[set]] ns/episodes/seed/clock/policy/*_args); "
+                 "overrides the flags below")
       ->check(CLI::ExistingFile);
   sub.add_option("--domain", spec->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  sub.add_option("--ns", *namespaces, "Namespaces, one set each (comma separated)")->delimiter(',')->capture_default_str();
+  sub.add_option("--ns", *namespaces, "Namespaces, one set each (comma separated)")
+      ->delimiter(',')
+      ->capture_default_str();
   sub.add_option("--episodes", set->episodes, "Episodes per set")->capture_default_str();
   sub.add_option("--seed", set->seed, "Seed of set 0's first episode (set i: seed + 1000 i)")->capture_default_str();
-  sub.add_option("--clock", set->clock, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  sub.add_option("--clock", set->clock, "lockstep or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
   sub.add_option("--policy", set->policy,
                  "Weights file: each set gets a policy participant flying them (control --setpoint policy; all "
                  "three fly the task that trained them)");
@@ -310,6 +328,5 @@ CommandRun launch_command(CLI::App& sub) {
     return run_launch(s);
   };
 }
-
 
 }  // namespace perch::twin

@@ -19,12 +19,14 @@ struct CommandEntry {
 const CommandEntry kCommands[] = {
     {"demo", "Land once on the inclined camera with the shipped policy; print the verdict, write pictures",
      &perch::twin::demo_command},
-    {"train", "Train the landing policy (TD3 + HER + demonstrations) into a run directory; --source dds: from "
-              "twin sets over DDS",
+    {"train",
+     "Train the landing policy (TD3 + HER + demonstrations) into a run directory; --source dds: from "
+     "twin sets over DDS",
      &perch::twin::train_command},
     {"eval", "Landing benchmark of a trained policy or the demonstrator (design.md §8)", &perch::twin::eval_command},
     {"plot", "Plot training curves (success vs Q-function updates) as PNG", &perch::twin::plot_command},
-    {"view", "Render an episode off-screen (OSMesa): snapshots, filmstrip, animation, live", &perch::twin::view_command},
+    {"view", "Render an episode off-screen (OSMesa): snapshots, filmstrip, animation, live",
+     &perch::twin::view_command},
     {"drop", "Scripted feet-first touchdown on the inclined plate in the Bullet twin; prints the landing verdict",
      &perch::twin::drop_command},
     {"step-response", "Closed-loop step responses of the geometric controller (table of docs/control.md)",

@@ -22,7 +22,7 @@ struct PlotOptions {
 
 void run_plot(const PlotOptions& o) {
   const perch::viewer::TrainingCurves curves = perch::viewer::read_metrics_csv(o.run);
-  const fs::path out = !o.out.empty()          ? fs::path(o.out)
+  const fs::path out = !o.out.empty()            ? fs::path(o.out)
                        : fs::is_directory(o.run) ? fs::path(o.run) / "training_curves.png"
                                                  : fs::path(o.run).replace_extension(".png");
   const perch::viewer::Image img = perch::viewer::plot_training_curves(curves, o.params);
@@ -48,6 +48,5 @@ CommandRun plot_command(CLI::App& sub) {
     return 0;
   };
 }
-
 
 }  // namespace perch::twin

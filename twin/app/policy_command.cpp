@@ -13,8 +13,9 @@ CommandRun policy_command(CLI::App& sub) {
   sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
   sub.add_option("--weights", o->weights, "Actor weights file (docs/networks.md) to fly")->required();
-  sub.add_option("--task-config", o->task_config,
-                 "Training config TOML of the task (default: NAME.config.toml beside NAME.pnw, or the run's config.toml)")
+  sub.add_option(
+         "--task-config", o->task_config,
+         "Training config TOML of the task (default: NAME.config.toml beside NAME.pnw, or the run's config.toml)")
       ->check(CLI::ExistingFile);
   sub.add_option("--weights-version", o->weights_version,
                  "Version of the file's weights: DDS weights are accepted only with a higher version")

@@ -6,9 +6,7 @@
 #include "twin/px4/px4_bridge.h"
 
 namespace perch::twin {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 CommandRun px4_bridge_command(CLI::App& sub) {
   auto o = std::make_shared<Px4BridgeOptions>();
@@ -27,15 +25,17 @@ CommandRun px4_bridge_command(CLI::App& sub) {
   sub.add_option("--heartbeat-rate", o->heartbeat_rate_hz,
                  "OffboardControlMode and TrajectorySetpoint rate while setpoints are fresh, Hz, [10, 200]")
       ->capture_default_str();
-  sub.add_option("--origin-enu", *origin,
-                 "Where PX4's local NED origin lies in perch's world (ENU), x,y,z in m (docs/px4.md: aligning the scene)")
+  sub.add_option(
+         "--origin-enu", *origin,
+         "Where PX4's local NED origin lies in perch's world (ENU), x,y,z in m (docs/px4.md: aligning the scene)")
       ->delimiter(',')
       ->expected(3)
       ->capture_default_str();
   sub.add_option("--origin-yaw", o->alignment.yaw_rad,
                  "Rotation of ENU axes onto perch's world axes about up, rad, [-pi, pi] (0: perch's x is east)")
       ->capture_default_str();
-  sub.add_option("--episode", o->episode_id, "Episode id stamped on every drone_state (one flight)")->capture_default_str();
+  sub.add_option("--episode", o->episode_id, "Episode id stamped on every drone_state (one flight)")
+      ->capture_default_str();
   sub.add_option("--step-dt", o->step_dt_s,
                  "drone_state step = round(time / this): the twin's physics step, so the policy ticks on drone time, s")
       ->capture_default_str();
@@ -62,6 +62,5 @@ CommandRun px4_bridge_command(CLI::App& sub) {
     return run_px4_bridge(*o, shutdown);
   };
 }
-
 
 }  // namespace perch::twin

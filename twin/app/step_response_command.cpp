@@ -32,12 +32,14 @@ void run(const Options& o) {
     airframes.push_back(perch::physics::load_airframe_by_name(name));
     gains.push_back(perch::control::load_controller_params_by_name(name));
   }
-  std::printf("Closed-loop step responses: geometric controller (control/gains/<airframe>.toml) + physics twin,\n"
-              "2 ms steps, hover start at (0, 0, 2) m, twin mass x%.2f, inertia x%.2f (controller: nominal model).\n"
-              "Settling: |error| stays within the band to the end of the run.\n\n",
-              o.mass_scale, o.inertia_scale);
-  std::printf("| airframe | axis | step | rise 10-90 %% (s) | overshoot (%%) | settling (s) | band | final error | "
-              "max cross-axis error (m) | max tilt (deg) |\n");
+  std::printf(
+      "Closed-loop step responses: geometric controller (control/gains/<airframe>.toml) + physics twin,\n"
+      "2 ms steps, hover start at (0, 0, 2) m, twin mass x%.2f, inertia x%.2f (controller: nominal model).\n"
+      "Settling: |error| stays within the band to the end of the run.\n\n",
+      o.mass_scale, o.inertia_scale);
+  std::printf(
+      "| airframe | axis | step | rise 10-90 %% (s) | overshoot (%%) | settling (s) | band | final error | "
+      "max cross-axis error (m) | max tilt (deg) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t a = 0; a < airframes.size(); ++a) {
     const std::string& name = o.airframes[a];
@@ -76,7 +78,9 @@ CommandRun step_response_command(CLI::App& sub) {
   sub.add_option("--duration", o->duration_s, "Simulated time after the step, s")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub.add_option("--band", o->band_m, "Settling band for position steps, m")->capture_default_str()->check(CLI::PositiveNumber);
+  sub.add_option("--band", o->band_m, "Settling band for position steps, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sub.add_option("--yaw-band", o->band_rad, "Settling band for yaw steps, rad")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -93,6 +97,5 @@ CommandRun step_response_command(CLI::App& sub) {
     return 0;
   };
 }
-
 
 }  // namespace perch::twin

@@ -37,8 +37,9 @@ std::string angle_key(double a) {
 }
 
 std::vector<std::string> metric_columns() {
-  std::vector<std::string> cols = {"q_updates", "env_steps", "episodes", "wall_s", "updates_per_s",
-                                   "critic_loss", "q_mean", "bc_active_fraction", "parameter_noise_sigma",
+  std::vector<std::string> cols = {"q_updates",      "env_steps",          "episodes",
+                                   "wall_s",         "updates_per_s",      "critic_loss",
+                                   "q_mean",         "bc_active_fraction", "parameter_noise_sigma",
                                    "train_goal_rate"};
   for (double a : kProgressAngles) {
     cols.push_back("success_" + angle_key(a));
@@ -56,9 +57,9 @@ struct TrainOptions {
   std::string resume;
   int threads = 0;
   bool quiet = false;
-  std::string source = "local";         // local: in-process rollouts; dds: twin sets over DDS
-  perch::twin::DdsTrainOptions dds;     // --source dds: domain, sets, publication, end conditions
-  std::string ns_allow;                 // --source dds: comma-separated namespaces
+  std::string source = "local";      // local: in-process rollouts; dds: twin sets over DDS
+  perch::twin::DdsTrainOptions dds;  // --source dds: domain, sets, publication, end conditions
+  std::string ns_allow;              // --source dds: comma-separated namespaces
 };
 
 std::string command_line(const TrainOptions& o) {
@@ -95,10 +96,18 @@ std::unique_ptr<RunDirectory> open_run(const TrainOptions& o, TrainingConfig& co
 }
 
 // A metrics.csv row (metric_columns()) and the progress line.
-std::vector<double> metrics_row(const TrainerStatus& s, const std::vector<AngleResult>& eval, double wall_s, double ups) {
-  std::vector<double> row = {static_cast<double>(s.updates), static_cast<double>(s.env_steps),
-                             static_cast<double>(s.episodes), wall_s, ups, s.mean_critic_loss, s.mean_q,
-                             s.bc_active_fraction, s.parameter_noise_sigma, s.recent_goal_rate};
+std::vector<double> metrics_row(const TrainerStatus& s, const std::vector<AngleResult>& eval, double wall_s,
+                                double ups) {
+  std::vector<double> row = {static_cast<double>(s.updates),
+                             static_cast<double>(s.env_steps),
+                             static_cast<double>(s.episodes),
+                             wall_s,
+                             ups,
+                             s.mean_critic_loss,
+                             s.mean_q,
+                             s.bc_active_fraction,
+                             s.parameter_noise_sigma,
+                             s.recent_goal_rate};
   for (const AngleResult& a : eval) {
     row.push_back(a.success_rate);
     row.push_back(a.goal_reached_rate);
@@ -109,11 +118,12 @@ std::vector<double> metrics_row(const TrainerStatus& s, const std::vector<AngleR
 
 void print_progress(const TrainerStatus& s, std::int64_t target, const std::vector<AngleResult>& eval, double ups) {
   const double eta = ups > 0 ? (target - s.updates) / ups : 0.0;
-  std::printf("updates %7lld/%lld | env steps %8lld | π/8 goal %3.0f%% landed %3.0f%% | π/4 goal %3.0f%% landed %3.0f%%"
-              " | train goal %3.0f%% | Q %.3f | σ %.3f | %.0f upd/s | ETA %.0f s\n",
-              static_cast<long long>(s.updates), static_cast<long long>(target), static_cast<long long>(s.env_steps),
-              100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate, 100 * eval[1].goal_reached_rate,
-              100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q, s.parameter_noise_sigma, ups, eta);
+  std::printf(
+      "updates %7lld/%lld | env steps %8lld | π/8 goal %3.0f%% landed %3.0f%% | π/4 goal %3.0f%% landed %3.0f%%"
+      " | train goal %3.0f%% | Q %.3f | σ %.3f | %.0f upd/s | ETA %.0f s\n",
+      static_cast<long long>(s.updates), static_cast<long long>(target), static_cast<long long>(s.env_steps),
+      100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate, 100 * eval[1].goal_reached_rate,
+      100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q, s.parameter_noise_sigma, ups, eta);
   std::fflush(stdout);
 }
 
@@ -140,7 +150,9 @@ int run_train(const TrainOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const double wall0 = state.wall_s;
   const std::int64_t updates0 = trainer.status().updates;
-  const auto wall = [&] { return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const auto wall = [&] {
+    return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   std::int64_t last_ckpt = updates0;
   const auto every = [&](const TrainerStatus& s) {
     BenchmarkOptions bo;
@@ -198,7 +210,8 @@ CommandRun train_command(CLI::App& sub) {
   auto o = std::make_shared<TrainOptions>();
   sub.add_option("--config", o->config, "training config TOML (training/configs/*.toml)")->check(CLI::ExistingFile);
   sub.add_option("--seed", o->seed, "seed (overrides the config's)")->check(CLI::NonNegativeNumber);
-  sub.add_option("--updates", o->updates, "Q-function updates (overrides schedule.updates)")->check(CLI::NonNegativeNumber);
+  sub.add_option("--updates", o->updates, "Q-function updates (overrides schedule.updates)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--out", o->out, "new run directory (default runs/seed<S>; --source dds: none unless given)");
   sub.add_flag("--quiet", o->quiet, "no progress lines");
   sub.add_option("--source", o->source,

@@ -3,15 +3,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "training/landing_benchmark.h"
 #include "twin/app/command.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/twin_participant.h"
-#include "training/landing_benchmark.h"
 
 namespace perch::twin {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 CommandRun twin_command(CLI::App& sub) {
   auto o = std::make_shared<TwinParticipantOptions>();
@@ -36,8 +34,7 @@ CommandRun twin_command(CLI::App& sub) {
   sub.add_option("--expect-readers", o->expected_readers,
                  "drone_state readers to wait for before an episode (2 with a policy)")
       ->capture_default_str();
-  sub.add_option("--expect-trainers", o->expected_trainers,
-                 "Episode-stream trainers to wait for before an episode")
+  sub.add_option("--expect-trainers", o->expected_trainers, "Episode-stream trainers to wait for before an episode")
       ->capture_default_str();
   sub.add_option("--discovery-timeout", o->discovery_timeout_s, "Give up waiting for the set after this, s")
       ->capture_default_str();
@@ -46,7 +43,8 @@ CommandRun twin_command(CLI::App& sub) {
   sub.add_option("--rate", o->realtime_rate, "Real time: simulated seconds per wall second")->capture_default_str();
   sub.add_option("--command-timeout", o->command_timeout_s, "Real time: watchdog limit on command age, s")
       ->capture_default_str();
-  sub.add_option("--safe-descent", o->safe_descent_mps, "Real time: safe-state descent speed, m/s")->capture_default_str();
+  sub.add_option("--safe-descent", o->safe_descent_mps, "Real time: safe-state descent speed, m/s")
+      ->capture_default_str();
   sub.add_flag("!--no-stream", o->stream_episodes, "Do not stream episode steps to trainers");
   sub.add_option("--task-config", *task_config,
                  "Fly benchmark episodes of the landing task of this training config TOML (airframe, dt, time "
@@ -68,6 +66,5 @@ CommandRun twin_command(CLI::App& sub) {
     return run_twin_participant(*o, shutdown);
   };
 }
-
 
 }  // namespace perch::twin

@@ -2,8 +2,8 @@
 // OSMesa: touchdown snapshot, snapshots at given times or every N steps, and a filmstrip. With
 // --live it subscribes to a running twin's drone state instead and snapshots each touchdown; that
 // DDS glue lives only here, in the executable (perch_viewer itself knows nothing of DDS).
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/LandingGoalPubSubTypes.h"
@@ -125,7 +125,8 @@ void run_live(const ViewOptions& o, const fs::path& out, const viewer::CameraOve
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   while (!shutdown.requested() && written < o.count) {
-    if (o.timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > o.timeout_s) {
+    if (o.timeout_s > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > o.timeout_s) {
       throw std::runtime_error("--live: no touchdown within --timeout " + std::to_string(o.timeout_s) + " s (" +
                                std::to_string(written) + " of " + std::to_string(o.count) + " snapshots)");
     }
@@ -213,7 +214,8 @@ void write_animation(const ViewOptions& o, const viewer::EpisodeRecord& episode,
                      const viewer::CameraOverride& camera, const fs::path& out) {
   constexpr std::size_t kMaxFrames = 250;
   const double duration_s = episode.steps.back().time_s - episode.steps.front().time_s;
-  const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(duration_s * o.animation_fps) + 1, 1, kMaxFrames);
+  const std::size_t n =
+      std::clamp<std::size_t>(static_cast<std::size_t>(duration_s * o.animation_fps) + 1, 1, kMaxFrames);
   viewer::EpisodeView view(episode, airframe, {std::max(16, o.width / 2), std::max(16, o.height / 2), o.msaa}, camera);
   std::vector<viewer::Image> frames;
   for (std::size_t i = 0; i < n; ++i) {
@@ -249,7 +251,8 @@ void run_view(const ViewOptions& o) {
     episode = simulate_drop(airframe, *o.drop_angle_rad);
     const fs::path file = fs::path(o.out_dir) / "episode.json";
     viewer::save_episode(episode, file);
-    std::printf("wrote %s (%zu steps, outcome %s)\n", file.c_str(), episode.steps.size(), episode.outcome.result.c_str());
+    std::printf("wrote %s (%zu steps, outcome %s)\n", file.c_str(), episode.steps.size(),
+                episode.outcome.result.c_str());
   } else {
     episode = viewer::load_episode(o.episode_file);
     airframe = physics::load_airframe_by_name(o.airframe.empty() ? episode.airframe : o.airframe);
@@ -258,7 +261,8 @@ void run_view(const ViewOptions& o) {
   const bool any_output = o.at_touchdown || !o.at_times_s.empty() || o.every > 0 || o.filmstrip || o.animation;
   const bool at_touchdown = o.at_touchdown || !any_output;
   const fs::path out(o.out_dir);
-  if (at_touchdown || !o.at_times_s.empty() || o.every > 0) write_snapshots(o, episode, airframe, camera, at_touchdown, out);
+  if (at_touchdown || !o.at_times_s.empty() || o.every > 0)
+    write_snapshots(o, episode, airframe, camera, at_touchdown, out);
   if (o.filmstrip || !any_output) {
     // Half-size frames keep an 8-frame sheet near 1300 px wide at the default 640×480.
     viewer::FilmstripParams fp;
@@ -297,20 +301,21 @@ CommandRun view_command(CLI::App& sub) {
   sub.add_option("--eye", o->eye, "camera position x y z in W, m (default: framed automatically)")->expected(3);
   sub.add_option("--target", o->target, "camera look-at point x y z in W, m")->expected(3);
   sub.add_option("--fov-deg", o->fov_deg, "vertical field of view, degrees");
-  sub.add_flag("--live", o->live, "follow a running twin over DDS and snapshot each touchdown: "
-                                  "OUT/live_<ns>_episode<id>_touchdown.png");
+  sub.add_flag("--live", o->live,
+               "follow a running twin over DDS and snapshot each touchdown: "
+               "OUT/live_<ns>_episode<id>_touchdown.png");
   sub.add_option("--ns", o->ns, "--live: namespace of the twin set (topics rt/<ns>/perch/...)")->capture_default_str();
   sub.add_option("--domain", o->domain, "--live: DDS domain id")->capture_default_str();
   sub.add_option("--count", o->count, "--live: stop after this many touchdown snapshots")->capture_default_str();
   sub.add_option("--timeout", o->timeout_s, "--live: give up (exit 1) after this many seconds; 0 = wait forever")
       ->capture_default_str();
-  sub.footer("With no output flag, writes touchdown.png and filmstrip.png.\n"
-             "Example: perch view --drop 0.3927 --out view   (π/8 incline)");
+  sub.footer(
+      "With no output flag, writes touchdown.png and filmstrip.png.\n"
+      "Example: perch view --drop 0.3927 --out view   (π/8 incline)");
   return [o] {
     run_view(*o);
     return 0;
   };
 }
-
 
 }  // namespace perch::twin

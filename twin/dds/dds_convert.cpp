@@ -137,8 +137,8 @@ std::string check(const RotorCommandMsg& c, std::uint64_t episode_id, std::uint6
 }
 
 std::string check(const PositionSetpointMsg& m) {
-  for (const std::string& r : {non_finite("p_des_W", m.p_des_W()), non_finite("v_des_W", m.v_des_W()),
-                               non_finite("action", m.action())}) {
+  for (const std::string& r :
+       {non_finite("p_des_W", m.p_des_W()), non_finite("v_des_W", m.v_des_W()), non_finite("action", m.action())}) {
     if (!r.empty()) return r;
   }
   if (!std::isfinite(m.yaw_des_rad())) return "yaw_des_rad is " + std::to_string(m.yaw_des_rad());

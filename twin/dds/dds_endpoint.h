@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <fastrtps/types/TypesBase.h>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -16,7 +17,6 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastrtps/types/TypesBase.h>
 
 #include "twin/dds/dds_participant.h"
 
@@ -25,9 +25,9 @@ namespace perch::twin {
 /// Liveliness and matching bookkeeping shared between a listener thread and the participant's
 /// loop: atomics only, and a guard condition that wakes the loop's WaitSet on every change.
 struct EndpointEvents {
-  std::atomic<int> matched{0};           ///< currently matched remote endpoints
-  std::atomic<int> alive_writers{0};     ///< readers: remote writers whose liveliness holds
-  std::atomic<std::uint64_t> liveliness_lost{0};  ///< readers: times a remote writer lost liveliness
+  std::atomic<int> matched{0};                     ///< currently matched remote endpoints
+  std::atomic<int> alive_writers{0};               ///< readers: remote writers whose liveliness holds
+  std::atomic<std::uint64_t> liveliness_lost{0};   ///< readers: times a remote writer lost liveliness
   eprosima::fastdds::dds::GuardCondition changed;  ///< triggered on every change; the loop resets it
 };
 
@@ -44,8 +44,8 @@ class DdsWriter {
     writer_ = participant.publisher().create_datawriter_with_profile(
         &topic, profile, &listener_, eprosima::fastdds::dds::StatusMask::publication_matched());
     if (writer_ == nullptr) {
-      throw std::runtime_error("DDS: cannot create writer on '" + topic_name + "' with profile '" +
-                               profile + "' (is it in " + default_qos_file().string() + "?)");
+      throw std::runtime_error("DDS: cannot create writer on '" + topic_name + "' with profile '" + profile +
+                               "' (is it in " + default_qos_file().string() + "?)");
     }
   }
   ~DdsWriter() {
@@ -55,9 +55,7 @@ class DdsWriter {
   DdsWriter& operator=(const DdsWriter&) = delete;
 
   /// Publishes one sample; false if DDS refused it (e.g. history full past max_blocking_time).
-  [[nodiscard]] bool write(const Sample& sample) {
-    return writer_->write(const_cast<Sample*>(&sample));
-  }
+  [[nodiscard]] bool write(const Sample& sample) { return writer_->write(const_cast<Sample*>(&sample)); }
   [[nodiscard]] int matched_readers() const { return events_.matched.load(); }
   /// Wakes a WaitSet whenever the number of matched readers changes.
   [[nodiscard]] eprosima::fastdds::dds::GuardCondition& events_condition() { return events_.changed; }
@@ -81,9 +79,9 @@ class DdsWriter {
 
 /// What DdsReader::take found.
 enum class TakeResult {
-  kSample,   ///< a valid sample was copied out
-  kEmpty,    ///< nothing left to take
-  kError,    ///< DDS returned an error (logged by the caller)
+  kSample,  ///< a valid sample was copied out
+  kEmpty,   ///< nothing left to take
+  kError,   ///< DDS returned an error (logged by the caller)
 };
 
 template <class PubSubType>
@@ -99,11 +97,10 @@ class DdsReader {
     auto& topic = participant.topic<PubSubType>(topic_name);
     listener_.events = &events_;
     reader_ = participant.subscriber().create_datareader_with_profile(
-        &topic, profile, &listener_,
-        dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed());
+        &topic, profile, &listener_, dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed());
     if (reader_ == nullptr) {
-      throw std::runtime_error("DDS: cannot create reader on '" + topic_name + "' with profile '" +
-                               profile + "' (is it in " + default_qos_file().string() + "?)");
+      throw std::runtime_error("DDS: cannot create reader on '" + topic_name + "' with profile '" + profile +
+                               "' (is it in " + default_qos_file().string() + "?)");
     }
     if (reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available()) !=
         eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
@@ -132,9 +129,7 @@ class DdsReader {
   }
 
   /// Triggers while samples are waiting (attach it to a WaitSet).
-  [[nodiscard]] eprosima::fastdds::dds::StatusCondition& data_condition() {
-    return reader_->get_statuscondition();
-  }
+  [[nodiscard]] eprosima::fastdds::dds::StatusCondition& data_condition() { return reader_->get_statuscondition(); }
   /// Wakes a WaitSet when matching or a writer's liveliness changes.
   [[nodiscard]] eprosima::fastdds::dds::GuardCondition& events_condition() { return events_.changed; }
   [[nodiscard]] int matched_writers() const { return events_.matched.load(); }

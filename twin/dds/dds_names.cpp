@@ -5,9 +5,7 @@
 namespace perch::twin {
 
 void validate_namespace(std::string_view ns) {
-  const auto bad = [&](const char* why) {
-    throw std::invalid_argument("namespace '" + std::string(ns) + "': " + why);
-  };
+  const auto bad = [&](const char* why) { throw std::invalid_argument("namespace '" + std::string(ns) + "': " + why); };
   if (ns.empty() || ns.size() > 63) bad("must have 1 to 63 characters");
   if (ns.front() < 'a' || ns.front() > 'z') bad("must start with a lowercase letter");
   for (const char c : ns) {

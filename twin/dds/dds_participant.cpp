@@ -5,8 +5,8 @@
 #include <set>
 #include <stdexcept>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/types/TypesBase.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "physics/data_dir.h"
 #include "twin/dds/dds_names.h"
@@ -33,8 +33,7 @@ void load_profiles_once(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) {
     throw std::runtime_error("DDS QoS profiles file '" + file.string() + "' does not exist");
   }
-  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(key) !=
-      ReturnCode_t::RETCODE_OK) {
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(key) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS QoS profiles file '" + file.string() + "' could not be parsed");
   }
   loaded.insert(key);
@@ -66,8 +65,7 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
   subscriber_ = publisher_ == nullptr ? nullptr : participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     destroy();
-    throw std::runtime_error("DDS: cannot create the publisher/subscriber of participant '" +
-                             options.name + "'");
+    throw std::runtime_error("DDS: cannot create the publisher/subscriber of participant '" + options.name + "'");
   }
 }
 
@@ -89,8 +87,8 @@ dds::Topic& DdsParticipant::topic_of_type(const std::string& name, const std::st
                                           dds::TypeSupport (*make_type)()) {
   if (auto it = topics_.find(name); it != topics_.end()) {
     if (it->second->get_type_name() != type_name) {
-      throw std::runtime_error("DDS topic '" + name + "' already has type " +
-                               it->second->get_type_name() + ", not " + type_name);
+      throw std::runtime_error("DDS topic '" + name + "' already has type " + it->second->get_type_name() + ", not " +
+                               type_name);
     }
     return *it->second;
   }

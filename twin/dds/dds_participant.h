@@ -23,8 +23,8 @@ namespace perch::twin {
 [[nodiscard]] std::filesystem::path default_qos_file();
 
 struct DdsParticipantOptions {
-  int domain_id = 0;                 ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
-  std::string name = "perch";        ///< participant name, shown by discovery tools
+  int domain_id = 0;                                    ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
+  std::string name = "perch";                           ///< participant name, shown by discovery tools
   std::filesystem::path qos_file = default_qos_file();  ///< Fast DDS XML profiles (idl/qos_profiles.xml)
   /// Participant profile of that file: "" means $PERCH_DDS_PROFILE if set, else the default one
   /// (shared memory + UDP loopback). kUdpOnlyProfile: UDP loopback only.
@@ -53,8 +53,7 @@ class DdsParticipant {
   template <class PubSubType>
   eprosima::fastdds::dds::Topic& topic(const std::string& name) {
     PubSubType probe;
-    return topic_of_type(name, probe.getName(),
-                         [] { return eprosima::fastdds::dds::TypeSupport(new PubSubType()); });
+    return topic_of_type(name, probe.getName(), [] { return eprosima::fastdds::dds::TypeSupport(new PubSubType()); });
   }
 
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant& participant() { return *participant_; }
@@ -64,9 +63,8 @@ class DdsParticipant {
   [[nodiscard]] const std::string& name() const { return name_; }
 
  private:
-  eprosima::fastdds::dds::Topic& topic_of_type(
-      const std::string& name, const std::string& type_name,
-      eprosima::fastdds::dds::TypeSupport (*make_type)());
+  eprosima::fastdds::dds::Topic& topic_of_type(const std::string& name, const std::string& type_name,
+                                               eprosima::fastdds::dds::TypeSupport (*make_type)());
   void destroy() noexcept;
 
   int domain_id_ = 0;

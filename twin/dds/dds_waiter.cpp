@@ -79,8 +79,7 @@ void DdsWaiter::attach(dds::Condition& condition) {
 bool DdsWaiter::wait(std::chrono::nanoseconds timeout) {
   const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
   const auto ns = timeout - s;
-  const eprosima::fastrtps::Duration_t t(static_cast<int32_t>(s.count()),
-                                         static_cast<uint32_t>(ns.count()));
+  const eprosima::fastrtps::Duration_t t(static_cast<int32_t>(s.count()), static_cast<uint32_t>(ns.count()));
   return waitset_.wait(active_, t) == ReturnCode_t::RETCODE_OK;
 }
 

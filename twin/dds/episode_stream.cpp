@@ -19,8 +19,8 @@ EpisodeStreamWriter::EpisodeStreamWriter(DdsParticipant& participant, const std:
       events_(participant, shared_topic(kEpisodeEventTopic), "stream_writer") {}
 
 bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t seed,
-                                        const std::vector<std::string>& mu_names,
-                                        const std::vector<double>& mu, const msg::LandingGoal_* goal) {
+                                        const std::vector<std::string>& mu_names, const std::vector<double>& mu,
+                                        const msg::LandingGoal_* goal) {
   if (mu_names.size() != mu.size() || mu.size() > 32) {
     throw std::invalid_argument("episode stream: " + std::to_string(mu_names.size()) + " μ names for " +
                                 std::to_string(mu.size()) + " values (at most 32)");
@@ -123,8 +123,8 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
   const Key key{ns, step.episode_id()};
   if (done_.count(key) != 0) {
     ++stats_.duplicate_steps;
-    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out",
-                 key.first, key.second, step.step());
+    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out", key.first,
+                 key.second, step.step());
     return;
   }
   if (!step_finite(step)) {
@@ -138,8 +138,8 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
   const std::uint64_t expected = p.steps.size();
   if (step.step() < expected) {
     ++stats_.duplicate_steps;
-    spdlog::warn("episode collector: {} episode {}: duplicate step {} (next expected {})", key.first,
-                 key.second, step.step(), expected);
+    spdlog::warn("episode collector: {} episode {}: duplicate step {} (next expected {})", key.first, key.second,
+                 step.step(), expected);
     return;
   }
   if (step.step() > expected) {
@@ -185,8 +185,8 @@ void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode
   if (!p.corrupt && p.steps.size() < n) return;  // the last steps are still on their way
   if (p.corrupt || p.steps.size() != n) {
     ++stats_.incomplete_episodes;
-    spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.first,
-                 key.second, p.steps.size(), n, p.corrupt ? ", with gaps" : "");
+    spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.first, key.second,
+                 p.steps.size(), n, p.corrupt ? ", with gaps" : "");
   } else {
     CollectedEpisode e;
     e.twin_ns = key.first;

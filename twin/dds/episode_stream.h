@@ -58,9 +58,9 @@ class EpisodeStreamWriter {
 struct CollectedEpisode {
   std::string twin_ns;
   std::uint64_t episode_id = 0;
-  EpisodeEventMsg started;             ///< seed and μ
-  EpisodeEventMsg finished;            ///< outcome, step count, touchdown figures
-  std::vector<EpisodeStepMsg> steps;   ///< steps[k].step == k, k = 0 .. finished.step_count-1
+  EpisodeEventMsg started;            ///< seed and μ
+  EpisodeEventMsg finished;           ///< outcome, step count, touchdown figures
+  std::vector<EpisodeStepMsg> steps;  ///< steps[k].step == k, k = 0 .. finished.step_count-1
 };
 
 /// What the collector saw; every reject is also logged with its reason.

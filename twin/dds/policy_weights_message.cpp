@@ -25,9 +25,7 @@ std::string list(const std::vector<std::uint32_t>& v) {
 
 }  // namespace
 
-std::string architecture_name(const policy::NetworkSpec& spec) {
-  return spec.recurrent ? "lstm" : "mlp";
-}
+std::string architecture_name(const policy::NetworkSpec& spec) { return spec.recurrent ? "lstm" : "mlp"; }
 
 PolicyWeightsMsg to_message(const std::vector<std::uint8_t>& bytes, std::uint64_t version) {
   policy::NetworkSpec spec;
@@ -39,8 +37,7 @@ PolicyWeightsMsg to_message(const std::vector<std::uint8_t>& bytes, std::uint64_
   return msg;
 }
 
-PolicyWeightsMsg to_message(const policy::NetworkSpec& spec, const policy::Vec<float>& params,
-                            std::uint64_t version) {
+PolicyWeightsMsg to_message(const policy::NetworkSpec& spec, const policy::Vec<float>& params, std::uint64_t version) {
   PolicyWeightsMsg msg;
   msg.version(version);
   fill_header(spec, msg);
@@ -51,8 +48,7 @@ PolicyWeightsMsg to_message(const policy::NetworkSpec& spec, const policy::Vec<f
 PolicyWeightsMsg weights_file_message(const std::filesystem::path& path, std::uint64_t version) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw policy::WeightFileError(path.string() + ": cannot open for reading");
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(f),
-                                        std::istreambuf_iterator<char>()};
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
   try {
     return to_message(bytes, version);
   } catch (const policy::WeightFileError& e) {
@@ -65,23 +61,19 @@ std::string check_header(const PolicyWeightsMsg& msg, const policy::NetworkSpec&
   const std::string got = msg.architecture().to_string();
   if (got != arch) return "architecture \"" + got + "\", expected \"" + arch + "\"";
   if (msg.obs_dim() != static_cast<std::uint32_t>(expected.step_input_dim))
-    return "obs_dim " + std::to_string(msg.obs_dim()) + ", expected " +
-           std::to_string(expected.step_input_dim);
+    return "obs_dim " + std::to_string(msg.obs_dim()) + ", expected " + std::to_string(expected.step_input_dim);
   if (msg.act_dim() != static_cast<std::uint32_t>(expected.output_dim))
-    return "act_dim " + std::to_string(msg.act_dim()) + ", expected " +
-           std::to_string(expected.output_dim);
-  const std::vector<std::uint32_t> hidden(kHiddenLayerCount,
-                                          static_cast<std::uint32_t>(expected.hidden));
-  if (msg.hidden() != hidden)
-    return "hidden " + list(msg.hidden()) + ", expected " + list(hidden);
+    return "act_dim " + std::to_string(msg.act_dim()) + ", expected " + std::to_string(expected.output_dim);
+  const std::vector<std::uint32_t> hidden(kHiddenLayerCount, static_cast<std::uint32_t>(expected.hidden));
+  if (msg.hidden() != hidden) return "hidden " + list(msg.hidden()) + ", expected " + list(hidden);
   return "";
 }
 
 DecodedWeights from_message(const PolicyWeightsMsg& msg) {
   DecodedWeights out;
   out.version = msg.version();
-  out.params = policy::decode_weights(msg.blob(), "policy weights v" + std::to_string(msg.version()),
-                                      out.spec, nullptr);
+  out.params =
+      policy::decode_weights(msg.blob(), "policy weights v" + std::to_string(msg.version()), out.spec, nullptr);
   // The header must describe the blob it carries (a receiver trusts the header for its check).
   const std::string mismatch = check_header(msg, out.spec);
   if (!mismatch.empty())
@@ -100,8 +92,8 @@ std::string accept_weights(const PolicyWeightsMsg& msg, const policy::NetworkSpe
   try {
     DecodedWeights decoded;
     decoded.version = msg.version();
-    decoded.params = policy::decode_weights(
-        msg.blob(), "blob of version " + std::to_string(msg.version()), decoded.spec, &expected);
+    decoded.params =
+        policy::decode_weights(msg.blob(), "blob of version " + std::to_string(msg.version()), decoded.spec, &expected);
     out = std::move(decoded);
     return "";
   } catch (const std::exception& e) {

@@ -35,14 +35,12 @@ inline constexpr int kHiddenLayerCount = 3;
 
 /// A message for weights-file bytes (parsed once to fill the header; throws
 /// policy::WeightFileError naming what is wrong with the bytes).
-[[nodiscard]] PolicyWeightsMsg to_message(const std::vector<std::uint8_t>& weight_file_bytes,
-                                          std::uint64_t version);
+[[nodiscard]] PolicyWeightsMsg to_message(const std::vector<std::uint8_t>& weight_file_bytes, std::uint64_t version);
 /// A message for a network's spec and parameters (encode_weights), e.g. the trainer's actor.
-[[nodiscard]] PolicyWeightsMsg to_message(const policy::NetworkSpec& spec,
-                                          const policy::Vec<float>& params, std::uint64_t version);
+[[nodiscard]] PolicyWeightsMsg to_message(const policy::NetworkSpec& spec, const policy::Vec<float>& params,
+                                          std::uint64_t version);
 /// A message for a weights file on disk (throws policy::WeightFileError naming the file).
-[[nodiscard]] PolicyWeightsMsg weights_file_message(const std::filesystem::path& path,
-                                                    std::uint64_t version);
+[[nodiscard]] PolicyWeightsMsg weights_file_message(const std::filesystem::path& path, std::uint64_t version);
 
 /// The weights a message carries, once checked.
 struct DecodedWeights {
@@ -53,8 +51,7 @@ struct DecodedWeights {
 
 /// Why the message's header does not describe `expected` ("" when it does): names the field, the
 /// value received and the value expected.
-[[nodiscard]] std::string check_header(const PolicyWeightsMsg& msg,
-                                       const policy::NetworkSpec& expected);
+[[nodiscard]] std::string check_header(const PolicyWeightsMsg& msg, const policy::NetworkSpec& expected);
 
 /// Parses a message without a running network: header consistent with the blob, blob a valid
 /// weights file. Throws policy::WeightFileError naming the bad field and value.
@@ -64,8 +61,7 @@ struct DecodedWeights {
 /// `expected`, and the blob is a valid weights file (magic, checksum, finite values) of exactly
 /// `expected`. On success fills `out` and returns ""; otherwise returns the reason (the bad field
 /// and value) and leaves `out` alone. Never throws for a bad message.
-[[nodiscard]] std::string accept_weights(const PolicyWeightsMsg& msg,
-                                         const policy::NetworkSpec& expected,
+[[nodiscard]] std::string accept_weights(const PolicyWeightsMsg& msg, const policy::NetworkSpec& expected,
                                          std::uint64_t current_version, DecodedWeights& out);
 
 }  // namespace perch::twin

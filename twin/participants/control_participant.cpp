@@ -39,7 +39,8 @@ void ControlParticipantOptions::validate() const {
 
 namespace {
 
-// The airframe's gains, with the tilt limit if one is given (--max-tilt, or the task's: training::task_controller_params).
+// The airframe's gains, with the tilt limit if one is given (--max-tilt, or the task's:
+// training::task_controller_params).
 control::GeometricControllerParams controller_params(const ControlParticipantOptions& o) {
   control::GeometricControllerParams p = control::load_controller_params_by_name(o.airframe);
   if (o.max_tilt_rad) {
@@ -125,12 +126,14 @@ class ControlRunner {
   // Blocks (WaitSet) until `ready` holds, draining as samples arrive. False on timeout/shutdown.
   template <class Ready>
   bool wait_until(Ready ready, const char* what, std::uint64_t step) {
-    const WaitOutcome w = waiter_.wait_until(ready, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
+    const WaitOutcome w = waiter_.wait_until(
+        ready, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
     if (w == WaitOutcome::kTimeout) {
-      spdlog::error("control {}: no {} for episode {} step {} within {} s (matched writers: landing_goal {}, "
-                    "position_setpoint {}; drone_state {})",
-                    o_.ns, what, episode_id_, step, o_.wait_timeout_s, goals_.matched_writers(),
-                    setpoints_.matched_writers(), states_.matched_writers());
+      spdlog::error(
+          "control {}: no {} for episode {} step {} within {} s (matched writers: landing_goal {}, "
+          "position_setpoint {}; drone_state {})",
+          o_.ns, what, episode_id_, step, o_.wait_timeout_s, goals_.matched_writers(), setpoints_.matched_writers(),
+          states_.matched_writers());
     }
     return w == WaitOutcome::kReady;
   }

@@ -24,15 +24,15 @@ class ShutdownSignal;
 enum class SetpointSource { kGoal, kPolicy };
 
 struct ControlParticipantOptions {
-  std::string ns = "twin0";          ///< namespace of the twin set
-  int domain_id = 0;                 ///< DDS domain, 0..232
-  std::string airframe = "x500";     ///< airframe and gains (control/gains/<name>.toml)
+  std::string ns = "twin0";       ///< namespace of the twin set
+  int domain_id = 0;              ///< DDS domain, 0..232
+  std::string airframe = "x500";  ///< airframe and gains (control/gains/<name>.toml)
   SetpointSource source = SetpointSource::kGoal;
-  int policy_period_steps = 10;      ///< N: physics steps per policy tick, ≥ 1 (policy source)
-  double dt_s = 0.002;               ///< the twin's physics step, s: the controller's dt (eq. 1.19)
-  bool lockstep = true;              ///< answer every state in order and wait for policy setpoints
+  int policy_period_steps = 10;  ///< N: physics steps per policy tick, ≥ 1 (policy source)
+  double dt_s = 0.002;           ///< the twin's physics step, s: the controller's dt (eq. 1.19)
+  bool lockstep = true;          ///< answer every state in order and wait for policy setpoints
   Eigen::Vector3d goal_offset_W = Eigen::Vector3d::Zero();  ///< goal source: p_des = goal + this, m
-  double wait_timeout_s = 10.0;      ///< lockstep: give up waiting for a goal or setpoint, s (exit 2)
+  double wait_timeout_s = 10.0;  ///< lockstep: give up waiting for a goal or setpoint, s (exit 2)
   /// Overrides the gains' tilt limit, rad, (0, π/2): the landing task sets its own
   /// (TaskConfig::max_tilt_rad, see LandingTask's constructor).
   std::optional<double> max_tilt_rad;

@@ -31,7 +31,8 @@ struct EpisodeSpec {
 
 /// Self-driven episode i (0-based): id i + 1, seed + i, at rest at `start_p_WB_W`; with a task,
 /// the benchmark episode's start, μ, goal and step cap at `plate_angle_rad` (< 0: drawn).
-[[nodiscard]] EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Eigen::Vector3d& start_p_WB_W,
+[[nodiscard]] EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize,
+                                           const Eigen::Vector3d& start_p_WB_W,
                                            const std::optional<training::TaskConfig>& task, double plate_angle_rad);
 
 /// A RESET's episode: returns it, or sets `why` (naming the bad field) and returns nothing.

@@ -97,11 +97,12 @@ class PolicyRunner {
   }
 
   int run() {
-    spdlog::info("policy {}: up ({}, weights {} version {}: {} actor, {} inputs, {} actions; task {} at {} Hz, "
-                 "a tick every {} physics steps, action scale {} m)",
-                 o_.ns, o_.lockstep ? "lockstep" : "real time", o_.weights, version_,
-                 architecture_name(actor_.spec), actor_.spec.step_input_dim, actor_.spec.output_dim,
-                 task_config_.airframe, task_config_.policy_rate_hz, period_steps_, task_config_.action_scale_m);
+    spdlog::info(
+        "policy {}: up ({}, weights {} version {}: {} actor, {} inputs, {} actions; task {} at {} Hz, "
+        "a tick every {} physics steps, action scale {} m)",
+        o_.ns, o_.lockstep ? "lockstep" : "real time", o_.weights, version_, architecture_name(actor_.spec),
+        actor_.spec.step_input_dim, actor_.spec.output_dim, task_config_.airframe, task_config_.policy_rate_hz,
+        period_steps_, task_config_.action_scale_m);
     while (!shutdown_.requested()) {
       (void)waiter_.wait(std::chrono::seconds(1));
       drain();
@@ -112,8 +113,9 @@ class PolicyRunner {
         if (rc != 0) return rc;
       }
     }
-    spdlog::info("policy {}: {} setpoints published, weights version {} ({} accepted, {} rejected), {} samples rejected",
-                 o_.ns, published_, version_, weights_accepted_, weights_rejected_, reject_log_.count());
+    spdlog::info(
+        "policy {}: {} setpoints published, weights version {} ({} accepted, {} rejected), {} samples rejected", o_.ns,
+        published_, version_, weights_accepted_, weights_rejected_, reject_log_.count());
     return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
   }
 
@@ -164,7 +166,8 @@ class PolicyRunner {
   bool wait_goal(std::uint64_t episode) {
     const auto have_goal = [&] { return goals_by_episode_.count(episode) != 0; };
     if (!o_.lockstep) return have_goal();
-    const WaitOutcome w = waiter_.wait_until(have_goal, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
+    const WaitOutcome w = waiter_.wait_until(
+        have_goal, [&] { drain(); }, deadline_in(o_.wait_timeout_s), shutdown_);
     if (w == WaitOutcome::kTimeout) {
       spdlog::error("policy {}: no landing_goal for episode {} within {} s", o_.ns, episode, o_.wait_timeout_s);
     }
@@ -265,10 +268,8 @@ int publish_weights_file(const WeightsPublishOptions& o, ShutdownSignal& shutdow
   // The events condition only wakes: reset after each wake-up, then count the matched readers.
   switch (waiter.wait_until([&] { return writer.matched_readers() >= o.expected_readers; },
                             [&] { writer.events_condition().set_trigger_value(false); }, deadline, shutdown)) {
-    case WaitOutcome::kReady:
-      break;
-    case WaitOutcome::kShutdown:
-      return 128 + shutdown.signal_number();
+    case WaitOutcome::kReady: break;
+    case WaitOutcome::kShutdown: return 128 + shutdown.signal_number();
     case WaitOutcome::kTimeout:
       spdlog::error("policy weights: {} of {} readers matched within {} s", writer.matched_readers(),
                     o.expected_readers, o.timeout_s);

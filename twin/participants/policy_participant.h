@@ -29,14 +29,14 @@ namespace perch::twin {
 class ShutdownSignal;
 
 struct PolicyParticipantOptions {
-  std::string ns = "twin0";        ///< namespace of the twin set
-  int domain_id = 0;               ///< DDS domain, 0..232
-  std::string weights;             ///< actor weights file (docs/networks.md)
-  std::string task_config;         ///< training config TOML; "": the one that trained the weights
-                                   ///< (training::task_config_for_weights)
+  std::string ns = "twin0";           ///< namespace of the twin set
+  int domain_id = 0;                  ///< DDS domain, 0..232
+  std::string weights;                ///< actor weights file (docs/networks.md)
+  std::string task_config;            ///< training config TOML; "": the one that trained the weights
+                                      ///< (training::task_config_for_weights)
   std::uint64_t weights_version = 1;  ///< version of the file's weights (DDS weights must be newer)
-  bool lockstep = true;            ///< answer every tick in order (false: real time, newest state)
-  double wait_timeout_s = 10.0;    ///< lockstep: give up waiting for an episode's goal, s (exit 2)
+  bool lockstep = true;               ///< answer every tick in order (false: real time, newest state)
+  double wait_timeout_s = 10.0;       ///< lockstep: give up waiting for an episode's goal, s (exit 2)
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
@@ -47,11 +47,11 @@ struct PolicyParticipantOptions {
 [[nodiscard]] int run_policy_participant(const PolicyParticipantOptions& options, ShutdownSignal& shutdown);
 
 struct WeightsPublishOptions {
-  int domain_id = 0;               ///< DDS domain, 0..232
-  std::string weights;             ///< weights file to publish
-  std::uint64_t version = 2;       ///< version to publish it as, ≥ 1
-  int expected_readers = 1;        ///< wait for this many policy participants to match, ≥ 0
-  double timeout_s = 15.0;         ///< give up (exit 3) if they do not match and acknowledge, s
+  int domain_id = 0;          ///< DDS domain, 0..232
+  std::string weights;        ///< weights file to publish
+  std::uint64_t version = 2;  ///< version to publish it as, ≥ 1
+  int expected_readers = 1;   ///< wait for this many policy participants to match, ≥ 0
+  double timeout_s = 15.0;    ///< give up (exit 3) if they do not match and acknowledge, s
 
   void validate() const;
 };

@@ -10,7 +10,8 @@ SafeStateWatchdog::SafeStateWatchdog(const physics::Airframe& nominal_airframe,
                                      const control::GeometricControllerParams& gains, SafeStateParams params)
     : params_(params), descent_(nominal_airframe, gains, control::SafeDescentParams{params.safe_descent_mps}) {
   if (!(params.command_timeout_s > 0)) {
-    throw std::invalid_argument("watchdog: command timeout must be > 0 s, got " + std::to_string(params.command_timeout_s));
+    throw std::invalid_argument("watchdog: command timeout must be > 0 s, got " +
+                                std::to_string(params.command_timeout_s));
   }
 }
 
@@ -30,7 +31,8 @@ SafeStateWatchdog::Change SafeStateWatchdog::update(Clock::time_point now, const
                                                     const physics::RigidBodyState& state) {
   const auto age = now - last_command_;
   const bool alive = liveliness.lost_count == lost_at_command_ || liveliness.alive_writers > 0;
-  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.command_timeout_s));
+  const auto timeout =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.command_timeout_s));
   const bool fresh = has_command_ && age <= timeout && alive;
   if (!safe_ && !fresh) {
     safe_ = true;

@@ -15,15 +15,15 @@
 #include "perch_msgs/TwinControlPubSubTypes.h"
 #include "physics/airframe.h"
 #include "physics/dynamics_params.h"
+#include "training/landing_rules.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/episode_stream.h"
 #include "twin/participants/episode_spec.h"
-#include "twin/participants/twin_log.h"
 #include "twin/participants/safe_state_watchdog.h"
-#include "training/landing_rules.h"
+#include "twin/participants/twin_log.h"
 
 namespace perch::twin {
 
@@ -78,7 +78,8 @@ class TwinRunner {
         pending_reset_.reset();
       } else if (self_driven < o_.episodes) {
         if (!wait_for_peers()) return shutdown_.requested() ? exit_code_on_shutdown() : 3;
-        spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task, o_.plate_angle_rad);
+        spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task,
+                                o_.plate_angle_rad);
       } else if (o_.episodes > 0) {
         return 0;  // self-driven episodes done
       } else {
@@ -116,16 +117,18 @@ class TwinRunner {
     w.attach(state_writer_.events_condition());
     w.attach(commands_.events_condition());
     w.attach(shutdown_.condition());
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.discovery_timeout_s));
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(o_.discovery_timeout_s));
     const auto trainers = [&] { return stream_ ? stream_->matched_trainers() : 0; };
     while (state_writer_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1 ||
            trainers() < o_.expected_trainers) {
       if (shutdown_.requested()) return false;
       if (Clock::now() > deadline) {
-        spdlog::error("twin {}: discovery timeout: {} of {} drone_state readers, {} rotor_command writers, {} of {} "
-                      "trainers after {} s",
-                      o_.ns, state_writer_.matched_readers(), o_.expected_readers, commands_.matched_writers(),
-                      trainers(), o_.expected_trainers, o_.discovery_timeout_s);
+        spdlog::error(
+            "twin {}: discovery timeout: {} of {} drone_state readers, {} rotor_command writers, {} of {} "
+            "trainers after {} s",
+            o_.ns, state_writer_.matched_readers(), o_.expected_readers, commands_.matched_writers(), trainers(),
+            o_.expected_trainers, o_.discovery_timeout_s);
         return false;
       }
       state_writer_.events_condition().set_trigger_value(false);
@@ -164,9 +167,11 @@ class TwinRunner {
     }
     goal.episode_id(episode_id_);
     goal.plate_angle_rad(twin_.scene().plate_angle_rad);
-    if (!goal_writer_.write(goal)) spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
+    if (!goal_writer_.write(goal))
+      spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
-    if (stream_ && !stream_->publish_start(episode_id_, spec.seed, physics::DynamicsParams::names(), mu.to_vector(), &goal)) {
+    if (stream_ &&
+        !stream_->publish_start(episode_id_, spec.seed, physics::DynamicsParams::names(), mu.to_vector(), &goal)) {
       spdlog::warn("twin {}: episode {} start event not published", o_.ns, episode_id_);
     }
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
@@ -254,7 +259,8 @@ class TwinRunner {
   static constexpr auto kHandshakeRepeat = std::chrono::milliseconds(50);
 
   Wait wait_command(std::uint64_t k, RotorCommandMsg& out) {
-    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.lockstep_timeout_s));
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(o_.lockstep_timeout_s));
     const bool handshake = k == 0;
     auto next_repeat = Clock::now() + kHandshakeRepeat;
     int repeats = 0;
@@ -287,7 +293,8 @@ class TwinRunner {
       auto now = Clock::now();
       if (now >= deadline) return Wait::kTimeout;
       if (handshake && now >= next_repeat) {
-        if (!goal_writer_.write(goal_msg_)) spdlog::warn("twin {}: landing goal of episode {} not re-sent", o_.ns, episode_id_);
+        if (!goal_writer_.write(goal_msg_))
+          spdlog::warn("twin {}: landing goal of episode {} not re-sent", o_.ns, episode_id_);
         if (o_.clock == TwinClock::kRealtime) publish_state(msg::TWIN_MODE_REALTIME);
         ++repeats;
         next_repeat = now + kHandshakeRepeat;
@@ -325,9 +332,7 @@ class TwinRunner {
           finish("aborted");
           return 2;
         case Wait::kShutdown:
-        case Wait::kInterrupted:
-          finish("aborted");
-          return 0;
+        case Wait::kInterrupted: finish("aborted"); return 0;
       }
       command_ = Eigen::Map<const Eigen::VectorXd>(cmd.rotor_speed_radps().data(),
                                                    static_cast<Eigen::Index>(cmd.rotor_speed_radps().size()));
@@ -345,7 +350,8 @@ class TwinRunner {
 
   // Real time: takes every fresh command, keeps the newest. Returns true if one was accepted.
   bool drain_commands_realtime(std::uint64_t k) {
-    const auto window = static_cast<std::uint64_t>(std::ceil(o_.command_timeout_s / o_.physics.dt_s * o_.realtime_rate));
+    const auto window =
+        static_cast<std::uint64_t>(std::ceil(o_.command_timeout_s / o_.physics.dt_s * o_.realtime_rate));
     const std::uint64_t lo = k > window ? k - window : 0;
     bool got = false;
     RotorCommandMsg c;
@@ -367,16 +373,12 @@ class TwinRunner {
   std::optional<int> wait_first_command() {
     publish_state(msg::TWIN_MODE_REALTIME);
     switch (wait_command(0, last_cmd_)) {
-      case Wait::kGot:
-        watchdog_.command_arrived(Clock::now(), liveliness());
-        return std::nullopt;
+      case Wait::kGot: watchdog_.command_arrived(Clock::now(), liveliness()); return std::nullopt;
       case Wait::kTimeout:
         spdlog::error("twin {}: no first rotor_command within {} s", o_.ns, o_.lockstep_timeout_s);
         finish("aborted");
         return 2;
-      default:
-        finish("aborted");
-        return 0;
+      default: finish("aborted"); return 0;
     }
   }
 
@@ -385,16 +387,16 @@ class TwinRunner {
     switch (watchdog_.update(Clock::now(), liveliness(), twin_.state())) {
       case SafeStateWatchdog::Change::kEntered:
         ++summary_.safe_state_entries;
-        spdlog::warn("twin {}: watchdog: {} → safe state (controlled descent at {} m/s holding x={:.2f}, y={:.2f}; "
-                     "{} of {} command writers alive)",
-                     o_.ns, watchdog_.reason(), o_.safe_descent_mps, watchdog_.descent().hold_xy_W().x(),
-                     watchdog_.descent().hold_xy_W().y(), commands_.alive_writers(), commands_.matched_writers());
+        spdlog::warn(
+            "twin {}: watchdog: {} → safe state (controlled descent at {} m/s holding x={:.2f}, y={:.2f}; "
+            "{} of {} command writers alive)",
+            o_.ns, watchdog_.reason(), o_.safe_descent_mps, watchdog_.descent().hold_xy_W().x(),
+            watchdog_.descent().hold_xy_W().y(), commands_.alive_writers(), commands_.matched_writers());
         break;
       case SafeStateWatchdog::Change::kResumed:
         spdlog::info("twin {}: fresh rotor_command (step {}): resumed", o_.ns, last_cmd_.step());
         break;
-      case SafeStateWatchdog::Change::kNone:
-        break;
+      case SafeStateWatchdog::Change::kNone: break;
     }
   }
 
@@ -411,7 +413,8 @@ class TwinRunner {
 
   int run_realtime() {
     using Dur = Clock::duration;
-    const auto period = std::chrono::duration_cast<Dur>(std::chrono::duration<double>(o_.physics.dt_s / o_.realtime_rate));
+    const auto period =
+        std::chrono::duration_cast<Dur>(std::chrono::duration<double>(o_.physics.dt_s / o_.realtime_rate));
     watchdog_.reset();
     if (const std::optional<int> rc = wait_first_command()) return *rc;
     auto next = Clock::now();
@@ -453,7 +456,7 @@ class TwinRunner {
   TwinParticipantOptions o_;
   ShutdownSignal& shutdown_;
   physics::Twin twin_;
-  SafeStateWatchdog watchdog_;  // real time: command age and liveliness → the safe state
+  SafeStateWatchdog watchdog_;    // real time: command age and liveliness → the safe state
   training::PerchCommit commit_;  // task episodes: the landing task's perch commit (inactive otherwise)
   DdsParticipant dds_;
   DdsWriter<msg::DroneState_PubSubType> state_writer_;
@@ -473,9 +476,9 @@ class TwinRunner {
   DroneStateMsg state_msg_;
   EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
-  std::vector<float> rtt_us_;  // lockstep: state k out → command k in, µs, per step
+  std::vector<float> rtt_us_;   // lockstep: state k out → command k in, µs, per step
   msg::LandingGoal_ goal_msg_;  // the running episode's goal, as published (re-sent in the handshake)
-  RotorCommandMsg last_cmd_;  // real time: the newest accepted command
+  RotorCommandMsg last_cmd_;    // real time: the newest accepted command
 };
 
 }  // namespace

@@ -31,18 +31,18 @@ class ShutdownSignal;
 enum class TwinClock { kLockstep, kRealtime };
 
 struct TwinParticipantOptions {
-  std::string ns = "twin0";          ///< namespace of this twin set (rt/<ns>/perch/...)
-  int domain_id = 0;                 ///< DDS domain, 0..232
-  std::string airframe = "x500";     ///< physics/airframes/<name>.toml
-  double plate_angle_rad = 0.0;      ///< incline of the camera's top plate, rad, |.| < π/2
-  physics::TwinOptions physics;      ///< physics step (default 2 ms), judge, time limit
+  std::string ns = "twin0";       ///< namespace of this twin set (rt/<ns>/perch/...)
+  int domain_id = 0;              ///< DDS domain, 0..232
+  std::string airframe = "x500";  ///< physics/airframes/<name>.toml
+  double plate_angle_rad = 0.0;   ///< incline of the camera's top plate, rad, |.| < π/2
+  physics::TwinOptions physics;   ///< physics step (default 2 ms), judge, time limit
   TwinClock clock = TwinClock::kLockstep;
 
   /// Self-driven episodes: the twin resets itself `episodes` times (ids 1..N, seeds seed+i).
   /// 0: wait for TwinControl resets only.
   int episodes = 1;
-  std::uint64_t seed = 1;            ///< seed of episode 1 (dynamics randomization draw)
-  bool randomize_dynamics = false;   ///< draw μ from physics::RandomizationRanges defaults
+  std::uint64_t seed = 1;                       ///< seed of episode 1 (dynamics randomization draw)
+  bool randomize_dynamics = false;              ///< draw μ from physics::RandomizationRanges defaults
   Eigen::Vector3d start_p_WB_W{0.0, 0.0, 2.5};  ///< self-driven start position (at rest, level), m
 
   /// Before each self-driven episode, wait until this many readers have matched drone_state
@@ -50,14 +50,14 @@ struct TwinParticipantOptions {
   int expected_readers = 1;
   /// ... and until this many trainers have matched the episode stream (0: do not wait).
   int expected_trainers = 0;
-  double discovery_timeout_s = 15.0; ///< give up (exit code 3) if they do not appear, s
-  double lockstep_timeout_s = 10.0;  ///< lockstep: abort the episode if command k takes longer, s
+  double discovery_timeout_s = 15.0;  ///< give up (exit code 3) if they do not appear, s
+  double lockstep_timeout_s = 10.0;   ///< lockstep: abort the episode if command k takes longer, s
 
-  double realtime_rate = 1.0;        ///< realtime: simulated seconds per wall second, (0, 100]
-  double command_timeout_s = 0.1;    ///< realtime watchdog: newest command older than this, s
-  double safe_descent_mps = 0.5;     ///< realtime safe state: descent speed, m/s
+  double realtime_rate = 1.0;      ///< realtime: simulated seconds per wall second, (0, 100]
+  double command_timeout_s = 0.1;  ///< realtime watchdog: newest command older than this, s
+  double safe_descent_mps = 0.5;   ///< realtime safe state: descent speed, m/s
 
-  bool stream_episodes = true;       ///< publish EpisodeStep_/EpisodeEvent_ for trainers
+  bool stream_episodes = true;  ///< publish EpisodeStep_/EpisodeEvent_ for trainers
 
   /// Fly the landing task of a training config (`perch twin --task-config`,
   /// training/landing_rules.h): self-driven episode i starts as run_benchmark_episode's with
@@ -76,8 +76,8 @@ struct TwinParticipantOptions {
 /// How one episode ended, as the twin saw it.
 struct TwinEpisodeSummary {
   std::uint64_t episode_id = 0;
-  std::uint64_t steps = 0;            ///< physics steps run
-  std::string outcome;                ///< the judge's outcome, or "aborted"
+  std::uint64_t steps = 0;  ///< physics steps run
+  std::string outcome;      ///< the judge's outcome, or "aborted"
   double touchdown_speed_mps = -1.0;
   double tilt_error_rad = -1.0;
   std::uint64_t safe_state_entries = 0;  ///< realtime: times the watchdog tripped

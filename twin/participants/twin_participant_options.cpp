@@ -12,7 +12,8 @@ void TwinParticipantOptions::validate() const {
   const auto bad = [](const std::string& what) { throw std::invalid_argument("twin: " + what); };
   validate_namespace(ns);
   validate_domain_id(domain_id);
-  if (!(std::abs(plate_angle_rad) < M_PI / 2)) bad("plate angle must be in (-pi/2, pi/2) rad, got " + std::to_string(plate_angle_rad));
+  if (!(std::abs(plate_angle_rad) < M_PI / 2))
+    bad("plate angle must be in (-pi/2, pi/2) rad, got " + std::to_string(plate_angle_rad));
   if (episodes < 0) bad("episodes must be >= 0, got " + std::to_string(episodes));
   if (!start_p_WB_W.allFinite()) bad("start position must be finite");
   if (expected_readers < 1) bad("expected readers must be >= 1, got " + std::to_string(expected_readers));
@@ -20,7 +21,8 @@ void TwinParticipantOptions::validate() const {
   if (expected_trainers > 0 && !stream_episodes) bad("expected trainers need the episode stream (drop --no-stream)");
   if (!(discovery_timeout_s > 0)) bad("discovery timeout must be > 0 s, got " + std::to_string(discovery_timeout_s));
   if (!(lockstep_timeout_s > 0)) bad("lockstep timeout must be > 0 s, got " + std::to_string(lockstep_timeout_s));
-  if (!(realtime_rate > 0 && realtime_rate <= 100)) bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
+  if (!(realtime_rate > 0 && realtime_rate <= 100))
+    bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
   if (!(command_timeout_s > 0)) bad("command timeout must be > 0 s, got " + std::to_string(command_timeout_s));
   if (!(safe_descent_mps > 0)) bad("safe descent speed must be > 0 m/s, got " + std::to_string(safe_descent_mps));
 }

@@ -91,8 +91,8 @@ class BridgeRunner {
     if (o.goal_p_W) {
       // Latched: a policy that starts later still gets it. The landing task's goal convention:
       // at rest on the plate, z_B along its normal (training/landing_task.cpp, goal_for_angle).
-      goal_writer_ = std::make_unique<DdsWriter<msg::LandingGoal_PubSubType>>(
-          dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer");
+      goal_writer_ = std::make_unique<DdsWriter<msg::LandingGoal_PubSubType>>(dds_, set_topic(o.ns, kLandingGoalTopic),
+                                                                              "latched_writer");
       msg::LandingGoal_ g;
       g.episode_id(o.episode_id);
       g.p_W({o.goal_p_W->x(), o.goal_p_W->y(), o.goal_p_W->z()});
@@ -132,10 +132,11 @@ class BridgeRunner {
         if (next_heartbeat < Clock::now()) next_heartbeat = Clock::now() + period_;  // overrun: no burst
       }
     }
-    spdlog::info("px4-bridge {}: stopped: {} odometry samples forwarded, {} rejected; {} setpoints forwarded, {} "
-                 "rejected; {} heartbeats",
-                 o_.ns, forwarded_states_, odometry_rejects_.count(), forwarded_setpoints_, setpoint_rejects_.count(),
-                 heartbeats_);
+    spdlog::info(
+        "px4-bridge {}: stopped: {} odometry samples forwarded, {} rejected; {} setpoints forwarded, {} "
+        "rejected; {} heartbeats",
+        o_.ns, forwarded_states_, odometry_rejects_.count(), forwarded_setpoints_, setpoint_rejects_.count(),
+        heartbeats_);
     return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
   }
 
@@ -172,7 +173,8 @@ class BridgeRunner {
         odometry_rejects_.reject("converted drone_state: " + why);  // cannot happen after the checks above
         continue;
       }
-      if (!states_.write(state_msg_)) spdlog::warn("px4-bridge {}: drone_state {} not published", o_.ns, forwarded_states_);
+      if (!states_.write(state_msg_))
+        spdlog::warn("px4-bridge {}: drone_state {} not published", o_.ns, forwarded_states_);
       if (forwarded_states_ == 0) spdlog::info("px4-bridge {}: first odometry forwarded", o_.ns);
       if (odometry_stale_) spdlog::info("px4-bridge {}: odometry back", o_.ns);
       odometry_stale_ = false;
@@ -213,7 +215,8 @@ class BridgeRunner {
     if (!last_odometry_) return "no odometry yet";
     const double odo_age = std::chrono::duration<double>(now - *last_odometry_).count();
     if (odo_age > o_.odometry_timeout_s) {
-      return "newest odometry is " + std::to_string(odo_age) + " s old (timeout " + std::to_string(o_.odometry_timeout_s) + " s)";
+      return "newest odometry is " + std::to_string(odo_age) + " s old (timeout " +
+             std::to_string(o_.odometry_timeout_s) + " s)";
     }
     return "";
   }
@@ -229,14 +232,16 @@ class BridgeRunner {
       if (heartbeat_on_) {
         heartbeat_on_ = false;
         safe_ = true;
-        spdlog::warn("px4-bridge {}: offboard heartbeat stopped: {}; PX4 falls back to its offboard-loss failsafe "
-                     "(COM_OF_LOSS_T, COM_OBL_RC_ACT)",
-                     o_.ns, why);
+        spdlog::warn(
+            "px4-bridge {}: offboard heartbeat stopped: {}; PX4 falls back to its offboard-loss failsafe "
+            "(COM_OF_LOSS_T, COM_OBL_RC_ACT)",
+            o_.ns, why);
       }
       return;
     }
     if (!heartbeat_on_) {
-      spdlog::info("px4-bridge {}: offboard heartbeat {} (position control)", o_.ns, heartbeats_ == 0 ? "started" : "resumed");
+      spdlog::info("px4-bridge {}: offboard heartbeat {} (position control)", o_.ns,
+                   heartbeats_ == 0 ? "started" : "resumed");
       heartbeat_on_ = true;
       safe_ = false;
       heartbeats_since_on_ = 0;
@@ -306,14 +311,14 @@ class BridgeRunner {
   RejectLog setpoint_rejects_;
 
   DroneStateMsg state_msg_;
-  std::optional<std::uint64_t> t0_us_;        // timestamp_sample of the first forwarded odometry
+  std::optional<std::uint64_t> t0_us_;  // timestamp_sample of the first forwarded odometry
   std::optional<Clock::time_point> last_odometry_;
   bool odometry_stale_ = false;
   std::optional<px4::Px4TrajectorySetpoint> trajectory_sp_;  // the newest setpoint, in NED
   Clock::time_point last_setpoint_{};
   std::uint64_t liveliness_lost_at_setpoint_ = 0;
   bool heartbeat_on_ = false;
-  bool safe_ = false;      // the heartbeat was stopped: DroneState_ says TWIN_MODE_SAFE
+  bool safe_ = false;  // the heartbeat was stopped: DroneState_ says TWIN_MODE_SAFE
   bool commanded_ = false;
   std::uint64_t forwarded_states_ = 0;
   std::uint64_t last_step_ = 0;  // step of the last forwarded DroneState_

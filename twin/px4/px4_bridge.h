@@ -34,25 +34,25 @@ namespace perch::twin {
 class ShutdownSignal;
 
 struct Px4BridgeOptions {
-  std::string ns = "real0";          ///< perch namespace of the drone's set (rt/<ns>/perch/...)
-  std::string px4_ns;                ///< PX4's uxrce_dds_client namespace (-n), "" for none (rt/fmu/...)
-  int domain_id = 0;                 ///< DDS domain, 0..232 (PX4's UXRCE_DDS_DOM_ID, default 0)
-  double setpoint_timeout_s = 0.5;   ///< older setpoints stop the heartbeat, s, (0, 5]
-  double odometry_timeout_s = 0.5;   ///< older odometry stops the heartbeat, s, (0, 5]
-  double heartbeat_rate_hz = 20.0;   ///< OffboardControlMode_ rate while fresh, Hz, [10, 200]
-  px4::WorldAlignment alignment;     ///< where PX4's local NED origin sits in perch's world
-  std::uint64_t episode_id = 1;      ///< episode id stamped on every DroneState_ (one flight)
+  std::string ns = "real0";         ///< perch namespace of the drone's set (rt/<ns>/perch/...)
+  std::string px4_ns;               ///< PX4's uxrce_dds_client namespace (-n), "" for none (rt/fmu/...)
+  int domain_id = 0;                ///< DDS domain, 0..232 (PX4's UXRCE_DDS_DOM_ID, default 0)
+  double setpoint_timeout_s = 0.5;  ///< older setpoints stop the heartbeat, s, (0, 5]
+  double odometry_timeout_s = 0.5;  ///< older odometry stops the heartbeat, s, (0, 5]
+  double heartbeat_rate_hz = 20.0;  ///< OffboardControlMode_ rate while fresh, Hz, [10, 200]
+  px4::WorldAlignment alignment;    ///< where PX4's local NED origin sits in perch's world
+  std::uint64_t episode_id = 1;     ///< episode id stamped on every DroneState_ (one flight)
   /// DroneState_.step = round(time_s / step_dt): the twin's physics-step index for the same drone
   /// time, so consumers that count steps (the policy ticks every N steps) keep the twin's time base
   /// whatever PX4's odometry rate. Steps strictly increase; gaps are normal. s, (0, 0.1].
   double step_dt_s = 0.002;
-  int rotor_count = 4;               ///< length of DroneState_.rotor_speed_radps (zeros: not measured)
-  bool arm_and_offboard = false;     ///< send VehicleCommand_ offboard mode + arm once heartbeats flow
-  int px4_system_id = 1;             ///< MAV_SYS_ID of the vehicle (VehicleCommand_ target), 1..255
+  int rotor_count = 4;            ///< length of DroneState_.rotor_speed_radps (zeros: not measured)
+  bool arm_and_offboard = false;  ///< send VehicleCommand_ offboard mode + arm once heartbeats flow
+  int px4_system_id = 1;          ///< MAV_SYS_ID of the vehicle (VehicleCommand_ target), 1..255
   /// When set, the LandingGoal_ published (latched) for `episode_id`: this position in W, m, at rest
   /// (v = 0, ω = 0) with z_B along the plate normal (0, sin θ, cos θ) (LandingTask::goal_for_angle).
   std::optional<Eigen::Vector3d> goal_p_W;
-  double plate_angle_rad = 0.0;      ///< θ of the real plate (physics/scene.h sign), rad, |θ| < π/2
+  double plate_angle_rad = 0.0;  ///< θ of the real plate (physics/scene.h sign), rad, |θ| < π/2
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;

@@ -96,9 +96,11 @@ std::string odometry_to_world(const Px4Odometry& o, const WorldAlignment& a, phy
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
     return "q has norm " + std::to_string(norm) + ", not 1";
   }
-  const Eigen::Quaterniond q_NED_FRD = Eigen::Quaterniond(o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3]).normalized();
+  const Eigen::Quaterniond q_NED_FRD =
+      Eigen::Quaterniond(o.q_wxyz[0], o.q_wxyz[1], o.q_wxyz[2], o.q_wxyz[3]).normalized();
   // Body-FRD velocity → NED with this sample's attitude.
-  const Eigen::Vector3d v_NED = o.velocity_frame == kVelocityFrameNed ? o.velocity : Eigen::Vector3d(q_NED_FRD * o.velocity);
+  const Eigen::Vector3d v_NED =
+      o.velocity_frame == kVelocityFrameNed ? o.velocity : Eigen::Vector3d(q_NED_FRD * o.velocity);
   const Eigen::Quaterniond q_W_ENU = q_z(a.yaw_rad);
   out.p_WB_W = a.origin_W + q_W_ENU * ned_to_enu(o.position);
   out.v_WB_W = q_W_ENU * ned_to_enu(v_NED);

@@ -82,12 +82,12 @@ struct WorldAlignment {
 
 /// The fields of px4_msgs VehicleOdometry_ the conversion uses (floats widened to double).
 struct Px4Odometry {
-  std::uint64_t timestamp_sample_us = 0;  ///< when the estimate is valid, µs
-  std::uint8_t pose_frame = 0;            ///< VehicleOdometry_Constants::POSE_FRAME_*
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< m, in pose_frame
-  Eigen::Vector4d q_wxyz = Eigen::Vector4d(1, 0, 0, 0);  ///< body FRD → pose_frame, [w, x, y, z]
-  std::uint8_t velocity_frame = 0;        ///< VehicleOdometry_Constants::VELOCITY_FRAME_*
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   ///< m/s, in velocity_frame
+  std::uint64_t timestamp_sample_us = 0;                       ///< when the estimate is valid, µs
+  std::uint8_t pose_frame = 0;                                 ///< VehicleOdometry_Constants::POSE_FRAME_*
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();          ///< m, in pose_frame
+  Eigen::Vector4d q_wxyz = Eigen::Vector4d(1, 0, 0, 0);        ///< body FRD → pose_frame, [w, x, y, z]
+  std::uint8_t velocity_frame = 0;                             ///< VehicleOdometry_Constants::VELOCITY_FRAME_*
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          ///< m/s, in velocity_frame
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< rad/s, body FRD
 };
 
@@ -124,8 +124,7 @@ struct Px4TrajectorySetpoint {
 /// PX4's own position controller closes the loop. Throws std::invalid_argument on a non-finite input
 /// (the bridge checks every setpoint before, twin/dds/dds_convert.h).
 [[nodiscard]] Px4TrajectorySetpoint world_to_trajectory_setpoint(const Eigen::Vector3d& p_des_W,
-                                                                 const Eigen::Vector3d& v_des_W,
-                                                                 double yaw_des_W_rad,
+                                                                 const Eigen::Vector3d& v_des_W, double yaw_des_W_rad,
                                                                  const WorldAlignment& alignment);
 
 // --- Timestamps ---------------------------------------------------------------------------------

@@ -72,15 +72,18 @@ std::string episode_problem(const CollectedEpisode& in, std::size_t period) {
   }
   for (std::size_t k = 0; k < in.steps.size(); ++k) {
     if (in.steps[k].step() != k) {
-      return "step " + std::to_string(k) + " is numbered " + std::to_string(in.steps[k].step()) + " (a gap or reordering)";
+      return "step " + std::to_string(k) + " is numbered " + std::to_string(in.steps[k].step()) +
+             " (a gap or reordering)";
     }
     if (in.steps[k].episode_id() != in.episode_id) {
       return "step " + std::to_string(k) + " belongs to episode " + std::to_string(in.steps[k].episode_id());
     }
-    if (const std::string why = step_problem(in.steps[k]); !why.empty()) return "step " + std::to_string(k) + ": " + why;
+    if (const std::string why = step_problem(in.steps[k]); !why.empty())
+      return "step " + std::to_string(k) + ": " + why;
   }
   if (in.steps.size() < period + 1) {
-    return "too short: " + std::to_string(in.steps.size()) + " steps, one policy tick needs " + std::to_string(period + 1);
+    return "too short: " + std::to_string(in.steps.size()) + " steps, one policy tick needs " +
+           std::to_string(period + 1);
   }
   return "";
 }
@@ -126,7 +129,8 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   const physics::RigidBodyState s0 = body_state(in.steps[0]);
   // The in-process learning rollout stops after the physics step into state j (landing_rules.h).
   const auto terminal_at = [&](std::size_t j) {
-    return training::learning_terminal(task_, plate, body_state(in.steps[j]).p_WB_W, s0.p_WB_W, in.steps[j].in_contact());
+    return training::learning_terminal(task_, plate, body_state(in.steps[j]).p_WB_W, s0.p_WB_W,
+                                       in.steps[j].in_contact());
   };
 
   std::vector<Eigen::VectorXd> features{training::landing_features(s0, Eigen::Vector2d::Zero(), 0.0)};
@@ -151,7 +155,8 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     actions.push_back(a);
     // The episode clock counts policy steps taken (LandingTask::step counts the tick first, also
     // when a terminal physics step cuts it short).
-    features.push_back(training::landing_features(sn, a, training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1))));
+    features.push_back(
+        training::landing_features(sn, a, training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1))));
     achieved.push_back(training::achieved_goal(sn));
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at

@@ -43,8 +43,8 @@ namespace perch::twin {
 /// One converted episode.
 struct SourcedEpisode {
   training::Episode episode;
-  bool goal_reached = false;       ///< the sparse reward was 1 at a tick (run_episode's goal_reached)
-  std::uint64_t steps_used = 0;    ///< streamed physics steps 0..steps_used−1 that the rows cover
+  bool goal_reached = false;     ///< the sparse reward was 1 at a tick (run_episode's goal_reached)
+  std::uint64_t steps_used = 0;  ///< streamed physics steps 0..steps_used−1 that the rows cover
 };
 
 class DdsEpisodeSource {

@@ -13,10 +13,10 @@
 #include "training/landing_task.h"
 #include "training/trainer.h"
 #include "twin/dds/dds_endpoint.h"
-#include "twin/trainer/dds_episode_source.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/trainer/dds_episode_source.h"
 
 namespace perch::twin {
 
@@ -62,11 +62,11 @@ class DdsTrainerRunner {
   int run(DdsTrainReport& r) {
     const training::ScheduleConfig& sch = o_.config.schedule;
     const std::int64_t demo = trainer_.collect_demonstrations();
-    spdlog::info("train --source dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
-                 "policy tick every {} physics steps",
-                 o_.domain_id, o_.ns_allow.empty() ? std::string("every twin set") : "sets " + join(o_.ns_allow),
-                 sch.updates, o_.publish_every_updates, shared_topic(kPolicyWeightsTopic), demo,
-                 source_.period_steps());
+    spdlog::info(
+        "train --source dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
+        "policy tick every {} physics steps",
+        o_.domain_id, o_.ns_allow.empty() ? std::string("every twin set") : "sets " + join(o_.ns_allow), sch.updates,
+        o_.publish_every_updates, shared_topic(kPolicyWeightsTopic), demo, source_.period_steps());
     std::int64_t next_publish = o_.publish_every_updates;
     auto last_episode = Clock::now();
     bool episodes_done = false;
@@ -156,10 +156,11 @@ class DdsTrainerRunner {
     ++r.weights_published;
     if (run_) save_run(r);
     if (!o_.quiet) {
-      spdlog::info("train --source dds: weights version {} published at {} updates ({} episodes, {} transitions, "
-                   "critic loss {:.4f}, Q {:.3f})",
-                   version, r.updates, r.episodes_accepted, r.transitions, trainer_.status().last.critic_loss,
-                   trainer_.status().last.q_mean);
+      spdlog::info(
+          "train --source dds: weights version {} published at {} updates ({} episodes, {} transitions, "
+          "critic loss {:.4f}, Q {:.3f})",
+          version, r.updates, r.episodes_accepted, r.transitions, trainer_.status().last.critic_loss,
+          trainer_.status().last.q_mean);
     }
   }
 
@@ -203,12 +204,13 @@ int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, Dd
              std::to_string(r.steps_by_ns[ns]) + " steps";
   }
   const CollectorStats& c = r.collector;
-  spdlog::info("train --source dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
-               "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
-               "malformed {}, unknown namespace {}, incomplete episodes {}",
-               rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received,
-               r.steps_used, r.transitions, r.updates, r.weights_published, r.last_version, c.steps_accepted,
-               c.duplicate_steps, c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes);
+  spdlog::info(
+      "train --source dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
+      "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
+      "malformed {}, unknown namespace {}, incomplete episodes {}",
+      rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received, r.steps_used,
+      r.transitions, r.updates, r.weights_published, r.last_version, c.steps_accepted, c.duplicate_steps,
+      c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes);
   if (report != nullptr) *report = r;
   return rc;
 }

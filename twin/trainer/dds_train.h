@@ -29,17 +29,17 @@ namespace perch::twin {
 class ShutdownSignal;
 
 struct DdsTrainOptions {
-  int domain_id = 0;                      ///< DDS domain, 0..232
-  std::set<std::string> ns_allow;         ///< accept only these twin sets (empty: every set)
-  training::TrainingConfig config;        ///< task, TD3, HER, demos, schedule (schedule.threads unused)
+  int domain_id = 0;                          ///< DDS domain, 0..232
+  std::set<std::string> ns_allow;             ///< accept only these twin sets (empty: every set)
+  training::TrainingConfig config;            ///< task, TD3, HER, demos, schedule (schedule.threads unused)
   std::int64_t publish_every_updates = 1000;  ///< K: weights published every K updates, ≥ 1
-  std::int64_t max_episodes = 0;          ///< stop after this many accepted episodes (0: no limit)
-  double idle_timeout_s = 0.0;            ///< stop when no episode arrived for this long, s (0: never)
+  std::int64_t max_episodes = 0;              ///< stop after this many accepted episodes (0: no limit)
+  double idle_timeout_s = 0.0;                ///< stop when no episode arrived for this long, s (0: never)
   /// If set: a run directory as `perch train` writes (training/run_directory.h: config.toml, seed,
   /// command, git_revision, metrics.csv), with a checkpoint and final/ rewritten at each publication.
   std::filesystem::path out;
   std::string command = "perch train --source dds";  ///< the command line, for the run directory
-  bool quiet = false;                     ///< no per-publication progress lines
+  bool quiet = false;                                ///< no per-publication progress lines
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
@@ -48,17 +48,17 @@ struct DdsTrainOptions {
 /// What a run did (also printed as its last line).
 struct DdsTrainReport {
   std::uint64_t episodes_accepted = 0;
-  std::uint64_t episodes_rejected = 0;    ///< by DdsEpisodeSource (reason logged)
-  std::uint64_t steps_received = 0;       ///< physics steps of every collected episode
-  std::uint64_t steps_used = 0;           ///< physics steps the accepted episodes' rows cover
-  std::int64_t transitions = 0;           ///< policy steps stored in R
+  std::uint64_t episodes_rejected = 0;  ///< by DdsEpisodeSource (reason logged)
+  std::uint64_t steps_received = 0;     ///< physics steps of every collected episode
+  std::uint64_t steps_used = 0;         ///< physics steps the accepted episodes' rows cover
+  std::int64_t transitions = 0;         ///< policy steps stored in R
   std::int64_t updates = 0;
   std::uint64_t weights_published = 0;
-  std::uint64_t last_version = 0;         ///< version of the last weights message (0: none)
-  std::int64_t last_version_updates = -1; ///< updates the last published weights had seen
-  std::map<std::string, std::uint64_t> episodes_by_ns;   ///< accepted, per twin set
-  std::map<std::string, std::uint64_t> steps_by_ns;      ///< physics steps received, per twin set
-  CollectorStats collector;               ///< the collector's own rejects and counts
+  std::uint64_t last_version = 0;                       ///< version of the last weights message (0: none)
+  std::int64_t last_version_updates = -1;               ///< updates the last published weights had seen
+  std::map<std::string, std::uint64_t> episodes_by_ns;  ///< accepted, per twin set
+  std::map<std::string, std::uint64_t> steps_by_ns;     ///< physics steps received, per twin set
+  CollectorStats collector;                             ///< the collector's own rejects and counts
 };
 
 /// Runs the DDS trainer until one of the end conditions above. Returns the process exit code:

@@ -33,7 +33,8 @@ TEST(LaunchCommand, FailingProcessStopsAllAndExitCodeSaysWhich) {
     out << "domain = " << test::test_domain_id() << "\n"
         << "[[set]]\nns = \"lf\"\nepisodes = 1\ntwin_args = [\"--airframe\", \"no_such_airframe\"]\n";
   }
-  auto launch = std::make_unique<ChildProcess>(std::vector<std::string>{test::perch_binary(), "launch", "--config", file});
+  auto launch =
+      std::make_unique<ChildProcess>(std::vector<std::string>{test::perch_binary(), "launch", "--config", file});
   const auto rc = launch->wait_for(60s);
   const std::string log = launch->drain_output();
   ASSERT_TRUE(rc.has_value()) << log;

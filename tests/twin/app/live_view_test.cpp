@@ -65,7 +65,9 @@ TEST(LiveView, SnapshotsTheFirstContactOfAnEpisode) {
   s.episode_id(3);
   s.q_WB({1.0, 0.0, 0.0, 0.0});
   s.rotor_speed_radps(std::vector<double>(4, 500.0));
-  for (std::uint64_t k = 0; std::chrono::steady_clock::now() < deadline && !std::filesystem::exists(out / ("live_" + ns + "_episode3_touchdown.png")); ++k) {
+  for (std::uint64_t k = 0; std::chrono::steady_clock::now() < deadline &&
+                            !std::filesystem::exists(out / ("live_" + ns + "_episode3_touchdown.png"));
+       ++k) {
     const std::uint64_t step = std::min<std::uint64_t>(k, 40);
     s.step(step);
     s.time_s(0.01 * static_cast<double>(step));

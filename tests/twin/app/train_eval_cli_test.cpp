@@ -35,7 +35,8 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   std::string text;
   ASSERT_EQ(run(perch + " train --config " + config.string() + " --out " + out.string(), text), 0) << text;
   EXPECT_NE(text.find("updates      40/40"), std::string::npos) << text;
-  for (const char* f : {"config.toml", "seed", "git_revision", "metrics.csv", "checkpoints/latest", "final/actor.pnw"}) {
+  for (const char* f :
+       {"config.toml", "seed", "git_revision", "metrics.csv", "checkpoints/latest", "final/actor.pnw"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   std::ifstream metrics(out / "metrics.csv");
@@ -49,7 +50,10 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   EXPECT_EQ(row2.rfind("40,", 0), 0u) << row2;
 
   ASSERT_EQ(run(perch + " eval --weights " + (out / "final/actor.pnw").string() +
-                " --episodes 2 --angles 0,0.7853981634 --json", text), 0) << text;
+                    " --episodes 2 --angles 0,0.7853981634 --json",
+                text),
+            0)
+      << text;
   const nlohmann::json j = nlohmann::json::parse(text);
   ASSERT_EQ(j.at("angles").size(), 2u);
   for (const auto& a : j.at("angles")) {
@@ -78,13 +82,15 @@ TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
   fs::remove_all(dir);
   const std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/thesis.toml";
   std::string text;
-  ASSERT_EQ(run(perch + " train --config " + config + " --updates 300 --out " + (dir / "run").string(), text), 0) << text;
+  ASSERT_EQ(run(perch + " train --config " + config + " --updates 300 --out " + (dir / "run").string(), text), 0)
+      << text;
   EXPECT_NE(text.find("after 300 updates"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "run" / "final" / "actor.pnw"));
   // The resolved config records the recipe's switches.
   std::ifstream in(dir / "run" / "config.toml");
   const std::string resolved((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const char* line : {"demonstrator = \"hover\"", "n_step = 5", "clean_labels = true", "reward_before_contact = true"})
+  for (const char* line :
+       {"demonstrator = \"hover\"", "n_step = 5", "clean_labels = true", "reward_before_contact = true"})
     EXPECT_NE(resolved.find(line), std::string::npos) << line;
   fs::remove_all(dir);
 }
@@ -100,7 +106,8 @@ TEST(TrainEvalCliTest, EvalDemonstratorLandsAtPiOver8) {
   EXPECT_EQ(a.at("success_rate").get<double>(), 1.0) << text;
   const nlohmann::json& c = a.at("closest_approach");
   double worst = 0.0;
-  for (const char* part : {"position", "velocity", "z_axis", "angular_velocity"}) worst = std::max(worst, c.at(part).get<double>());
+  for (const char* part : {"position", "velocity", "z_axis", "angular_velocity"})
+    worst = std::max(worst, c.at(part).get<double>());
   EXPECT_NEAR(worst, a.at("min_goal_distance_ratio").get<double>(), 1e-12) << text;
   EXPECT_LT(worst, 1.0) << text;
 }

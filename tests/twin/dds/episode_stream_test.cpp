@@ -135,7 +135,12 @@ TEST(EpisodeStream, GapMakesTheEpisodeIncomplete) {
   }
   auto end = make_end(3, 4);
   ASSERT_TRUE(w.publish_end(end));
-  ASSERT_TRUE(test::eventually([&] { (void)collector.poll(10ms); return collector.stats().incomplete_episodes == 1; }, 5s));
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        (void)collector.poll(10ms);
+        return collector.stats().incomplete_episodes == 1;
+      },
+      5s));
   EXPECT_EQ(collector.stats().missing_steps, 1u);
   EXPECT_EQ(collector.stats().episodes_completed, 0u);
 }

@@ -30,9 +30,7 @@ policy::Vec<float> random_params(const policy::NetworkSpec& spec, std::uint64_t 
   return net.params();
 }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST(PolicyWeightsMessage, RoundTripIsExactAndHeaderDescribesTheNetwork) {
   const auto spec = small_actor();
@@ -58,8 +56,7 @@ TEST(PolicyWeightsMessage, RoundTripIsExactAndHeaderDescribesTheNetwork) {
 }
 
 TEST(PolicyWeightsMessage, ShippedModelFileMakesAMessage) {
-  const auto msg =
-      weights_file_message(PERCH_SOURCE_DIR "/policy/models/landing_mlp_seed1.pnw", 1);
+  const auto msg = weights_file_message(PERCH_SOURCE_DIR "/policy/models/landing_mlp_seed1.pnw", 1);
   const DecodedWeights w = from_message(msg);
   EXPECT_EQ(msg.obs_dim(), static_cast<std::uint32_t>(w.spec.step_input_dim));
   EXPECT_THROW((void)weights_file_message("/nonexistent/model.pnw", 1), policy::WeightFileError);

@@ -27,12 +27,12 @@
 #include "policy/weight_file.h"
 #include "tests/twin/participants/participant_test_support.h"
 #include "training/landing_benchmark.h"
+#include "training/landing_rules.h"
 #include "training/landing_task.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/episode_stream.h"
-#include "training/landing_rules.h"
 #include "twin/dds/policy_weights_message.h"
 
 namespace perch::twin {
@@ -80,9 +80,9 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
   EpisodeCollector collector(trainer, {"pol"});
   auto policy = test::start_perch({"policy", "--ns", "pol", "--weights", kWeights});
   auto control = test::start_perch({"control", "--ns", "pol", "--task-of-weights", kWeights, "--setpoint", "policy"});
-  auto twin = test::start_perch({"twin", "--ns", "pol", "--task-of-weights", kWeights, "--plate-angle", exact(angle),
-                                 "--seed", std::to_string(kSeed), "--episodes", "1", "--expect-readers", "2",
-                                 "--expect-trainers", "1"});
+  auto twin =
+      test::start_perch({"twin", "--ns", "pol", "--task-of-weights", kWeights, "--plate-angle", exact(angle), "--seed",
+                         std::to_string(kSeed), "--episodes", "1", "--expect-readers", "2", "--expect-trainers", "1"});
   std::vector<CollectedEpisode> episodes;
   const auto deadline = std::chrono::steady_clock::now() + 50s;
   while (episodes.empty() && std::chrono::steady_clock::now() < deadline && !twin->poll()) {
@@ -120,7 +120,8 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
   }
   EXPECT_GT(ticks_compared, 50u);
   // The final state (after the last step, not streamed): the twin logs it in hex.
-  const std::regex line("final state p (\\S+) (\\S+) (\\S+) v (\\S+) (\\S+) (\\S+) q (\\S+) (\\S+) (\\S+) (\\S+) w (\\S+) (\\S+) (\\S+)");
+  const std::regex line(
+      "final state p (\\S+) (\\S+) (\\S+) v (\\S+) (\\S+) (\\S+) q (\\S+) (\\S+) (\\S+) (\\S+) w (\\S+) (\\S+) (\\S+)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(twin_log, m, line)) << twin_log;
   const auto v = [&](int i) { return std::strtod(m[i].str().c_str(), nullptr); };
@@ -261,13 +262,18 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   ASSERT_TRUE(output_contains(*policy, log, "weights version 7 accepted", 10s)) << log;
   EXPECT_EQ(policy->terminate(), 128 + 15);
   log += policy->drain_output();
-  EXPECT_NE(log.find("policy_weights version 5 rejected: wrong architecture: hidden [16, 16, 16], expected [128, 128, 128]"),
-            std::string::npos) << log;
+  EXPECT_NE(
+      log.find("policy_weights version 5 rejected: wrong architecture: hidden [16, 16, 16], expected [128, 128, 128]"),
+      std::string::npos)
+      << log;
   EXPECT_NE(log.find("policy_weights version 1 rejected: version 1 is not newer than the running version 1"),
-            std::string::npos) << log;
-  EXPECT_NE(log.find("policy_weights version 6 rejected: blob of version 6: checksum mismatch"), std::string::npos) << log;
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("policy_weights version 6 rejected: blob of version 6: checksum mismatch"), std::string::npos)
+      << log;
   EXPECT_NE(log.find("policy_weights version 3 rejected: version 3 is not newer than the running version 7"),
-            std::string::npos) << log;
+            std::string::npos)
+      << log;
   EXPECT_NE(log.find("drone_state step " + std::to_string(period) + ": p_WB_W[0] is nan"), std::string::npos) << log;
 }
 
@@ -300,8 +306,8 @@ TEST(PolicyParticipant, LaunchWithPolicyFliesTheSet) {
   actor.params = policy::read_weights(kWeights, actor.spec);
   training::LandingTask env(task, training::LandingTask::Mode::kBenchmark);
   const training::BenchmarkEpisode local = training::run_benchmark_episode(env, task, actor, M_PI / 8.0, 20260106);
-  const std::string finished = "twin lpa: episode 1 finished after " + std::to_string(env.twin().step_index()) +
-                               " steps";
+  const std::string finished =
+      "twin lpa: episode 1 finished after " + std::to_string(env.twin().step_index()) + " steps";
   const std::string outcome = std::string(physics::to_string(local.report.outcome)) + " (";
   auto launch = test::start_perch({"launch", "--ns", "lpa", "--seed", "20260106", "--policy", kWeights,
                                    "--twin-args=--plate-angle " + exact(M_PI / 8.0)});

@@ -9,8 +9,8 @@
 #include "tests/twin/participants/participant_test_support.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
-#include "twin/dds/dds_waiter.h"
 #include "twin/dds/dds_names.h"
+#include "twin/dds/dds_waiter.h"
 
 namespace perch::twin {
 namespace {
@@ -70,9 +70,9 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   DdsParticipant observer({test::test_domain_id(), "test_observer"});
   ModeWatcher watcher(observer);
   auto control = test::start_perch({"control", "--ns", "rtw", "--clock", "realtime", "--goal-offset", "0,0,4"});
-  auto twin = test::start_perch({"twin", "--ns", "rtw", "--clock", "realtime", "--episodes", "1",
-                                 "--start", "0,0,6", "--time-limit", "60", "--no-stream",
-                                 "--command-timeout", std::to_string(kCommandTimeoutS)});
+  auto twin =
+      test::start_perch({"twin", "--ns", "rtw", "--clock", "realtime", "--episodes", "1", "--start", "0,0,6",
+                         "--time-limit", "60", "--no-stream", "--command-timeout", std::to_string(kCommandTimeoutS)});
   if (!watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) {
     control->terminate();
     twin->terminate();
@@ -82,7 +82,8 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   if (watcher.wait_mode(msg::TWIN_MODE_SAFE, 500ms)) {
     control->terminate();
     twin->terminate();
-    FAIL() << "safe state while control is up\n--- twin:\n" << twin->drain_output() << "--- control:\n"
+    FAIL() << "safe state while control is up\n--- twin:\n"
+           << twin->drain_output() << "--- control:\n"
            << control->drain_output();
   }
   const auto killed = Clock::now();
@@ -103,7 +104,8 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   if (!watcher.wait_mode(msg::TWIN_MODE_REALTIME, 20s)) {
     control->terminate();
     twin->terminate();
-    FAIL() << "no real-time state after the restart\n--- twin:\n" << twin->drain_output() << "--- control:\n"
+    FAIL() << "no real-time state after the restart\n--- twin:\n"
+           << twin->drain_output() << "--- control:\n"
            << control->drain_output();
   }
   twin->terminate();

@@ -39,9 +39,9 @@ TEST(TwinParticipant, LockstepEpisodeIsBitIdenticalToInProcess) {
   DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
   EpisodeCollector collector(trainer, {"lk"});
   auto control = test::start_perch({"control", "--ns", "lk"});
-  auto twin = test::start_perch({"twin", "--ns", "lk", "--episodes", "1", "--seed", std::to_string(kSeed),
-                                 "--randomize", "--time-limit", "1.2", "--start", "0.1,0.3,2.2",
-                                 "--expect-trainers", "1"});
+  auto twin =
+      test::start_perch({"twin", "--ns", "lk", "--episodes", "1", "--seed", std::to_string(kSeed), "--randomize",
+                         "--time-limit", "1.2", "--start", "0.1,0.3,2.2", "--expect-trainers", "1"});
   const auto episodes = collect(collector, 1, 40s);
   const auto rc = twin->wait_for(10s);
   ASSERT_EQ(episodes.size(), 1u) << twin->drain_output() << control->drain_output();
@@ -98,14 +98,16 @@ TEST(TwinParticipant, TwoTwinSetsStreamEveryStepExactlyOnce) {
   std::vector<std::unique_ptr<ChildProcess>> procs;
   for (const char* ns : {"set0", "set1"}) {
     procs.push_back(test::start_perch({"control", "--ns", ns}));
-    procs.push_back(test::start_perch({"twin", "--ns", ns, "--episodes", "2", "--time-limit", "0.4",
-                                       "--expect-trainers", "1"}));
+    procs.push_back(
+        test::start_perch({"twin", "--ns", ns, "--episodes", "2", "--time-limit", "0.4", "--expect-trainers", "1"}));
   }
   const auto episodes = collect(collector, 4, 30s);
   std::string got;
   for (const auto& e : episodes) got += e.twin_ns + "#" + std::to_string(e.episode_id) + " ";
-  ASSERT_EQ(episodes.size(), 4u) << "got " << got << "; accepted steps " << collector.stats().steps_accepted << " malformed " << collector.stats().malformed << " incomplete " << collector.stats().incomplete_episodes
-                                 << "\n" << procs[1]->drain_output() << procs[3]->drain_output();
+  ASSERT_EQ(episodes.size(), 4u) << "got " << got << "; accepted steps " << collector.stats().steps_accepted
+                                 << " malformed " << collector.stats().malformed << " incomplete "
+                                 << collector.stats().incomplete_episodes << "\n"
+                                 << procs[1]->drain_output() << procs[3]->drain_output();
   std::map<std::string, int> per_set;
   for (const auto& e : episodes) {
     ++per_set[e.twin_ns];

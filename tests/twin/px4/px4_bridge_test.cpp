@@ -135,8 +135,8 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   FakePx4 px4(p, "uav_1");  // namespaced PX4: rt/uav_1/fmu/...
   StateLog log(p, "pb0");
   DdsReader<msg::LandingGoal_PubSubType> goals(p, set_topic("pb0", kLandingGoalTopic), "latched_reader");
-  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb0", "--px4-ns", "uav_1", "--origin-enu", "0,-2,0",
-                                   "--goal", "0,-1.75,1.875", "--plate-angle", "0.5"});
+  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb0", "--px4-ns", "uav_1", "--origin-enu", "0,-2,0", "--goal",
+                                   "0,-1.75,1.875", "--plate-angle", "0.5"});
   ASSERT_TRUE(test::eventually([&] { return px4.matched() && log.reader.matched_writers() > 0; }, 20s))
       << wait_output(*bridge);
 
@@ -152,7 +152,13 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
 
   // Given PX4 publishing a known pose, then the bridge republishes it in perch's frames.
   px4.start(known_odometry(5'000'000));
-  ASSERT_TRUE(test::eventually([&] { log.drain(); return log.states.size() >= 3; }, 10s)) << wait_output(*bridge);
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        log.drain();
+        return log.states.size() >= 3;
+      },
+      10s))
+      << wait_output(*bridge);
   const DroneStateMsg& s = log.states.front();
   // p: NED (2, 1, −3) → ENU (1, 2, 3) → + origin (0, −2, 0).
   EXPECT_NEAR(s.p_WB_W()[0], 1.0, 1e-9);
@@ -196,7 +202,12 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   auto moved = known_odometry(0);
   moved.position({4.0f, 1.0f, -3.0f});  // 2 m further north: y_W = 2
   px4.set(moved);
-  ASSERT_TRUE(test::eventually([&] { log.drain(); return std::abs(log.states.back().p_WB_W()[1] - 2.0) < 1e-9; }, 10s))
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        log.drain();
+        return std::abs(log.states.back().p_WB_W()[1] - 2.0) < 1e-9;
+      },
+      10s))
       << wait_output(*bridge);
   px4.stop();
   for (const DroneStateMsg& st : log.states) {
@@ -221,12 +232,18 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   FakePx4 px4(p, "");
   StateLog log(p, "pb1");
   DdsWriter<msg::PositionSetpoint_PubSubType> setpoints(p, set_topic("pb1", kPositionSetpointTopic), "lockstep_writer");
-  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb1", "--origin-enu", "0,-2,0", "--setpoint-timeout",
-                                   std::to_string(kTimeoutS)});
+  auto bridge = test::start_perch(
+      {"px4-bridge", "--ns", "pb1", "--origin-enu", "0,-2,0", "--setpoint-timeout", std::to_string(kTimeoutS)});
   ASSERT_TRUE(test::eventually([&] { return px4.matched() && setpoints.matched_readers() > 0; }, 20s))
       << wait_output(*bridge);
   px4.start(known_odometry(1'000'000));  // fresh odometry throughout
-  ASSERT_TRUE(test::eventually([&] { log.drain(); return !log.states.empty(); }, 10s)) << wait_output(*bridge);
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        log.drain();
+        return !log.states.empty();
+      },
+      10s))
+      << wait_output(*bridge);
 
   FakePx4::Received rx;
   // A malformed setpoint (NaN position) is rejected: no heartbeat, no trajectory setpoint.
@@ -339,16 +356,16 @@ TEST(Px4Types, CdrLayoutMatchesPx4Msgs) {
   const auto odo = cdr_bytes<px4msg::VehicleOdometry_PubSubType>(o);
   ASSERT_GE(odo.size(), 114u);
   EXPECT_EQ(at<std::uint64_t>(odo, 0), 0x0102030405060708ULL);  // timestamp
-  EXPECT_EQ(at<std::uint64_t>(odo, 8), 42u);                     // timestamp_sample
-  EXPECT_EQ(odo[16], 1);                                         // pose_frame, then 3 bytes padding
-  EXPECT_EQ(at<float>(odo, 20), 2.0f);                           // position[0]
-  EXPECT_EQ(at<float>(odo, 28), -3.0f);                          // position[2]
-  EXPECT_EQ(at<float>(odo, 44), o.q()[3]);                       // q[3]
-  EXPECT_EQ(odo[48], 1);                                         // velocity_frame, 3 bytes padding
-  EXPECT_EQ(at<float>(odo, 52), 0.5f);                           // velocity[0]
-  EXPECT_EQ(at<float>(odo, 72), 0.5f);                           // angular_velocity[2]
-  EXPECT_EQ(odo[112], 7);                                        // reset_counter (after 3 variances)
-  EXPECT_EQ(static_cast<std::int8_t>(odo[113]), -3);             // quality
+  EXPECT_EQ(at<std::uint64_t>(odo, 8), 42u);                    // timestamp_sample
+  EXPECT_EQ(odo[16], 1);                                        // pose_frame, then 3 bytes padding
+  EXPECT_EQ(at<float>(odo, 20), 2.0f);                          // position[0]
+  EXPECT_EQ(at<float>(odo, 28), -3.0f);                         // position[2]
+  EXPECT_EQ(at<float>(odo, 44), o.q()[3]);                      // q[3]
+  EXPECT_EQ(odo[48], 1);                                        // velocity_frame, 3 bytes padding
+  EXPECT_EQ(at<float>(odo, 52), 0.5f);                          // velocity[0]
+  EXPECT_EQ(at<float>(odo, 72), 0.5f);                          // angular_velocity[2]
+  EXPECT_EQ(odo[112], 7);                                       // reset_counter (after 3 variances)
+  EXPECT_EQ(static_cast<std::int8_t>(odo[113]), -3);            // quality
 
   px4msg::TrajectorySetpoint_ t;
   t.timestamp(9);
@@ -358,10 +375,10 @@ TEST(Px4Types, CdrLayoutMatchesPx4Msgs) {
   t.yawspeed(-1.0f);
   const auto traj = cdr_bytes<px4msg::TrajectorySetpoint_PubSubType>(t);
   ASSERT_GE(traj.size(), 64u);
-  EXPECT_EQ(at<float>(traj, 8), 1.0f);     // position[0]
-  EXPECT_EQ(at<float>(traj, 52), 12.0f);   // jerk[2]
-  EXPECT_EQ(at<float>(traj, 56), 0.25f);   // yaw
-  EXPECT_EQ(at<float>(traj, 60), -1.0f);   // yawspeed
+  EXPECT_EQ(at<float>(traj, 8), 1.0f);    // position[0]
+  EXPECT_EQ(at<float>(traj, 52), 12.0f);  // jerk[2]
+  EXPECT_EQ(at<float>(traj, 56), 0.25f);  // yaw
+  EXPECT_EQ(at<float>(traj, 60), -1.0f);  // yawspeed
 
   px4msg::OffboardControlMode_ m;
   m.position(true);
@@ -381,12 +398,12 @@ TEST(Px4Types, CdrLayoutMatchesPx4Msgs) {
   c.from_external(true);
   const auto cmd = cdr_bytes<px4msg::VehicleCommand_PubSubType>(c);
   ASSERT_GE(cmd.size(), 56u);
-  EXPECT_EQ(at<double>(cmd, 24), 1.5);                 // param5 (8-aligned)
-  EXPECT_EQ(at<float>(cmd, 40), 2.5f);                 // param7
-  EXPECT_EQ(at<std::uint32_t>(cmd, 44), 400u);         // command
-  EXPECT_EQ(cmd[48], 1);                               // target_system
-  EXPECT_EQ(at<std::uint16_t>(cmd, 52), 0x1234);       // source_component: uint16 (v1.15), 2-aligned
-  EXPECT_EQ(cmd[55], 1);                               // from_external
+  EXPECT_EQ(at<double>(cmd, 24), 1.5);            // param5 (8-aligned)
+  EXPECT_EQ(at<float>(cmd, 40), 2.5f);            // param7
+  EXPECT_EQ(at<std::uint32_t>(cmd, 44), 400u);    // command
+  EXPECT_EQ(cmd[48], 1);                          // target_system
+  EXPECT_EQ(at<std::uint16_t>(cmd, 52), 0x1234);  // source_component: uint16 (v1.15), 2-aligned
+  EXPECT_EQ(cmd[55], 1);                          // from_external
 }
 
 // The whole real-drone chain minus PX4 itself: fake PX4 odometry → bridge → `perch policy` (the
@@ -406,10 +423,12 @@ TEST(Px4Bridge, ThePolicyParticipantFliesThroughTheBridge) {
   hover.angular_velocity({0.0f, 0.0f, 0.0f});
   px4.start(hover);
   FakePx4::Received rx;
-  const bool flowing = test::eventually([&] {
-    px4.drain(rx);
-    return rx.heartbeats.size() >= 5 && !rx.trajectory.empty();
-  }, 30s);
+  const bool flowing = test::eventually(
+      [&] {
+        px4.drain(rx);
+        return rx.heartbeats.size() >= 5 && !rx.trajectory.empty();
+      },
+      30s);
   px4.stop();
   const std::string policy_log = policy->terminate() >= 0 ? policy->drain_output() : "";
   const std::string bridge_log = wait_output(*bridge);

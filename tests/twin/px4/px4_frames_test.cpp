@@ -20,8 +20,10 @@ Eigen::Quaterniond yaw_pitch_roll(double yaw, double pitch, double roll) {
 
 // Same rotation (q and −q are one rotation).
 void expect_same_rotation(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double tol) {
-  EXPECT_NEAR(std::abs(a.coeffs().dot(b.coeffs())), 1.0, tol) << a.coeffs().transpose() << " vs " << b.coeffs().transpose();
-  EXPECT_TRUE(a.toRotationMatrix().isApprox(b.toRotationMatrix(), tol)) << a.toRotationMatrix() << "\nvs\n" << b.toRotationMatrix();
+  EXPECT_NEAR(std::abs(a.coeffs().dot(b.coeffs())), 1.0, tol)
+      << a.coeffs().transpose() << " vs " << b.coeffs().transpose();
+  EXPECT_TRUE(a.toRotationMatrix().isApprox(b.toRotationMatrix(), tol)) << a.toRotationMatrix() << "\nvs\n"
+                                                                        << b.toRotationMatrix();
 }
 
 TEST(Px4Frames, KnownVectors) {
@@ -60,7 +62,8 @@ TEST(Px4Frames, KnownAttitudes) {
   EXPECT_NEAR(nose_W.y(), 0.0, 1e-12);
   EXPECT_NEAR(nose_W.z(), std::sin(10 * kPi / 180), 1e-12);
   // Right wing down (PX4 roll +20°, heading east): FLU's left axis tilts up, towards north.
-  const Eigen::Vector3d left_W = ned_frd_to_enu_flu(yaw_pitch_roll(kPi / 2, 0, 20 * kPi / 180)) * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d left_W =
+      ned_frd_to_enu_flu(yaw_pitch_roll(kPi / 2, 0, 20 * kPi / 180)) * Eigen::Vector3d::UnitY();
   EXPECT_NEAR(left_W.y(), std::cos(20 * kPi / 180), 1e-12);
   EXPECT_NEAR(left_W.z(), std::sin(20 * kPi / 180), 1e-12);
 }
@@ -95,10 +98,10 @@ TEST(Px4Frames, RoundTripsTo1e12) {
 }
 
 TEST(Px4Frames, YawConvention) {
-  EXPECT_NEAR(yaw_ned_to_enu(kPi / 2), 0.0, 1e-15);       // east
-  EXPECT_NEAR(yaw_ned_to_enu(0.0), kPi / 2, 1e-15);       // north
-  EXPECT_NEAR(yaw_ned_to_enu(kPi), -kPi / 2, 1e-15);      // south
-  EXPECT_NEAR(yaw_ned_to_enu(-kPi / 2), kPi, 1e-15);      // west: wrapped to +π
+  EXPECT_NEAR(yaw_ned_to_enu(kPi / 2), 0.0, 1e-15);   // east
+  EXPECT_NEAR(yaw_ned_to_enu(0.0), kPi / 2, 1e-15);   // north
+  EXPECT_NEAR(yaw_ned_to_enu(kPi), -kPi / 2, 1e-15);  // south
+  EXPECT_NEAR(yaw_ned_to_enu(-kPi / 2), kPi, 1e-15);  // west: wrapped to +π
   EXPECT_NEAR(wrap_pi(3 * kPi), kPi, 1e-12);
   EXPECT_NEAR(wrap_pi(-kPi), kPi, 1e-15);
   // The yaw of the ENU attitude is the converted NED yaw.
@@ -117,9 +120,11 @@ TEST(Px4Frames, AngularVelocityIsABodyVector) {
   const Eigen::Quaterniond q0 = Eigen::Quaterniond::UnitRandom();
   const Eigen::Vector3d w_FRD(0.3, -0.7, 1.1);
   const double dt = 1e-3;
-  const Eigen::Quaterniond q1_NED_FRD = q0 * Eigen::Quaterniond(Eigen::AngleAxisd(w_FRD.norm() * dt, w_FRD.normalized()));
+  const Eigen::Quaterniond q1_NED_FRD =
+      q0 * Eigen::Quaterniond(Eigen::AngleAxisd(w_FRD.norm() * dt, w_FRD.normalized()));
   const Eigen::Vector3d w = frd_to_flu(w_FRD);
-  const Eigen::Quaterniond q1_ENU_FLU = ned_frd_to_enu_flu(q0) * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * dt, w.normalized()));
+  const Eigen::Quaterniond q1_ENU_FLU =
+      ned_frd_to_enu_flu(q0) * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * dt, w.normalized()));
   expect_same_rotation(ned_frd_to_enu_flu(q1_NED_FRD), q1_ENU_FLU, 1e-12);
 }
 
@@ -172,7 +177,8 @@ TEST(Px4Frames, OdometryRejectsUnknownAndMalformedFields) {
   const double nan = std::nan("");
   EXPECT_NE(reason([&](Px4Odometry& o) { o.position.x() = nan; }).find("position[0] is"), std::string::npos);
   EXPECT_NE(reason([&](Px4Odometry& o) { o.velocity.z() = nan; }).find("velocity[2] is"), std::string::npos);
-  EXPECT_NE(reason([&](Px4Odometry& o) { o.angular_velocity.y() = nan; }).find("angular_velocity[1]"), std::string::npos);
+  EXPECT_NE(reason([&](Px4Odometry& o) { o.angular_velocity.y() = nan; }).find("angular_velocity[1]"),
+            std::string::npos);
   EXPECT_NE(reason([&](Px4Odometry& o) { o.q_wxyz[0] = nan; }).find("attitude unknown"), std::string::npos);
   EXPECT_NE(reason([&](Px4Odometry& o) { o.q_wxyz.setZero(); }).find("q has norm 0"), std::string::npos);
   EXPECT_NE(reason([&](Px4Odometry& o) { o.q_wxyz = {2, 0, 0, 0}; }).find("q has norm 2"), std::string::npos);

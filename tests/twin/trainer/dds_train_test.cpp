@@ -31,11 +31,11 @@
 #include "training/landing_goal.h"
 #include "training/landing_task.h"
 #include "training/training_config.h"
-#include "twin/trainer/dds_episode_source.h"
 #include "twin/dds/dds_names.h"
-#include "twin/trainer/dds_train.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/trainer/dds_episode_source.h"
+#include "twin/trainer/dds_train.h"
 
 namespace perch::twin {
 namespace {
@@ -243,8 +243,8 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   o.ns_allow = {"twin0", "twin1"};
   o.config = small_config();
   o.publish_every_updates = 10;
-  o.max_episodes = 4;      // 2 per set
-  o.idle_timeout_s = 40;   // a bound if a set never delivers (the test then fails on the counts)
+  o.max_episodes = 4;     // 2 per set
+  o.idle_timeout_s = 40;  // a bound if a set never delivers (the test then fails on the counts)
   o.out = out;
   o.quiet = true;
 
@@ -350,15 +350,18 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
 
   // The newest weights message: its header describes the actor and its blob loads.
   PolicyWeightsMsg w;
-  ASSERT_TRUE(test::eventually([&] {
-    PolicyWeightsMsg s;
-    bool got = false;
-    while (weights.take(s) == TakeResult::kSample) {
-      w = s;
-      got = true;
-    }
-    return got && w.version() == report.last_version;
-  }, 5s)) << "newest version seen " << w.version() << ", trainer's last " << report.last_version;
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        PolicyWeightsMsg s;
+        bool got = false;
+        while (weights.take(s) == TakeResult::kSample) {
+          w = s;
+          got = true;
+        }
+        return got && w.version() == report.last_version;
+      },
+      5s))
+      << "newest version seen " << w.version() << ", trainer's last " << report.last_version;
   EXPECT_EQ(w.architecture(), "mlp");
   EXPECT_EQ(w.obs_dim(), static_cast<std::uint32_t>(training::GoalLayout::kDim + training::kLandingObsDim));
   EXPECT_EQ(w.act_dim(), 2u);
@@ -379,8 +382,8 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   ASSERT_EQ(decoded.params.size(), file_params.size());
   policy::PolicyInference actor(decoded.spec, decoded.params);
   auto state = actor.make_state();
-  std::vector<float> g(static_cast<std::size_t>(actor.goal_dim()), 0.1f), s(static_cast<std::size_t>(actor.obs_dim()), 0.2f),
-      a(2, kNaN);
+  std::vector<float> g(static_cast<std::size_t>(actor.goal_dim()), 0.1f),
+      s(static_cast<std::size_t>(actor.obs_dim()), 0.2f), a(2, kNaN);
   ASSERT_EQ(actor.act(g.data(), s.data(), state, a.data()), policy::InferenceStatus::kOk);
   EXPECT_TRUE(std::isfinite(a[0]) && std::isfinite(a[1]));
   EXPECT_TRUE(a[0] >= -1.0f && a[0] <= 1.0f);
