@@ -38,3 +38,12 @@ add_test(NAME perch_install_smoke
          COMMAND sh -c "rm -rf '${install_prefix}' && '${CMAKE_COMMAND}' --install '${CMAKE_BINARY_DIR}' --prefix '${install_prefix}' >/dev/null && cd / && '${install_prefix}/bin/perch' demo --in-process --no-render --out '${install_prefix}/demo' && test -s '${install_prefix}/demo/episode.json' && echo install_smoke_ok")
 set_tests_properties(perch_install_smoke PROPERTIES TIMEOUT 60
                      PASS_REGULAR_EXPRESSION "install_smoke/share/perch/policy/models/landing_mlp_seed1.pnw.*landing judge: landed.*install_smoke_ok")
+
+# `perch --help` lists every subcommand of the command table, in its order.
+add_test(NAME perch_help_lists_every_command COMMAND perch --help)
+set_tests_properties(perch_help_lists_every_command PROPERTIES TIMEOUT 10 PASS_REGULAR_EXPRESSION
+  "demo.*train.*eval.*plot.*view.*drop.*step-response.*launch.*twin.*control.*policy.*publish-weights.*px4-bridge")
+# Commands return their exit codes: the demo's failed landing (5π/16, slid off) is 3, not 0 or 1.
+add_test(NAME perch_demo_failed_landing_exit_code
+         COMMAND sh -c "'$<TARGET_FILE:perch>' demo --in-process --angle 0.9817 --no-render --out demo_fail; test $? -eq 3")
+set_tests_properties(perch_demo_failed_landing_exit_code PROPERTIES TIMEOUT 60)
