@@ -44,6 +44,7 @@ void ClosedLoop::reset(const physics::RigidBodyState& s0, const physics::Dynamic
   twin_.reset(s0, mu);
   controller_.reset();
   policy_step_ = 0;
+  motors_idle_ = false;
 }
 
 void ClosedLoop::set_action_params(const PolicyActionParams& action) {

@@ -75,7 +75,7 @@ class ClosedLoop {
              const GeometricControllerParams& gains, ClosedLoopOptions options = {},
              physics::TwinOptions twin_options = {});
 
-  /// New episode: twin at s0 with μ (hover rotor speeds), controller history cleared.
+  /// New episode: twin at s0 with μ (hover rotor speeds), controller history cleared, motors on.
   void reset(const physics::RigidBodyState& s0, const physics::DynamicsParams& mu = {});
 
   /// Changes the action parameters (e.g. x_des_m = the goal's x for an episode whose pole is

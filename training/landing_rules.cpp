@@ -35,6 +35,13 @@ control::GeometricControllerParams task_controller_params(const TaskConfig& task
   return gains;
 }
 
+control::PolicyActionParams task_action_params(const TaskConfig& task) {
+  control::PolicyActionParams p;
+  p.scale_m = task.action_scale_m;
+  control::validate(p);
+  return p;
+}
+
 double episode_clock_s(const TaskConfig& task, std::uint64_t policy_steps) {
   return static_cast<double>(policy_steps) / task.policy_rate_hz;
 }

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "control/geometric_controller.h"
+#include "control/policy_action.h"
 #include "physics/airframe.h"
 #include "physics/dynamics_params.h"
 #include "physics/rigid_body_state.h"
@@ -62,6 +63,8 @@ enum class TaskMode { kLearning, kBenchmark };
 /// The airframe's shipped gains with the task's tilt limit (TaskConfig::max_tilt_rad: the learning
 /// action needs tilts up to the steepest benchmark plate, π/3). Throws on bad gains.
 [[nodiscard]] control::GeometricControllerParams task_controller_params(const TaskConfig& task);
+/// The learning action's parameters: s = action_scale_m (control/policy_action.h, §6.1.3), validated.
+[[nodiscard]] control::PolicyActionParams task_action_params(const TaskConfig& task);
 /// The episode clock after `policy_steps` policy steps, s (the feature kTime).
 [[nodiscard]] double episode_clock_s(const TaskConfig& task, std::uint64_t policy_steps);
 

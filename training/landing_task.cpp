@@ -22,13 +22,6 @@ control::DemonstratorParams direct_demonstrator_params() {
   return p;
 }
 
-control::PolicyActionParams task_action_params(const TaskConfig& task) {
-  control::PolicyActionParams p;
-  p.scale_m = task.action_scale_m;
-  control::validate(p);
-  return p;
-}
-
 }  // namespace
 
 GoalTolerance LandingTask::learning_tolerance() const {
@@ -98,7 +91,6 @@ void LandingTask::reset(const EpisodeStart& start) {
   }
   const physics::RigidBodyState s0 = state_from_features(start.features);
   loop_->reset(s0, mu);
-  loop_->set_motors_idle(false);
   goal_ = start.goal;
   p_start_W_ = s0.p_WB_W;
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);

@@ -57,8 +57,8 @@ RunDirectory::RunDirectory(fs::path dir, TrainingConfig config) : dir_(std::move
 RunDirectory RunDirectory::create(const fs::path& dir, const TrainingConfig& config,
                                   const std::vector<std::string>& metric_columns, const std::string& command) {
   if (fs::exists(dir / "config.toml")) {
-    throw std::runtime_error("run directory " + dir.string() + " already holds a run (use --resume " + dir.string() +
-                             " or another --out)");
+    throw std::runtime_error("run directory " + dir.string() + " already holds a run (give another --out; an " +
+                             "in-process run resumes with --resume " + dir.string() + ")");
   }
   fs::create_directories(dir / "checkpoints");
   write_text(dir / "config.toml", to_toml(config));

@@ -7,12 +7,20 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <stdexcept>
 #include <thread>
 
 #include "twin/dds/dds_waiter.h"
 
 namespace perch::twin {
+
+std::string self_executable() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the perch executable (/proc/self/exe)");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
 
 namespace {
 

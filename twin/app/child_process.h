@@ -13,6 +13,10 @@
 
 namespace perch::twin {
 
+/// The running executable's path (/proc/self/exe): how `perch` starts more of itself. Throws
+/// std::runtime_error if it cannot be read.
+[[nodiscard]] std::string self_executable();
+
 class ChildProcess {
  public:
   /// Starts argv[0] (a path) with the remaining arguments. Throws std::runtime_error naming the

@@ -142,13 +142,6 @@ int run_in_process(const DemoOptions& o) {
   return report(o, result.goal_reached, recorder->finish(task.twin()), airframe);
 }
 
-std::string self_path() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("demo: cannot find the perch executable (/proc/self/exe)");
-  return std::string(buf, static_cast<std::size_t>(n));
-}
-
 // A child of the demo and its output, printed line by line with a "[role] " prefix.
 struct DemoChild {
   std::string role;
@@ -211,7 +204,7 @@ viewer::EpisodeRecord episode_from_stream(const CollectedEpisode& e, const physi
 std::vector<DemoChild> start_participants(const DemoOptions& o, int domain, const std::string& ns) {
   char angle[64];
   std::snprintf(angle, sizeof angle, "%.17g", o.angle_rad);  // exact: the start is drawn at this angle
-  const std::string perch = self_path();
+  const std::string perch = self_executable();
   const std::string d = std::to_string(domain);
   const std::vector<std::string> task_args = o.config.empty() ? std::vector<std::string>{"--task-of-weights", o.weights}
                                                               : std::vector<std::string>{"--task-config", o.config};
@@ -309,7 +302,8 @@ int run_over_dds(const DemoOptions& o) {
   const training::TaskEpisodeStart start =
       training::benchmark_episode_start(task, o.angle_rad, static_cast<std::uint64_t>(o.seed));
   training::GoalInFlight goal(task, start.goal);
-  for (std::size_t k = 1; k < episode->steps.size() && !goal.reached(); ++k) {
+  const bool contact_at_start = !episode->steps.empty() && episode->steps[0].in_contact();
+  for (std::size_t k = 1; !contact_at_start && k < episode->steps.size() && !goal.reached(); ++k) {
     goal.observe(k, body_state(episode->steps[k]), episode->steps[k].in_contact());
   }
   const bool goal_reached = goal.reached();

@@ -85,7 +85,9 @@ CommandRun eval_command(CLI::App& sub) {
   sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->check(CLI::ExistingFile);
   sub.add_flag("--demonstrator", o->demonstrator,
                "fly the task's demonstrator instead of a policy (task from --config, else the defaults)");
-  sub.add_option("--task-config", o->config, "task config TOML (default: the run's config.toml next to the weights)")
+  sub.add_option(
+         "--task-config", o->config,
+         "training config TOML of the task (default: NAME.config.toml beside NAME.pnw, or the run's config.toml)")
       ->check(CLI::ExistingFile);
   sub.add_option("--episodes", o->episodes, "episodes per angle")->check(CLI::Range(1, 100000));
   sub.add_option("--angles", o->angles, "comma-separated incline angles, rad (default: 0, π/16, …, π/3)");

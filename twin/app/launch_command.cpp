@@ -127,13 +127,6 @@ struct Proc {
   bool ended = false;
 };
 
-std::string self_path() {
-  char buf[PATH_MAX];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) throw std::runtime_error("launch: cannot find the perch executable (/proc/self/exe)");
-  return std::string(buf, static_cast<std::size_t>(n));
-}
-
 void emit_lines(Proc& p, bool flush) {
   std::size_t start = 0;
   for (std::size_t nl; (nl = p.partial.find('\n', start)) != std::string::npos; start = nl + 1) {
@@ -217,11 +210,15 @@ class LaunchSupervisor {
         }
       }
       if (fds.empty()) break;
-      fds.push_back({shutdown_.wake_fd(), POLLIN, 0});
+      // The shutdown pipe stays readable once signalled: watch it only until then.
+      fds.push_back({signalled_ ? -1 : shutdown_.wake_fd(), POLLIN, 0});
       if (::poll(fds.data(), fds.size(), -1) < 0) continue;
-      if (fds.back().revents != 0 && failed_ < 0 && !procs_.empty()) {
-        std::printf("launch: stopping every set (signal)\n");
-        stop_all();
+      if (fds.back().revents != 0) {
+        signalled_ = true;
+        if (failed_ < 0) {
+          std::printf("launch: stopping every set (signal)\n");
+          stop_all();
+        }
       }
       for (std::size_t f = 0; f + 1 < fds.size(); ++f) {
         if (fds[f].revents != 0) on_output(who[f]);
@@ -271,12 +268,13 @@ class LaunchSupervisor {
   std::vector<bool> set_done_;
   ShutdownSignal& shutdown_;
   int failed_ = -1;
+  bool signalled_ = false;
 };
 
 int run_launch(const LaunchSpec& spec) {
   validate(spec);
   ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
-  const std::string perch = self_path();
+  const std::string perch = self_executable();
   const std::string domain = std::to_string(spec.domain_id);
   choose_participant_profile(spec);
   std::vector<Proc> procs;

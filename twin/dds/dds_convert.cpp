@@ -153,6 +153,29 @@ std::string check(const LandingGoalMsg& m) {
   return "";
 }
 
+std::string check(const EpisodeStepMsg& m) {
+  if (!std::isfinite(m.time_s())) return "time_s is " + std::to_string(m.time_s());
+  for (const std::string& r :
+       {non_finite("p_WB_W", m.p_WB_W()), non_finite("q_WB", m.q_WB()), non_finite("v_WB_W", m.v_WB_W()),
+        non_finite("w_WB_B", m.w_WB_B()), non_finite("p_des_W", m.p_des_W()), non_finite("v_des_W", m.v_des_W()),
+        non_finite("action", m.action())}) {
+    if (!r.empty()) return r;
+  }
+  const std::vector<double>& w = m.rotor_speed_cmd_radps();
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!std::isfinite(w[i])) return "rotor_speed_cmd_radps[" + std::to_string(i) + "] is " + std::to_string(w[i]);
+  }
+  const auto& q = m.q_WB();
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (std::abs(norm - 1.0) > 1e-6) return "quaternion of norm " + std::to_string(norm);
+  if (m.has_action()) {
+    for (double a : m.action()) {
+      if (!(a >= -1.0 && a <= 1.0)) return "action " + std::to_string(a) + " outside [-1, 1]";
+    }
+  }
+  return "";
+}
+
 void RejectLog::reject(const std::string& reason) {
   ++count_;
   if (count_ <= 20 || count_ % 1000 == 0) {

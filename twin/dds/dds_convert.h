@@ -79,6 +79,9 @@ void to_msg(const control::PositionSetpoint& sp, PositionSetpointMsg& out);
 [[nodiscard]] std::string check(const PositionSetpointMsg& msg);
 /// Every goal component finite (the reason names the first one that is not).
 [[nodiscard]] std::string check(const LandingGoalMsg& msg);
+/// An episode-stream step: every value finite (time, state, setpoint, action, rotor command), the
+/// quaternion of unit norm, an echoed action in [−1, 1]. The reason names the field and value.
+[[nodiscard]] std::string check(const EpisodeStepMsg& msg);
 
 /// Rate-limited warning log for rejected samples: the first 20 reasons, then one in 1000, so a
 /// flood of bad samples cannot flood the log (every reject is still counted).

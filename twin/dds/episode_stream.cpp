@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_names.h"
 
 namespace perch::twin {
@@ -69,29 +70,6 @@ bool EpisodeStreamWriter::wait_delivered(std::chrono::milliseconds timeout) {
          events_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
 }
 
-namespace {
-
-template <std::size_t N>
-bool finite(const std::array<double, N>& a) {
-  for (double v : a) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
-}
-
-bool step_finite(const EpisodeStepMsg& s) {
-  if (!std::isfinite(s.time_s()) || !finite(s.p_WB_W()) || !finite(s.q_WB()) || !finite(s.v_WB_W()) ||
-      !finite(s.w_WB_B()) || !finite(s.p_des_W()) || !finite(s.v_des_W()) || !finite(s.action())) {
-    return false;
-  }
-  for (double w : s.rotor_speed_cmd_radps()) {
-    if (!std::isfinite(w)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces)
     : allowed_(std::move(allowed_namespaces)),
       steps_(participant, shared_topic(kEpisodeStepTopic), "stream_reader"),
@@ -127,10 +105,9 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
                  key.second, step.step());
     return;
   }
-  if (!step_finite(step)) {
+  if (const std::string why = check(step); !why.empty()) {
     ++stats_.malformed;
-    spdlog::warn("episode collector: rejected {} episode {} step {}: non-finite value", key.first, key.second,
-                 step.step());
+    spdlog::warn("episode collector: rejected {} episode {} step {}: {}", key.first, key.second, step.step(), why);
     return;
   }
   Pending& p = pending_[key];

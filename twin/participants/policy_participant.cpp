@@ -56,7 +56,6 @@ void WeightsPublishOptions::validate() const {
 
 namespace {
 
-// The landing goal message as the actor's goal input g = [p, ṗ, z-axis, ω] (GoalLayout).
 class PolicyRunner {
  public:
   PolicyRunner(const PolicyParticipantOptions& o, ShutdownSignal& shutdown)
@@ -86,8 +85,7 @@ class PolicyRunner {
     runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
     version_ = o.weights_version;
     period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
-    action_params_.scale_m = task_config_.action_scale_m;
-    control::validate(action_params_);
+    action_params_ = training::task_action_params(task_config_);
     features_.resize(training::LandingFeatures::kDim);
     obs_.resize(training::kLandingObsDim);
     waiter_.attach(states_.data_condition());

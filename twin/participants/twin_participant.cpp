@@ -369,7 +369,8 @@ class TwinRunner {
 
   WriterLiveliness liveliness() const { return {commands_.liveliness_lost(), commands_.alive_writers()}; }
 
-  // Real time: the first command starts the clock (control is up). 0 when it came, else the exit code.
+  // Real time: the first command starts the clock (control is up). Nothing when it came, else the
+  // exit code to return.
   std::optional<int> wait_first_command() {
     publish_state(msg::TWIN_MODE_REALTIME);
     switch (wait_command(0, last_cmd_)) {

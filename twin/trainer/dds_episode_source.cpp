@@ -29,22 +29,6 @@ bool finite(const std::array<double, N>& a) {
   return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
 }
 
-std::string step_problem(const EpisodeStepMsg& s) {
-  if (!std::isfinite(s.time_s()) || !finite(s.p_WB_W()) || !finite(s.q_WB()) || !finite(s.v_WB_W()) ||
-      !finite(s.w_WB_B()) || !finite(s.p_des_W()) || !finite(s.v_des_W()) || !finite(s.action())) {
-    return "non-finite value";
-  }
-  const double qn = std::sqrt(s.q_WB()[0] * s.q_WB()[0] + s.q_WB()[1] * s.q_WB()[1] + s.q_WB()[2] * s.q_WB()[2] +
-                              s.q_WB()[3] * s.q_WB()[3]);
-  if (std::abs(qn - 1.0) > 1e-6) return "quaternion of norm " + std::to_string(qn);
-  if (s.has_action()) {
-    for (double a : s.action()) {
-      if (!(a >= -1.0 && a <= 1.0)) return "action " + std::to_string(a) + " outside [-1, 1]";
-    }
-  }
-  return "";
-}
-
 // Why a collected episode cannot be converted ("" when it can): the events, μ, the goal, the plate
 // and every step (numbered 0..n−1, of this episode, finite, a unit quaternion, actions in [−1, 1]).
 std::string episode_problem(const CollectedEpisode& in, std::size_t period) {
@@ -78,8 +62,7 @@ std::string episode_problem(const CollectedEpisode& in, std::size_t period) {
     if (in.steps[k].episode_id() != in.episode_id) {
       return "step " + std::to_string(k) + " belongs to episode " + std::to_string(in.steps[k].episode_id());
     }
-    if (const std::string why = step_problem(in.steps[k]); !why.empty())
-      return "step " + std::to_string(k) + ": " + why;
+    if (const std::string why = check(in.steps[k]); !why.empty()) return "step " + std::to_string(k) + ": " + why;
   }
   if (in.steps.size() < period + 1) {
     return "too short: " + std::to_string(in.steps.size()) + " steps, one policy tick needs " +
@@ -124,8 +107,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   physics::SceneParams scene;
   scene.plate_angle_rad = st.plate_angle_rad();
   const physics::PlateFrame plate = physics::plate_frame(scene);
-  control::PolicyActionParams action_params;
-  action_params.scale_m = task_.action_scale_m;
+  const control::PolicyActionParams action_params = training::task_action_params(task_);
   const physics::RigidBodyState s0 = body_state(in.steps[0]);
   // The in-process learning rollout stops after the physics step into state j (landing_rules.h).
   const auto terminal_at = [&](std::size_t j) {

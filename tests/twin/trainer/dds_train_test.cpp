@@ -179,7 +179,7 @@ TEST(DdsEpisodeSource, BadEpisodesAreRejectedWithAReason) {
 
   CollectedEpisode nan = make_episode(40);
   nan.steps[7].v_WB_W({0.0, kNaN, 0.0});
-  EXPECT_NE(reason(nan).find("step 7: non-finite value"), std::string::npos) << reason(nan);
+  EXPECT_NE(reason(nan).find("step 7: v_WB_W[1] is nan"), std::string::npos) << reason(nan);
 
   CollectedEpisode count = make_episode(40);
   count.finished.step_count(41);
