@@ -19,6 +19,7 @@
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
+#include "twin/participants/state_answering.h"
 
 namespace perch::twin {
 
@@ -73,19 +74,8 @@ class ControlRunner {
   int run() {
     spdlog::info("control {}: up ({} setpoints, {})", o_.ns, o_.source == SetpointSource::kGoal ? "goal" : "policy",
                  o_.lockstep ? "lockstep" : "real time");
-    while (!shutdown_.requested()) {
-      (void)waiter_.wait(std::chrono::seconds(1));
-      drain();
-      while (!pending_.empty() && !shutdown_.requested()) {
-        if (!o_.lockstep && pending_.size() > 1) {  // real time: only the newest state matters
-          pending_.erase(pending_.begin(), pending_.end() - 1);
-        }
-        const int rc = answer(pending_.front());
-        pending_.pop_front();
-        if (rc != 0) return rc;
-      }
-    }
-    return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
+    return answer_states(
+        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); });
   }
 
  private:
@@ -140,13 +130,10 @@ class ControlRunner {
 
   int answer(const DroneStateMsg& s) {
     const std::uint64_t k = s.step();
-    if (s.episode_id() != episode_id_) {
-      if (s.episode_id() < episode_id_) {
-        reject_log_.reject("drone_state of old episode " + std::to_string(s.episode_id()));
-        return 0;
-      }
+    const EpisodeChange change = follow_episode(s.episode_id(), episode_id_, reject_log_);
+    if (change == EpisodeChange::kOld) return 0;
+    if (change == EpisodeChange::kNew) {
       // A new episode: fresh controller state, its goal, no setpoint held yet.
-      episode_id_ = s.episode_id();
       controller_.reset();
       has_setpoint_ = false;
       next_tick_ = 0;

@@ -28,6 +28,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/participants/state_answering.h"
 
 namespace perch::twin {
 
@@ -101,20 +102,13 @@ class PolicyRunner {
         o_.ns, o_.lockstep ? "lockstep" : "real time", o_.weights, version_, architecture_name(actor_.spec),
         actor_.spec.step_input_dim, actor_.spec.output_dim, task_config_.airframe, task_config_.policy_rate_hz,
         period_steps_, task_config_.action_scale_m);
-    while (!shutdown_.requested()) {
-      (void)waiter_.wait(std::chrono::seconds(1));
-      drain();
-      if (!o_.lockstep && pending_.size() > 1) pending_.erase(pending_.begin(), pending_.end() - 1);
-      while (!pending_.empty() && !shutdown_.requested()) {
-        const int rc = answer(pending_.front());
-        pending_.pop_front();
-        if (rc != 0) return rc;
-      }
-    }
+    const int rc = answer_states(
+        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); });
+    if (rc != 0 && !shutdown_.requested()) return rc;
     spdlog::info(
         "policy {}: {} setpoints published, weights version {} ({} accepted, {} rejected), {} samples rejected", o_.ns,
         published_, version_, weights_accepted_, weights_rejected_, reject_log_.count());
-    return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
+    return rc;
   }
 
  private:
@@ -174,13 +168,10 @@ class PolicyRunner {
 
   int answer(const DroneStateMsg& s) {
     const std::uint64_t k = s.step();
-    if (s.episode_id() != episode_id_) {
-      if (s.episode_id() < episode_id_) {
-        reject_log_.reject("drone_state of old episode " + std::to_string(s.episode_id()));
-        return 0;
-      }
+    const EpisodeChange change = follow_episode(s.episode_id(), episode_id_, reject_log_);
+    if (change == EpisodeChange::kOld) return 0;
+    if (change == EpisodeChange::kNew) {
       // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window.
-      episode_id_ = s.episode_id();
       runner_->reset();
       a_prev_.setZero();
       last_tick_.reset();

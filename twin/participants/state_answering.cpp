@@ -1,0 +1,33 @@
+#include "twin/participants/state_answering.h"
+
+#include <chrono>
+#include <string>
+
+namespace perch::twin {
+
+int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep, ShutdownSignal& shutdown,
+                  const std::function<void()>& drain, const std::function<int(const DroneStateMsg&)>& answer) {
+  while (!shutdown.requested()) {
+    (void)waiter.wait(std::chrono::seconds(1));
+    drain();
+    if (!lockstep && pending.size() > 1) pending.erase(pending.begin(), pending.end() - 1);  // the newest only
+    while (!pending.empty() && !shutdown.requested()) {
+      const int rc = answer(pending.front());
+      pending.pop_front();
+      if (rc != 0) return rc;
+    }
+  }
+  return shutdown.signal_number() == 0 ? 0 : 128 + shutdown.signal_number();
+}
+
+EpisodeChange follow_episode(std::uint64_t state_episode, std::uint64_t& running, RejectLog& log) {
+  if (state_episode == running) return EpisodeChange::kSame;
+  if (state_episode < running) {
+    log.reject("drone_state of old episode " + std::to_string(state_episode));
+    return EpisodeChange::kOld;
+  }
+  running = state_episode;
+  return EpisodeChange::kNew;
+}
+
+}  // namespace perch::twin

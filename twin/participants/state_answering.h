@@ -1,0 +1,28 @@
+#pragma once
+// What the control and policy participants share: they answer the twin's drone states one at a
+// time, in order in lockstep and only the newest in real time, and they follow the episode the
+// states belong to (a state of an older episode is rejected; a newer one starts an episode).
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+
+#include "twin/dds/dds_convert.h"
+#include "twin/dds/dds_waiter.h"
+
+namespace perch::twin {
+
+/// Until shutdown or an answer returns non-zero: waits on `waiter` (1 s at most), calls `drain`
+/// (which queues states into `pending`), then answers the queued states (in real time only the
+/// newest one). Returns the first non-zero answer, or 0 / 128 + signal on shutdown.
+[[nodiscard]] int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep,
+                                ShutdownSignal& shutdown, const std::function<void()>& drain,
+                                const std::function<int(const DroneStateMsg&)>& answer);
+
+enum class EpisodeChange { kSame, kNew, kOld };
+
+/// The episode of a state against the running one (`running`): kOld (logged as rejected in `log`),
+/// kNew (`running` becomes it: the caller starts its episode), or kSame.
+[[nodiscard]] EpisodeChange follow_episode(std::uint64_t state_episode, std::uint64_t& running, RejectLog& log);
+
+}  // namespace perch::twin
