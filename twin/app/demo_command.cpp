@@ -11,9 +11,7 @@
 // The same seed gives the same episode as `--in-process` (the libraries in this one process)
 // bit for bit (tests/twin/participants/policy_participant_test.cpp).
 
-#include <unistd.h>
 #include <chrono>
-#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
