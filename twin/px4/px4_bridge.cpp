@@ -90,7 +90,7 @@ class BridgeRunner {
     }
     if (o.goal_p_W) {
       // Latched: a policy that starts later still gets it. The landing task's goal convention:
-      // at rest on the plate, z_B along its normal (training/landing_task.cpp, goal_for_angle).
+      // at rest on the plate, z_B along its normal (training/landing_rules.h, landing_goal).
       goal_writer_ = std::make_unique<DdsWriter<msg::LandingGoal_PubSubType>>(dds_, set_topic(o.ns, kLandingGoalTopic),
                                                                               "latched_writer");
       msg::LandingGoal_ g;
@@ -101,6 +101,7 @@ class BridgeRunner {
       g.w_B({0.0, 0.0, 0.0});
       g.plate_angle_rad(o.plate_angle_rad);
       if (!goal_writer_->write(g)) throw std::runtime_error("px4-bridge: landing goal not published");
+      goal_msg_ = g;
       spdlog::info("px4-bridge {}: landing goal for episode {}: p_W ({}, {}, {}) m, plate {} rad", o.ns, o.episode_id,
                    o.goal_p_W->x(), o.goal_p_W->y(), o.goal_p_W->z(), o.plate_angle_rad);
     }
@@ -127,6 +128,12 @@ class BridgeRunner {
       drain_odometry();
       drain_setpoints();
       if (Clock::now() >= next_heartbeat) {
+        // Until the first setpoint answers, the goal is written again at the heartbeat rate: a latched
+        // sample written a moment before a late reader matched sometimes never reaches it with Fast
+        // DDS 2.9 (the twin's handshake does the same, twin_participant.cpp). Repeats are harmless.
+        if (goal_writer_ && forwarded_setpoints_ == 0 && !goal_writer_->write(goal_msg_)) {
+          spdlog::warn("px4-bridge {}: landing goal not re-sent", o_.ns);
+        }
         heartbeat();
         next_heartbeat += period_;
         if (next_heartbeat < Clock::now()) next_heartbeat = Clock::now() + period_;  // overrun: no burst
@@ -306,6 +313,7 @@ class BridgeRunner {
   DdsWriter<px4msg::OffboardControlMode_PubSubType> offboard_;
   std::unique_ptr<DdsWriter<px4msg::VehicleCommand_PubSubType>> commands_;
   std::unique_ptr<DdsWriter<msg::LandingGoal_PubSubType>> goal_writer_;
+  msg::LandingGoal_ goal_msg_;  // the goal as published (re-sent until the first setpoint)
   DdsWaiter waiter_;
   RejectLog odometry_rejects_;
   RejectLog setpoint_rejects_;
