@@ -50,7 +50,7 @@ struct Px4BridgeOptions {
   bool arm_and_offboard = false;  ///< send VehicleCommand_ offboard mode + arm once heartbeats flow
   int px4_system_id = 1;          ///< MAV_SYS_ID of the vehicle (VehicleCommand_ target), 1..255
   /// When set, the LandingGoal_ published (latched) for `episode_id`: this position in W, m, at rest
-  /// (v = 0, ω = 0) with z_B along the plate normal (0, sin θ, cos θ) (LandingTask::goal_for_angle).
+  /// (v = 0, ω = 0) with z_B along the plate normal (0, sin θ, cos θ) (training::landing_goal).
   std::optional<Eigen::Vector3d> goal_p_W;
   double plate_angle_rad = 0.0;  ///< θ of the real plate (physics/scene.h sign), rad, |θ| < π/2
 
