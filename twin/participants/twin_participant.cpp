@@ -246,10 +246,6 @@ class TwinRunner {
     }
   }
 
-  std::string command_problem(const RotorCommandMsg& c, std::uint64_t lo, std::uint64_t hi) const {
-    return check(c, episode_id_, lo, hi, rotor_count_);
-  }
-
   // Lockstep: blocks until the command for step k arrives. The first command of an episode (step
   // 0) answers start_episode()'s handshake: until it arrives, the goal (and in real time the start
   // state) is written again every kHandshakeRepeat, because a latched sample written a moment
@@ -273,7 +269,7 @@ class TwinRunner {
                              std::to_string(k));
           continue;
         }
-        if (const std::string why = command_problem(c, k, k); !why.empty()) {
+        if (const std::string why = check(c, episode_id_, k, k, rotor_count_); !why.empty()) {
           reject_log_.reject(why);
           continue;
         }
@@ -356,7 +352,7 @@ class TwinRunner {
     bool got = false;
     RotorCommandMsg c;
     while (commands_.take(c) == TakeResult::kSample) {
-      if (const std::string why = command_problem(c, lo, k); !why.empty()) {
+      if (const std::string why = check(c, episode_id_, lo, k, rotor_count_); !why.empty()) {
         reject_log_.reject(why);
         continue;
       }

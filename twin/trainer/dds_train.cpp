@@ -98,6 +98,7 @@ class DdsTrainerRunner {
       }
     }
     if (r.weights_published == 0 || r.last_version_updates != r.updates) publish(r);
+    if (run_ && last_checkpoint_ != r.updates) save_checkpoint(r);  // the run's last state, as perch train
     r.collector = collector_.stats();
     // Latched: policies matched now receive the last weights before the trainer goes away.
     const eprosima::fastrtps::Duration_t ack(2, 0);
@@ -168,22 +169,33 @@ class DdsTrainerRunner {
     return {"q_updates", "env_steps", "episodes", "wall_s", "critic_loss", "q_mean", "weights_version"};
   }
 
-  // The run directory at a publication: a metrics row, a checkpoint and final/ (the published actor).
-  void save_run(const DdsTrainReport& r) {
+  training::CheckpointState checkpoint_state(const DdsTrainReport& r) const {
     const training::TrainerStatus& s = trainer_.status();
-    const double wall = std::chrono::duration<double>(Clock::now() - t0_).count();
+    return {r.updates, s.env_steps, s.parameter_noise_sigma, std::chrono::duration<double>(Clock::now() - t0_).count()};
+  }
+
+  void save_checkpoint(const DdsTrainReport& r) {
+    run_->save_checkpoint(trainer_.td3(), checkpoint_state(r));
+    last_checkpoint_ = r.updates;
+  }
+
+  // The run directory at a publication: a metrics row and final/ (the published actor); a
+  // checkpoint on the config's schedule (schedule.checkpoint_every_updates), as perch train does.
+  void save_run(const DdsTrainReport& r) {
+    const training::CheckpointState state = checkpoint_state(r);
+    const training::TrainerStatus& s = trainer_.status();
     run_->append_metrics({static_cast<double>(r.updates), static_cast<double>(s.env_steps),
-                          static_cast<double>(r.episodes_accepted), wall, s.last.critic_loss, s.last.q_mean,
+                          static_cast<double>(r.episodes_accepted), state.wall_s, s.last.critic_loss, s.last.q_mean,
                           static_cast<double>(r.last_version)});
-    const training::CheckpointState state{r.updates, s.env_steps, s.parameter_noise_sigma, wall};
-    run_->save_checkpoint(trainer_.td3(), state);
     run_->save_final(trainer_.td3(), state);
+    if (r.updates - last_checkpoint_ >= o_.config.schedule.checkpoint_every_updates) save_checkpoint(r);
   }
 
   DdsTrainOptions o_;
   ShutdownSignal& shutdown_;
   std::optional<training::RunDirectory> run_;
   Clock::time_point t0_;
+  std::int64_t last_checkpoint_ = 0;  // updates at the newest checkpoint
   training::Trainer trainer_;
   DdsEpisodeSource source_;
   DdsParticipant dds_;

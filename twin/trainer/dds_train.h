@@ -36,7 +36,8 @@ struct DdsTrainOptions {
   std::int64_t max_episodes = 0;              ///< stop after this many accepted episodes (0: no limit)
   double idle_timeout_s = 0.0;                ///< stop when no episode arrived for this long, s (0: never)
   /// If set: a run directory as `perch train` writes (training/run_directory.h: config.toml, seed,
-  /// command, git_revision, metrics.csv), with a checkpoint and final/ rewritten at each publication.
+  /// command, git_revision, metrics.csv): a metrics row and final/ at each publication, a checkpoint
+  /// every schedule.checkpoint_every_updates and at the end.
   std::filesystem::path out;
   std::string command = "perch train --source dds";  ///< the command line, for the run directory
   bool quiet = false;                                ///< no per-publication progress lines

@@ -370,6 +370,14 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   // The run directory of `perch train`: its config, a metrics row per publication, final/ weights.
   EXPECT_TRUE(fs::exists(out / "config.toml"));
   EXPECT_TRUE(fs::exists(out / "checkpoints" / "latest"));
+  // Checkpoints on the schedule (every schedule.checkpoint_every_updates) and at the end, not one per
+  // publication: this short run publishes several times and keeps one checkpoint, its last state.
+  ASSERT_LT(report.updates, o.config.schedule.checkpoint_every_updates);
+  EXPECT_GT(report.weights_published, 1u);
+  int checkpoints = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(out / "checkpoints")) checkpoints += e.is_directory();
+  EXPECT_EQ(checkpoints, 1);
+  EXPECT_TRUE(fs::is_directory(out / "checkpoints" / ("u" + std::to_string(report.updates))));
   std::ifstream metrics(out / "metrics.csv");
   std::string header, row;
   ASSERT_TRUE(std::getline(metrics, header));
