@@ -168,6 +168,45 @@ TEST(ClosedLoop, NoHeapAllocationPerStep) {
               g_allocations.load());
 }
 
+// The per-physics-step hook (the landing task's rules run there): called after every physics step,
+// and returning false ends the policy step at once.
+TEST(ClosedLoop, PhysicsStepHookSeesEveryStepAndCanEndThePolicyStep) {
+  Fixture f;
+  ClosedLoop loop(f.airframe, physics::SceneParams{}, f.gains);
+  loop.reset(start_state());
+  int calls = 0;
+  std::uint64_t last_index = 0;
+  const auto count_all = [&](const physics::Twin& twin, physics::StepStatus) {
+    ++calls;
+    last_index = twin.step_index();
+    return true;
+  };
+  (void)loop.step(Eigen::Vector2d(0.1, -0.1), count_all);
+  EXPECT_EQ(calls, loop.options().physics_steps_per_policy_step);
+  EXPECT_EQ(last_index, static_cast<std::uint64_t>(loop.options().physics_steps_per_policy_step));
+  calls = 0;
+  const auto stop_after_three = [&](const physics::Twin&, physics::StepStatus) { return ++calls < 3; };
+  (void)loop.step(Eigen::Vector2d(0.1, -0.1), stop_after_three);
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(loop.twin().step_index(), static_cast<std::uint64_t>(loop.options().physics_steps_per_policy_step + 3));
+}
+
+// Motors cut (the perch commit): every rotor gets its minimum speed while set; reset() turns them on.
+TEST(ClosedLoop, MotorsIdleCommandsTheMinimumSpeedUntilReset) {
+  Fixture f;
+  ClosedLoop loop(f.airframe, physics::SceneParams{}, f.gains);
+  loop.reset(start_state());
+  loop.set_motors_idle(true);
+  const PolicyStepRecord idle = loop.step(Eigen::Vector2d(0.5, 0.5));
+  for (Eigen::Index i = 0; i < idle.rotor_speed_cmd_radps.size(); ++i) {
+    EXPECT_EQ(idle.rotor_speed_cmd_radps[i], f.airframe.rotor_speed_min_radps) << i;
+  }
+  EXPECT_LT(idle.next_state.v_WB_W.z(), idle.state.v_WB_W.z());  // it falls
+  loop.reset(start_state());
+  const PolicyStepRecord on = loop.step(Eigen::Vector2d(0.5, 0.5));
+  EXPECT_GT(on.rotor_speed_cmd_radps.maxCoeff(), f.airframe.rotor_speed_min_radps);
+}
+
 TEST(ClosedLoop, RejectsBadOptions) {
   Fixture f;
   ClosedLoopOptions options;
