@@ -1,7 +1,9 @@
 #include "physics/bullet_world.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <btBulletDynamicsCommon.h>
 
@@ -127,6 +129,14 @@ void BulletWorld::set_mass_properties(double mass_kg, const Eigen::Vector3d& ine
   drone_->updateInertiaTensor();
   // setMassProps leaves the cached weight m g stale; setGravity recomputes it.
   drone_->setGravity(world_->getGravity());
+}
+
+void BulletWorld::set_drone_friction(double friction) {
+  if (!(friction >= 0.0) || !std::isfinite(friction)) {
+    throw std::invalid_argument("bullet world: drone friction must be finite and >= 0, got " +
+                                std::to_string(friction));
+  }
+  drone_->setFriction(friction);
 }
 
 void BulletWorld::set_drone_state(const RigidBodyState& s) {

@@ -53,6 +53,9 @@ class BulletWorld {
   /// Mass (kg) and principal inertia (kg m², in B) of the drone body; gravity follows the mass.
   void set_mass_properties(double mass_kg, const Eigen::Vector3d& inertia_diag_kgm2);
 
+  /// The drone's Coulomb friction factor (Bullet multiplies it by the touched surface's), ≥ 0.
+  void set_drone_friction(double friction);
+
   /// Places the drone at s (pose and velocities) with no forces and no cached contacts, so a
   /// reset world is indistinguishable from a fresh one (determinism).
   void set_drone_state(const RigidBodyState& s);

@@ -36,7 +36,8 @@ std::vector<double> DynamicsParams::to_vector() const {
           velocity_noise_std_mps,
           attitude_noise_std_rad,
           rate_noise_std_radps,
-          static_cast<double>(latency_steps)};
+          static_cast<double>(latency_steps),
+          friction_scale};
 }
 
 const std::vector<std::string>& DynamicsParams::names() {
@@ -52,7 +53,8 @@ const std::vector<std::string>& DynamicsParams::names() {
                                                   "velocity_noise_std_mps",
                                                   "attitude_noise_std_rad",
                                                   "rate_noise_std_radps",
-                                                  "latency_steps"};
+                                                  "latency_steps",
+                                                  "friction_scale"};
   return kNames;
 }
 
@@ -70,6 +72,7 @@ RandomizationRanges RandomizationRanges::none() {
   r.rate_noise_std_radps = {0.0, 0.0};
   r.latency_steps_min = 0;
   r.latency_steps_max = 0;
+  r.friction_scale = {1.0, 1.0};
   return r;
 }
 
@@ -94,6 +97,7 @@ void RandomizationRanges::validate() const {
   check("velocity_noise_std_mps", velocity_noise_std_mps, 0.0);
   check("attitude_noise_std_rad", attitude_noise_std_rad, 0.0);
   check("rate_noise_std_radps", rate_noise_std_radps, 0.0);
+  check("friction_scale", friction_scale, 0.0);
   require(latency_steps_min >= 0 && latency_steps_min <= latency_steps_max,
           "randomization range latency_steps must have 0 <= min <= max (max " + std::to_string(latency_steps_max) + ")",
           latency_steps_min);
@@ -116,6 +120,7 @@ DynamicsParams draw_dynamics(const RandomizationRanges& ranges, std::mt19937_64&
   mu.latency_steps = ranges.latency_steps_min == ranges.latency_steps_max
                          ? ranges.latency_steps_min
                          : std::uniform_int_distribution<int>(ranges.latency_steps_min, ranges.latency_steps_max)(rng);
+  mu.friction_scale = uniform(ranges.friction_scale, rng);
   return mu;
 }
 
@@ -133,6 +138,8 @@ Airframe apply(const Airframe& nominal, const DynamicsParams& mu) {
   require(std::isfinite(mu.motor_time_constant_s), "dynamics: motor_time_constant_s must be finite",
           mu.motor_time_constant_s);
   require(mu.latency_steps >= 0, "dynamics: latency_steps must be >= 0", mu.latency_steps);
+  require(mu.friction_scale >= 0 && std::isfinite(mu.friction_scale), "dynamics: friction_scale must be >= 0",
+          mu.friction_scale);
 
   Airframe a = nominal;
   a.mass_kg *= mu.mass_scale;
@@ -141,6 +148,7 @@ Airframe apply(const Airframe& nominal, const DynamicsParams& mu) {
   a.moment_coefficient *= mu.moment_coefficient_scale;
   a.drag_area_m2 *= mu.drag_scale;
   if (mu.motor_time_constant_s >= 0.0) a.motor_time_constant_s = mu.motor_time_constant_s;
+  a.contact_friction *= mu.friction_scale;
   return a;
 }
 
@@ -161,6 +169,7 @@ DynamicsParams DynamicsParams::from_vector(const Eigen::VectorXd& v) {
   mu.attitude_noise_std_rad = v[10];
   mu.rate_noise_std_radps = v[11];
   mu.latency_steps = static_cast<int>(std::lround(v[12]));
+  mu.friction_scale = v[13];
   return mu;
 }
 

@@ -33,8 +33,9 @@ struct DynamicsParams {
   double attitude_noise_std_rad = 0.0;  ///< σ of a small random rotation applied to q_WB, per axis, rad
   double rate_noise_std_radps = 0.0;    ///< σ of white noise on w_WB_B, rad/s
   int latency_steps = 0;                ///< observation delay in physics steps, ≥ 0
+  double friction_scale = 1.0;          ///< × the drone's contact friction (feet on the plate's pad), ≥ 0
 
-  /// The fields above in declaration order, the inertia as three entries (13 values).
+  /// The fields above in declaration order, the inertia as three entries (14 values).
   [[nodiscard]] std::vector<double> to_vector() const;
   /// Inverse of to_vector (same order, names().size() values; latency rounded to an integer).
   /// Throws std::invalid_argument on a wrong size.
@@ -49,23 +50,27 @@ struct Range {
   double hi = 0.0;
 };
 
-/// Ranges for draw_dynamics. Defaults: mass and inertia ±10 % (the thesis' randomized runs used
-/// 90 % of mass and inertia, §6.2), rotor constants ±5 % (propeller-to-propeller spread), drag
-/// ×[0.5, 1.5] (the drag areas are estimates), motor lag 10–40 ms, observation noise up to the
-/// σ of a consumer IMU-fused state estimate (1 cm, 5 cm/s, 0.01 rad, 0.05 rad/s), latency 0–2 steps.
+/// Ranges for draw_dynamics. The defaults are an x500-class quadcopter flown by PX4 whose state
+/// estimate reaches the policy over uXRCE-DDS (docs/physics.md, "Randomization ranges", has the
+/// sources): mass ± 10 % (payload, battery), inertia ± 20 % per axis, rotor constants ± 10 %
+/// (propeller spread and wear, battery sag through the ESC's map), drag × [0.5, 1.5] (the drag
+/// areas are estimates), motor lag 10–40 ms, friction × [0.7, 1.3] (a wet or dusty pad), and an
+/// RTK/vision-aided EKF2 estimate: white noise up to 2 cm, 10 cm/s, 0.02 rad, 0.1 rad/s, 0–20 ms
+/// late (0–10 physics steps of 2 ms).
 struct RandomizationRanges {
   Range mass_scale{0.9, 1.1};
-  Range inertia_scale{0.9, 1.1};  ///< drawn independently per axis
-  Range thrust_coefficient_scale{0.95, 1.05};
-  Range moment_coefficient_scale{0.95, 1.05};
+  Range inertia_scale{0.8, 1.2};  ///< drawn independently per axis
+  Range thrust_coefficient_scale{0.9, 1.1};
+  Range moment_coefficient_scale{0.9, 1.1};
   Range drag_scale{0.5, 1.5};
   Range motor_time_constant_s{0.01, 0.04};
-  Range position_noise_std_m{0.0, 0.01};
-  Range velocity_noise_std_mps{0.0, 0.05};
-  Range attitude_noise_std_rad{0.0, 0.01};
-  Range rate_noise_std_radps{0.0, 0.05};
+  Range position_noise_std_m{0.0, 0.02};
+  Range velocity_noise_std_mps{0.0, 0.1};
+  Range attitude_noise_std_rad{0.0, 0.02};
+  Range rate_noise_std_radps{0.0, 0.1};
   int latency_steps_min = 0;
-  int latency_steps_max = 2;
+  int latency_steps_max = 10;
+  Range friction_scale{0.7, 1.3};
 
   /// Ranges that always draw the nominal μ (DynamicsParams{}): no randomization.
   [[nodiscard]] static RandomizationRanges none();
@@ -73,10 +78,12 @@ struct RandomizationRanges {
   void validate() const;
 };
 
-/// Draws μ uniformly from the ranges, consuming the RNG in a fixed order (same seed → same μ).
+/// Draws μ uniformly from the ranges, consuming the RNG in a fixed order (same seed → same μ); a
+/// degenerate range (lo == hi) draws nothing.
 [[nodiscard]] DynamicsParams draw_dynamics(const RandomizationRanges& ranges, std::mt19937_64& rng);
 
-/// The effective airframe under μ: scaled mass, inertia, k_f, k_m, drag areas, and the motor lag.
+/// The effective airframe under μ: scaled mass, inertia, k_f, k_m, drag areas, contact friction,
+/// and the motor lag.
 /// Throws std::invalid_argument if μ is out of its domain (e.g. mass_scale ≤ 0).
 [[nodiscard]] Airframe apply(const Airframe& nominal, const DynamicsParams& mu);
 

@@ -61,6 +61,7 @@ void Twin::reset(const RigidBodyState& s0, const DynamicsParams& mu, const Eigen
 
   // State.
   world_->set_mass_properties(airframe_.mass_kg, airframe_.inertia_diag_kgm2);
+  world_->set_drone_friction(airframe_.contact_friction);
   world_->set_drone_state(s0);
   world_->read_drone_state(state_);
   state_before_ = state_;

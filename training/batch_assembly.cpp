@@ -7,16 +7,18 @@ namespace perch::training {
 void write_sample(const GoalTaskSpec& spec, const RelabelledTransition& tr, int window, int i, int batch_size,
                   Td3Batch& batch) {
   const Episode& ep = *tr.ref.episode;
+  // The observations are what the policy saw (Episode::observed_features) where it saw no truth.
+  const Eigen::MatrixXd& seen = ep.observed_features.cols() > 0 ? ep.observed_features : ep.features;
   Eigen::VectorXd obs(spec.obs_dim);
   // Time-major window ending at s_t (obs) and at s_{t+k} (next_obs, k = tr.steps); before the episode start the
   // first step repeats (the padding PolicyInference uses).
   for (int tau = 0; tau < window; ++tau) {
     const int col = tau * batch_size + i;
     const int step = std::max(0, tr.ref.t - (window - 1) + tau);
-    spec.observe(ep.features.col(step), tr.goal, obs);
+    spec.observe(seen.col(step), tr.goal, obs);
     batch.obs.col(col) = obs.cast<float>();
     const int next_step = std::max(0, tr.ref.t + tr.steps - (window - 1) + tau);
-    spec.observe(ep.features.col(next_step), tr.goal, obs);
+    spec.observe(seen.col(next_step), tr.goal, obs);
     batch.next_obs.col(col) = obs.cast<float>();
   }
   batch.goal.col(i) = tr.goal.cast<float>();

@@ -20,7 +20,11 @@ enum class EpisodeEnd {
 };
 
 struct Episode {
-  Eigen::MatrixXd features;       ///< feature_dim × (L+1)
+  Eigen::MatrixXd features;  ///< feature_dim × (L+1)
+  /// feature_dim × (L+1), or empty when the policy saw the truth: the features of what it
+  /// observed in s_t (GoalEnv::observed_features: sensor noise and latency). The actor's and the
+  /// critics' observations are built from these; rewards, HER goals and resets use the truth.
+  Eigen::MatrixXd observed_features;
   Eigen::MatrixXd achieved_goal;  ///< goal_dim × (L+1): the goal each state achieves
   Eigen::MatrixXd action;         ///< action_dim × L, each in [−1, 1]
   /// action_dim × L, or empty: the demonstrator's action in s_t while another policy flew the

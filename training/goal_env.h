@@ -44,6 +44,13 @@ class GoalEnv {
   /// action space, design.md §4), for filling R_D.
   [[nodiscard]] virtual Eigen::VectorXd demonstrator_action() = 0;
   [[nodiscard]] virtual Eigen::VectorXd features() const = 0;
+  /// The features of what the policy observes now: the true state through the task's
+  /// observation channel (sensor noise and latency of μ, physics::ObservationModel). The truth
+  /// when the task has no observation channel; features() stays the truth (rewards, resets, and
+  /// what a clean-state critic could see).
+  [[nodiscard]] virtual Eigen::VectorXd observed_features() const { return features(); }
+  /// Whether observed_features() is features() in this episode (no noise, no latency).
+  [[nodiscard]] virtual bool observation_is_truth() const { return true; }
   [[nodiscard]] virtual Eigen::VectorXd achieved_goal() const = 0;
   /// Whether the current state may count as reaching a goal (the landing task: not once the
   /// last step touched anything, as the benchmark judges the goal before contact only).

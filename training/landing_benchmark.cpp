@@ -24,7 +24,7 @@ BenchmarkEpisode fly_benchmark_episode(LandingTask& task, const TaskConfig& conf
   r.closest_parts = goal_part_ratios(task.achieved_goal(), start.goal, config.tolerance);
   Eigen::VectorXd obs(task.spec().obs_dim);
   for (int t = 0; t < task.max_steps(); ++t) {
-    task.spec().observe(task.features(), start.goal, obs);
+    task.spec().observe(task.observed_features(), start.goal, obs);  // through μ's observation channel
     const StepStatus status = task.step(act(start.goal, obs, rng));
     if (observer) observer(task);
     // The goal counts only while flying (before the first contact).

@@ -22,7 +22,24 @@ control::DemonstratorParams direct_demonstrator_params() {
   return p;
 }
 
+// FNV-1a over the bytes of a vector's values.
+std::uint64_t hash_values(const Eigen::VectorXd& v, std::uint64_t h) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+  for (std::size_t i = 0; i < static_cast<std::size_t>(v.size()) * sizeof(double); ++i) {
+    h = (h ^ bytes[i]) * 1099511628211ULL;
+  }
+  return h;
+}
+
 }  // namespace
+
+std::uint64_t observation_seed(const EpisodeStart& start) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const Eigen::VectorXd* v : {&start.context, &start.privileged, &start.goal, &start.features}) {
+    h = hash_values(*v, h);
+  }
+  return h;
+}
 
 GoalTolerance LandingTask::learning_tolerance() const {
   return scaled_tolerance(task_.tolerance, tolerance_scale_->load());
@@ -91,6 +108,11 @@ void LandingTask::reset(const EpisodeStart& start) {
   }
   const physics::RigidBodyState s0 = state_from_features(start.features);
   loop_->reset(s0, mu);
+  observation_model_.reset(mu, s0);
+  observation_rng_.seed(observation_seed(start));
+  observed_ = s0;
+  observation_is_truth_ = mu.latency_steps == 0 && mu.position_noise_std_m == 0.0 && mu.velocity_noise_std_mps == 0.0 &&
+                          mu.attitude_noise_std_rad == 0.0 && mu.rate_noise_std_radps == 0.0;
   goal_ = start.goal;
   p_start_W_ = s0.p_WB_W;
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
@@ -113,6 +135,7 @@ void LandingTask::reset(const EpisodeStart& start) {
 
 bool LandingTask::after_physics_step(const physics::Twin& twin, physics::StepStatus status, bool& terminal) {
   camera_touched_ = camera_touched_ || twin.camera_contact();
+  if (!observation_is_truth_) observed_ = observation_model_.observe(twin.state(), observation_rng_);
   if (mode_ == Mode::kBenchmark) {
     // Nothing but the twin's judge ends a benchmark episode; the perch commit cuts the motors.
     if (status == physics::StepStatus::kEnded) {
@@ -176,7 +199,8 @@ bool LandingTask::commit_lands() {
 }
 
 Eigen::VectorXd LandingTask::demonstrator_action() {
-  const physics::RigidBodyState& s = loop_->twin().state();
+  // The demonstrator sits in the policy's seat: it sees what the policy would (μ's observation channel).
+  const physics::RigidBodyState& s = observation_is_truth_ ? loop_->twin().state() : observed_;
   if (perching_) {
     // The planned flare (control/perching_demonstrator.h), at the time of this policy step.
     return Eigen::VectorXd(perching_->act(s, steps_ / task_.policy_rate_hz));
@@ -192,6 +216,11 @@ Eigen::VectorXd LandingTask::demonstrator_action() {
 Eigen::VectorXd LandingTask::features() const {
   if (goal_state_frozen_) return frozen_features_;
   return landing_features(loop_->twin().state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_)));
+}
+
+Eigen::VectorXd LandingTask::observed_features() const {
+  if (goal_state_frozen_ || observation_is_truth_) return features();
+  return landing_features(observed_, a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_)));
 }
 
 Eigen::VectorXd LandingTask::achieved_goal() const {

@@ -32,6 +32,7 @@
 #include "control/policy_action.h"
 #include "physics/airframe.h"
 #include "physics/dynamics_params.h"
+#include "physics/observation_model.h"
 #include "physics/twin.h"
 #include "training/goal_env.h"
 #include "training/landing_goal.h"
@@ -54,6 +55,10 @@ class LandingTask final : public GoalEnv {
   StepStatus step(const Eigen::VectorXd& action) override;
   Eigen::VectorXd demonstrator_action() override;
   Eigen::VectorXd features() const override;
+  /// The features of the state the policy observes: the truth through μ's observation channel
+  /// (physics::ObservationModel: latency in physics steps, white noise), pushed every physics step.
+  Eigen::VectorXd observed_features() const override;
+  bool observation_is_truth() const override { return observation_is_truth_; }
   Eigen::VectorXd achieved_goal() const override;
   /// false after a learning step that touched anything (TaskConfig::reward_before_contact) and
   /// at a goal whose perch commit the judge did not call `landed` (TaskConfig::verify_landing).
@@ -111,7 +116,17 @@ class LandingTask final : public GoalEnv {
   bool commit_failed_ = false;
   Eigen::VectorXd frozen_features_, frozen_achieved_;
   int steps_ = 0;  // policy steps since the episode start (a demo reset starts mid-way)
+  // μ's observation channel: what the policy (and the demonstrator in its seat) sees.
+  physics::ObservationModel observation_model_;
+  std::mt19937_64 observation_rng_;  // seeded per episode from its start (observation_seed)
+  physics::RigidBodyState observed_;
+  bool observation_is_truth_ = true;
 };
+
+/// The seed of an episode's observation noise: a hash of its start (goal, μ, first state), so the
+/// same start sees the same noise and drawing it consumes nothing from the caller's generator
+/// (runs without noise keep their random streams).
+[[nodiscard]] std::uint64_t observation_seed(const EpisodeStart& start);
 
 /// Benchmark angles of design.md §8: {0, π/16, π/8, 3π/16, π/4, 5π/16, π/3}.
 [[nodiscard]] std::vector<double> benchmark_angles();

@@ -50,18 +50,23 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
   const GoalTaskSpec& spec = env.spec();
   env.reset(start);
   std::vector<Eigen::VectorXd> features{env.features()};
+  // What the policy saw, where the task's observation channel is not the truth (Episode::observed_features).
+  const bool record_observed = !env.observation_is_truth();
+  std::vector<Eigen::VectorXd> observed;
+  if (record_observed) observed.push_back(env.observed_features());
   std::vector<Eigen::VectorXd> achieved{env.achieved_goal()};
   std::vector<Eigen::VectorXd> actions, labels;
   RolloutResult result;
   result.episode.end = EpisodeEnd::kTruncated;
   Eigen::VectorXd obs(spec.obs_dim);
   for (int t = 0; t < env.max_steps(); ++t) {
-    spec.observe(features.back(), start.goal, obs);
+    spec.observe(record_observed ? observed.back() : features.back(), start.goal, obs);
     if (expert != nullptr) labels.push_back((*expert)(env, start.goal, obs).cwiseMax(-1.0).cwiseMin(1.0));
     const Eigen::VectorXd a = source(env, start.goal, obs).cwiseMax(-1.0).cwiseMin(1.0);
     const StepStatus status = env.step(a);
     actions.push_back(a);
     features.push_back(env.features());
+    if (record_observed) observed.push_back(env.observed_features());
     achieved.push_back(env.achieved_goal());
     const bool counts = env.goal_counts();
     if (!counts) result.episode.last_state_counts = false;
@@ -85,8 +90,10 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
   ep.achieved_goal.resize(spec.goal_dim, n + 1);
   ep.action.resize(spec.action_dim, n);
   if (expert != nullptr) ep.expert_action.resize(spec.action_dim, n);
+  if (record_observed) ep.observed_features.resize(spec.feature_dim, n + 1);
   for (int t = 0; t <= n; ++t) {
     ep.features.col(t) = features[t];
+    if (record_observed) ep.observed_features.col(t) = observed[t];
     ep.achieved_goal.col(t) = achieved[t];
     if (t < n) ep.action.col(t) = actions[t];
     if (t < n && expert != nullptr) ep.expert_action.col(t) = labels[t];

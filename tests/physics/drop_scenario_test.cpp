@@ -41,6 +41,17 @@ TEST(RunDrop, TouchdownMatchesThePlan) {
   EXPECT_LT(r.report.touchdown_p_PB_P.head<2>().norm(), 0.03);
 }
 
+// μ's friction reaches the contact: at 0.8 rad the pad's 1.2 holds x500_perch (tan 0.8 = 1.03),
+// and half of it (0.6) lets it slide off.
+TEST(RunDrop, FrictionScaleOfMuReachesThePlateContact) {
+  Twin twin(load_airframe_by_name("x500_perch"), at_angle(0.8));
+  DynamicsParams slippery;
+  slippery.friction_scale = 0.5;
+  EXPECT_EQ(run_drop(twin, DropSpec{}).report.outcome, Outcome::kLanded);
+  EXPECT_EQ(run_drop(twin, DropSpec{}, slippery).report.outcome, Outcome::kSlidOff);
+  EXPECT_EQ(run_drop(twin, DropSpec{}).report.outcome, Outcome::kLanded);  // a reset restores it
+}
+
 TEST(PlanDrop, RefusesASwingThatStartsUnderTheGround) {
   try {
     (void)plan_drop(load_airframe_by_name("x500"), at_angle(M_PI / 3), DropSpec{});

@@ -29,6 +29,8 @@ TEST(DrawDynamics, DrawsStayInsideTheirRanges) {
     EXPECT_LE(mu.motor_time_constant_s, r.motor_time_constant_s.hi);
     EXPECT_GE(mu.latency_steps, r.latency_steps_min);
     EXPECT_LE(mu.latency_steps, r.latency_steps_max);
+    EXPECT_GE(mu.friction_scale, r.friction_scale.lo);
+    EXPECT_LE(mu.friction_scale, r.friction_scale.hi);
   }
 }
 
@@ -64,6 +66,7 @@ TEST(Apply, ScalesTheAirframe) {
   mu.moment_coefficient_scale = 1.05;
   mu.drag_scale = 2.0;
   mu.motor_time_constant_s = 0.03;
+  mu.friction_scale = 0.7;
   const Airframe a = apply(nominal, mu);
   EXPECT_DOUBLE_EQ(a.mass_kg, nominal.mass_kg * 1.1);
   EXPECT_DOUBLE_EQ(a.inertia_diag_kgm2.x(), nominal.inertia_diag_kgm2.x() * 0.9);
@@ -72,6 +75,7 @@ TEST(Apply, ScalesTheAirframe) {
   EXPECT_DOUBLE_EQ(a.moment_coefficient, nominal.moment_coefficient * 1.05);
   EXPECT_DOUBLE_EQ(a.drag_area_m2.z(), nominal.drag_area_m2.z() * 2.0);
   EXPECT_DOUBLE_EQ(a.motor_time_constant_s, 0.03);
+  EXPECT_DOUBLE_EQ(a.contact_friction, nominal.contact_friction * 0.7);
   EXPECT_DOUBLE_EQ(apply(nominal, DynamicsParams{}).motor_time_constant_s, nominal.motor_time_constant_s);
 }
 
@@ -101,6 +105,7 @@ TEST(DynamicsParamsVector, FromVectorInvertsToVector) {
   mu.attitude_noise_std_rad = 0.003;
   mu.rate_noise_std_radps = 0.04;
   mu.latency_steps = 3;
+  mu.friction_scale = 0.8;
   const std::vector<double> v = mu.to_vector();
   const Eigen::VectorXd ev = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   EXPECT_EQ(DynamicsParams::from_vector(ev).to_vector(), v);

@@ -115,5 +115,23 @@ TEST(BatchAssemblyTest, NStepSamplesBootstrapFromTheStateKStepsOn) {
   }
 }
 
+// Where the policy saw something else than the truth (Episode::observed_features), the actor's
+// and critics' observations are built from what it saw; the reward stays on the true achieved goal.
+TEST(BatchAssemblyTest, ObservationsAreWhatThePolicySaw) {
+  const GoalTaskSpec spec = line_spec();
+  Episode ep = testing::line_episode(10);
+  ep.observed_features = ep.features.array() + 100.0;
+  ReplayBuffer buffer(100, /*overwrite=*/false);
+  ASSERT_TRUE(buffer.add(ep));
+  std::mt19937_64 rng(4);
+  Td3Batch b;
+  (void)assemble_batch(spec, HerParams{HerStrategy::kNone, 0}, buffer, line_dims(), 64, rng, b);
+  for (int i = 0; i < 64; ++i) {
+    const int seen = step_of(b, i);
+    EXPECT_GE(seen, 100) << "sample " << i;
+    EXPECT_EQ(static_cast<int>(std::lround(b.next_obs(0, i) + b.goal(0, i))), seen + 1) << "sample " << i;
+  }
+}
+
 }  // namespace
 }  // namespace perch::training

@@ -257,5 +257,78 @@ TEST(LandingTaskTest, ResetEpisodesEndOnTheTasksClock) {
   }
 }
 
+// μ's observation channel (physics::ObservationModel) between the twin and the policy.
+EpisodeStart start_with_mu(LandingTask& task, const physics::DynamicsParams& mu) {
+  std::mt19937_64 rng(11);
+  EpisodeStart s = task.sample_start(rng, M_PI / 8);
+  const std::vector<double> v = mu.to_vector();
+  s.privileged = Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  return s;
+}
+
+// Observed and true features of `steps` policy steps under a constant action (column 0: the start).
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> fly(LandingTask& task, const EpisodeStart& s, int steps) {
+  task.reset(s);
+  Eigen::MatrixXd truth(LandingFeatures::kDim, steps + 1), seen(LandingFeatures::kDim, steps + 1);
+  truth.col(0) = task.features();
+  seen.col(0) = task.observed_features();
+  for (int t = 1; t <= steps; ++t) {
+    (void)task.step(Eigen::Vector2d(0.3, 0.4));
+    truth.col(t) = task.features();
+    seen.col(t) = task.observed_features();
+  }
+  return {truth, seen};
+}
+
+// A latency of one policy period (10 physics steps of 2 ms at 50 Hz) shows the policy exactly the
+// state of the previous tick; its own last action and the clock are never late.
+TEST(LandingTaskTest, ObservationLatencyDelaysTheStateByExactlyItsSteps) {
+  const TaskConfig config = quick_task();
+  LandingTask task(config, LandingTask::Mode::kLearning);
+  physics::DynamicsParams mu;
+  mu.latency_steps = physics_steps_per_action(config);
+  ASSERT_EQ(mu.latency_steps, 10);
+  const EpisodeStart s = start_with_mu(task, mu);
+  const auto [truth, seen] = fly(task, s, 20);
+  EXPECT_FALSE(task.observation_is_truth());
+  constexpr int kState = LandingFeatures::kPrevAction;  // position, velocity, attitude, rate
+  EXPECT_EQ(seen.col(0), truth.col(0));
+  for (int t = 1; t <= 20; ++t) {
+    EXPECT_EQ(seen.col(t).head<kState>(), truth.col(t - 1).head<kState>()) << "tick " << t;
+    EXPECT_EQ(seen.col(t).tail<3>(), truth.col(t).tail<3>()) << "tick " << t;
+  }
+  EXPECT_GT((truth.col(20) - truth.col(19)).head<3>().norm(), 1e-3);  // it moved: the check has teeth
+}
+
+// White noise of μ's standard deviations, zero mean, on what the policy sees; the same start sees
+// the same noise; the nominal μ sees the truth and a rollout then records no second copy.
+TEST(LandingTaskTest, ObservationNoiseHasTheStandardDeviationsOfMu) {
+  LandingTask task(quick_task(), LandingTask::Mode::kLearning);
+  physics::DynamicsParams mu;
+  mu.position_noise_std_m = 0.02;
+  mu.velocity_noise_std_mps = 0.1;
+  const EpisodeStart s = start_with_mu(task, mu);
+  const auto [truth, seen] = fly(task, s, 300);
+  const Eigen::MatrixXd err = (seen - truth).topRows<6>().rightCols(300);
+  for (int i = 0; i < 6; ++i) {
+    const double sigma = i < 3 ? 0.02 : 0.1;
+    const double mean = err.row(i).mean();
+    const double std = std::sqrt((err.row(i).array() - mean).square().mean());
+    EXPECT_NEAR(std, sigma, 0.15 * sigma) << "component " << i;
+    EXPECT_NEAR(mean, 0.0, 4.0 * sigma / std::sqrt(300.0)) << "component " << i;
+  }
+  EXPECT_EQ(fly(task, s, 300).second, seen);
+
+  const ActionSource hover = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return Eigen::VectorXd(Eigen::Vector2d::Zero());
+  };
+  const Episode noisy = run_episode(task, s, hover).episode;
+  ASSERT_EQ(noisy.observed_features.cols(), noisy.features.cols());
+  EXPECT_GT((noisy.observed_features - noisy.features).cwiseAbs().maxCoeff(), 1e-3);
+  const Episode clean = run_episode(task, start_with_mu(task, physics::DynamicsParams{}), hover).episode;
+  EXPECT_TRUE(task.observation_is_truth());
+  EXPECT_EQ(clean.observed_features.size(), 0);
+}
+
 }  // namespace
 }  // namespace perch::training
