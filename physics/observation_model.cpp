@@ -40,4 +40,16 @@ RigidBodyState ObservationModel::observe(const RigidBodyState& truth, std::mt199
   return out;
 }
 
+void ObservationChannel::reset(const DynamicsParams& mu, const RigidBodyState& s0, std::uint64_t seed) {
+  model_.reset(mu, s0);
+  rng_.seed(seed);
+  observed_ = s0;
+  passes_truth_ = mu.latency_steps == 0 && mu.position_noise_std_m == 0.0 && mu.velocity_noise_std_mps == 0.0 &&
+                  mu.attitude_noise_std_rad == 0.0 && mu.rate_noise_std_radps == 0.0;
+}
+
+void ObservationChannel::push(const RigidBodyState& truth) {
+  if (!passes_truth_) observed_ = model_.observe(truth, rng_);
+}
+
 }  // namespace perch::physics

@@ -4,6 +4,7 @@
 // attitude and rate. The twin's state() stays the truth; training and the twin participant pass
 // it through this model when μ asks for noise or latency.
 
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -29,6 +30,29 @@ class ObservationModel {
   DynamicsParams mu_;
   std::vector<RigidBodyState> delay_line_;  // ring buffer of latency_steps + 1 states
   size_t head_ = 0;                         // slot of the newest state
+};
+
+/// μ's observation channel over one episode: the model with its own noise stream, and the truth
+/// passed through untouched (no draws) when μ asks for neither noise nor latency. Training
+/// (training/landing_task.cpp) and the twin participant (observed_state) use it alike.
+class ObservationChannel {
+ public:
+  /// A new episode from s0 under μ, its noise drawn from a generator seeded with `seed`.
+  void reset(const DynamicsParams& mu, const RigidBodyState& s0, std::uint64_t seed);
+  /// After every physics step, with the new true state.
+  void push(const RigidBodyState& truth);
+  /// What is observed now, `truth` being the current true state.
+  [[nodiscard]] const RigidBodyState& observed(const RigidBodyState& truth) const {
+    return passes_truth_ ? truth : observed_;
+  }
+  /// μ has no noise and no latency: observed() is the truth.
+  [[nodiscard]] bool passes_truth() const { return passes_truth_; }
+
+ private:
+  ObservationModel model_;
+  std::mt19937_64 rng_;
+  RigidBodyState observed_;
+  bool passes_truth_ = true;
 };
 
 }  // namespace perch::physics

@@ -94,6 +94,20 @@ void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen
   obs[17] = f[LandingFeatures::kTime] / episode_time_s;
 }
 
+int landing_feature_dim(const TaskConfig& task) { return task.residual ? kResidualFeatureDim : LandingFeatures::kDim; }
+
+int landing_obs_dim(const TaskConfig& task) { return task.residual ? kResidualObsDim : kLandingObsDim; }
+
+void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& f,
+                      const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> obs) {
+  landing_observation(f.head<LandingFeatures::kDim>(), g, task.episode_time_s, obs.head<kLandingObsDim>());
+  if (task.residual) obs.tail<2>() = f.tail<2>();
+}
+
+Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vector2d& a_policy, double scale) {
+  return control::clip_action(a_demo + scale * control::clip_action(a_policy));
+}
+
 EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe, std::mt19937_64& rng,
                                   double angle_rad) {
   EpisodeStart start;
@@ -109,7 +123,7 @@ EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airfram
   const std::vector<double> mu_vec = mu.to_vector();
   start.privileged = Eigen::Map<const Eigen::VectorXd>(mu_vec.data(), static_cast<Eigen::Index>(mu_vec.size()));
   start.goal = landing_goal(airframe, angle);
-  start.features = Eigen::VectorXd::Zero(LandingFeatures::kDim);
+  start.features = Eigen::VectorXd::Zero(landing_feature_dim(task));
   start.features.segment<3>(LandingFeatures::kPosition) = p0;
   start.features[LandingFeatures::kQuaternion] = 1.0;  // level, at rest
   return start;

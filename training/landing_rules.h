@@ -46,6 +46,10 @@ struct LandingFeatures {
   static constexpr int kDim = 16;
 };
 inline constexpr int kLandingObsDim = 18;
+/// Residual mode (TaskConfig::residual): the features and the observation end with the
+/// perching demonstrator's action a_demo in that state (2 values).
+inline constexpr int kResidualFeatureDim = LandingFeatures::kDim + 2;
+inline constexpr int kResidualObsDim = kLandingObsDim + 2;
 
 /// Learning rollouts end at contact and in the forbidden sphere; the benchmark lets the judge
 /// watch the touchdown and the run-on after it.
@@ -81,6 +85,17 @@ enum class TaskMode { kLearning, kBenchmark };
 /// The observation of features `f` towards goal `g` (kLandingObsDim values into `obs`).
 void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
                          double episode_time_s, Eigen::Ref<Eigen::VectorXd> obs);
+
+/// The features' and the observation's sizes for the task (residual or not).
+[[nodiscard]] int landing_feature_dim(const TaskConfig& task);
+[[nodiscard]] int landing_obs_dim(const TaskConfig& task);
+/// The observation of a task's features (landing_feature_dim values) towards `g`: landing_observation,
+/// then in residual mode the demonstrator's action of the features' last two values.
+void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& f,
+                      const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> obs);
+/// Residual policy learning's action: clip(a_demo + scale · clip(a_π)) into [−1, 1]².
+[[nodiscard]] Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vector2d& a_policy,
+                                              double scale);
 
 // --- Start -------------------------------------------------------------------------------------
 

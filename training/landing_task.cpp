@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace perch::training {
 namespace {
@@ -63,6 +65,10 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
       idle_command_(idle_command(airframe_)),
       max_steps_(max_policy_steps(task, mode)) {
   control::GeometricControllerParams gains = task_controller_params(task);
+  if (task.residual && task.demonstrator != "perching") {
+    throw std::invalid_argument("landing task: task.residual needs demonstrator = \"perching\", got \"" +
+                                task.demonstrator + "\"");
+  }
   if (task.demonstrator == "perching") {
     perching_ =
         std::make_unique<control::PerchingDemonstrator>(task.perching, gains, airframe_.mass_kg, action_params_);
@@ -76,9 +82,9 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   loop_ =
       std::make_unique<control::ClosedLoop>(airframe_, physics::SceneParams{}, gains, loop, task_twin_options(task));
 
-  spec_.feature_dim = LandingFeatures::kDim;
+  spec_.feature_dim = landing_feature_dim(task);
   spec_.goal_dim = GoalLayout::kDim;
-  spec_.obs_dim = kLandingObsDim;
+  spec_.obs_dim = landing_obs_dim(task);
   spec_.action_dim = 2;
   spec_.privileged_dim = static_cast<int>(physics::DynamicsParams::names().size());
   const GoalTolerance tolerance = task.tolerance;
@@ -86,10 +92,8 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
                                                        const Eigen::Ref<const Eigen::VectorXd>& desired) {
     return sparse_reward(achieved, desired, scaled_tolerance(tolerance, scale->load()));
   };
-  const double episode_time_s = task.episode_time_s;
-  spec_.observe = [episode_time_s](const Eigen::Ref<const Eigen::VectorXd>& f,
-                                   const Eigen::Ref<const Eigen::VectorXd>& g,
-                                   Eigen::Ref<Eigen::VectorXd> obs) { landing_observation(f, g, episode_time_s, obs); };
+  spec_.observe = [task](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
+                         Eigen::Ref<Eigen::VectorXd> obs) { task_observation(task, f, g, obs); };
   spec_.goal_is_terminal = true;
 }
 
@@ -108,11 +112,7 @@ void LandingTask::reset(const EpisodeStart& start) {
   }
   const physics::RigidBodyState s0 = state_from_features(start.features);
   loop_->reset(s0, mu);
-  observation_model_.reset(mu, s0);
-  observation_rng_.seed(observation_seed(start));
-  observed_ = s0;
-  observation_is_truth_ = mu.latency_steps == 0 && mu.position_noise_std_m == 0.0 && mu.velocity_noise_std_mps == 0.0 &&
-                          mu.attitude_noise_std_rad == 0.0 && mu.rate_noise_std_radps == 0.0;
+  observation_.reset(mu, loop_->twin().state(), observation_seed(start));
   goal_ = start.goal;
   p_start_W_ = s0.p_WB_W;
   a_prev_ = start.features.segment<2>(LandingFeatures::kPrevAction);
@@ -125,6 +125,7 @@ void LandingTask::reset(const EpisodeStart& start) {
   if (perching_) {
     perching_->reset(s0.p_WB_W, goal_.segment<3>(GoalLayout::kPosition), goal_.segment<3>(GoalLayout::kZAxis));
   }
+  update_base_action();
   // The hover demonstrator's target: above the goal, high enough that level feet clear the inclined
   // plate. A direct demonstrator draws nothing from the generator.
   std::mt19937_64 no_draws;
@@ -135,7 +136,7 @@ void LandingTask::reset(const EpisodeStart& start) {
 
 bool LandingTask::after_physics_step(const physics::Twin& twin, physics::StepStatus status, bool& terminal) {
   camera_touched_ = camera_touched_ || twin.camera_contact();
-  if (!observation_is_truth_) observed_ = observation_model_.observe(twin.state(), observation_rng_);
+  observation_.push(twin.state());
   if (mode_ == Mode::kBenchmark) {
     // Nothing but the twin's judge ends a benchmark episode; the perch commit cuts the motors.
     if (status == physics::StepStatus::kEnded) {
@@ -155,8 +156,15 @@ bool LandingTask::after_physics_step(const physics::Twin& twin, physics::StepSta
   return true;
 }
 
+void LandingTask::update_base_action() {
+  if (task_.residual) base_action_ = perching_->act(seen_state(), steps_ / task_.policy_rate_hz);
+}
+
 StepStatus LandingTask::step(const Eigen::VectorXd& action) {
-  const Eigen::Vector2d a = control::clip_action(Eigen::Vector2d(action[0], action[1]));
+  // Residual mode: the policy's action corrects the perching demonstrator's, fixed at this tick.
+  const Eigen::Vector2d a_policy(action[0], action[1]);
+  const Eigen::Vector2d a =
+      task_.residual ? residual_action(base_action_, a_policy, task_.residual_scale) : control::clip_action(a_policy);
   a_prev_ = a;
   ++steps_;
   contact_this_step_ = false;
@@ -167,6 +175,7 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   const control::PolicyStepRecord r = loop_->step(a, [&](const physics::Twin& twin, physics::StepStatus status) {
     return after_physics_step(twin, status, terminal);
   });
+  update_base_action();
   if (terminal || r.step_status == physics::StepStatus::kDiverged ||
       r.step_status == physics::StepStatus::kRejectedCommand) {
     return StepStatus::kTerminal;
@@ -199,8 +208,10 @@ bool LandingTask::commit_lands() {
 }
 
 Eigen::VectorXd LandingTask::demonstrator_action() {
+  // Residual mode: the demonstrator's own action is no correction.
+  if (task_.residual) return Eigen::VectorXd::Zero(2);
   // The demonstrator sits in the policy's seat: it sees what the policy would (μ's observation channel).
-  const physics::RigidBodyState& s = observation_is_truth_ ? loop_->twin().state() : observed_;
+  const physics::RigidBodyState& s = seen_state();
   if (perching_) {
     // The planned flare (control/perching_demonstrator.h), at the time of this policy step.
     return Eigen::VectorXd(perching_->act(s, steps_ / task_.policy_rate_hz));
@@ -213,14 +224,23 @@ Eigen::VectorXd LandingTask::demonstrator_action() {
   return Eigen::VectorXd(a);
 }
 
+Eigen::VectorXd LandingTask::with_base_action(Eigen::VectorXd f) const {
+  if (!task_.residual) return f;
+  f.conservativeResize(kResidualFeatureDim);
+  f.tail<2>() = base_action_;
+  return f;
+}
+
 Eigen::VectorXd LandingTask::features() const {
   if (goal_state_frozen_) return frozen_features_;
-  return landing_features(loop_->twin().state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_)));
+  return with_base_action(
+      landing_features(loop_->twin().state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_))));
 }
 
 Eigen::VectorXd LandingTask::observed_features() const {
-  if (goal_state_frozen_ || observation_is_truth_) return features();
-  return landing_features(observed_, a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_)));
+  if (goal_state_frozen_ || observation_.passes_truth()) return features();
+  return with_base_action(
+      landing_features(seen_state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_))));
 }
 
 Eigen::VectorXd LandingTask::achieved_goal() const {

@@ -18,6 +18,8 @@
 //               the motors are cut to idle — the perch commit — or, without the commit, until the
 //               first contact; the twin idles the motors after a feet-first touchdown, and the
 //               judge decides landed / crashed / slid off / tipped over / timeout.
+//   residual    (TaskConfig::residual) the action corrects the perching demonstrator's, whose
+//               action in the seen state ends the features and the observation
 //   demos       TaskConfig::demonstrator: "perching" (control/perching_demonstrator.h, a planned
 //               flare that reaches the whole goal) or "hover" (control/demonstrator.h, kDirect).
 
@@ -58,7 +60,7 @@ class LandingTask final : public GoalEnv {
   /// The features of the state the policy observes: the truth through μ's observation channel
   /// (physics::ObservationModel: latency in physics steps, white noise), pushed every physics step.
   Eigen::VectorXd observed_features() const override;
-  bool observation_is_truth() const override { return observation_is_truth_; }
+  bool observation_is_truth() const override { return observation_.passes_truth(); }
   Eigen::VectorXd achieved_goal() const override;
   /// false after a learning step that touched anything (TaskConfig::reward_before_contact) and
   /// at a goal whose perch commit the judge did not call `landed` (TaskConfig::verify_landing).
@@ -82,6 +84,14 @@ class LandingTask final : public GoalEnv {
   // Per physics step (ClosedLoop's hook): contact, the learning-terminal test, the perch commit.
   // Sets `terminal` when the episode ends there; false stops the policy step.
   bool after_physics_step(const physics::Twin& twin, physics::StepStatus status, bool& terminal);
+  // What the policy sees now: the truth, or μ's observation of it.
+  [[nodiscard]] const physics::RigidBodyState& seen_state() const {
+    return observation_.observed(loop_->twin().state());
+  }
+  // Residual mode: the perching demonstrator's action in the state seen now (base_action_).
+  void update_base_action();
+  // Residual mode: f with base_action_ appended (kResidualFeatureDim values); else f.
+  [[nodiscard]] Eigen::VectorXd with_base_action(Eigen::VectorXd f) const;
   // Flies the perch commit from the goal state until the judge decides; true if `landed`.
   [[nodiscard]] bool commit_lands();
 
@@ -116,11 +126,10 @@ class LandingTask final : public GoalEnv {
   bool commit_failed_ = false;
   Eigen::VectorXd frozen_features_, frozen_achieved_;
   int steps_ = 0;  // policy steps since the episode start (a demo reset starts mid-way)
-  // μ's observation channel: what the policy (and the demonstrator in its seat) sees.
-  physics::ObservationModel observation_model_;
-  std::mt19937_64 observation_rng_;  // seeded per episode from its start (observation_seed)
-  physics::RigidBodyState observed_;
-  bool observation_is_truth_ = true;
+  // μ's observation channel: what the policy (and the demonstrator in its seat) sees, its noise
+  // seeded per episode from the start (observation_seed).
+  physics::ObservationChannel observation_;
+  Eigen::Vector2d base_action_ = Eigen::Vector2d::Zero();  // residual mode: a_demo at this tick
 };
 
 /// The seed of an episode's observation noise: a hash of its start (goal, μ, first state), so the

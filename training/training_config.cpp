@@ -61,6 +61,9 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
   v.field("task", "tolerance_scale_final", t.tolerance_scale_final,
           [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  v.field("task", "residual", t.residual, any);
+  v.field("task", "residual_scale", t.residual_scale,
+          [](double x) { return x > 0.0 && x <= 2.0 ? "" : "must be in (0, 2]"; });
   // Tolerances may be tightened but never loosened past the evaluation contract (design.md §8).
   const GoalTolerance contract;
   const auto within = [](double limit) {

@@ -68,7 +68,14 @@ struct TaskConfig {
   /// the late policy aims inside the contract's box, not at its edge where the perch commit
   /// drops it too hard. The benchmark always judges the contract's tolerances. (0, 1]; 1 = off.
   double tolerance_scale_final = 1.0;
-  GoalTolerance tolerance;  ///< the evaluation contract (landing_goal.h); loosening is refused
+  /// Residual policy learning (Silver et al. 2018, "Residual policy learning"; Johannink et al.
+  /// 2019, "Residual reinforcement learning for robot control"): the policy's action is a
+  /// correction to the perching demonstrator's, a = clip(a_demo + residual_scale · a_π), and the
+  /// observation carries a_demo (landing_rules.h, kResidualObsDim). The learner starts where the
+  /// demonstrator is and only has to learn where it fails. Needs demonstrator = "perching".
+  bool residual = false;
+  double residual_scale = 0.5;  ///< the largest correction per action component, (0, 2]
+  GoalTolerance tolerance;      ///< the evaluation contract (landing_goal.h); loosening is refused
 };
 
 struct HerConfig {

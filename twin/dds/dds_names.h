@@ -11,6 +11,10 @@ namespace perch::twin {
 
 /// Per-set topic names (the <name> part of rt/<ns>/perch/<name>).
 inline constexpr std::string_view kDroneStateTopic = "drone_state";
+/// What the policy sees (DroneState_): the twin's truth through μ's observation channel (sensor
+/// noise, latency; physics::ObservationModel), or a real drone's estimate (px4-bridge: the same
+/// odometry as drone_state). The control participant, the flight controller, reads drone_state.
+inline constexpr std::string_view kObservedStateTopic = "observed_state";
 inline constexpr std::string_view kRotorCommandTopic = "rotor_command";
 inline constexpr std::string_view kPositionSetpointTopic = "position_setpoint";
 inline constexpr std::string_view kLandingGoalTopic = "landing_goal";

@@ -8,5 +8,6 @@ add_library(perch_participants STATIC
   state_answering.cpp
   twin_participant.cpp
   twin_participant_options.cpp
+  twin_state_publisher.cpp
 )
 target_link_libraries(perch_participants PUBLIC perch_dds perch_physics perch_control perch_training)

@@ -65,7 +65,8 @@ class PolicyRunner {
         task_config_(training::task_config_for_weights(o.weights, o.task_config)),
         rotor_count_(physics::load_airframe_by_name(task_config_.airframe).rotors.size()),
         dds_({o.domain_id, "perch_policy_" + o.ns}),
-        states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_reader"),
+        // What the policy sees: the twin's observation channel, or the real drone's estimate.
+        states_(dds_, set_topic(o.ns, kObservedStateTopic), "lockstep_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_writer"),
@@ -126,7 +127,7 @@ class PolicyRunner {
     DroneStateMsg s;
     while (states_.take(s) == TakeResult::kSample) {
       if (const std::string why = check(s, rotor_count_); !why.empty()) {
-        reject_log_.reject("drone_state step " + std::to_string(s.step()) + ": " + why);
+        reject_log_.reject("observed_state step " + std::to_string(s.step()) + ": " + why);
         continue;
       }
       if (s.step() % period_steps_ != 0 && o_.lockstep) continue;  // not a tick: control holds the setpoint

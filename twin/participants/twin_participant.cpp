@@ -24,6 +24,7 @@
 #include "twin/participants/episode_spec.h"
 #include "twin/participants/safe_state_watchdog.h"
 #include "twin/participants/twin_log.h"
+#include "twin/participants/twin_state_publisher.h"
 
 namespace perch::twin {
 
@@ -44,10 +45,7 @@ class TwinRunner {
         watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
                   SafeStateParams{o.command_timeout_s, o.safe_descent_mps}),
         dds_({o.domain_id, "perch_twin_" + o.ns}),
-        // Real time: no data sharing, so a killed control cannot leave a pool lock behind that
-        // terminates the twin (idl/qos_profiles.xml, realtime_*).
-        state_writer_(dds_, set_topic(o.ns, kDroneStateTopic),
-                      o.clock == TwinClock::kRealtime ? "realtime_writer" : "lockstep_writer"),
+        states_(dds_, o.ns, o.clock == TwinClock::kRealtime),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
         commands_(dds_, set_topic(o.ns, kRotorCommandTopic),
                   o.clock == TwinClock::kRealtime ? "realtime_reader" : "lockstep_reader"),
@@ -114,24 +112,25 @@ class TwinRunner {
   // first state is not written into the void. Returns false on timeout or shutdown.
   bool wait_for_peers() {
     DdsWaiter w;
-    w.attach(state_writer_.events_condition());
+    states_.attach_events(w);
     w.attach(commands_.events_condition());
     w.attach(shutdown_.condition());
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(o_.discovery_timeout_s));
     const auto trainers = [&] { return stream_ ? stream_->matched_trainers() : 0; };
-    while (state_writer_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1 ||
+    while (states_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1 ||
            trainers() < o_.expected_trainers) {
       if (shutdown_.requested()) return false;
       if (Clock::now() > deadline) {
         spdlog::error(
-            "twin {}: discovery timeout: {} of {} drone_state readers, {} rotor_command writers, {} of {} "
+            "twin {}: discovery timeout: {} of {} state readers (drone_state + observed_state), {} rotor_command "
+            "writers, {} of {} "
             "trainers after {} s",
-            o_.ns, state_writer_.matched_readers(), o_.expected_readers, commands_.matched_writers(), trainers(),
+            o_.ns, states_.matched_readers(), o_.expected_readers, commands_.matched_writers(), trainers(),
             o_.expected_trainers, o_.discovery_timeout_s);
         return false;
       }
-      state_writer_.events_condition().set_trigger_value(false);
+      states_.clear_events();
       commands_.events_condition().set_trigger_value(false);
       (void)w.wait(100ms);
     }
@@ -148,6 +147,7 @@ class TwinRunner {
       mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
     }
     twin_.reset(spec.s0, mu);
+    states_.reset(mu, twin_.state(), spec.seed);
     commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
                                           : training::PerchCommit();
     episode_id_ = spec.episode_id;
@@ -178,25 +178,20 @@ class TwinRunner {
                  spec.randomize ? "randomized dynamics" : "nominal dynamics", twin_.scene().plate_angle_rad);
   }
 
-  void publish_state(std::uint8_t mode) {
-    const auto k = twin_.step_index();
-    state_msg_.episode_id(episode_id_);
-    state_msg_.step(k);
-    state_msg_.time_s(twin_.time_s());
-    to_msg(twin_.state(), state_msg_);
-    const Eigen::VectorXd& w = twin_.rotor_speeds();
-    state_msg_.rotor_speed_radps().assign(w.data(), w.data() + w.size());
-    state_msg_.in_contact(twin_.contacts().any());
-    state_msg_.twin_mode(mode);
-    if (!state_writer_.write(state_msg_)) {
-      spdlog::warn("twin {}: drone state of step {} not published", o_.ns, k);
-    }
+  // One physics step on; μ's observation channel takes the new true state (every physics step,
+  // so its latency counts physics steps as in training/landing_task.cpp).
+  physics::StepStatus step_twin() {
+    const physics::StepStatus st = twin_.step(command_);
+    states_.push(twin_.state());
+    return st;
   }
+
+  void publish_state(std::uint8_t mode) { state_msg_ = &states_.publish(twin_, episode_id_, mode, o_.ns); }
 
   // The step record for trainers: state k (as published) with the command applied from k to k+1.
   void record_step(const RotorCommandMsg* cmd) {
     if (!stream_) return;
-    to_step_msg(state_msg_, command_, cmd, step_msg_);
+    to_step_msg(*state_msg_, command_, cmd, step_msg_);
     if (!stream_->publish_step(step_msg_)) {
       spdlog::warn("twin {}: episode {} step {} not streamed", o_.ns, episode_id_, step_msg_.step());
     }
@@ -334,7 +329,7 @@ class TwinRunner {
                                                    static_cast<Eigen::Index>(cmd.rotor_speed_radps().size()));
       if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
       record_step(&cmd);
-      const physics::StepStatus st = twin_.step(command_);
+      const physics::StepStatus st = step_twin();
       commit_.after_step(twin_);
       if (ended(st)) {
         log_lockstep_timing(o_.ns, rtt_us_, Clock::now() - episode_start);
@@ -432,7 +427,7 @@ class TwinRunner {
       }
       if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
       record_step(safe ? nullptr : &last_cmd_);
-      const physics::StepStatus st = twin_.step(command_);
+      const physics::StepStatus st = step_twin();
       commit_.after_step(twin_);
       publish_state(safe ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);
       if (ended(st)) {
@@ -456,7 +451,7 @@ class TwinRunner {
   SafeStateWatchdog watchdog_;    // real time: command age and liveliness → the safe state
   training::PerchCommit commit_;  // task episodes: the landing task's perch commit (inactive otherwise)
   DdsParticipant dds_;
-  DdsWriter<msg::DroneState_PubSubType> state_writer_;
+  TwinStatePublisher states_;  // drone_state and observed_state (μ's observation channel)
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;
   DdsReader<msg::RotorCommand_PubSubType> commands_;
   DdsReader<msg::TwinControl_PubSubType> control_;
@@ -470,7 +465,7 @@ class TwinRunner {
   std::uint64_t last_reset_id_ = 0;
   std::optional<EpisodeSpec> pending_reset_;
   Eigen::VectorXd command_;
-  DroneStateMsg state_msg_;
+  const DroneStateMsg* state_msg_ = nullptr;  // the last drone_state published
   EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
   std::vector<float> rtt_us_;   // lockstep: state k out → command k in, µs, per step

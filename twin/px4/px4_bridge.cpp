@@ -80,6 +80,8 @@ class BridgeRunner {
         odometry_(dds_, px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_reader"),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_writer"),
+        // A real drone's estimate is what its policy observes: the same sample on observed_state.
+        observed_(dds_, set_topic(o.ns, kObservedStateTopic), "lockstep_writer"),
         trajectory_(dds_, px4_topic(o.px4_ns, "in", "trajectory_setpoint"), "telemetry_writer"),
         offboard_(dds_, px4_topic(o.px4_ns, "in", "offboard_control_mode"), "telemetry_writer"),
         odometry_rejects_("px4-bridge " + o.ns + " odometry"),
@@ -180,7 +182,7 @@ class BridgeRunner {
         odometry_rejects_.reject("converted drone_state: " + why);  // cannot happen after the checks above
         continue;
       }
-      if (!states_.write(state_msg_))
+      if (!observed_.write(state_msg_) || !states_.write(state_msg_))
         spdlog::warn("px4-bridge {}: drone_state {} not published", o_.ns, forwarded_states_);
       if (forwarded_states_ == 0) spdlog::info("px4-bridge {}: first odometry forwarded", o_.ns);
       if (odometry_stale_) spdlog::info("px4-bridge {}: odometry back", o_.ns);
@@ -309,6 +311,7 @@ class BridgeRunner {
   DdsReader<px4msg::VehicleOdometry_PubSubType> odometry_;
   DdsReader<msg::PositionSetpoint_PubSubType> setpoints_;
   DdsWriter<msg::DroneState_PubSubType> states_;
+  DdsWriter<msg::DroneState_PubSubType> observed_;  // the same odometry, for policies (kObservedStateTopic)
   DdsWriter<px4msg::TrajectorySetpoint_PubSubType> trajectory_;
   DdsWriter<px4msg::OffboardControlMode_PubSubType> offboard_;
   std::unique_ptr<DdsWriter<px4msg::VehicleCommand_PubSubType>> commands_;

@@ -147,7 +147,7 @@ class FakeTwin {
  public:
   explicit FakeTwin(const std::string& ns)
       : dds_({test::test_domain_id(), "test_fake_twin"}),
-        states_(dds_, set_topic(ns, kDroneStateTopic), "lockstep_writer"),
+        states_(dds_, set_topic(ns, kObservedStateTopic), "lockstep_writer"),
         goals_(dds_, set_topic(ns, kLandingGoalTopic), "latched_writer"),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer"),
         setpoints_(dds_, set_topic(ns, kPositionSetpointTopic), "lockstep_reader") {}
@@ -274,7 +274,7 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   EXPECT_NE(log.find("policy_weights version 3 rejected: version 3 is not newer than the running version 7"),
             std::string::npos)
       << log;
-  EXPECT_NE(log.find("drone_state step " + std::to_string(period) + ": p_WB_W[0] is nan"), std::string::npos) << log;
+  EXPECT_NE(log.find("observed_state step " + std::to_string(period) + ": p_WB_W[0] is nan"), std::string::npos) << log;
 }
 
 TEST(PolicyParticipant, PublisherDeliversAFileAndBadInputIsNamed) {

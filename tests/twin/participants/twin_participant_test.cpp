@@ -2,7 +2,8 @@
 //   - a seeded lockstep episode over DDS is bit-identical to the same episode run in-process
 //     (control/closed_loop.h, one physics step per setpoint);
 //   - two twin sets stream every step to one collector exactly once;
-//   - malformed rotor commands and drone states are rejected with a logged reason, no crash.
+//   - malformed rotor commands and drone states are rejected with a logged reason, no crash;
+//   - observed_state is drone_state through μ's observation channel (noise and latency).
 #include "twin/participants/twin_participant.h"
 
 #include <cmath>
@@ -14,10 +15,12 @@
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
 #include "physics/airframe.h"
+#include "physics/observation_model.h"
 #include "tests/twin/participants/participant_test_support.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/episode_stream.h"
+#include "twin/participants/twin_state_publisher.h"
 
 namespace perch::twin {
 namespace {
@@ -124,6 +127,68 @@ TEST(TwinParticipant, TwoTwinSetsStreamEveryStepExactlyOnce) {
 
 // The test plays the control participant and sends bad commands: the twin rejects each with a
 // logged reason and keeps waiting for the good command of step 0.
+// The test plays control (hover commands) and reads both state topics: observed_state is the
+// truth of drone_state through physics::ObservationModel with the episode's μ, exactly.
+TEST(TwinParticipant, ObservedStateIsTheTruthThroughTheObservationChannelOfMu) {
+  std::uint64_t seed = 1;
+  physics::DynamicsParams mu;
+  for (;; ++seed) {  // a seed whose μ is at least 3 physics steps late
+    std::mt19937_64 rng(seed);
+    mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
+    if (mu.latency_steps >= 3) break;
+  }
+  DdsParticipant fake({test::test_domain_id(), "fake_control_obs"});
+  DdsReader<msg::DroneState_PubSubType> truth(fake, set_topic("obs", kDroneStateTopic), "lockstep_reader");
+  DdsReader<msg::DroneState_PubSubType> seen(fake, set_topic("obs", kObservedStateTopic), "lockstep_reader");
+  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("obs", kRotorCommandTopic), "lockstep_writer");
+  auto twin = test::start_perch({"twin", "--ns", "obs", "--episodes", "1", "--seed", std::to_string(seed),
+                                 "--randomize", "--time-limit", "0.04", "--no-stream", "--expect-readers", "2"});
+  DdsWaiter waiter;
+  waiter.attach(truth.data_condition());
+  waiter.attach(seen.data_condition());
+  const auto take = [&](DdsReader<msg::DroneState_PubSubType>& r, DroneStateMsg& s, std::chrono::milliseconds t) {
+    const auto deadline = std::chrono::steady_clock::now() + t;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (r.take(s) == TakeResult::kSample) return true;
+      (void)waiter.wait(20ms);
+    }
+    return false;
+  };
+  std::vector<DroneStateMsg> truths, seens;
+  DroneStateMsg s;
+  ASSERT_TRUE(take(truth, s, 20s)) << twin->drain_output();
+  ASSERT_TRUE(test::eventually([&] { return commands.matched_readers() > 0; }, 5s));
+  RotorCommandMsg c;
+  c.episode_id(s.episode_id());
+  c.rotor_speed_radps(s.rotor_speed_radps());
+  for (;;) {
+    truths.push_back(s);
+    DroneStateMsg o;
+    ASSERT_TRUE(take(seen, o, 5s)) << "step " << s.step();
+    seens.push_back(o);
+    c.step(s.step());
+    ASSERT_TRUE(commands.write(c));
+    if (!take(truth, s, 2s)) break;  // the twin ended its 40 ms episode
+  }
+  ASSERT_EQ(twin->wait_for(10s), std::optional<int>(0));
+  ASSERT_GE(truths.size(), 15u);
+
+  physics::ObservationModel model;
+  model.reset(mu, body_state(truths[0]));
+  std::mt19937_64 rng(observation_seed_of_episode(seed));
+  double largest_error = 0.0;
+  for (std::size_t k = 0; k < truths.size(); ++k) {
+    ASSERT_EQ(seens[k].step(), truths[k].step());
+    const physics::RigidBodyState expected = k == 0 ? body_state(truths[0]) : model.observe(body_state(truths[k]), rng);
+    const physics::RigidBodyState got = body_state(seens[k]);
+    EXPECT_EQ(got.p_WB_W, expected.p_WB_W) << "step " << k;
+    EXPECT_EQ(got.v_WB_W, expected.v_WB_W) << "step " << k;
+    EXPECT_EQ(got.w_WB_B, expected.w_WB_B) << "step " << k;
+    largest_error = std::max(largest_error, (got.p_WB_W - body_state(truths[k]).p_WB_W).norm());
+  }
+  EXPECT_GT(largest_error, 0.0) << "the observation is the truth: the check would have no teeth";
+}
+
 TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
   DdsParticipant fake({test::test_domain_id(), "fake_control"});
   DdsReader<msg::DroneState_PubSubType> states(fake, set_topic("bad", kDroneStateTopic), "lockstep_reader");
