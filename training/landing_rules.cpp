@@ -7,6 +7,18 @@
 #include <vector>
 
 namespace perch::training {
+namespace {
+
+// FNV-1a over the bytes of a vector's values.
+std::uint64_t hash_values(const Eigen::VectorXd& v, std::uint64_t h) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+  for (std::size_t i = 0; i < static_cast<std::size_t>(v.size()) * sizeof(double); ++i) {
+    h = (h ^ bytes[i]) * 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
 
 int physics_steps_per_action(const TaskConfig& task) {
   return std::max(1, static_cast<int>(std::lround(1.0 / (task.policy_rate_hz * task.physics_dt_s))));
@@ -104,6 +116,11 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
   if (task.residual) obs.tail<2>() = f.tail<2>();
 }
 
+control::PerchingDemonstrator task_perching_demonstrator(const TaskConfig& task, const physics::Airframe& airframe) {
+  return control::PerchingDemonstrator(task.perching, task_controller_params(task), airframe.mass_kg,
+                                       task_action_params(task));
+}
+
 Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vector2d& a_policy, double scale) {
   return control::clip_action(a_demo + scale * control::clip_action(a_policy));
 }
@@ -129,6 +146,14 @@ EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airfram
   return start;
 }
 
+std::uint64_t observation_seed(const EpisodeStart& start) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const Eigen::VectorXd* v : {&start.context, &start.privileged, &start.goal, &start.features}) {
+    h = hash_values(*v, h);
+  }
+  return h;
+}
+
 TaskEpisodeStart benchmark_episode_start(const TaskConfig& task, double angle_rad, std::uint64_t seed) {
   std::mt19937_64 rng(seed);  // as run_benchmark_episode
   const EpisodeStart start = sample_landing_start(task, physics::load_airframe_by_name(task.airframe), rng, angle_rad);
@@ -149,6 +174,7 @@ TaskEpisodeStart benchmark_episode_start(const TaskConfig& task, double angle_ra
   }
   out.plate_angle_rad = start.context[0];
   out.goal = start.goal;
+  out.observation_seed = observation_seed(start);
   out.max_physics_steps = static_cast<std::uint64_t>(max_policy_steps(task, TaskMode::kBenchmark)) *
                           static_cast<std::uint64_t>(physics_steps_per_action(task));
   return out;

@@ -93,6 +93,10 @@ void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen
 /// then in residual mode the demonstrator's action of the features' last two values.
 void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& f,
                       const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> obs);
+/// The task's perching demonstrator (control/perching_demonstrator.h): its plan parameters, the
+/// task's controller gains and action, the airframe's mass. Throws on bad parameters.
+[[nodiscard]] control::PerchingDemonstrator task_perching_demonstrator(const TaskConfig& task,
+                                                                       const physics::Airframe& airframe);
 /// Residual policy learning's action: clip(a_demo + scale · clip(a_π)) into [−1, 1]².
 [[nodiscard]] Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vector2d& a_policy,
                                               double scale);
@@ -104,6 +108,11 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 [[nodiscard]] EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe,
                                                 std::mt19937_64& rng, double angle_rad);
 
+/// The seed of an episode's observation noise: a hash of its start (goal, μ, first state), so the
+/// same start sees the same noise and drawing it consumes nothing from the caller's generator
+/// (runs without noise keep their random streams).
+[[nodiscard]] std::uint64_t observation_seed(const EpisodeStart& start);
+
 /// A benchmark episode's start as the twin flies it: run_benchmark_episode's draw for `seed`.
 struct TaskEpisodeStart {
   physics::RigidBodyState s0;           ///< start state (hovering at rest)
@@ -111,6 +120,7 @@ struct TaskEpisodeStart {
   double plate_angle_rad = 0.0;         ///< incline, rad
   Goal goal = Goal::Zero();             ///< g = [p_g, ṗ_g, z_g, ω_g]
   std::uint64_t max_physics_steps = 0;  ///< the benchmark's policy-step cap × N
+  std::uint64_t observation_seed = 0;   ///< seed of μ's observation noise (observation_seed)
 };
 /// The start run_benchmark_episode draws for `seed` at `angle_rad` (< 0: from the task's range).
 /// Throws std::logic_error if μ does not round-trip through DynamicsParams.

@@ -24,24 +24,7 @@ control::DemonstratorParams direct_demonstrator_params() {
   return p;
 }
 
-// FNV-1a over the bytes of a vector's values.
-std::uint64_t hash_values(const Eigen::VectorXd& v, std::uint64_t h) {
-  const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
-  for (std::size_t i = 0; i < static_cast<std::size_t>(v.size()) * sizeof(double); ++i) {
-    h = (h ^ bytes[i]) * 1099511628211ULL;
-  }
-  return h;
-}
-
 }  // namespace
-
-std::uint64_t observation_seed(const EpisodeStart& start) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (const Eigen::VectorXd* v : {&start.context, &start.privileged, &start.goal, &start.features}) {
-    h = hash_values(*v, h);
-  }
-  return h;
-}
 
 GoalTolerance LandingTask::learning_tolerance() const {
   return scaled_tolerance(task_.tolerance, tolerance_scale_->load());
@@ -70,8 +53,7 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
                                 task.demonstrator + "\"");
   }
   if (task.demonstrator == "perching") {
-    perching_ =
-        std::make_unique<control::PerchingDemonstrator>(task.perching, gains, airframe_.mass_kg, action_params_);
+    perching_ = std::make_unique<control::PerchingDemonstrator>(task_perching_demonstrator(task, airframe_));
   }
   for (const physics::FootSpec& foot : airframe_.feet) {
     feet_half_span_m_ = std::max(feet_half_span_m_, std::abs(foot.p_BF_B.y()));

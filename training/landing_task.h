@@ -132,11 +132,6 @@ class LandingTask final : public GoalEnv {
   Eigen::Vector2d base_action_ = Eigen::Vector2d::Zero();  // residual mode: a_demo at this tick
 };
 
-/// The seed of an episode's observation noise: a hash of its start (goal, μ, first state), so the
-/// same start sees the same noise and drawing it consumes nothing from the caller's generator
-/// (runs without noise keep their random streams).
-[[nodiscard]] std::uint64_t observation_seed(const EpisodeStart& start);
-
 /// Benchmark angles of design.md §8: {0, π/16, π/8, 3π/16, π/4, 5π/16, π/3}.
 [[nodiscard]] std::vector<double> benchmark_angles();
 

@@ -330,5 +330,44 @@ TEST(LandingTaskTest, ObservationNoiseHasTheStandardDeviationsOfMu) {
   EXPECT_EQ(clean.observed_features.size(), 0);
 }
 
+
+// Residual mode (TaskConfig::residual): with no correction the task flies the perching
+// demonstrator exactly, its action ending every feature vector; a correction is scaled and clipped.
+TEST(LandingTaskTest, ResidualModeCorrectsThePerchingDemonstrator) {
+  TaskConfig plain = quick_task();
+  TaskConfig residual = plain;
+  residual.residual = true;
+  residual.residual_scale = 0.5;
+  LandingTask a(residual, LandingTask::Mode::kLearning), b(plain, LandingTask::Mode::kLearning);
+  EXPECT_EQ(a.spec().obs_dim, kResidualObsDim);
+  EXPECT_EQ(a.spec().feature_dim, kResidualFeatureDim);
+  std::mt19937_64 rng_a(5), rng_b(5);
+  const EpisodeStart sa = a.sample_start(rng_a, M_PI / 8), sb = b.sample_start(rng_b, M_PI / 8);
+  a.reset(sa);
+  b.reset(sb);
+  for (int t = 0; t < 100; ++t) {
+    const Eigen::VectorXd demo = b.demonstrator_action();
+    const Eigen::VectorXd fa = a.features();
+    ASSERT_EQ(fa.head<LandingFeatures::kDim>(), b.features()) << "tick " << t;
+    ASSERT_EQ(fa.tail<2>(), demo) << "tick " << t;  // a_demo ends the features
+    EXPECT_EQ(a.demonstrator_action(), Eigen::VectorXd::Zero(2));  // no correction
+    (void)a.step(Eigen::VectorXd::Zero(2));
+    (void)b.step(demo);
+  }
+  Eigen::VectorXd obs(kResidualObsDim);
+  a.spec().observe(a.features(), sa.goal, obs);
+  EXPECT_EQ(obs.tail<2>(), a.features().tail<2>());
+
+  EXPECT_EQ(residual_action(Eigen::Vector2d(0.2, -0.9), Eigen::Vector2d(0.4, -3.0), 0.5), Eigen::Vector2d(0.4, -1.0));
+  TaskConfig hover = residual;
+  hover.demonstrator = "hover";
+  try {
+    LandingTask bad(hover, LandingTask::Mode::kLearning);
+    FAIL() << "a residual on the hover demonstrator was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hover"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace perch::training

@@ -24,6 +24,7 @@ EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Ei
     to_msg(t.goal, g);
     s.goal = g;
     s.commit_goal = t.goal;
+    s.observation_seed = t.observation_seed;
   }
   return s;
 }

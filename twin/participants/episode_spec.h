@@ -27,6 +27,9 @@ struct EpisodeSpec {
   std::optional<perch_msgs::msg::dds_::LandingGoal_> goal;
   std::optional<physics::DynamicsParams> mu;  ///< given μ (task episodes) instead of a draw
   std::optional<training::Goal> commit_goal;  ///< task episodes: the perch commit's goal
+  /// Task episodes: the seed of μ's observation noise, as the in-process episode draws it
+  /// (training::observation_seed); otherwise observation_seed_of_episode(seed).
+  std::optional<std::uint64_t> observation_seed;
 };
 
 /// Self-driven episode i (0-based): id i + 1, seed + i, at rest at `start_p_WB_W`; with a task,

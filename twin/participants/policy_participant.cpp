@@ -12,6 +12,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "control/perching_demonstrator.h"
 #include "control/policy_action.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/LandingGoalPubSubTypes.h"
@@ -70,10 +71,12 @@ class PolicyRunner {
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_writer"),
-        reject_log_("policy " + o.ns) {
+        reject_log_("policy " + o.ns),
+        base_(
+            training::task_perching_demonstrator(task_config_, physics::load_airframe_by_name(task_config_.airframe))) {
     actor_.params = policy::read_weights(o.weights, actor_.spec);
     // The actor must take the task's goal and observation and give its action (training/td3.h).
-    const int goal_dim = training::GoalLayout::kDim, obs_dim = training::kLandingObsDim, action_dim = 2;
+    const int goal_dim = training::GoalLayout::kDim, obs_dim = training::landing_obs_dim(task_config_), action_dim = 2;
     if (actor_.spec.goal_dim != goal_dim || actor_.spec.step_input_dim - actor_.spec.goal_dim != obs_dim ||
         actor_.spec.output_dim != action_dim || actor_.spec.late_input_dim != 0) {
       throw std::runtime_error("policy: " + o.weights + " is not an actor of this landing task: goal " +
@@ -88,8 +91,8 @@ class PolicyRunner {
     version_ = o.weights_version;
     period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
     action_params_ = training::task_action_params(task_config_);
-    features_.resize(training::LandingFeatures::kDim);
-    obs_.resize(training::kLandingObsDim);
+    features_.resize(training::landing_feature_dim(task_config_));
+    obs_.resize(training::landing_obs_dim(task_config_));
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
     waiter_.attach(weights_.data_condition());
@@ -176,6 +179,7 @@ class PolicyRunner {
       runner_->reset();
       a_prev_.setZero();
       last_tick_.reset();
+      base_planned_ = false;
       goals_by_episode_.erase(goals_by_episode_.begin(), goals_by_episode_.lower_bound(episode_id_));
     }
     if (!o_.lockstep && last_tick_ && k < *last_tick_ + period_steps_) return 0;  // real time: not yet
@@ -185,13 +189,31 @@ class PolicyRunner {
     }
     const Eigen::VectorXd g = goal_of(goals_by_episode_.at(episode_id_));
     const physics::RigidBodyState state = body_state(s);
-    // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t] → the task's observation (training/landing_rules.h),
-    // then the deterministic actor as the benchmark runs it. The clock: policy ticks since the start.
-    features_ = training::landing_features(state, a_prev_, training::episode_clock_s(task_config_, k / period_steps_));
-    training::landing_observation(features_, g, task_config_.episode_time_s, obs_);
+    // Features [p, v, q (w, x, y, z), ω, a_{t−1}, t (, a_demo)] → the task's observation
+    // (training/landing_rules.h), then the deterministic actor as the benchmark runs it. The
+    // clock: policy ticks since the start.
+    const std::uint64_t tick = k / period_steps_;
+    features_.head<training::LandingFeatures::kDim>() =
+        training::landing_features(state, a_prev_, training::episode_clock_s(task_config_, tick));
+    Eigen::Vector2d a_demo = Eigen::Vector2d::Zero();
+    if (task_config_.residual) {
+      // Residual mode (LandingTask): the perching demonstrator planned from the episode's first
+      // state, its action in the state seen now, corrected by the actor.
+      if (!base_planned_) {
+        base_.reset(state.p_WB_W, g.segment<3>(training::GoalLayout::kPosition),
+                    g.segment<3>(training::GoalLayout::kZAxis));
+        base_planned_ = true;
+      }
+      a_demo = base_.act(state, static_cast<double>(tick) / task_config_.policy_rate_hz);
+      features_.tail<2>() = a_demo;
+    }
+    training::task_observation(task_config_, features_, g, obs_);
     const Eigen::VectorXd raw = runner_->act(g, obs_, rng_);
-    // LandingTask::step: clip, remember as a_{t−1}, position form at the state of the tick.
-    const Eigen::Vector2d a = control::clip_action(Eigen::Vector2d(raw[0], raw[1]));
+    // LandingTask::step: clip (residual: onto a_demo), remember as a_{t−1}, position form at the state of the tick.
+    const Eigen::Vector2d a_raw(raw[0], raw[1]);
+    const Eigen::Vector2d a = task_config_.residual
+                                  ? training::residual_action(a_demo, a_raw, task_config_.residual_scale)
+                                  : control::clip_action(a_raw);
     a_prev_ = a;
     const control::PositionSetpoint sp = control::action_to_setpoint(a, state, action_params_);
     PositionSetpointMsg& m = setpoint_msg_;
@@ -230,6 +252,8 @@ class PolicyRunner {
   std::uint64_t episode_id_ = 0;
   std::optional<std::uint64_t> last_tick_;
   Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();
+  control::PerchingDemonstrator base_;  // residual mode: the base policy (TaskConfig::residual)
+  bool base_planned_ = false;
   Eigen::VectorXd features_;
   Eigen::VectorXd obs_;
   PositionSetpointMsg setpoint_msg_;

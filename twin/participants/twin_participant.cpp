@@ -147,7 +147,7 @@ class TwinRunner {
       mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
     }
     twin_.reset(spec.s0, mu);
-    states_.reset(mu, twin_.state(), spec.seed);
+    states_.reset(mu, twin_.state(), spec.observation_seed.value_or(observation_seed_of_episode(spec.seed)));
     commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
                                           : training::PerchCommit();
     episode_id_ = spec.episode_id;

@@ -17,8 +17,8 @@ TwinStatePublisher::TwinStatePublisher(DdsParticipant& dds, const std::string& n
       observed_(dds, set_topic(ns, kObservedStateTopic), realtime ? "realtime_writer" : "lockstep_writer") {}
 
 void TwinStatePublisher::reset(const physics::DynamicsParams& mu, const physics::RigidBodyState& s0,
-                               std::uint64_t episode_seed) {
-  observation_.reset(mu, s0, observation_seed_of_episode(episode_seed));
+                               std::uint64_t noise_seed) {
+  observation_.reset(mu, s0, noise_seed);
 }
 
 const DroneStateMsg& TwinStatePublisher::publish(const physics::Twin& twin, std::uint64_t episode_id, std::uint8_t mode,

@@ -27,8 +27,8 @@ class TwinStatePublisher {
   /// Both writers on rt/<ns>/perch/..., with the lockstep or the real-time profile.
   TwinStatePublisher(DdsParticipant& dds, const std::string& ns, bool realtime);
 
-  /// A new episode from the twin's reset state s0 under μ.
-  void reset(const physics::DynamicsParams& mu, const physics::RigidBodyState& s0, std::uint64_t episode_seed);
+  /// A new episode from the twin's reset state s0 under μ, its noise drawn from `noise_seed`.
+  void reset(const physics::DynamicsParams& mu, const physics::RigidBodyState& s0, std::uint64_t noise_seed);
   /// After every physics step, with the twin's new true state.
   void push(const physics::RigidBodyState& truth) { observation_.push(truth); }
   /// Publishes the twin's current step: observed_state first, then drone_state. Returns the
