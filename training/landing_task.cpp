@@ -154,9 +154,13 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   // after the perch commit the motors are cut and the drone drops onto the plate.
   loop_->set_motors_idle(commit_.committed());
   bool terminal = false;
-  const control::PolicyStepRecord r = loop_->step(a, [&](const physics::Twin& twin, physics::StepStatus status) {
-    return after_physics_step(twin, status, terminal);
-  });
+  // The setpoint's position form is taken at the state the policy sees (as the policy participant
+  // forms it from observed_state); the controller flies it on the truth.
+  const control::PositionSetpoint setpoint = control::action_to_setpoint(a, seen_state(), action_params_);
+  const control::PolicyStepRecord r =
+      loop_->step(setpoint, [&](const physics::Twin& twin, physics::StepStatus status) {
+        return after_physics_step(twin, status, terminal);
+      });
   update_base_action();
   if (terminal || r.step_status == physics::StepStatus::kDiverged ||
       r.step_status == physics::StepStatus::kRejectedCommand) {

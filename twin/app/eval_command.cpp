@@ -25,6 +25,7 @@ struct EvalOptions {
   bool json = false;
   bool demonstrator = false;
   bool randomize = false;
+  bool nominal = false;
   int threads = 2;
 };
 
@@ -60,6 +61,7 @@ void run_eval(const EvalOptions& o) {
   // The benchmark's tolerances are the contract, whatever the training config tightened.
   task.tolerance = GoalTolerance{};
   if (o.randomize) task.randomize_dynamics = true;
+  if (o.nominal) task.randomize_dynamics = false;
   BenchmarkOptions bo;
   if (!o.angles.empty()) bo.angles_rad = parse_angles(o.angles);
   bo.episodes = o.episodes;
@@ -94,7 +96,11 @@ CommandRun eval_command(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "first evaluation seed (episode i of angle j: seed + 1000 j + i)")
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--json", o->json, "print JSON instead of the table");
-  sub.add_flag("--randomize", o->randomize, "draw the dynamics μ per episode (thesis §3.1.1)");
+  CLI::Option* randomize = sub.add_flag(
+      "--randomize", o->randomize,
+      "draw the whole μ per episode: dynamics and the observation channel (sensor noise, latency; docs/physics.md)");
+  sub.add_flag("--nominal", o->nominal, "nominal μ, even where the task config randomizes (default: the config's)")
+      ->excludes(randomize);
   sub.add_option("--threads", o->threads, "threads over episodes")->check(CLI::Range(1, 2));
   return [o] {
     run_eval(*o);

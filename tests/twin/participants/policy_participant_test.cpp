@@ -59,14 +59,15 @@ bool output_contains(ChildProcess& child, std::string& log, const std::string& n
       timeout);
 }
 
-TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
+// One benchmark episode of `weights` (its own task config) over DDS equals the in-process one.
+void expect_dds_episode_equals_in_process(const std::string& weights, const std::string& ns) {
   constexpr std::uint64_t kSeed = 20260106;  // the demo's episode
   const double angle = M_PI / 8.0;
-  const training::TaskConfig task = training::task_config_for_weights(kWeights);
+  const training::TaskConfig task = training::task_config_for_weights(weights);
 
   // In-process: the benchmark episode, with the state at every policy tick.
   training::ActorSnapshot actor;
-  actor.params = policy::read_weights(kWeights, actor.spec);
+  actor.params = policy::read_weights(weights, actor.spec);
   training::LandingTask env(task, training::LandingTask::Mode::kBenchmark);
   std::vector<physics::RigidBodyState> tick_states;
   const training::BenchmarkEpisode local = training::run_benchmark_episode(
@@ -77,11 +78,11 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
 
   // Over DDS: three processes, lockstep; this test collects the episode stream.
   DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
-  EpisodeCollector collector(trainer, {"pol"});
-  auto policy = test::start_perch({"policy", "--ns", "pol", "--weights", kWeights});
-  auto control = test::start_perch({"control", "--ns", "pol", "--task-of-weights", kWeights, "--setpoint", "policy"});
+  EpisodeCollector collector(trainer, {ns});
+  auto policy = test::start_perch({"policy", "--ns", ns, "--weights", weights});
+  auto control = test::start_perch({"control", "--ns", ns, "--task-of-weights", weights, "--setpoint", "policy"});
   auto twin =
-      test::start_perch({"twin", "--ns", "pol", "--task-of-weights", kWeights, "--plate-angle", exact(angle), "--seed",
+      test::start_perch({"twin", "--ns", ns, "--task-of-weights", weights, "--plate-angle", exact(angle), "--seed",
                          std::to_string(kSeed), "--episodes", "1", "--expect-readers", "2", "--expect-trainers", "1"});
   std::vector<CollectedEpisode> episodes;
   const auto deadline = std::chrono::steady_clock::now() + 50s;
@@ -140,6 +141,20 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
   EXPECT_EQ(v(13), final_local.w_WB_B.z());
   std::printf("benchmark episode over DDS: %zu steps, %s, %zu ticks compared\n", dds.steps.size(),
               dds.finished.outcome().c_str(), ticks_compared);
+}
+
+TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) { expect_dds_episode_equals_in_process(kWeights, "pol"); }
+
+// The residual policy under randomized dynamics and μ's observation channel: the policy
+// participant reads observed_state (noise and latency drawn as in-process), plans the perching
+// demonstrator and adds the actor's correction, bit for bit as LandingTask.
+TEST(PolicyParticipant, ResidualPolicyUnderObservationNoiseOverDdsEqualsInProcess) {
+  const std::string residual = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_residual_mlp_seed1.pnw";
+  const training::TaskConfig task = training::task_config_for_weights(residual);
+  ASSERT_TRUE(task.residual && task.randomize_dynamics);
+  const training::TaskEpisodeStart start = training::benchmark_episode_start(task, M_PI / 8.0, 20260106);
+  ASSERT_GT(start.mu.latency_steps + start.mu.position_noise_std_m, 0.0) << "this episode has no observation noise";
+  expect_dds_episode_equals_in_process(residual, "res");
 }
 
 // The test plays the twin: it publishes the goal and states, and reads the setpoints.
