@@ -4,6 +4,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "policy/architectures.h"
@@ -299,6 +301,9 @@ void Trainer::report(const std::function<void(const TrainerStatus&)>& every) {
 
 void Trainer::run(std::int64_t updates_target, const std::atomic<bool>* stop, std::int64_t every_updates,
                   const std::function<void(const TrainerStatus&)>& every) {
+  if (every_updates < 1) {
+    throw std::invalid_argument("trainer: the report period must be >= 1 update, got " + std::to_string(every_updates));
+  }
   if (config_.schedule.threads == 1) {
     run_sequential(updates_target, stop, every_updates, every);
   } else {

@@ -330,7 +330,6 @@ TEST(LandingTaskTest, ObservationNoiseHasTheStandardDeviationsOfMu) {
   EXPECT_EQ(clean.observed_features.size(), 0);
 }
 
-
 // Residual mode (TaskConfig::residual): with no correction the task flies the perching
 // demonstrator exactly, its action ending every feature vector; a correction is scaled and clipped.
 TEST(LandingTaskTest, ResidualModeCorrectsThePerchingDemonstrator) {
@@ -349,7 +348,7 @@ TEST(LandingTaskTest, ResidualModeCorrectsThePerchingDemonstrator) {
     const Eigen::VectorXd demo = b.demonstrator_action();
     const Eigen::VectorXd fa = a.features();
     ASSERT_EQ(fa.head<LandingFeatures::kDim>(), b.features()) << "tick " << t;
-    ASSERT_EQ(fa.tail<2>(), demo) << "tick " << t;  // a_demo ends the features
+    ASSERT_EQ(fa.tail<2>(), demo) << "tick " << t;                 // a_demo ends the features
     EXPECT_EQ(a.demonstrator_action(), Eigen::VectorXd::Zero(2));  // no correction
     (void)a.step(Eigen::VectorXd::Zero(2));
     (void)b.step(demo);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/training/point_mass_env.h"
+#include "training/landing_task.h"
 
 namespace perch::training {
 namespace {
@@ -263,6 +264,48 @@ TEST(TrainerTest, StopFlagEndsTheRunEarly) {
   Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });
   trainer.run(1000, &stop, 100, nullptr);
   EXPECT_EQ(trainer.status().updates, 0);
+}
+
+// Issue 14's recurrent recipe in miniature: the LSTM actor and the omniscient critic (it alone
+// sees μ), residual on the perching demonstrator, under the whole randomization (dynamics and the
+// observation channel). A smoke run: it trains, every update is counted, the numbers stay finite,
+// and the actor flies an episode with its window carried across ticks.
+TEST(TrainerTest, LstmWithOmniscientCriticTrainsResidualUnderRandomization) {
+  TrainingConfig c;
+  c.seed = 5;
+  c.task.randomize_dynamics = true;
+  c.task.residual = true;
+  c.task.episode_time_s = 2.0;
+  c.network.kind = "lstm";
+  c.network.history = 4;
+  c.network.hidden = 32;
+  c.network.omniscient_critic = true;
+  c.demos.episodes = 2;
+  c.demos.reset_probability = 0.0;
+  c.td3.batch_size = 32;
+  c.demos.batch = 16;
+  c.exploration.parameter_noise = false;
+  c.schedule.warmup_env_steps = 200;
+  c.schedule.threads = 1;
+  Trainer trainer(c, [&] { return std::make_unique<LandingTask>(c.task, LandingTask::Mode::kLearning); });
+  EXPECT_THROW(trainer.run(60, nullptr, 0, {}), std::invalid_argument);  // a report period of 0
+  trainer.run(60, nullptr, 60, {});
+  const TrainerStatus st = trainer.status();
+  EXPECT_EQ(st.updates, 60);
+  EXPECT_TRUE(std::isfinite(st.mean_critic_loss));
+  EXPECT_TRUE(std::isfinite(st.mean_q));
+  const ActorSnapshot actor = trainer.snapshot();
+  EXPECT_TRUE(actor.spec.recurrent);
+  EXPECT_TRUE(actor.params.allFinite());
+  LandingTask env(c.task, LandingTask::Mode::kLearning);
+  std::mt19937_64 rng(7);
+  ActorRunner runner(actor, ExplorationNoise{}, rng);
+  const ActionSource source = [&](GoalEnv&, const Eigen::VectorXd& g, const Eigen::VectorXd& o) {
+    return runner.act(g, o, rng);
+  };
+  const RolloutResult r = run_episode(env, env.sample_start(rng, M_PI / 8), source);
+  EXPECT_GT(r.episode.length(), 10);
+  EXPECT_TRUE(r.episode.action.allFinite());
 }
 
 }  // namespace

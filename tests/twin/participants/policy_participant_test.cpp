@@ -143,7 +143,9 @@ void expect_dds_episode_equals_in_process(const std::string& weights, const std:
               dds.finished.outcome().c_str(), ticks_compared);
 }
 
-TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) { expect_dds_episode_equals_in_process(kWeights, "pol"); }
+TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
+  expect_dds_episode_equals_in_process(kWeights, "pol");
+}
 
 // The residual policy under randomized dynamics and μ's observation channel: the policy
 // participant reads observed_state (noise and latency drawn as in-process), plans the perching
