@@ -175,7 +175,8 @@ class TwinRunner {
       spdlog::warn("twin {}: episode {} start event not published", o_.ns, episode_id_);
     }
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
-                 spec.randomize ? "randomized dynamics" : "nominal dynamics", twin_.scene().plate_angle_rad);
+                 mu.to_vector() == physics::DynamicsParams{}.to_vector() ? "nominal dynamics" : "randomized dynamics",
+                 twin_.scene().plate_angle_rad);
   }
 
   // One physics step on; μ's observation channel takes the new true state (every physics step,
