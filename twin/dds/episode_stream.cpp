@@ -190,4 +190,8 @@ std::vector<CollectedEpisode> EpisodeCollector::poll(std::chrono::nanoseconds ti
   return out;
 }
 
+std::uint64_t observation_seed_of_episode(std::uint64_t episode_seed) {
+  return episode_seed ^ 0x6f62736572766564ULL;  // "observed"
+}
+
 }  // namespace perch::twin

@@ -111,4 +111,10 @@ class EpisodeCollector {
   CollectorStats stats_;
 };
 
+/// The seed of an episode's observation noise (physics::ObservationChannel) from the seed its
+/// STARTED event carries: the twin draws observed_state with it, and a trainer rebuilds what the
+/// policy saw from the streamed truth with it (a stream apart from μ's draw). Task episodes of a
+/// self-driven twin use training::observation_seed instead, as in-process.
+[[nodiscard]] std::uint64_t observation_seed_of_episode(std::uint64_t episode_seed);
+
 }  // namespace perch::twin

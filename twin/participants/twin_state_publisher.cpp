@@ -6,10 +6,6 @@
 
 namespace perch::twin {
 
-std::uint64_t observation_seed_of_episode(std::uint64_t episode_seed) {
-  return episode_seed ^ 0x6f62736572766564ULL;  // "observed"
-}
-
 // Real time: no data sharing, so a killed control cannot leave a pool lock behind that
 // terminates the twin (idl/qos_profiles.xml, realtime_*).
 TwinStatePublisher::TwinStatePublisher(DdsParticipant& dds, const std::string& ns, bool realtime)

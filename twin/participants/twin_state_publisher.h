@@ -16,11 +16,9 @@
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_waiter.h"
+#include "twin/dds/episode_stream.h"
 
 namespace perch::twin {
-
-/// The seed of an episode's observation noise, from the episode's seed (a stream apart from μ's draw).
-[[nodiscard]] std::uint64_t observation_seed_of_episode(std::uint64_t episode_seed);
 
 class TwinStatePublisher {
  public:

@@ -2,15 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "control/policy_action.h"
 #include "physics/dynamics_params.h"
+#include "physics/observation_model.h"
 #include "physics/rigid_body_state.h"
 #include "physics/scene.h"
 #include "training/landing_goal.h"
 #include "training/landing_rules.h"
 #include "twin/dds/dds_convert.h"
+#include "twin/dds/episode_stream.h"
 
 namespace perch::twin {
 
@@ -20,7 +23,13 @@ using training::LandingFeatures;
 DdsEpisodeSource::DdsEpisodeSource(const training::TaskConfig& task)
     : task_(task),
       period_(training::physics_steps_per_action(task)),
-      max_ticks_(training::max_policy_steps(task, training::TaskMode::kLearning)) {}
+      max_ticks_(training::max_policy_steps(task, training::TaskMode::kLearning)) {
+  if (task.residual) {
+    throw std::invalid_argument(
+        "DDS episode source: task.residual is not mirrored (the streamed actions are the total ones); train "
+        "residual policies with perch train --source local");
+  }
+}
 
 namespace {
 
@@ -115,7 +124,19 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
                                        in.steps[j].in_contact());
   };
 
+  // What the policy saw (observed_state), rebuilt from the streamed truth with the twin's channel
+  // and seed (twin/dds/episode_stream.h); the truth when μ has no noise and no latency.
+  physics::ObservationChannel channel;
+  const Eigen::Map<const Eigen::VectorXd> mu_values(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
+  channel.reset(physics::DynamicsParams::from_vector(mu_values), s0, observation_seed_of_episode(st.seed()));
+  std::vector<physics::RigidBodyState> seen{s0};
+  for (std::size_t k = 1; k < n && !channel.passes_truth(); ++k) {
+    const physics::RigidBodyState truth = body_state(in.steps[k]);
+    channel.push(truth);
+    seen.push_back(channel.observed(truth));
+  }
   std::vector<Eigen::VectorXd> features{training::landing_features(s0, Eigen::Vector2d::Zero(), 0.0)};
+  std::vector<Eigen::VectorXd> observed{features.front()};
   std::vector<Eigen::VectorXd> achieved{training::achieved_goal(s0)}, actions;
   training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
   bool goal_reached = false, last_counts = true;
@@ -137,8 +158,9 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     actions.push_back(a);
     // The episode clock counts policy steps taken (LandingTask::step counts the tick first, also
     // when a terminal physics step cuts it short).
-    features.push_back(
-        training::landing_features(sn, a, training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1))));
+    const double clock_s = training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1));
+    features.push_back(training::landing_features(sn, a, clock_s));
+    if (!channel.passes_truth()) observed.push_back(training::landing_features(seen[next], a, clock_s));
     achieved.push_back(training::achieved_goal(sn));
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
@@ -158,8 +180,13 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
 
   training::Episode& ep = out.episode;
   fill_rows(features, achieved, actions, ep);
+  if (!channel.passes_truth()) {
+    ep.observed_features.resize(LandingFeatures::kDim, static_cast<Eigen::Index>(observed.size()));
+    for (std::size_t t = 0; t < observed.size(); ++t)
+      ep.observed_features.col(static_cast<Eigen::Index>(t)) = observed[t];
+  }
   ep.goal = goal;
-  ep.privileged = Eigen::Map<const Eigen::VectorXd>(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
+  ep.privileged = mu_values;
   ep.context = Eigen::VectorXd::Constant(1, st.plate_angle_rad());
   ep.end = end;
   ep.last_state_counts = last_counts;

@@ -125,6 +125,33 @@ TEST(DdsEpisodeSource, RowsAtPolicyTicksWithFeaturesActionsAndGoal) {
   EXPECT_DOUBLE_EQ(ep.context[0], 0.3);
 }
 
+// What the policy saw is rebuilt from the streamed truth with the twin's observation channel: a
+// latency of one policy period shows every tick the state of the tick before; nominal μ records
+// no second copy. A residual task is refused (its streamed actions are the total ones).
+TEST(DdsEpisodeSource, ObservedFeaturesAreTheTruthThroughTheChannelOfMu) {
+  const DdsEpisodeSource source(task_config());
+  CollectedEpisode in = make_episode(95);
+  physics::DynamicsParams mu;
+  mu.latency_steps = 10;
+  in.started.mu(mu.to_vector());
+  in.started.seed(77);
+  SourcedEpisode out;
+  ASSERT_EQ(source.convert(in, out), "");
+  const training::Episode& ep = out.episode;
+  ASSERT_EQ(ep.observed_features.cols(), ep.features.cols());
+  EXPECT_EQ(ep.observed_features.col(0), ep.features.col(0));
+  for (int t = 1; t < ep.features.cols(); ++t) {
+    EXPECT_DOUBLE_EQ(ep.observed_features(1, t), ep.features(1, t - 1)) << "tick " << t;
+    EXPECT_EQ(ep.observed_features.col(t).tail<3>(), ep.features.col(t).tail<3>()) << "tick " << t;
+  }
+  SourcedEpisode nominal;
+  ASSERT_EQ(source.convert(make_episode(95), nominal), "");
+  EXPECT_EQ(nominal.episode.observed_features.size(), 0);
+  training::TaskConfig residual = task_config();
+  residual.residual = true;
+  EXPECT_THROW(DdsEpisodeSource{residual}, std::invalid_argument);
+}
+
 TEST(DdsEpisodeSource, PolicyActionsAreTakenAsSent) {
   CollectedEpisode in = make_episode(31);
   for (auto& s : in.steps) {
