@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <regex>
@@ -24,11 +26,13 @@
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
 #include "physics/airframe.h"
 #include "policy/architectures.h"
+#include "policy/network.h"
 #include "policy/weight_file.h"
 #include "tests/twin/participants/participant_test_support.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_rules.h"
 #include "training/landing_task.h"
+#include "training/training_config.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
@@ -157,6 +161,32 @@ TEST(PolicyParticipant, ResidualPolicyUnderObservationNoiseOverDdsEqualsInProces
   const training::TaskEpisodeStart start = training::benchmark_episode_start(task, M_PI / 8.0, 20260106);
   ASSERT_GT(start.mu.latency_steps + start.mu.position_noise_std_m, 0.0) << "this episode has no observation noise";
   expect_dds_episode_equals_in_process(residual, "res");
+}
+
+// An LSTM actor (Fig. B.1, T = 8) over DDS: its recurrent window is reset at the episode start and
+// carried across ticks exactly as in-process (a freshly initialized residual actor under
+// randomization; any difference in its window changes the trajectory's bits).
+TEST(PolicyParticipant, LstmPolicyCarriesItsWindowAcrossTicksAsInProcess) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "perch_lstm_policy_test";
+  std::filesystem::create_directories(dir);
+  training::TrainingConfig config;
+  config.task.randomize_dynamics = true;
+  config.task.residual = true;
+  config.network.kind = "lstm";
+  config.network.history = 8;
+  config.network.hidden = 32;
+  policy::PolicyDims dims;
+  dims.obs_dim = training::kResidualObsDim;
+  dims.hidden = 32;
+  dims.window = 8;
+  dims.recurrent = true;
+  policy::Network<float> actor(policy::actor_spec(dims), 1);
+  std::mt19937_64 rng(3);
+  actor.init(rng);
+  const std::filesystem::path weights = dir / "lstm.pnw";
+  policy::save_weights(actor, weights);
+  std::ofstream(dir / "lstm.config.toml") << training::to_toml(config);
+  expect_dds_episode_equals_in_process(weights.string(), "lstm");
 }
 
 // The test plays the twin: it publishes the goal and states, and reads the setpoints.
