@@ -110,6 +110,15 @@ int landing_feature_dim(const TaskConfig& task) { return task.residual ? kResidu
 
 int landing_obs_dim(const TaskConfig& task) { return task.residual ? kResidualObsDim : kLandingObsDim; }
 
+Eigen::VectorXd task_features(const TaskConfig& task, const physics::RigidBodyState& state,
+                              const Eigen::Vector2d& a_prev, double time_s, const Eigen::Vector2d& a_demo) {
+  Eigen::VectorXd f = landing_features(state, a_prev, time_s);
+  if (!task.residual) return f;
+  f.conservativeResize(kResidualFeatureDim);
+  f.tail<2>() = a_demo;
+  return f;
+}
+
 void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& f,
                       const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> obs) {
   landing_observation(f.head<LandingFeatures::kDim>(), g, task.episode_time_s, obs.head<kLandingObsDim>());

@@ -89,6 +89,11 @@ void landing_observation(const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen
 /// The features' and the observation's sizes for the task (residual or not).
 [[nodiscard]] int landing_feature_dim(const TaskConfig& task);
 [[nodiscard]] int landing_obs_dim(const TaskConfig& task);
+/// The features of a task's state (landing_feature_dim values): landing_features, then in residual
+/// mode the demonstrator's action a_demo in that state (ignored otherwise).
+[[nodiscard]] Eigen::VectorXd task_features(const TaskConfig& task, const physics::RigidBodyState& state,
+                                            const Eigen::Vector2d& a_prev, double time_s,
+                                            const Eigen::Vector2d& a_demo);
 /// The observation of a task's features (landing_feature_dim values) towards `g`: landing_observation,
 /// then in residual mode the demonstrator's action of the features' last two values.
 void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& f,

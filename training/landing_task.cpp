@@ -157,10 +157,9 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   // The setpoint's position form is taken at the state the policy sees (as the policy participant
   // forms it from observed_state); the controller flies it on the truth.
   const control::PositionSetpoint setpoint = control::action_to_setpoint(a, seen_state(), action_params_);
-  const control::PolicyStepRecord r =
-      loop_->step(setpoint, [&](const physics::Twin& twin, physics::StepStatus status) {
-        return after_physics_step(twin, status, terminal);
-      });
+  const control::PolicyStepRecord r = loop_->step(setpoint, [&](const physics::Twin& twin, physics::StepStatus status) {
+    return after_physics_step(twin, status, terminal);
+  });
   update_base_action();
   if (terminal || r.step_status == physics::StepStatus::kDiverged ||
       r.step_status == physics::StepStatus::kRejectedCommand) {
@@ -210,23 +209,18 @@ Eigen::VectorXd LandingTask::demonstrator_action() {
   return Eigen::VectorXd(a);
 }
 
-Eigen::VectorXd LandingTask::with_base_action(Eigen::VectorXd f) const {
-  if (!task_.residual) return f;
-  f.conservativeResize(kResidualFeatureDim);
-  f.tail<2>() = base_action_;
-  return f;
+Eigen::VectorXd LandingTask::features_of(const physics::RigidBodyState& state) const {
+  return task_features(task_, state, a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_)), base_action_);
 }
 
 Eigen::VectorXd LandingTask::features() const {
   if (goal_state_frozen_) return frozen_features_;
-  return with_base_action(
-      landing_features(loop_->twin().state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_))));
+  return features_of(loop_->twin().state());
 }
 
 Eigen::VectorXd LandingTask::observed_features() const {
   if (goal_state_frozen_ || observation_.passes_truth()) return features();
-  return with_base_action(
-      landing_features(seen_state(), a_prev_, episode_clock_s(task_, static_cast<std::uint64_t>(steps_))));
+  return features_of(seen_state());
 }
 
 Eigen::VectorXd LandingTask::achieved_goal() const {

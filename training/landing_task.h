@@ -90,8 +90,8 @@ class LandingTask final : public GoalEnv {
   }
   // Residual mode: the perching demonstrator's action in the state seen now (base_action_).
   void update_base_action();
-  // Residual mode: f with base_action_ appended (kResidualFeatureDim values); else f.
-  [[nodiscard]] Eigen::VectorXd with_base_action(Eigen::VectorXd f) const;
+  // The features of `state` at this tick (task_features: a_{t−1}, the clock, residual mode's a_demo).
+  [[nodiscard]] Eigen::VectorXd features_of(const physics::RigidBodyState& state) const;
   // Flies the perch commit from the goal state until the judge decides; true if `landed`.
   [[nodiscard]] bool commit_lands();
 

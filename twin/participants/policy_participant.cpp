@@ -91,7 +91,6 @@ class PolicyRunner {
     version_ = o.weights_version;
     period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
     action_params_ = training::task_action_params(task_config_);
-    features_.resize(training::landing_feature_dim(task_config_));
     obs_.resize(training::landing_obs_dim(task_config_));
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
@@ -193,8 +192,6 @@ class PolicyRunner {
     // (training/landing_rules.h), then the deterministic actor as the benchmark runs it. The
     // clock: policy ticks since the start.
     const std::uint64_t tick = k / period_steps_;
-    features_.head<training::LandingFeatures::kDim>() =
-        training::landing_features(state, a_prev_, training::episode_clock_s(task_config_, tick));
     Eigen::Vector2d a_demo = Eigen::Vector2d::Zero();
     if (task_config_.residual) {
       // Residual mode (LandingTask): the perching demonstrator planned from the episode's first
@@ -205,8 +202,9 @@ class PolicyRunner {
         base_planned_ = true;
       }
       a_demo = base_.act(state, static_cast<double>(tick) / task_config_.policy_rate_hz);
-      features_.tail<2>() = a_demo;
     }
+    features_ =
+        training::task_features(task_config_, state, a_prev_, training::episode_clock_s(task_config_, tick), a_demo);
     training::task_observation(task_config_, features_, g, obs_);
     const Eigen::VectorXd raw = runner_->act(g, obs_, rng_);
     // LandingTask::step: clip (residual: onto a_demo), remember as a_{t−1}, position form at the state of the tick.

@@ -90,6 +90,23 @@ Eigen::Vector2d tick_action(const EpisodeStepMsg& at, const control::PolicyActio
   return control::clip_action(control::setpoint_to_action(sp, body_state(at), action_params));
 }
 
+// What the policy saw at each streamed step (observed_state), rebuilt from the truth with the
+// twin's observation channel and seed (twin/dds/episode_stream.h); empty when μ has no noise and
+// no latency (the policy saw the truth).
+std::vector<physics::RigidBodyState> observed_states(const CollectedEpisode& in, const Eigen::VectorXd& mu) {
+  const physics::RigidBodyState s0 = body_state(in.steps[0]);
+  physics::ObservationChannel channel;
+  channel.reset(physics::DynamicsParams::from_vector(mu), s0, observation_seed_of_episode(in.started.seed()));
+  if (channel.passes_truth()) return {};
+  std::vector<physics::RigidBodyState> seen{s0};
+  for (std::size_t k = 1; k < in.steps.size(); ++k) {
+    const physics::RigidBodyState truth = body_state(in.steps[k]);
+    channel.push(truth);
+    seen.push_back(channel.observed(truth));
+  }
+  return seen;
+}
+
 // Columns into the episode's matrices.
 void fill_rows(const std::vector<Eigen::VectorXd>& features, const std::vector<Eigen::VectorXd>& achieved,
                const std::vector<Eigen::VectorXd>& actions, training::Episode& ep) {
@@ -124,17 +141,8 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
                                        in.steps[j].in_contact());
   };
 
-  // What the policy saw (observed_state), rebuilt from the streamed truth with the twin's channel
-  // and seed (twin/dds/episode_stream.h); the truth when μ has no noise and no latency.
-  physics::ObservationChannel channel;
   const Eigen::Map<const Eigen::VectorXd> mu_values(st.mu().data(), static_cast<Eigen::Index>(st.mu().size()));
-  channel.reset(physics::DynamicsParams::from_vector(mu_values), s0, observation_seed_of_episode(st.seed()));
-  std::vector<physics::RigidBodyState> seen{s0};
-  for (std::size_t k = 1; k < n && !channel.passes_truth(); ++k) {
-    const physics::RigidBodyState truth = body_state(in.steps[k]);
-    channel.push(truth);
-    seen.push_back(channel.observed(truth));
-  }
+  const std::vector<physics::RigidBodyState> seen = observed_states(in, mu_values);
   std::vector<Eigen::VectorXd> features{training::landing_features(s0, Eigen::Vector2d::Zero(), 0.0)};
   std::vector<Eigen::VectorXd> observed{features.front()};
   std::vector<Eigen::VectorXd> achieved{training::achieved_goal(s0)}, actions;
@@ -160,7 +168,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     // when a terminal physics step cuts it short).
     const double clock_s = training::episode_clock_s(task_, static_cast<std::uint64_t>(t + 1));
     features.push_back(training::landing_features(sn, a, clock_s));
-    if (!channel.passes_truth()) observed.push_back(training::landing_features(seen[next], a, clock_s));
+    if (!seen.empty()) observed.push_back(training::landing_features(seen[next], a, clock_s));
     achieved.push_back(training::achieved_goal(sn));
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
@@ -180,7 +188,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
 
   training::Episode& ep = out.episode;
   fill_rows(features, achieved, actions, ep);
-  if (!channel.passes_truth()) {
+  if (!seen.empty()) {
     ep.observed_features.resize(LandingFeatures::kDim, static_cast<Eigen::Index>(observed.size()));
     for (std::size_t t = 0; t < observed.size(); ++t)
       ep.observed_features.col(static_cast<Eigen::Index>(t)) = observed[t];
