@@ -79,6 +79,17 @@ TEST(Apply, ScalesTheAirframe) {
   EXPECT_DOUBLE_EQ(apply(nominal, DynamicsParams{}).motor_time_constant_s, nominal.motor_time_constant_s);
 }
 
+TEST(Apply, RejectsANegativeFrictionScaleByName) {
+  DynamicsParams mu;
+  mu.friction_scale = -0.1;
+  try {
+    (void)apply(load_airframe_by_name("x500"), mu);
+    FAIL() << "a negative friction scale was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("friction_scale"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Apply, RejectsNonPositiveMassScale) {
   DynamicsParams mu;
   mu.mass_scale = 0.0;

@@ -112,4 +112,19 @@ TEST(TrainEvalCliTest, EvalDemonstratorLandsAtPiOver8) {
   EXPECT_LT(worst, 1.0) << text;
 }
 
+// --nominal evaluates a config that randomizes on nominal dynamics; --randomize and --nominal
+// together are refused naming both.
+TEST(TrainEvalCliTest, EvalNominalOverridesARandomizingConfig) {
+  const std::string perch = std::string(PERCH_BINARY_DIR) + "/perch";
+  const std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/residual_randomized.toml";
+  const std::string base = perch + " eval --demonstrator --task-config " + config + " --episodes 1 --angles 0.3927";
+  std::string text;
+  ASSERT_EQ(run(base, text), 0) << text;
+  EXPECT_NE(text.find("dynamics randomized"), std::string::npos) << text;
+  ASSERT_EQ(run(base + " --nominal", text), 0) << text;
+  EXPECT_NE(text.find("dynamics nominal"), std::string::npos) << text;
+  EXPECT_NE(run(base + " --nominal --randomize", text), 0);
+  EXPECT_NE(text.find("--randomize excludes --nominal"), std::string::npos) << text;
+}
+
 }  // namespace
