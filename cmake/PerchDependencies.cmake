@@ -14,6 +14,7 @@ find_package(nlohmann_json 3.10 REQUIRED)             # nlohmann-json3-dev
 find_package(spdlog REQUIRED)                         # libspdlog-dev
 find_package(tomlplusplus 3 REQUIRED)                 # libtomlplusplus-dev
 find_package(PNG REQUIRED)                            # libpng-dev
+find_package(box2d 2.4 REQUIRED)                      # libbox2d-dev (LunarLander of the RL reference suite)
 find_package(Threads REQUIRED)
 if(PERCH_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # libgtest-dev

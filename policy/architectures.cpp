@@ -26,7 +26,7 @@ NetworkSpec actor_spec(const PolicyDims& d) {
   s.output_dim = d.act_dim;
   s.window = d.window;
   s.recurrent = d.recurrent;
-  s.layer_norm = true;
+  s.layer_norm = d.actor_layer_norm;
   s.head = Head::kTanh;
   return s;
 }

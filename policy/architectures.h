@@ -16,13 +16,14 @@ namespace perch::policy {
 
 /// Sizes of the learning problem. obs_dim already includes a_{t−1}.
 struct PolicyDims {
-  int goal_dim = 12;       ///< g = [p, ṗ, z-axis, ω] (design §5): 12
-  int obs_dim = 0;         ///< s_t plus a_{t−1}, per step, ≥ 1
-  int act_dim = 2;         ///< a ∈ [−1, 1]^act_dim (§6.1.3: 2)
-  int privileged_dim = 0;  ///< μ, critic only, ≥ 0
-  int hidden = 128;        ///< Fig. B.1: 128
-  int window = 8;          ///< T (Table A.1 "Recurrent Steps": 8); must be 1 when !recurrent
-  bool recurrent = true;   ///< LSTM (Fig. B.1) or the MLP variant
+  int goal_dim = 12;             ///< g = [p, ṗ, z-axis, ω] (design §5): 12
+  int obs_dim = 0;               ///< s_t plus a_{t−1}, per step, ≥ 1
+  int act_dim = 2;               ///< a ∈ [−1, 1]^act_dim (§6.1.3: 2)
+  int privileged_dim = 0;        ///< μ, critic only, ≥ 0
+  int hidden = 128;              ///< Fig. B.1: 128
+  int window = 8;                ///< T (Table A.1 "Recurrent Steps": 8); must be 1 when !recurrent
+  bool recurrent = true;         ///< LSTM (Fig. B.1) or the MLP variant
+  bool actor_layer_norm = true;  ///< LayerNorm in the actor (Appendix B.2, for parameter noise)
 };
 
 /// Throws std::invalid_argument naming the bad field and value.

@@ -7,7 +7,10 @@ add_library(perch_training STATIC
   landing_goal.cpp
   landing_rules.cpp
   landing_task.cpp
+  ppo.cpp
+  ppo_trainer.cpp
   replay_buffer.cpp
+  return_evaluation.cpp
   rollout.cpp
   run_directory.cpp
   td3.cpp
@@ -18,3 +21,5 @@ target_include_directories(perch_training PUBLIC ${PERCH_SOURCE_DIR})
 target_link_libraries(perch_training
   PUBLIC perch_physics perch_control perch_policy Eigen3::Eigen Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_subdirectory(reference)

@@ -27,6 +27,10 @@ struct Episode {
   Eigen::MatrixXd observed_features;
   Eigen::MatrixXd achieved_goal;  ///< goal_dim × (L+1): the goal each state achieves
   Eigen::MatrixXd action;         ///< action_dim × L, each in [−1, 1]
+  /// 1 × L, or empty: the task's own reward of each transition (GoalEnv::step_reward, the
+  /// reference suite's dense rewards). Under the episode's own goal it is the reward; a
+  /// hindsight goal's reward is still GoalTaskSpec::reward of the achieved goal.
+  Eigen::RowVectorXd reward;
   /// action_dim × L, or empty: the demonstrator's action in s_t while another policy flew the
   /// episode (DAgger labels, Ross et al. 2011; DemoConfig::dagger). When present it, not `action`,
   /// is the behaviour-cloning target of s_t; `action` stays what was flown (the critic's a_t).

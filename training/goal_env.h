@@ -52,6 +52,12 @@ class GoalEnv {
   /// Whether observed_features() is features() in this episode (no noise, no latency).
   [[nodiscard]] virtual bool observation_is_truth() const { return true; }
   [[nodiscard]] virtual Eigen::VectorXd achieved_goal() const = 0;
+  /// Whether the task has its own reward per step (the reference suite's dense rewards,
+  /// training/reference/: Pendulum's cost, LunarLander's shaping): then step_reward() is the
+  /// reward of the last step, stored in Episode::reward and used under the episode's own goal.
+  /// false (the landing task): the reward is spec().reward of the achieved goal.
+  [[nodiscard]] virtual bool has_step_reward() const { return false; }
+  [[nodiscard]] virtual double step_reward() const { return 0.0; }
   /// Whether the current state may count as reaching a goal (the landing task: not once the
   /// last step touched anything, as the benchmark judges the goal before contact only).
   [[nodiscard]] virtual bool goal_counts() const { return true; }

@@ -65,7 +65,9 @@ RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef re
     // The reward of (s_{t+k}, a_{t+k}, s_{t+k+1}) is judged on the state the action led to.
     const int next = ref.t + k + 1;
     const bool counts = next < length || ep.last_state_counts;
-    const double r = counts ? spec.reward(ep.achieved_goal.col(next), goal) : 0.0;
+    // The task's own reward where it has one (Episode::reward) and the goal is the episode's.
+    const bool own = !relabelled && ep.reward.size() == length;
+    const double r = own ? ep.reward[next - 1] : counts ? spec.reward(ep.achieved_goal.col(next), goal) : 0.0;
     sum += discount * r;
     ++k;
     const bool reached_terminal = spec.goal_is_terminal && r > 0.5;

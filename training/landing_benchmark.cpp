@@ -65,16 +65,7 @@ BenchmarkEpisode run_demonstrator_episode(LandingTask& task, const TaskConfig& c
 }
 
 TaskConfig task_config_for_weights(const std::filesystem::path& weights, const std::filesystem::path& config_override) {
-  namespace fs = std::filesystem;
-  if (!config_override.empty()) return load_training_config(config_override).task;
-  const fs::path w = fs::absolute(weights);
-  const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
-  if (fs::exists(beside)) return load_training_config(beside).task;
-  for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
-    if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml").task;
-    if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml").task;
-  }
-  return TaskConfig{};
+  return training_config_for_weights(weights, config_override).task;
 }
 
 std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapshot* actor,

@@ -56,6 +56,8 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
   if (record_observed) observed.push_back(env.observed_features());
   std::vector<Eigen::VectorXd> achieved{env.achieved_goal()};
   std::vector<Eigen::VectorXd> actions, labels;
+  const bool own_reward = env.has_step_reward();
+  std::vector<double> rewards;
   RolloutResult result;
   result.episode.end = EpisodeEnd::kTruncated;
   Eigen::VectorXd obs(spec.obs_dim);
@@ -65,6 +67,10 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
     const Eigen::VectorXd a = source(env, start.goal, obs).cwiseMax(-1.0).cwiseMin(1.0);
     const StepStatus status = env.step(a);
     actions.push_back(a);
+    if (own_reward) {
+      rewards.push_back(env.step_reward());
+      result.episode_return += rewards.back();
+    }
     features.push_back(env.features());
     if (record_observed) observed.push_back(env.observed_features());
     achieved.push_back(env.achieved_goal());
@@ -91,6 +97,7 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
   ep.action.resize(spec.action_dim, n);
   if (expert != nullptr) ep.expert_action.resize(spec.action_dim, n);
   if (record_observed) ep.observed_features.resize(spec.feature_dim, n + 1);
+  if (own_reward) ep.reward = Eigen::Map<const Eigen::RowVectorXd>(rewards.data(), n);
   for (int t = 0; t <= n; ++t) {
     ep.features.col(t) = features[t];
     if (record_observed) ep.observed_features.col(t) = observed[t];

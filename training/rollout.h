@@ -47,7 +47,8 @@ using ActionSource =
 
 struct RolloutResult {
   Episode episode;
-  bool goal_reached = false;  ///< the sparse reward was 1 at some step
+  bool goal_reached = false;    ///< the sparse reward was 1 at some step
+  double episode_return = 0.0;  ///< Σ of the task's own rewards (GoalEnv::has_step_reward), else 0
 };
 
 /// Runs one episode from `start` until the goal is reached (the task's goal_is_terminal), a

@@ -23,6 +23,7 @@ policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& c
   dims.hidden = config.network.hidden;
   dims.recurrent = config.network.kind == "lstm";
   dims.window = config.network.history;
+  dims.actor_layer_norm = config.network.layer_norm;
   return dims;
 }
 
@@ -172,6 +173,11 @@ double Trainer::progress(std::int64_t updates) const {
 ExplorationNoise Trainer::exploration_noise(double sigma, std::int64_t updates, std::mt19937_64& rng) const {
   const ExplorationConfig& e = config_.exploration;
   ExplorationNoise noise;
+  // Before the first update: uniform random actions where asked (SB3's learning_starts).
+  if (e.uniform_warmup && updates == 0) {
+    noise.random_action_probability = 1.0;
+    return noise;
+  }
   // Some episodes show the deterministic actor (the coin is drawn only when the option is on).
   if (e.noise_free_probability > 0.0 && std::bernoulli_distribution(e.noise_free_probability)(rng)) return noise;
   const double f = progress(updates);
@@ -206,6 +212,8 @@ void Trainer::add_episode(RolloutResult result) {
   status_.episodes += 1;
   recent_goal_.push_back(result.goal_reached);
   if (recent_goal_.size() > 100) recent_goal_.pop_front();
+  recent_return_.push_back(result.episode_return);
+  if (recent_return_.size() > 100) recent_return_.pop_front();
   if (demos_ && result.episode.expert_action.cols() > 0 && result.episode.length() > 0 && demos_->add(result.episode)) {
     status_.demo_transitions = demos_->size();
   }
@@ -213,7 +221,7 @@ void Trainer::add_episode(RolloutResult result) {
 }
 
 void Trainer::add_external_episode(Episode episode, bool goal_reached) {
-  add_episode(RolloutResult{std::move(episode), goal_reached});
+  add_episode(RolloutResult{std::move(episode), goal_reached, 0.0});
 }
 
 std::int64_t Trainer::update_external(std::int64_t n) {
@@ -237,6 +245,9 @@ void Trainer::refresh_status() {
       recent_goal_.empty()
           ? 0.0
           : static_cast<double>(std::count(recent_goal_.begin(), recent_goal_.end(), true)) / recent_goal_.size();
+  double sum = 0.0;
+  for (double r : recent_return_) sum += r;
+  status_.recent_return = recent_return_.empty() ? 0.0 : sum / static_cast<double>(recent_return_.size());
 }
 
 void Trainer::adapt_parameter_noise() {

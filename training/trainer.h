@@ -35,6 +35,7 @@ struct TrainerStatus {
   std::int64_t demo_transitions = 0;   ///< transitions in R_D (demonstrations + DAgger labels)
   std::int64_t demos_rejected = 0;     ///< demonstrations flown again: they crashed (DemoConfig::keep_failed)
   double recent_goal_rate = 0.0;       ///< goal reached in the last 100 training episodes
+  double recent_return = 0.0;          ///< mean return of the last 100 (tasks with their own reward)
   double parameter_noise_sigma = 0.0;  ///< current σ of eq. B.1
   Td3Stats last;                       ///< the latest update's numbers
   double mean_critic_loss = 0.0;       ///< since the previous callback
@@ -131,6 +132,7 @@ class Trainer {
   std::int64_t n_updates_acc_ = 0, bc_active_acc_ = 0, bc_total_acc_ = 0;
   std::int64_t resume_updates_ = 0, resume_env_steps_ = 0;  // counters at restore()
   std::deque<bool> recent_goal_;                            // goal reached, last 100 training episodes
+  std::deque<double> recent_return_;                        // their returns (RolloutResult::episode_return)
 };
 
 }  // namespace perch::training

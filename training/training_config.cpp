@@ -134,6 +134,7 @@ void visit_schedule_fields(ExplorationConfig& e, ScheduleConfig& s, Visitor& v) 
   v.field("exploration", "parameter_noise_target", e.parameter_noise_target, positive);
   v.field("exploration", "action_noise_final", e.action_noise_final, any);
   v.field("exploration", "noise_free_probability", e.noise_free_probability, unit);
+  v.field("exploration", "uniform_warmup", e.uniform_warmup, any);
   const auto non_negative_count = [](std::int64_t x) { return x >= 0 ? "" : "must be >= 0"; };
   v.field("schedule", "updates", s.updates, non_negative_count);
   v.field("schedule", "env_steps_per_update", s.env_steps_per_update, positive);
@@ -146,12 +147,39 @@ void visit_schedule_fields(ExplorationConfig& e, ScheduleConfig& s, Visitor& v) 
 }
 
 template <typename Visitor>
+void visit_ppo_fields(PpoConfig& p, Visitor& v) {
+  const auto at_least_one_int = [](int x) { return x >= 1 ? "" : "must be >= 1"; };
+  v.field("ppo", "envs", p.envs, at_least_one_int);
+  v.field("ppo", "steps_per_env", p.steps_per_env, at_least_one_int);
+  v.field("ppo", "minibatch", p.minibatch, at_least_one_int);
+  v.field("ppo", "epochs", p.epochs, at_least_one_int);
+  v.field("ppo", "gamma", p.gamma, unit);
+  v.field("ppo", "gae_lambda", p.gae_lambda, unit);
+  v.field("ppo", "clip", p.clip, positive);
+  v.field("ppo", "entropy_coef", p.entropy_coef, non_negative);
+  v.field("ppo", "value_coef", p.value_coef, non_negative);
+  v.field("ppo", "learning_rate", p.learning_rate, positive);
+  v.field("ppo", "max_grad_norm", p.max_grad_norm, non_negative);
+  v.field("ppo", "log_std_init", p.log_std_init, [](double x) { return std::isfinite(x) ? "" : "must be finite"; });
+  v.field("ppo", "normalize_advantage", p.normalize_advantage, any);
+  v.field("ppo", "env_steps", p.env_steps, at_least_one);
+  v.field("ppo", "eval_every_env_steps", p.eval_every_env_steps, at_least_one);
+}
+
+template <typename Visitor>
 void visit_fields(TrainingConfig& c, Visitor&& v) {
   v.field("", "seed", c.seed, any);
+  v.field("", "env", c.env, [](const std::string& s) {
+    return s == "landing" || s == "pendulum" || s == "lunar" || s == "lunar-goal"
+               ? ""
+               : "must be one of landing|pendulum|lunar|lunar-goal";
+  });
+  v.field("", "algo", c.algo, [](const std::string& s) { return s == "td3" || s == "ppo" ? "" : "must be td3|ppo"; });
   visit_task_fields(c.task, v);
   visit_demo_fields(c.her, c.demos, v);
   visit_learner_fields(c.network, c.td3, v);
   visit_schedule_fields(c.exploration, c.schedule, v);
+  visit_ppo_fields(c.ppo, v);
 }
 
 std::string qualified(const std::string& section, const std::string& key) {
@@ -310,6 +338,20 @@ std::string to_toml(const TrainingConfig& config) {
   writer.out << "# perch training config (every field; see training/training_config.h for units)\n";
   visit_fields(copy, writer);
   return writer.out.str();
+}
+
+TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
+                                           const std::filesystem::path& config_override) {
+  namespace fs = std::filesystem;
+  if (!config_override.empty()) return load_training_config(config_override);
+  const fs::path w = fs::absolute(weights);
+  const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
+  if (fs::exists(beside)) return load_training_config(beside);
+  for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
+    if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml");
+    if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml");
+  }
+  return TrainingConfig{};
 }
 
 }  // namespace perch::training

@@ -11,6 +11,7 @@
 #include "control/perching_demonstrator.h"
 #include "training/hindsight_relabel.h"
 #include "training/landing_goal.h"
+#include "training/ppo_config.h"
 #include "training/td3_config.h"
 
 namespace perch::training {
@@ -150,6 +151,9 @@ struct ExplorationConfig {
   /// Training episodes flown by the deterministic actor (no action, parameter or random noise),
   /// [0, 1]: they show the learner what its own policy does (Andrychowicz et al. evaluate so).
   double noise_free_probability = 0.0;
+  /// Episodes collected before the first update fly uniform random actions (SB3's
+  /// learning_starts, Fujimoto et al.'s start_timesteps), not the untrained actor.
+  bool uniform_warmup = false;
 };
 
 struct ScheduleConfig {
@@ -165,6 +169,15 @@ struct ScheduleConfig {
 
 struct TrainingConfig {
   std::uint64_t seed = 1;
+  /// The task: "landing" (LandingTask, the [task] section) or one of the reference suite's
+  /// (training/reference/reference_envs.h: "pendulum", "lunar", "lunar-goal"), for checking the learner
+  /// against published numbers.
+  std::string env = "landing";
+  /// The learner: "td3" (TD3 + HER + demonstrations, training/trainer.h) or "ppo" (the on-policy
+  /// baseline, training/ppo_trainer.h; its budget and hyper-parameters are the [ppo] section,
+  /// its network width network.hidden; HER, demos, [td3], [exploration] and [schedule] other than
+  /// eval_episodes do not apply).
+  std::string algo = "td3";
   TaskConfig task;
   HerConfig her;
   DemoConfig demos;
@@ -180,6 +193,7 @@ struct TrainingConfig {
   }();
   ExplorationConfig exploration;
   ScheduleConfig schedule;
+  PpoConfig ppo;
 };
 
 /// Parses and validates a TOML file; missing fields keep their defaults, unknown keys and bad
@@ -188,6 +202,11 @@ struct TrainingConfig {
 
 /// The same from TOML text (`origin` names it in errors).
 [[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text, const std::string& origin);
+/// The config a weights file was trained with: `config_override` if given, else NAME.config.toml
+/// beside NAME.pnw, else config.toml (or task.toml) in its folder or the folder above (a run
+/// directory's final/ or checkpoints/), else the defaults.
+[[nodiscard]] TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
+                                                         const std::filesystem::path& config_override);
 /// The full resolved config as TOML text (every field), readable by parse_training_config.
 [[nodiscard]] std::string to_toml(const TrainingConfig& config);
 

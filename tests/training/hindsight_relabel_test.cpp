@@ -131,6 +131,26 @@ TEST(HindsightRelabelTest, NStepReturnsOnAKnownChain) {
   EXPECT_DOUBLE_EQ(tr.bootstrap, 1.0);
 }
 
+// A task with its own reward (Episode::reward, the reference suite's dense rewards): under the
+// episode's own goal the stored rewards make the n-step return; a hindsight goal's reward is
+// still the spec's.
+TEST(HindsightRelabelTest, StoredRewardsAreTheReturnUnderTheEpisodesGoal) {
+  const GoalTaskSpec spec = line_spec(false);
+  Episode ep = line_episode(6, EpisodeEnd::kTerminal);
+  ep.reward = Eigen::RowVectorXd::LinSpaced(6, -1.0, -6.0);  // r_t = −(t + 1)
+  RelabelledTransition tr = label_transition(spec, {&ep, 1}, ep.goal, false, ReturnParams{3, 0.5});
+  EXPECT_EQ(tr.steps, 3);
+  EXPECT_DOUBLE_EQ(tr.reward, -2.0 + 0.5 * -3.0 + 0.25 * -4.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.25);
+  // The last transition of a terminal episode: its stored reward, no bootstrap.
+  tr = label_transition(spec, {&ep, 5}, ep.goal, false, ReturnParams{1, 0.5});
+  EXPECT_DOUBLE_EQ(tr.reward, -6.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Relabelled: the spec's sparse reward of the achieved goal, not the stored one.
+  tr = label_transition(spec, {&ep, 1}, Eigen::VectorXd::Constant(1, 2.0), true, ReturnParams{1, 0.5});
+  EXPECT_DOUBLE_EQ(tr.reward, 1.0);
+}
+
 // A last state that may not count (a step into contact) is never a goal: no reward under any
 // goal, and HER never picks it.
 TEST(HindsightRelabelTest, ALastStateThatDoesNotCountIsNeverAGoal) {

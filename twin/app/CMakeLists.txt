@@ -10,4 +10,4 @@ add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
 set_target_properties(perch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})
 target_link_libraries(perch PRIVATE CLI11::CLI11 perch_app perch_participants perch_dds_trainer perch_px4_bridge
-                                    perch_viewer perch_training perch_physics)
+                                    perch_viewer perch_reference perch_training perch_physics)

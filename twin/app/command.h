@@ -17,6 +17,7 @@ using CommandSetup = CommandRun (*)(CLI::App& sub);
 CommandRun train_command(CLI::App& sub);
 CommandRun eval_command(CLI::App& sub);
 CommandRun plot_command(CLI::App& sub);
+CommandRun bench_rl_command(CLI::App& sub);
 // Seeing it
 CommandRun demo_command(CLI::App& sub);
 CommandRun view_command(CLI::App& sub);

@@ -1,5 +1,6 @@
 // `perch eval`: the landing benchmark (design.md §8) on an actor weights file, or on the task's
-// demonstrator (`--demonstrator`), the baseline the policy learns from.
+// demonstrator (`--demonstrator`), the baseline the policy learns from. For a reference-suite
+// env (the config's `env`: pendulum, lunar) it is the mean return instead (docs/rl-reference.md).
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -9,6 +10,8 @@
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_task.h"
+#include "training/reference/reference_envs.h"
+#include "training/return_evaluation.h"
 #include "twin/app/command.h"
 
 namespace {
@@ -50,14 +53,48 @@ std::vector<double> parse_angles(const std::string& text) {
   return out;
 }
 
+// A reference-suite env: the return of `episodes` episodes from seeds seed, seed + 1, …
+void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, const ActorSnapshot* actor) {
+  if (!o.angles.empty() || o.randomize || o.nominal) {
+    throw std::runtime_error("perch eval: --angles, --randomize and --nominal are the landing task's; env \"" +
+                             config.env + "\" has none");
+  }
+  const ReturnStats r = evaluate_returns(perch::training::reference::env_factory(config), actor, o.episodes,
+                                         static_cast<std::uint64_t>(o.seed), o.threads);
+  const std::string who = actor == nullptr ? "the " + config.env + " demonstrator" : o.weights;
+  if (o.json) {
+    std::printf(
+        "{\"env\": \"%s\", \"episodes\": %d, \"seed\": %lld, \"return_mean\": %.6f, \"return_std\": %.6f, "
+        "\"goal_rate\": %.6f, \"mean_length\": %.3f}\n",
+        config.env.c_str(), r.episodes, static_cast<long long>(o.seed), r.mean, r.std, r.goal_rate, r.mean_length);
+  } else {
+    // A sparse goal task (lunar-goal) is judged by its goal rate; the dense ones by their return.
+    const bool sparse = !perch::training::reference::env_factory(config)()->has_step_reward();
+    char judged[96];
+    if (sparse) {
+      std::snprintf(judged, sizeof judged, "goal reached %.1f %%", 100 * r.goal_rate);
+    } else {
+      std::snprintf(judged, sizeof judged, "return %.1f ± %.1f", r.mean, r.std);
+    }
+    std::printf("%s on %s: %s over %d episodes (seeds %lld–%lld), %.0f steps per episode\n", who.c_str(),
+                config.env.c_str(), judged, r.episodes, static_cast<long long>(o.seed),
+                static_cast<long long>(o.seed) + r.episodes - 1, r.mean_length);
+  }
+}
+
 void run_eval(const EvalOptions& o) {
   if (o.weights.empty() == !o.demonstrator) {
     throw std::runtime_error("perch eval: give exactly one of --weights FILE or --demonstrator");
   }
   ActorSnapshot actor;
   if (!o.demonstrator) actor.params = perch::policy::read_weights(o.weights, actor.spec);
-  TaskConfig task = o.demonstrator ? (o.config.empty() ? TaskConfig{} : load_training_config(o.config).task)
-                                   : task_config_for_weights(o.weights, o.config);
+  const TrainingConfig trained = o.demonstrator ? (o.config.empty() ? TrainingConfig{} : load_training_config(o.config))
+                                                : training_config_for_weights(o.weights, o.config);
+  if (perch::training::reference::is_reference_env(trained)) {
+    run_reference_eval(o, trained, o.demonstrator ? nullptr : &actor);
+    return;
+  }
+  TaskConfig task = trained.task;
   // The benchmark's tolerances are the contract, whatever the training config tightened.
   task.tolerance = GoalTolerance{};
   if (o.randomize) task.randomize_dynamics = true;
@@ -86,14 +123,15 @@ CommandRun eval_command(CLI::App& sub) {
   auto o = std::make_shared<EvalOptions>();
   sub.add_option("--weights", o->weights, "actor weights file (e.g. RUN/final/actor.pnw)")->check(CLI::ExistingFile);
   sub.add_flag("--demonstrator", o->demonstrator,
-               "fly the task's demonstrator instead of a policy (task from --config, else the defaults)");
+               "fly the task's demonstrator instead of a policy (task from --task-config, else the defaults)");
   sub.add_option(
          "--task-config", o->config,
          "training config TOML of the task (default: NAME.config.toml beside NAME.pnw, or the run's config.toml)")
       ->check(CLI::ExistingFile);
   sub.add_option("--episodes", o->episodes, "episodes per angle")->check(CLI::Range(1, 100000));
   sub.add_option("--angles", o->angles, "comma-separated incline angles, rad (default: 0, π/16, …, π/3)");
-  sub.add_option("--seed", o->seed, "first evaluation seed (episode i of angle j: seed + 1000 j + i)")
+  sub.add_option("--seed", o->seed,
+                 "first evaluation seed (episode i of angle j: seed + 1000 j + i; a reference-suite env: seed + i)")
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--json", o->json, "print JSON instead of the table");
   CLI::Option* randomize = sub.add_flag(

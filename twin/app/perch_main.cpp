@@ -25,6 +25,8 @@ const CommandEntry kCommands[] = {
      &perch::twin::train_command},
     {"eval", "Landing benchmark of a trained policy or the demonstrator (design.md §8)", &perch::twin::eval_command},
     {"plot", "Plot training curves (success vs Q-function updates) as PNG", &perch::twin::plot_command},
+    {"bench-rl", "RL reference suite: train a reference config on several seeds, table of returns",
+     &perch::twin::bench_rl_command},
     {"view", "Render an episode off-screen (OSMesa): snapshots, filmstrip, animation, live",
      &perch::twin::view_command},
     {"drop", "Scripted feet-first touchdown on the inclined plate in the Bullet twin; prints the landing verdict",

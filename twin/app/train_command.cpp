@@ -1,4 +1,5 @@
-// `perch train`: TD3 + HER + demonstrations on the landing task, into a run directory.
+// `perch train`: TD3 + HER + demonstrations on the landing task (or a reference-suite env,
+// TrainingConfig::env), into a run directory.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -12,6 +13,9 @@
 #include "policy/weight_file.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_task.h"
+#include "training/ppo_trainer.h"
+#include "training/reference/reference_envs.h"
+#include "training/return_evaluation.h"
 #include "training/run_directory.h"
 #include "training/trainer.h"
 #include "twin/app/command.h"
@@ -22,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace perch::training;
+namespace reference = perch::training::reference;
 
 // Ctrl-C: the handler only sets the flag; the training loop checks it between updates and leaves
 // a checkpoint and final weights behind.
@@ -36,16 +41,35 @@ std::string angle_key(double a) {
   return buf;
 }
 
-std::vector<std::string> metric_columns() {
+// The evaluation's columns of a progress row: the return for the reference suite, success,
+// goal and landing rates at π/8 and π/4 for the landing task.
+std::vector<std::string> eval_columns(const TrainingConfig& config) {
+  if (reference::is_reference_env(config)) return {"eval_return_mean", "eval_return_std", "eval_goal_rate"};
+  std::vector<std::string> cols;
+  for (double a : kProgressAngles) {
+    for (const char* c : {"success_", "goal_reached_", "landed_"}) cols.push_back(c + angle_key(a));
+  }
+  return cols;
+}
+
+// PPO's rows (q_updates is its gradient steps, the plot's x axis; docs/rl-reference.md).
+std::vector<std::string> ppo_metric_columns(const TrainingConfig& config) {
+  std::vector<std::string> cols = {"q_updates",   "env_steps",    "episodes",       "wall_s",    "env_steps_per_s",
+                                   "policy_loss", "value_loss",   "entropy",        "approx_kl", "clip_fraction",
+                                   "policy_std",  "train_return", "train_goal_rate"};
+  for (const std::string& c : eval_columns(config)) cols.push_back(c);
+  return cols;
+}
+
+std::vector<std::string> metric_columns(const TrainingConfig& config) {
+  if (config.algo == "ppo") return ppo_metric_columns(config);
   std::vector<std::string> cols = {"q_updates",      "env_steps",          "episodes",
                                    "wall_s",         "updates_per_s",      "critic_loss",
                                    "q_mean",         "bc_active_fraction", "parameter_noise_sigma",
                                    "train_goal_rate"};
-  for (double a : kProgressAngles) {
-    cols.push_back("success_" + angle_key(a));
-    cols.push_back("goal_reached_" + angle_key(a));
-    cols.push_back("landed_" + angle_key(a));
-  }
+  // The reference suite is judged by its return (docs/rl-reference.md).
+  if (reference::is_reference_env(config)) cols.push_back("train_return");
+  for (const std::string& c : eval_columns(config)) cols.push_back(c);
   return cols;
 }
 
@@ -53,6 +77,7 @@ struct TrainOptions {
   std::string config = (perch::physics::data_dir() / "training" / "configs" / "default.toml").string();
   std::int64_t seed = -1;
   std::int64_t updates = -1;
+  std::int64_t env_steps = -1;  // PPO's budget (ppo.env_steps)
   std::string out;
   std::string resume;
   int threads = 0;
@@ -72,6 +97,7 @@ std::string command_line(const TrainOptions& o) {
   }
   if (o.seed >= 0) os << " --seed " << o.seed;
   if (o.updates >= 0) os << " --updates " << o.updates;
+  if (o.env_steps >= 0) os << " --env-steps " << o.env_steps;
   if (o.threads > 0) os << " --threads " << o.threads;
   return os.str();
 }
@@ -87,33 +113,30 @@ std::unique_ptr<RunDirectory> open_run(const TrainOptions& o, TrainingConfig& co
     if (o.seed >= 0) config.seed = static_cast<std::uint64_t>(o.seed);
   }
   if (o.updates >= 0) config.schedule.updates = o.updates;
+  if (o.env_steps >= 0) {
+    if (config.algo != "ppo") throw std::runtime_error("perch train: --env-steps is PPO's budget; TD3 takes --updates");
+    config.ppo.env_steps = o.env_steps;
+  }
   if (o.threads > 0) config.schedule.threads = o.threads;
   if (!run) {
     const std::string out = o.out.empty() ? "runs/seed" + std::to_string(config.seed) : o.out;
-    run = std::make_unique<RunDirectory>(RunDirectory::create(out, config, metric_columns(), command_line(o)));
+    run = std::make_unique<RunDirectory>(RunDirectory::create(out, config, metric_columns(config), command_line(o)));
   }
   return run;
 }
 
-// A metrics.csv row (metric_columns()) and the progress line.
-std::vector<double> metrics_row(const TrainerStatus& s, const std::vector<AngleResult>& eval, double wall_s,
-                                double ups) {
-  std::vector<double> row = {static_cast<double>(s.updates),
-                             static_cast<double>(s.env_steps),
-                             static_cast<double>(s.episodes),
-                             wall_s,
-                             ups,
-                             s.mean_critic_loss,
-                             s.mean_q,
-                             s.bc_active_fraction,
-                             s.parameter_noise_sigma,
-                             s.recent_goal_rate};
-  for (const AngleResult& a : eval) {
-    row.push_back(a.success_rate);
-    row.push_back(a.goal_reached_rate);
-    row.push_back(a.landed_rate);
-  }
-  return row;
+// The first columns of a metrics.csv row (metric_columns()), before the evaluation's.
+std::vector<double> status_row(const TrainerStatus& s, double wall_s, double ups) {
+  return {static_cast<double>(s.updates),
+          static_cast<double>(s.env_steps),
+          static_cast<double>(s.episodes),
+          wall_s,
+          ups,
+          s.mean_critic_loss,
+          s.mean_q,
+          s.bc_active_fraction,
+          s.parameter_noise_sigma,
+          s.recent_goal_rate};
 }
 
 void print_progress(const TrainerStatus& s, std::int64_t target, const std::vector<AngleResult>& eval, double ups) {
@@ -127,11 +150,49 @@ void print_progress(const TrainerStatus& s, std::int64_t target, const std::vect
   std::fflush(stdout);
 }
 
+// The landing task's progress: success at π/8 and π/4 (the row's last columns) and its line.
+std::vector<double> landing_progress(const TaskConfig& task, const ActorSnapshot& actor, const TrainerStatus& s,
+                                     const TrainingConfig& config, double ups, bool quiet) {
+  BenchmarkOptions bo;
+  bo.angles_rad = kProgressAngles;
+  bo.episodes = config.schedule.eval_episodes;
+  bo.seed = 7000000 + static_cast<std::uint64_t>(s.updates);
+  bo.threads = 1;  // the rollout thread keeps the other core
+  const std::vector<AngleResult> eval = run_benchmark(task, actor, bo);
+  if (!quiet) print_progress(s, config.schedule.updates, eval, ups);
+  std::vector<double> cols;
+  for (const AngleResult& a : eval) {
+    cols.push_back(a.success_rate);
+    cols.push_back(a.goal_reached_rate);
+    cols.push_back(a.landed_rate);
+  }
+  return cols;
+}
+
+// A reference-suite env's progress: the deterministic actor's return over eval_episodes.
+std::vector<double> reference_progress(const reference::EnvFactory& make_env, const ActorSnapshot& actor,
+                                       const TrainerStatus& s, const TrainingConfig& config, double ups, bool quiet) {
+  const ReturnStats r = evaluate_returns(make_env, &actor, config.schedule.eval_episodes,
+                                         7000000 + static_cast<std::uint64_t>(s.updates), 1);
+  if (!quiet) {
+    const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
+    std::printf(
+        "updates %7lld/%lld | env steps %8lld | %s return %8.1f ± %6.1f (train %8.1f) | Q %.3f | %.0f upd/s | ETA %.0f "
+        "s\n",
+        static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
+        static_cast<long long>(s.env_steps), config.env.c_str(), r.mean, r.std, s.recent_return, s.mean_q, ups, eta);
+    std::fflush(stdout);
+  }
+  return {s.recent_return, r.mean, r.std, r.goal_rate};
+}
+
 int run_train(const TrainOptions& o) {
   TrainingConfig config;
   const std::unique_ptr<RunDirectory> run = open_run(o, config);
+  if (config.algo != "td3") throw std::runtime_error("perch train: --resume is for TD3 runs, " + o.resume + " is PPO");
   const TaskConfig task = config.task;
-  Trainer trainer(config, [task] { return std::make_unique<LandingTask>(task, LandingTask::Mode::kLearning); });
+  const reference::EnvFactory make_env = reference::env_factory(config);
+  Trainer trainer(config, make_env);
   const std::int64_t demo = trainer.collect_demonstrations();
   CheckpointState state;
   fs::path ckpt;
@@ -155,16 +216,14 @@ int run_train(const TrainOptions& o) {
   };
   std::int64_t last_ckpt = updates0;
   const auto every = [&](const TrainerStatus& s) {
-    BenchmarkOptions bo;
-    bo.angles_rad = kProgressAngles;
-    bo.episodes = config.schedule.eval_episodes;
-    bo.seed = 7000000 + static_cast<std::uint64_t>(s.updates);
-    bo.threads = 1;  // the rollout thread keeps the other core
-    const std::vector<AngleResult> eval = run_benchmark(task, trainer.snapshot(), bo);
     const double elapsed = wall();
     const double ups = (s.updates - updates0) / std::max(1e-9, elapsed - wall0);
-    run->append_metrics(metrics_row(s, eval, elapsed, ups));
-    if (!o.quiet) print_progress(s, config.schedule.updates, eval, ups);
+    std::vector<double> row = status_row(s, elapsed, ups);
+    const std::vector<double> eval = reference::is_reference_env(config)
+                                         ? reference_progress(make_env, trainer.snapshot(), s, config, ups, o.quiet)
+                                         : landing_progress(task, trainer.snapshot(), s, config, ups, o.quiet);
+    row.insert(row.end(), eval.begin(), eval.end());
+    run->append_metrics(row);
     if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
       run->save_checkpoint(trainer.td3(), {s.updates, s.env_steps, s.parameter_noise_sigma, elapsed});
       last_ckpt = s.updates;
@@ -184,10 +243,92 @@ int run_train(const TrainOptions& o) {
   return g_stop ? 130 : 0;
 }
 
+// PPO's progress evaluation: the deterministic policy's return (reference suite) or its landing
+// rates at π/8 and π/4, as columns and as a short text for the progress line.
+std::vector<double> ppo_evaluation(const TrainingConfig& config, const reference::EnvFactory& make_env,
+                                   const ActorSnapshot& actor, std::uint64_t seed, std::string& text) {
+  char buf[160];
+  if (reference::is_reference_env(config)) {
+    const ReturnStats r = evaluate_returns(make_env, &actor, config.schedule.eval_episodes, seed, 1);
+    std::snprintf(buf, sizeof buf, "eval return %8.1f ± %6.1f", r.mean, r.std);
+    text = buf;
+    return {r.mean, r.std, r.goal_rate};
+  }
+  BenchmarkOptions bo;
+  bo.angles_rad = kProgressAngles;
+  bo.episodes = config.schedule.eval_episodes;
+  bo.seed = seed;
+  bo.threads = 1;
+  const std::vector<AngleResult> eval = run_benchmark(config.task, &actor, bo);
+  std::snprintf(buf, sizeof buf, "π/8 success %3.0f%% | π/4 success %3.0f%%", 100 * eval[0].success_rate,
+                100 * eval[1].success_rate);
+  text = buf;
+  std::vector<double> cols;
+  for (const AngleResult& a : eval) {
+    for (double v : {a.success_rate, a.goal_reached_rate, a.landed_rate}) cols.push_back(v);
+  }
+  return cols;
+}
+
+// `algo = "ppo"`: the on-policy baseline (training/ppo_trainer.h). No resume: a PPO run is short.
+int run_ppo_train(const TrainOptions& o) {
+  if (!o.resume.empty()) throw std::runtime_error("perch train: --resume is for TD3 runs; a PPO run starts afresh");
+  TrainingConfig config;
+  const std::unique_ptr<RunDirectory> run = open_run(o, config);
+  const reference::EnvFactory make_env = reference::env_factory(config);
+  PpoTrainer trainer(config, make_env);
+  std::printf("perch train: PPO on %s, run %s, seed %llu, %lld env steps (%d envs × %d steps per rollout)\n",
+              config.env.c_str(), run->path().string().c_str(), static_cast<unsigned long long>(config.seed),
+              static_cast<long long>(config.ppo.env_steps), config.ppo.envs, config.ppo.steps_per_env);
+  std::fflush(stdout);
+  g_stop = false;
+  std::signal(SIGINT, on_sigint);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const auto every = [&](const PpoStatus& s) {
+    const double elapsed = wall(), sps = s.env_steps / std::max(1e-9, elapsed);
+    std::string text;
+    const std::vector<double> eval =
+        ppo_evaluation(config, make_env, trainer.snapshot(), 7000000 + static_cast<std::uint64_t>(s.env_steps), text);
+    std::vector<double> row = {static_cast<double>(s.gradient_steps),
+                               static_cast<double>(s.env_steps),
+                               static_cast<double>(s.episodes),
+                               elapsed,
+                               sps,
+                               s.last.policy_loss,
+                               s.last.value_loss,
+                               s.last.entropy,
+                               s.last.approx_kl,
+                               s.last.clip_fraction,
+                               s.last.std,
+                               s.recent_return,
+                               s.recent_goal_rate};
+    row.insert(row.end(), eval.begin(), eval.end());
+    run->append_metrics(row);
+    if (!o.quiet) {
+      const double eta = (config.ppo.env_steps - s.env_steps) / std::max(1e-9, sps);
+      std::printf(
+          "env steps %8lld/%lld | %s | train return %8.1f goal %3.0f%% | σ %.3f | KL %.4f | %.0f steps/s | "
+          "ETA %.0f s\n",
+          static_cast<long long>(s.env_steps), static_cast<long long>(config.ppo.env_steps), text.c_str(),
+          s.recent_return, 100 * s.recent_goal_rate, s.last.std, s.last.approx_kl, sps, eta);
+      std::fflush(stdout);
+    }
+  };
+  trainer.run(&g_stop, every);
+  std::signal(SIGINT, SIG_DFL);
+  trainer.ppo().save(run->path() / "final");
+  std::printf("%s after %lld env steps in %.1f s; weights: %s\n", g_stop ? "interrupted" : "done",
+              static_cast<long long>(trainer.status().env_steps), wall(),
+              (run->path() / "final" / "actor.pnw").string().c_str());
+  return g_stop ? 130 : 0;
+}
+
 // `--source dds`: the trainer fed by twin sets over DDS (twin/trainer/dds_train.h).
 int run_dds(const TrainOptions& o) {
   perch::twin::DdsTrainOptions d = o.dds;
   d.config = load_training_config(o.config);
+  if (d.config.algo != "td3") throw std::runtime_error("perch train --source dds: TD3 only, " + o.config + " is PPO");
   if (o.updates >= 0) d.config.schedule.updates = o.updates;
   if (o.seed >= 0) d.config.seed = static_cast<std::uint64_t>(o.seed);
   std::stringstream ss(o.ns_allow);
@@ -212,6 +353,9 @@ CommandRun train_command(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "seed (overrides the config's)")->check(CLI::NonNegativeNumber);
   sub.add_option("--updates", o->updates, "Q-function updates (overrides schedule.updates)")
       ->check(CLI::NonNegativeNumber);
+  sub.add_option("--env-steps", o->env_steps,
+                 "policy steps, PPO's budget (overrides ppo.env_steps; algo = \"ppo\" only)")
+      ->check(CLI::PositiveNumber);
   sub.add_option("--out", o->out, "new run directory (default runs/seed<S>; --source dds: none unless given)");
   sub.add_flag("--quiet", o->quiet, "no progress lines");
   sub.add_option("--source", o->source,
@@ -244,7 +388,10 @@ CommandRun train_command(CLI::App& sub) {
         throw std::invalid_argument(opt->get_name() + " does not apply with --source " + o->source);
       }
     }
-    return o->source == "dds" ? run_dds(*o) : run_train(*o);
+    if (o->source == "dds") return run_dds(*o);
+    // The learner is the config's (a resumed run's config is read by run_train).
+    const bool ppo = o->resume.empty() && load_training_config(o->config).algo == "ppo";
+    return ppo ? run_ppo_train(*o) : run_train(*o);
   };
 }
 

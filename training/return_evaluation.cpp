@@ -1,0 +1,50 @@
+#include "training/return_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace perch::training {
+
+ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& make_env, const ActorSnapshot* actor,
+                             int episodes, std::uint64_t seed, int threads) {
+  if (episodes < 1)
+    throw std::invalid_argument("evaluate_returns: episodes must be >= 1, got " + std::to_string(episodes));
+  threads = std::clamp(threads, 1, 2);
+  std::vector<RolloutResult> results(static_cast<std::size_t>(episodes));
+  const auto work = [&](int part) {
+    const std::unique_ptr<GoalEnv> env = make_env();
+    for (int i = part; i < episodes; i += threads) {
+      std::mt19937_64 rng(seed + static_cast<std::uint64_t>(i));
+      const EpisodeStart start = env->sample_start(rng, -1.0);
+      std::unique_ptr<ActorRunner> runner;
+      if (actor != nullptr) runner = std::make_unique<ActorRunner>(*actor, ExplorationNoise{}, rng);
+      const ActionSource source = [&](GoalEnv& e, const Eigen::VectorXd& goal, const Eigen::VectorXd& obs) {
+        return runner ? runner->act(goal, obs, rng) : e.demonstrator_action();
+      };
+      results[static_cast<std::size_t>(i)] = run_episode(*env, start, source);
+    }
+  };
+  if (threads == 1) {
+    work(0);
+  } else {
+    std::thread second(work, 1);
+    work(0);
+    second.join();
+  }
+  ReturnStats stats;
+  stats.episodes = episodes;
+  for (const RolloutResult& r : results) {
+    stats.mean += r.episode_return / episodes;
+    stats.mean_length += static_cast<double>(r.episode.length()) / episodes;
+    stats.goal_rate += (r.goal_reached ? 1.0 : 0.0) / episodes;
+  }
+  double var = 0.0;
+  for (const RolloutResult& r : results) var += (r.episode_return - stats.mean) * (r.episode_return - stats.mean);
+  stats.std = std::sqrt(var / episodes);
+  return stats;
+}
+
+}  // namespace perch::training

@@ -1,0 +1,30 @@
+#pragma once
+// The reference suite's evaluation (docs/rl-reference.md): the undiscounted return of the
+// deterministic actor on a task with its own reward (GoalEnv::has_step_reward), over episodes
+// drawn from fixed seeds, as rl-baselines3-zoo and CleanRL report it.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+
+#include "training/goal_env.h"
+#include "training/rollout.h"
+
+namespace perch::training {
+
+struct ReturnStats {
+  int episodes = 0;
+  double mean = 0.0;         ///< mean return over the episodes
+  double std = 0.0;          ///< population standard deviation of the returns
+  double mean_length = 0.0;  ///< mean policy steps per episode
+  double goal_rate = 0.0;    ///< episodes whose sparse goal was reached (goal-conditioned tasks)
+};
+
+/// Episode i starts from sample_start with an rng seeded `seed + i` and is flown by the actor
+/// without noise, or by the task's demonstrator when `actor` is null. `threads` (1 or 2) splits
+/// the episodes over that many envs from `make_env`; the result does not depend on it.
+[[nodiscard]] ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& make_env,
+                                           const ActorSnapshot* actor, int episodes, std::uint64_t seed,
+                                           int threads = 1);
+
+}  // namespace perch::training
