@@ -169,18 +169,23 @@ std::vector<double> landing_progress(const TaskConfig& task, const ActorSnapshot
   return cols;
 }
 
-// A reference-suite env's progress: the deterministic actor's return over eval_episodes.
+// A reference-suite env's progress: the deterministic actor's return over eval_episodes (its goal
+// rate for the sparse lunar-goal).
 std::vector<double> reference_progress(const reference::EnvFactory& make_env, const ActorSnapshot& actor,
                                        const TrainerStatus& s, const TrainingConfig& config, double ups, bool quiet) {
   const ReturnStats r = evaluate_returns(make_env, &actor, config.schedule.eval_episodes,
                                          7000000 + static_cast<std::uint64_t>(s.updates), 1);
   if (!quiet) {
     const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
-    std::printf(
-        "updates %7lld/%lld | env steps %8lld | %s return %8.1f ± %6.1f (train %8.1f) | Q %.3f | %.0f upd/s | ETA %.0f "
-        "s\n",
-        static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
-        static_cast<long long>(s.env_steps), config.env.c_str(), r.mean, r.std, s.recent_return, s.mean_q, ups, eta);
+    char judged[96];
+    if (make_env()->has_step_reward()) {
+      std::snprintf(judged, sizeof judged, "return %8.1f ± %6.1f (train %8.1f)", r.mean, r.std, s.recent_return);
+    } else {
+      std::snprintf(judged, sizeof judged, "goal %3.0f%% (train %3.0f%%)", 100 * r.goal_rate, 100 * s.recent_goal_rate);
+    }
+    std::printf("updates %7lld/%lld | env steps %8lld | %s %s | Q %.3f | %.0f upd/s | ETA %.0f s\n",
+                static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
+                static_cast<long long>(s.env_steps), config.env.c_str(), judged, s.mean_q, ups, eta);
     std::fflush(stdout);
   }
   return {s.recent_return, r.mean, r.std, r.goal_rate};

@@ -3,6 +3,8 @@ perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_pa
 add_dependencies(launch_command_test perch)
 perch_add_test(train_eval_cli_test SOURCES train_eval_cli_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
 add_dependencies(train_eval_cli_test perch)
+perch_add_test(bench_rl_cli_test SOURCES bench_rl_cli_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
+add_dependencies(bench_rl_cli_test perch)
 perch_add_test(live_view_test SOURCES live_view_test.cpp LIBS perch_dds perch_viewer TIMEOUT 90 LABELS viewer)
 target_compile_definitions(live_view_test PRIVATE PERCH_EXE="$<TARGET_FILE:perch>")
 add_dependencies(live_view_test perch)
@@ -42,7 +44,7 @@ set_tests_properties(perch_install_smoke PROPERTIES TIMEOUT 60
 # `perch --help` lists every subcommand of the command table, in its order.
 add_test(NAME perch_help_lists_every_command COMMAND perch --help)
 set_tests_properties(perch_help_lists_every_command PROPERTIES TIMEOUT 10 PASS_REGULAR_EXPRESSION
-  "demo.*train.*eval.*plot.*view.*drop.*step-response.*launch.*twin.*control.*policy.*publish-weights.*px4-bridge")
+  "demo.*train.*eval.*plot.*bench-rl.*view.*drop.*step-response.*launch.*twin.*control.*policy.*publish-weights.*px4-bridge")
 # Commands return their exit codes: the demo's failed landing (5π/16, slid off) is 3, not 0 or 1.
 add_test(NAME perch_demo_failed_landing_exit_code
          COMMAND sh -c "'$<TARGET_FILE:perch>' demo --in-process --angle 0.9817 --no-render --out demo_fail; test $? -eq 3")
