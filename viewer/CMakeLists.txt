@@ -3,6 +3,7 @@
 # for EpisodeRecorder), never on DDS: the live mode's DDS glue is in twin/app/view_command.cpp.
 add_library(perch_viewer STATIC
   animation.cpp
+  bench_curves.cpp
   camera.cpp
   canvas.cpp
   episode_file.cpp

@@ -136,7 +136,8 @@ TrainingCurves read_metrics_csv(const std::filesystem::path& path) {
 
 Eigen::Vector2d PlotLayout::to_pixel(double q_updates, double success) const {
   const double fx = x_max > x_min ? (q_updates - x_min) / (x_max - x_min) : 0.5;
-  return {left_px + fx * (right_px - left_px), bottom_px - success * (bottom_px - top_px)};
+  const double fy = y_max > y_min ? (success - y_min) / (y_max - y_min) : 0.5;
+  return {left_px + fx * (right_px - left_px), bottom_px - fy * (bottom_px - top_px)};
 }
 
 PlotLayout plot_layout(const TrainingCurves& curves, const PlotParams& p) {
@@ -147,6 +148,8 @@ PlotLayout plot_layout(const TrainingCurves& curves, const PlotParams& p) {
   l.bottom_px = p.height_px - 50;
   l.x_min = 0.0;
   l.x_max = curves.q_updates.empty() ? 1.0 : std::max(curves.q_updates.back(), 1.0);
+  l.y_min = curves.y_min;
+  l.y_max = curves.y_max;
   return l;
 }
 
@@ -185,11 +188,13 @@ Image plot_training_curves(const TrainingCurves& curves, const PlotParams& p) {
   const PlotLayout l = plot_layout(curves, p);
   Image img(p.width_px, p.height_px, kBackground);
 
-  // Grid and y ticks every 20 %.
-  for (int k = 0; k <= 5; ++k) {
-    const double y = l.to_pixel(0, 0.2 * k).y();
+  // Grid and y ticks: every 20 % for rates, else on a 1-2-5 step.
+  const double y_step = curves.percent ? 0.2 : nice_step(l.y_max - l.y_min, 5);
+  for (double v = std::ceil(l.y_min / y_step) * y_step; v <= l.y_max + 1e-9 * std::abs(l.y_max); v += y_step) {
+    const double y = l.to_pixel(0, v).y();
     draw_line(img, l.left_px, y, l.right_px, y, kGridLine);
-    const std::string label = std::to_string(20 * k) + "%";
+    const std::string label = curves.percent ? std::to_string(static_cast<int>(std::lround(100 * v))) + "%"
+                                             : format_count(std::abs(v) < 1e-9 * y_step ? 0.0 : v);
     draw_text(img, l.left_px - 8 - text_width(label), static_cast<int>(y) - 4, label, kAxis);
   }
   // x ticks on a 1-2-5 step.
@@ -204,15 +209,28 @@ Image plot_training_curves(const TrainingCurves& curves, const PlotParams& p) {
   // Axes.
   draw_line(img, l.left_px, l.top_px, l.left_px, l.bottom_px, kAxis, 1.5);
   draw_line(img, l.left_px, l.bottom_px, l.right_px, l.bottom_px, kAxis, 1.5);
-  const std::string x_title = "Q-function updates";
-  draw_text(img, (l.left_px + l.right_px - text_width(x_title)) / 2, p.height_px - 22, x_title, kAxis);
-  draw_text(img, 8, l.top_px - 22, "success", kAxis);
+  draw_text(img, (l.left_px + l.right_px - text_width(curves.x_label)) / 2, p.height_px - 22, curves.x_label, kAxis);
+  draw_text(img, 8, l.top_px - 22, curves.y_label, kAxis);
   draw_text(img, (l.left_px + l.right_px - text_width(p.title, 2)) / 2, 10, p.title, kAxis, 2);
 
   // Curves: segments between consecutive present points (a missing cell breaks the line).
   for (std::size_t i = 0; i < curves.success.size(); ++i) {
     const Rgb colour = curve_colour(i);
     const auto& ys = curves.success[i];
+    // The ± band as two thin lines in a lighter shade.
+    if (i < curves.spread.size()) {
+      const Rgb light{static_cast<std::uint8_t>((colour.r + 2 * 255) / 3),
+                      static_cast<std::uint8_t>((colour.g + 2 * 255) / 3),
+                      static_cast<std::uint8_t>((colour.b + 2 * 255) / 3)};
+      for (double sign : {-1.0, 1.0}) {
+        for (std::size_t r = 0; r + 1 < ys.size(); ++r) {
+          if (std::isnan(ys[r]) || std::isnan(ys[r + 1])) continue;
+          const Eigen::Vector2d a = l.to_pixel(curves.q_updates[r], ys[r] + sign * curves.spread[i][r]);
+          const Eigen::Vector2d b = l.to_pixel(curves.q_updates[r + 1], ys[r + 1] + sign * curves.spread[i][r + 1]);
+          draw_line(img, a.x(), a.y(), b.x(), b.y(), light, 1.0);
+        }
+      }
+    }
     for (std::size_t r = 0; r < ys.size(); ++r) {
       if (std::isnan(ys[r])) continue;
       const Eigen::Vector2d a = l.to_pixel(curves.q_updates[r], ys[r]);
@@ -225,7 +243,8 @@ Image plot_training_curves(const TrainingCurves& curves, const PlotParams& p) {
     // Legend entry.
     const int ly = l.top_px + 10 + static_cast<int>(i) * 18;
     draw_line(img, l.right_px + 15, ly + 4, l.right_px + 40, ly + 4, colour, 2.5);
-    draw_text(img, l.right_px + 48, ly, angle_label(curves.angles_rad[i]), kAxis);
+    draw_text(img, l.right_px + 48, ly, i < curves.labels.size() ? curves.labels[i] : angle_label(curves.angles_rad[i]),
+              kAxis);
   }
   return img;
 }

@@ -21,7 +21,15 @@ namespace perch::viewer {
 struct TrainingCurves {
   std::vector<double> q_updates;             ///< x of every row
   std::vector<double> angles_rad;            ///< one per curve, from the column names
-  std::vector<std::vector<double>> success;  ///< [curve][row] in [0, 1]; NaN = missing
+  std::vector<std::vector<double>> success;  ///< [curve][row], the y values; NaN = missing
+  // How to draw them. The defaults are the landing runs' success curves; other curves (the
+  // reference suite's returns, viewer/bench_curves.h) set their own.
+  std::vector<std::string> labels;          ///< legend per curve; empty: angle_label(angles_rad[i])
+  std::vector<std::vector<double>> spread;  ///< [curve][row] ± band (std over seeds); empty: none
+  std::string x_label = "Q-function updates";
+  std::string y_label = "success";
+  bool percent = true;              ///< y ticks in % of [0, 1]; false: y_min..y_max in units
+  double y_min = 0.0, y_max = 1.0;  ///< y range of the plot area
 };
 
 /// Parses metrics.csv text; `source` names the file in errors (row/column and the bad value).
@@ -39,6 +47,7 @@ struct PlotParams {
 struct PlotLayout {
   int left_px = 0, right_px = 0, top_px = 0, bottom_px = 0;  ///< plot area, px (right/bottom exclusive)
   double x_min = 0.0, x_max = 1.0;                           ///< q_updates range of the x axis
+  double y_min = 0.0, y_max = 1.0;                           ///< y range
   [[nodiscard]] Eigen::Vector2d to_pixel(double q_updates, double success) const;
 };
 

@@ -3,3 +3,4 @@ perch_add_test(episode_file_test SOURCES episode_file_test.cpp LIBS perch_viewer
 perch_add_test(training_plot_test SOURCES training_plot_test.cpp LIBS perch_viewer TIMEOUT 30 LABELS viewer)
 perch_add_test(animation_test SOURCES animation_test.cpp LIBS perch_viewer TIMEOUT 30 LABELS viewer)
 perch_add_test(episode_view_test SOURCES episode_view_test.cpp LIBS perch_viewer TIMEOUT 60 LABELS viewer)
+perch_add_test(bench_curves_test SOURCES bench_curves_test.cpp LIBS perch_viewer TIMEOUT 30 LABELS viewer)
