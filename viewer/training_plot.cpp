@@ -193,8 +193,9 @@ Image plot_training_curves(const TrainingCurves& curves, const PlotParams& p) {
   for (double v = std::ceil(l.y_min / y_step) * y_step; v <= l.y_max + 1e-9 * std::abs(l.y_max); v += y_step) {
     const double y = l.to_pixel(0, v).y();
     draw_line(img, l.left_px, y, l.right_px, y, kGridLine);
-    const std::string label = curves.percent ? std::to_string(static_cast<int>(std::lround(100 * v))) + "%"
-                                             : format_count(std::abs(v) < 1e-9 * y_step ? 0.0 : v);
+    char pct[16];
+    std::snprintf(pct, sizeof pct, "%ld%%", std::lround(100 * v));
+    const std::string label = curves.percent ? std::string(pct) : format_count(std::abs(v) < 1e-9 * y_step ? 0.0 : v);
     draw_text(img, l.left_px - 8 - text_width(label), static_cast<int>(y) - 4, label, kAxis);
   }
   // x ticks on a 1-2-5 step.

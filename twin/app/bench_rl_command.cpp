@@ -119,6 +119,16 @@ void train_seeds(const BenchRlOptions& o, std::vector<SeedRun>& runs) {
   }
 }
 
+// Mean and (population) std of values over seeds.
+std::pair<double, double> mean_std(const std::vector<double>& v) {
+  double mean = 0.0, sq = 0.0;
+  for (double x : v) {
+    mean += x / static_cast<double>(v.size());
+    sq += x * x / static_cast<double>(v.size());
+  }
+  return {mean, std::sqrt(std::max(0.0, sq - mean * mean))};
+}
+
 // One seed's progress column by q_updates (or env_steps for PPO) from its metrics.csv.
 std::map<double, double> metrics_column(const fs::path& run, const std::string& x, const std::string& y) {
   std::ifstream in(run / "metrics.csv");
@@ -151,19 +161,13 @@ nlohmann::json learning_curve(const std::vector<SeedRun>& runs, const std::strin
   std::printf("\nlearning curve, %s over %zu seeds (progress evaluations)\n%12s %10s %10s\n", y.c_str(), runs.size(),
               x.c_str(), "mean", "std");
   for (const auto& [at, unused] : columns[0]) {
-    double mean = 0.0, sq = 0.0;
-    bool everywhere = true;
+    std::vector<double> values;
     for (const auto& c : columns) {
       const auto it = c.find(at);
-      if (it == c.end()) {
-        everywhere = false;
-        break;
-      }
-      mean += it->second / static_cast<double>(columns.size());
-      sq += it->second * it->second / static_cast<double>(columns.size());
+      if (it != c.end()) values.push_back(it->second);
     }
-    if (!everywhere) continue;
-    const double std = std::sqrt(std::max(0.0, sq - mean * mean));
+    if (values.size() != columns.size()) continue;
+    const auto [mean, std] = mean_std(values);
     std::printf("%12.0f %10.3f %10.3f\n", at, mean, std);
     curve.push_back({{x, at}, {"mean", mean}, {"std", std}});
   }
@@ -186,7 +190,7 @@ int run_bench_rl(const BenchRlOptions& o) {
               "return", "± (eps)", "goal", "train s");
   nlohmann::json summary = {{"config", o.config},     {"env", config.env},        {"algo", config.algo},
                             {"episodes", o.episodes}, {"eval_seed", o.eval_seed}, {"seeds", nlohmann::json::array()}};
-  double mean = 0.0, sq = 0.0;
+  std::vector<double> returns, goal_rates;
   for (SeedRun& r : runs) {
     ActorSnapshot actor;
     const fs::path weights = r.dir / "final" / "actor.pnw";
@@ -195,8 +199,8 @@ int run_bench_rl(const BenchRlOptions& o) {
                               static_cast<std::uint64_t>(o.eval_seed), 2);
     std::printf("%-8llu %12.1f %10.1f %7.0f%% %10.0f\n", static_cast<unsigned long long>(r.seed), r.eval.mean,
                 r.eval.std, 100 * r.eval.goal_rate, r.wall_s);
-    mean += r.eval.mean / static_cast<double>(runs.size());
-    sq += r.eval.mean * r.eval.mean / static_cast<double>(runs.size());
+    returns.push_back(r.eval.mean);
+    goal_rates.push_back(r.eval.goal_rate);
     summary["seeds"].push_back({{"seed", r.seed},
                                 {"return_mean", r.eval.mean},
                                 {"return_std", r.eval.std},
@@ -204,10 +208,14 @@ int run_bench_rl(const BenchRlOptions& o) {
                                 {"train_wall_s", r.wall_s},
                                 {"weights", weights.string()}});
   }
-  const double std = std::sqrt(std::max(0.0, sq - mean * mean));
-  std::printf("%-8s %12.1f %10.1f   (mean ± std over %zu seeds)\n", "all", mean, std, runs.size());
+  const auto [mean, std] = mean_std(returns);
+  const auto [goal_mean, goal_std] = mean_std(goal_rates);
+  std::printf("%-8s %12.1f %10.1f   (mean ± std over %zu seeds; goal rate %.1f ± %.1f %%)\n", "all", mean, std,
+              runs.size(), 100 * goal_mean, 100 * goal_std);
   summary["return_mean_over_seeds"] = mean;
   summary["return_std_over_seeds"] = std;
+  summary["goal_rate_mean_over_seeds"] = goal_mean;
+  summary["goal_rate_std_over_seeds"] = goal_std;
   const std::string x = config.algo == "ppo" ? "env_steps" : "q_updates";
   const bool goal_env = config.env == "lunar-goal";  // sparse: the curve is the goal rate
   summary["curve_y"] = goal_env ? "eval_goal_rate" : "eval_return_mean";
