@@ -5,6 +5,8 @@ perch_add_test(train_eval_cli_test SOURCES train_eval_cli_test.cpp LIBS nlohmann
 add_dependencies(train_eval_cli_test perch)
 perch_add_test(bench_rl_cli_test SOURCES bench_rl_cli_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
 add_dependencies(bench_rl_cli_test perch)
+target_include_directories(train_eval_cli_test PRIVATE ${PERCH_SOURCE_DIR})  # tests/twin/app/run_command.h
+target_include_directories(bench_rl_cli_test PRIVATE ${PERCH_SOURCE_DIR})
 perch_add_test(live_view_test SOURCES live_view_test.cpp LIBS perch_dds perch_viewer TIMEOUT 90 LABELS viewer)
 target_compile_definitions(live_view_test PRIVATE PERCH_EXE="$<TARGET_FILE:perch>")
 add_dependencies(live_view_test perch)

@@ -13,18 +13,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/twin/app/run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-int run(const std::string& cmd, std::string& output) {
-  output.clear();
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) output += buf;
-  return pclose(p);
-}
+using perch::testing::run_command;
 
 class BenchRlCliTest : public ::testing::Test {
  protected:
@@ -51,9 +46,9 @@ TEST_F(BenchRlCliTest, Td3OnPendulumTwoSeedsGivesTheTableSummaryAndCurve) {
                                 "[schedule]\nupdates = 200\nenv_steps_per_update = 1.0\nwarmup_env_steps = 400\n"
                                 "eval_every_updates = 100\neval_episodes = 2\nthreads = 1\n");
   std::string text;
-  ASSERT_EQ(run(perch_ + " bench-rl --config " + config.string() + " --seeds 1-2 --jobs 2 --episodes 3 --out " +
-                    (dir_ / "bench").string(),
-                text),
+  ASSERT_EQ(run_command(perch_ + " bench-rl --config " + config.string() + " --seeds 1-2 --jobs 2 --episodes 3 --out " +
+                            (dir_ / "bench").string(),
+                        text),
             0)
       << text;
   EXPECT_NE(text.find("mean ± std over 2 seeds"), std::string::npos) << text;
@@ -71,15 +66,16 @@ TEST_F(BenchRlCliTest, Td3OnPendulumTwoSeedsGivesTheTableSummaryAndCurve) {
   ASSERT_EQ(s.at("curve").size(), 2u);
   EXPECT_EQ(s["curve"][1].at("q_updates").get<double>(), 200.0);
   // `perch eval` on one of them: the same return as the table (same episodes and seeds).
-  ASSERT_EQ(run(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() +
-                    " --episodes 3 --seed 20260101 --threads 2 --json",
-                text),
+  ASSERT_EQ(run_command(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() +
+                            " --episodes 3 --seed 20260101 --threads 2 --json",
+                        text),
             0)
       << text;
   const nlohmann::json e = nlohmann::json::parse(text);
   EXPECT_NEAR(e.at("return_mean").get<double>(), s["seeds"][0].at("return_mean").get<double>(), 1e-6);
   // The landing task's options are refused by name.
-  EXPECT_NE(run(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() + " --angles 0.3", text),
+  EXPECT_NE(run_command(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() + " --angles 0.3",
+                        text),
             0);
   EXPECT_NE(text.find("--angles"), std::string::npos) << text;
 }
@@ -90,9 +86,9 @@ TEST_F(BenchRlCliTest, PpoOnLunarLanderRunsOnItsEnvStepBudget) {
                                 "[schedule]\neval_episodes = 1\n[ppo]\nenvs = 2\nsteps_per_env = 256\n"
                                 "minibatch = 64\nepochs = 2\nenv_steps = 100000\neval_every_env_steps = 512\n");
   std::string text;
-  ASSERT_EQ(run(perch_ + " bench-rl --config " + config.string() + " --seeds 3 --jobs 1 --episodes 2 --env-steps 1024" +
-                    " --out " + (dir_ / "bench").string(),
-                text),
+  ASSERT_EQ(run_command(perch_ + " bench-rl --config " + config.string() +
+                            " --seeds 3 --jobs 1 --episodes 2 --env-steps 1024" + " --out " + (dir_ / "bench").string(),
+                        text),
             0)
       << text;
   const nlohmann::json s = nlohmann::json::parse(std::ifstream(dir_ / "bench" / "summary.json"));
@@ -112,29 +108,33 @@ TEST_F(BenchRlCliTest, GoalConditionedLunarLanderTrainsWithHerAndDemonstrations)
                                 "[schedule]\nupdates = 60\nwarmup_env_steps = 200\neval_every_updates = 30\n"
                                 "eval_episodes = 2\nthreads = 1\n");
   std::string text;
-  ASSERT_EQ(run(perch_ + " train --config " + config.string() + " --out " + (dir_ / "run").string(), text), 0) << text;
+  ASSERT_EQ(run_command(perch_ + " train --config " + config.string() + " --out " + (dir_ / "run").string(), text), 0)
+      << text;
   EXPECT_NE(text.find("lunar-goal goal"), std::string::npos) << text;
-  ASSERT_EQ(run(perch_ + " eval --weights " + (dir_ / "run/final/actor.pnw").string() + " --episodes 2", text), 0)
+  ASSERT_EQ(run_command(perch_ + " eval --weights " + (dir_ / "run/final/actor.pnw").string() + " --episodes 2", text),
+            0)
       << text;
   EXPECT_NE(text.find("goal reached"), std::string::npos) << text;
 }
 
 TEST_F(BenchRlCliTest, BadInputIsNamed) {
   std::string text;
-  EXPECT_NE(
-      run(perch_ + " bench-rl --config " + std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml --seeds 1",
-          text),
-      0);
+  EXPECT_NE(run_command(perch_ + " bench-rl --config " + std::string(PERCH_SOURCE_DIR) +
+                            "/training/configs/default.toml --seeds 1",
+                        text),
+            0);
   EXPECT_NE(text.find("landing task is benchmarked by perch eval"), std::string::npos) << text;
   const fs::path config = write("pendulum.toml", "env = \"pendulum\"\n");
-  EXPECT_NE(run(perch_ + " bench-rl --config " + config.string() + " --seeds 1,x", text), 0);
+  EXPECT_NE(run_command(perch_ + " bench-rl --config " + config.string() + " --seeds 1,x", text), 0);
   EXPECT_NE(text.find("\"x\""), std::string::npos) << text;
   // PPO's budget flag on a TD3 config.
   EXPECT_NE(
-      run(perch_ + " train --config " + config.string() + " --env-steps 100 --out " + (dir_ / "t").string(), text), 0);
+      run_command(perch_ + " train --config " + config.string() + " --env-steps 100 --out " + (dir_ / "t").string(),
+                  text),
+      0);
   EXPECT_NE(text.find("--env-steps is PPO's budget"), std::string::npos) << text;
   const fs::path bad = write("bad.toml", "env = \"mars\"\n");
-  EXPECT_NE(run(perch_ + " train --config " + bad.string() + " --out " + (dir_ / "r").string(), text), 0);
+  EXPECT_NE(run_command(perch_ + " train --config " + bad.string() + " --out " + (dir_ / "r").string(), text), 0);
   EXPECT_NE(text.find("mars"), std::string::npos) << text;
 }
 

@@ -9,18 +9,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/twin/app/run_command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-int run(const std::string& cmd, std::string& output) {
-  output.clear();
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) output += buf;
-  return pclose(p);
-}
+using perch::testing::run_command;
 
 TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   const std::string perch = std::string(PERCH_BINARY_DIR) + "/perch";
@@ -33,7 +28,7 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
                            "eval_episodes = 2\ncheckpoint_every_updates = 20\n";
   const fs::path out = dir / "run";
   std::string text;
-  ASSERT_EQ(run(perch + " train --config " + config.string() + " --out " + out.string(), text), 0) << text;
+  ASSERT_EQ(run_command(perch + " train --config " + config.string() + " --out " + out.string(), text), 0) << text;
   EXPECT_NE(text.find("updates      40/40"), std::string::npos) << text;
   for (const char* f :
        {"config.toml", "seed", "git_revision", "metrics.csv", "checkpoints/latest", "final/actor.pnw"}) {
@@ -49,9 +44,9 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   EXPECT_EQ(row1.rfind("20,", 0), 0u) << row1;
   EXPECT_EQ(row2.rfind("40,", 0), 0u) << row2;
 
-  ASSERT_EQ(run(perch + " eval --weights " + (out / "final/actor.pnw").string() +
-                    " --episodes 2 --angles 0,0.7853981634 --json",
-                text),
+  ASSERT_EQ(run_command(perch + " eval --weights " + (out / "final/actor.pnw").string() +
+                            " --episodes 2 --angles 0,0.7853981634 --json",
+                        text),
             0)
       << text;
   const nlohmann::json j = nlohmann::json::parse(text);
@@ -64,12 +59,12 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   }
   EXPECT_NEAR(j["angles"][1]["angle_rad"].get<double>(), 0.7853981634, 1e-9);
 
-  ASSERT_EQ(run(perch + " train --resume " + out.string() + " --updates 60", text), 0) << text;
+  ASSERT_EQ(run_command(perch + " train --resume " + out.string() + " --updates 60", text), 0) << text;
   EXPECT_NE(text.find("resumed"), std::string::npos) << text;
   EXPECT_NE(text.find("after 60 updates"), std::string::npos) << text;
 
   // Bad input names the value.
-  EXPECT_NE(run(perch + " eval --weights " + (out / "final/actor.pnw").string() + " --angles 0,abc", text), 0);
+  EXPECT_NE(run_command(perch + " eval --weights " + (out / "final/actor.pnw").string() + " --angles 0,abc", text), 0);
   EXPECT_NE(text.find("abc"), std::string::npos) << text;
   fs::remove_all(dir);
 }
@@ -82,7 +77,8 @@ TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
   fs::remove_all(dir);
   const std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/thesis.toml";
   std::string text;
-  ASSERT_EQ(run(perch + " train --config " + config + " --updates 300 --out " + (dir / "run").string(), text), 0)
+  ASSERT_EQ(run_command(perch + " train --config " + config + " --updates 300 --out " + (dir / "run").string(), text),
+            0)
       << text;
   EXPECT_NE(text.find("after 300 updates"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "run" / "final" / "actor.pnw"));
@@ -101,7 +97,7 @@ TEST(TrainEvalCliTest, ThesisRecipeTrainsOnATinyBudget) {
 TEST(TrainEvalCliTest, EvalDemonstratorLandsAtPiOver8) {
   const std::string perch = std::string(PERCH_BINARY_DIR) + "/perch";
   std::string text;
-  ASSERT_EQ(run(perch + " eval --demonstrator --episodes 1 --angles 0.3926990817 --json", text), 0) << text;
+  ASSERT_EQ(run_command(perch + " eval --demonstrator --episodes 1 --angles 0.3926990817 --json", text), 0) << text;
   const nlohmann::json a = nlohmann::json::parse(text).at("angles").at(0);
   EXPECT_EQ(a.at("success_rate").get<double>(), 1.0) << text;
   const nlohmann::json& c = a.at("closest_approach");
@@ -119,11 +115,11 @@ TEST(TrainEvalCliTest, EvalNominalOverridesARandomizingConfig) {
   const std::string config = std::string(PERCH_SOURCE_DIR) + "/training/configs/residual_randomized.toml";
   const std::string base = perch + " eval --demonstrator --task-config " + config + " --episodes 1 --angles 0.3927";
   std::string text;
-  ASSERT_EQ(run(base, text), 0) << text;
+  ASSERT_EQ(run_command(base, text), 0) << text;
   EXPECT_NE(text.find("dynamics randomized"), std::string::npos) << text;
-  ASSERT_EQ(run(base + " --nominal", text), 0) << text;
+  ASSERT_EQ(run_command(base + " --nominal", text), 0) << text;
   EXPECT_NE(text.find("dynamics nominal"), std::string::npos) << text;
-  EXPECT_NE(run(base + " --nominal --randomize", text), 0);
+  EXPECT_NE(run_command(base + " --nominal --randomize", text), 0);
   EXPECT_NE(text.find("--randomize excludes --nominal"), std::string::npos) << text;
 }
 
