@@ -36,11 +36,12 @@ void validate(const PpoConfig& c) {
     fail("eval_every_env_steps must be >= 1", static_cast<double>(c.eval_every_env_steps));
 }
 
-void PpoRollout::resize(int input_dim, int act_dim, int n_envs, int n_steps) {
+void PpoRollout::resize(int input_dim, int act_dim, int n_envs, int n_steps, int history) {
   envs = n_envs;
   steps = n_steps;
+  window = history;
   const Eigen::Index n = static_cast<Eigen::Index>(n_envs) * n_steps;
-  input.resize(input_dim, n);
+  input.resize(static_cast<Eigen::Index>(input_dim) * history, n);
   action.resize(act_dim, n);
   for (Mat<float>* m : {&log_prob, &value, &reward, &done, &advantage, &returns}) m->resize(1, n);
   last_value.resize(1, n_envs);
@@ -67,10 +68,10 @@ Ppo::Ppo(const PpoConfig& config, const policy::NetworkSpec& actor, const policy
   validate(config);
   if (actor.head != policy::Head::kLinear || value.head != policy::Head::kLinear || value.output_dim != 1 ||
       actor.step_input_dim != value.step_input_dim || actor.late_input_dim != 0 || value.late_input_dim != 0 ||
-      actor.window != 1 || value.window != 1) {
+      actor.window != value.window) {
     throw std::invalid_argument(
-        "Ppo: the actor and value networks are feed-forward with linear heads, no late input, the same input and "
-        "a 1-wide value head");
+        "Ppo: the actor and value networks have linear heads, no late input, the same input and window, and a "
+        "1-wide value head");
   }
   const int max_batch = std::max(config.envs, config.minibatch);
   actor_ = std::make_unique<policy::Network<float>>(actor, max_batch);
@@ -86,7 +87,7 @@ Ppo::Ppo(const PpoConfig& config, const policy::NetworkSpec& actor, const policy
   value_adam_ = std::make_unique<policy::Adam<float>>(adam, value_->params().size());
   std_adam_ = std::make_unique<policy::Adam<float>>(adam, log_std_.size());
   const int in = actor.step_input_dim, act = actor.output_dim;
-  x_.resize(in, max_batch);
+  x_.resize(in, static_cast<Eigen::Index>(actor.window) * max_batch);
   no_late_.resize(0, max_batch);
   mean_.resize(act, max_batch);
   d_mean_.resize(act, max_batch);
@@ -94,13 +95,28 @@ Ppo::Ppo(const PpoConfig& config, const policy::NetworkSpec& actor, const policy
   for (Mat<float>* m : {&v_, &d_v_, &logp_old_, &adv_, &ret_}) m->resize(1, max_batch);
 }
 
+void Ppo::gather_windows(const Mat<float>& windows, const Eigen::Index* columns, int b) {
+  const int in = actor_->spec().step_input_dim, T = actor_->spec().window;
+  if (windows.rows() != static_cast<Eigen::Index>(in) * T || b > no_late_.cols()) {
+    throw std::invalid_argument("Ppo: inputs of " + std::to_string(windows.rows()) + " rows for " + std::to_string(b) +
+                                " samples; the networks take " + std::to_string(in) + " × " + std::to_string(T) +
+                                " rows and at most " + std::to_string(no_late_.cols()));
+  }
+  for (int j = 0; j < b; ++j) {
+    const Eigen::Index i = columns ? columns[j] : j;
+    for (int t = 0; t < T; ++t) x_.col(static_cast<Eigen::Index>(t) * b + j) = windows.col(i).segment(t * in, in);
+  }
+}
+
 void Ppo::sample(const Mat<float>& input, std::mt19937_64& rng, Mat<float>& action, Mat<float>& log_prob,
                  Mat<float>& value) {
   const int b = static_cast<int>(input.cols());
+  gather_windows(input, nullptr, b);
+  const auto x = x_.leftCols(static_cast<Eigen::Index>(actor_->spec().window) * b);
   auto mean = mean_.leftCols(b);
-  actor_->forward(input, no_late_.leftCols(b), b, mean);
+  actor_->forward(x, no_late_.leftCols(b), b, mean);
   value.resize(1, b);
-  value_->forward(input, no_late_.leftCols(b), b, value);
+  value_->forward(x, no_late_.leftCols(b), b, value);
   action.resize(mean.rows(), b);
   log_prob.resize(1, b);
   std::normal_distribution<double> n01(0.0, 1.0);
@@ -117,19 +133,20 @@ void Ppo::sample(const Mat<float>& input, std::mt19937_64& rng, Mat<float>& acti
 
 void Ppo::values(const Mat<float>& input, Mat<float>& value) {
   const int b = static_cast<int>(input.cols());
+  gather_windows(input, nullptr, b);
   value.resize(1, b);
-  value_->forward(input, no_late_.leftCols(b), b, value);
+  value_->forward(x_.leftCols(static_cast<Eigen::Index>(actor_->spec().window) * b), no_late_.leftCols(b), b, value);
 }
 
 PpoStats Ppo::loss_gradients(const PpoRollout& r, const std::vector<Eigen::Index>& idx, Eigen::Index first, int n) {
-  if (n < 1 || n > x_.cols() || first < 0 || first + n > static_cast<Eigen::Index>(idx.size())) {
+  if (n < 1 || n > no_late_.cols() || first < 0 || first + n > static_cast<Eigen::Index>(idx.size())) {
     throw std::invalid_argument("Ppo: a minibatch of " + std::to_string(n) + " samples from " + std::to_string(first) +
                                 " does not fit the index list of " + std::to_string(idx.size()) + " or the workspace");
   }
   const int act = static_cast<int>(mean_.rows());
+  gather_windows(r.input, idx.data() + first, n);
   for (int j = 0; j < n; ++j) {
     const Eigen::Index i = idx[static_cast<std::size_t>(first + j)];
-    x_.col(j) = r.input.col(i);
     a_.col(j) = r.action.col(i);
     logp_old_(0, j) = r.log_prob(0, i);
     adv_(0, j) = r.advantage(0, i);
@@ -146,8 +163,9 @@ PpoStats Ppo::loss_gradients(const PpoRollout& r, const std::vector<Eigen::Index
   d_log_std_.setZero();
   auto mean = mean_.leftCols(n);
   auto v = v_.leftCols(n);
-  actor_->forward(x_.leftCols(n), no_late_.leftCols(n), n, mean);
-  value_->forward(x_.leftCols(n), no_late_.leftCols(n), n, v);
+  const auto x = x_.leftCols(static_cast<Eigen::Index>(actor_->spec().window) * n);
+  actor_->forward(x, no_late_.leftCols(n), n, mean);
+  value_->forward(x, no_late_.leftCols(n), n, v);
 
   PpoStats s;
   const Eigen::VectorXf inv_var = (-2.0f * log_std_).array().exp();

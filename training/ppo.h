@@ -7,8 +7,10 @@
 //   L = −mean min(ρ Â, clip(ρ, 1 ± ε) Â) + c_v mean (V(s) − R̂)² − c_e mean H[π(·|s)],
 //   ρ = π(a|s) / π_old(a|s),   R̂ = Â + V_old(s)
 //
-// with one Adam over all parameters and the global gradient norm clipped. Feed-forward networks
-// only: the recurrent variant of the thesis' Appendix A.2 is not built (docs/rl-reference.md).
+// with one Adam over all parameters and the global gradient norm clipped. The networks may be
+// recurrent (the thesis' Appendix A.2, its LSTM networks of Fig. B.1): then every sample is the
+// window of its last T per-step inputs, trained from a zero LSTM state, the same windows TD3
+// trains on and PolicyInference runs (truncated backpropagation over T steps).
 //
 // Not thread-safe; update() allocates nothing after construction.
 
@@ -29,7 +31,10 @@ using policy::Mat;
 /// One rollout of T steps in E envs; column t·E + e is env e's step t.
 struct PpoRollout {
   int envs = 0, steps = 0;
-  Mat<float> input;       ///< network input [g; obs] × T·E
+  int window = 1;  ///< per-step inputs per sample (the networks' window)
+  /// Network input per sample: its window of per-step inputs [g; obs], oldest first, stacked
+  /// into one column ((goal + obs) · window rows); window 1: just [g; obs].
+  Mat<float> input;
   Mat<float> action;      ///< the unclipped Gaussian sample × T·E
   Mat<float> log_prob;    ///< 1 × T·E, log π_old(a|s)
   Mat<float> value;       ///< 1 × T·E, V_old(s_t)
@@ -39,7 +44,7 @@ struct PpoRollout {
   Mat<float> advantage;   ///< 1 × T·E, filled by compute_gae
   Mat<float> returns;     ///< 1 × T·E, advantage + value
 
-  void resize(int input_dim, int act_dim, int envs, int steps);
+  void resize(int input_dim, int act_dim, int envs, int steps, int window = 1);
   [[nodiscard]] Eigen::Index size() const { return input.cols(); }
 };
 
@@ -64,8 +69,8 @@ class Ppo {
   Ppo(const PpoConfig& config, const policy::NetworkSpec& actor, const policy::NetworkSpec& value, std::uint64_t seed);
 
   const PpoConfig& config() const { return config_; }
-  /// input (in × B, B ≤ max(envs, minibatch)) → the flown sample (act × B, unclipped), its
-  /// log-probability and V(s) (1 × B each).
+  /// input (stacked windows as in PpoRollout::input, B columns, B ≤ max(envs, minibatch)) → the
+  /// flown sample (act × B, unclipped), its log-probability and V(s) (1 × B each).
   void sample(const Mat<float>& input, std::mt19937_64& rng, Mat<float>& action, Mat<float>& log_prob,
               Mat<float>& value);
   /// V(s) only.
@@ -90,6 +95,9 @@ class Ppo {
   void save(const std::filesystem::path& dir) const;
 
  private:
+  // The time-major network input (x_) of the stacked windows windows.col(columns[j]) (columns
+  // null: 0..b−1).
+  void gather_windows(const Mat<float>& windows, const Eigen::Index* columns, int b);
   // loss_gradients, the global norm clip and one Adam step.
   PpoStats minibatch_step(const PpoRollout& rollout, const std::vector<Eigen::Index>& idx, Eigen::Index first, int n);
 

@@ -15,8 +15,8 @@ policy::NetworkSpec ppo_spec(const GoalTaskSpec& spec, const TrainingConfig& con
   s.late_input_dim = 0;
   s.hidden = config.network.hidden;
   s.output_dim = output_dim;
-  s.window = 1;
-  s.recurrent = false;
+  s.window = config.network.history;
+  s.recurrent = config.network.kind == "lstm";
   s.layer_norm = false;
   s.head = policy::Head::kLinear;
   policy::validate(s);
@@ -45,8 +45,8 @@ policy::NetworkSpec ppo_value_spec(const GoalTaskSpec& spec, const TrainingConfi
 }
 
 PpoTrainer::PpoTrainer(const TrainingConfig& config, const EnvFactory& make_env) : config_(config), rng_(config.seed) {
-  if (config.network.kind != "mlp" || config.network.history != 1) {
-    throw std::invalid_argument("ppo: only feed-forward networks (network.kind = \"mlp\", history = 1), got kind \"" +
+  if (!(config.network.kind == "lstm" || (config.network.kind == "mlp" && config.network.history == 1))) {
+    throw std::invalid_argument("ppo: network.kind \"mlp\" with history 1, or \"lstm\", got kind \"" +
                                 config.network.kind + "\", history " + std::to_string(config.network.history));
   }
   validate(config.ppo);
@@ -56,10 +56,11 @@ PpoTrainer::PpoTrainer(const TrainingConfig& config, const EnvFactory& make_env)
   const GoalTaskSpec& spec = slots_[0].env->spec();
   ppo_ = std::make_unique<Ppo>(c, ppo_actor_spec(spec, config), ppo_value_spec(spec, config),
                                config.seed * 0x9E3779B97F4A7C15ULL + 1);
-  const int in = spec.goal_dim + spec.obs_dim;
-  rollout_.resize(in, spec.action_dim, c.envs, c.steps_per_env);
-  step_input_.resize(in, c.envs);
-  one_input_.resize(in, 1);
+  const int in = spec.goal_dim + spec.obs_dim, T = config.network.history;
+  rollout_.resize(in, spec.action_dim, c.envs, c.steps_per_env, T);
+  step_input_.resize(static_cast<Eigen::Index>(in) * T, c.envs);
+  one_input_.resize(static_cast<Eigen::Index>(in) * T, 1);
+  for (Slot& s : slots_) s.window.resize(in, T);
   for (Slot& s : slots_) begin_episode(s);
 }
 
@@ -68,17 +69,29 @@ ActorSnapshot PpoTrainer::snapshot() const { return {ppo_->actor().spec(), ppo_-
 void PpoTrainer::begin_episode(Slot& slot) {
   slot.start = slot.env->sample_start(rng_, -1.0);
   slot.env->reset(slot.start);
+  advance(slot, true);
   slot.t = 0;
   slot.episode_return = 0.0;
   slot.goal_reached = false;
 }
 
-void PpoTrainer::observe(const Slot& slot, Eigen::Ref<Eigen::VectorXf> column) const {
+void PpoTrainer::advance(Slot& slot, bool first) {
   const GoalTaskSpec& spec = slot.env->spec();
   Eigen::VectorXd obs(spec.obs_dim);
   spec.observe(slot.env->observed_features(), slot.start.goal, obs);
-  column.head(spec.goal_dim) = slot.start.goal.cast<float>();
-  column.tail(spec.obs_dim) = obs.cast<float>();
+  const Eigen::Index T = slot.window.cols();
+  // Shift one step and append [g; obs] (PolicyInference's rule; an episode's first step fills the window).
+  for (Eigen::Index t = 0; t + 1 < T; ++t) slot.window.col(t) = slot.window.col(t + 1);
+  auto newest = slot.window.col(T - 1);
+  newest.head(spec.goal_dim) = slot.start.goal.cast<float>();
+  newest.tail(spec.obs_dim) = obs.cast<float>();
+  if (first) {
+    for (Eigen::Index t = 0; t + 1 < T; ++t) slot.window.col(t) = newest;
+  }
+}
+
+void PpoTrainer::observe(const Slot& slot, Eigen::Ref<Eigen::VectorXf> column) const {
+  column = Eigen::Map<const Eigen::VectorXf>(slot.window.data(), slot.window.size());
 }
 
 void PpoTrainer::step_slot(Slot& slot, const Eigen::VectorXd& action, Eigen::Index i) {
@@ -86,6 +99,7 @@ void PpoTrainer::step_slot(Slot& slot, const Eigen::VectorXd& action, Eigen::Ind
   const GoalTaskSpec& spec = env.spec();
   const StepStatus status = env.step(action);
   ++slot.t;
+  advance(slot, false);
   const bool counts = env.goal_counts();
   const bool goal = counts && spec.reward(env.achieved_goal(), slot.start.goal) > 0.5;
   double r = env.has_step_reward() ? env.step_reward() : (goal ? 1.0 : 0.0);

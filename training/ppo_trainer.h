@@ -5,6 +5,8 @@
 // suite's dense rewards) or the sparse goal reward of spec() under the episode's goal (the landing
 // task; a reached goal ends the episode where goal_is_terminal), the same rules as run_episode.
 // A terminal state is not bootstrapped; a time limit is (γ V(s_{t+1}) added to its reward).
+// Recurrent networks see each step as the window of its last network.history inputs, padded at
+// an episode start with the first (PolicyInference's rule).
 // Sequential and bit-for-bit reproducible from config.seed.
 
 #include <atomic>
@@ -33,8 +35,8 @@ struct PpoStatus {
   PpoStats last;                    ///< the latest update's numbers
 };
 
-/// The actor (Gaussian mean) and value network specs of a task under a config: feed-forward,
-/// network.hidden wide, linear heads, input [g; obs].
+/// The actor (Gaussian mean) and value network specs of a task under a config: network.kind
+/// (MLP or LSTM over network.history steps), network.hidden wide, linear heads, input [g; obs].
 [[nodiscard]] policy::NetworkSpec ppo_actor_spec(const GoalTaskSpec& spec, const TrainingConfig& config);
 [[nodiscard]] policy::NetworkSpec ppo_value_spec(const GoalTaskSpec& spec, const TrainingConfig& config);
 
@@ -42,8 +44,8 @@ class PpoTrainer {
  public:
   using EnvFactory = std::function<std::unique_ptr<GoalEnv>()>;
 
-  /// Throws std::invalid_argument when the config asks for what this PPO does not do (an LSTM,
-  /// history > 1).
+  /// Throws std::invalid_argument when the config asks for what this PPO does not do (an MLP
+  /// with history > 1).
   PpoTrainer(const TrainingConfig& config, const EnvFactory& make_env);
 
   /// Rollouts and updates until config.ppo.env_steps, or until *stop turns true (checked between
@@ -54,6 +56,8 @@ class PpoTrainer {
   [[nodiscard]] ActorSnapshot snapshot() const;
   [[nodiscard]] Ppo& ppo() { return *ppo_; }
   [[nodiscard]] const PpoStatus& status() const { return status_; }
+  /// The latest rollout (its advantages filled), for tests.
+  [[nodiscard]] const PpoRollout& rollout() const { return rollout_; }
 
  private:
   struct Slot {
@@ -62,9 +66,12 @@ class PpoTrainer {
     int t = 0;
     double episode_return = 0.0;
     bool goal_reached = false;
+    Mat<float> window;  // (goal + obs) × T, the per-step inputs up to the current state
   };
   void begin_episode(Slot& slot);
-  // [g; obs] of the slot's current state into a column.
+  // Appends the current state's [g; obs] to the slot's window (first: fills it).
+  void advance(Slot& slot, bool first);
+  // The slot's window, stacked oldest first, into a column.
   void observe(const Slot& slot, Eigen::Ref<Eigen::VectorXf> column) const;
   // One env step of a slot with the flown action; fills the rollout's reward and done at column i.
   void step_slot(Slot& slot, const Eigen::VectorXd& action, Eigen::Index i);

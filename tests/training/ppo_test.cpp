@@ -1,5 +1,5 @@
 // The PPO learner: GAE against the recursion worked by hand and against discounted returns, the
-// loss gradients against finite differences, and an update that moves the policy toward the
+// loss gradients (MLP and LSTM windows) against finite differences, and an update that moves the policy toward the
 // actions with positive advantage.
 #include "training/ppo.h"
 
@@ -11,12 +11,14 @@
 namespace perch::training {
 namespace {
 
-policy::NetworkSpec tiny_spec(int in, int out) {
+policy::NetworkSpec tiny_spec(int in, int out, int window = 1) {
   policy::NetworkSpec s;
   s.step_input_dim = in;
   s.goal_dim = 0;
   s.hidden = 8;
   s.output_dim = out;
+  s.window = window;
+  s.recurrent = window > 1;
   s.head = policy::Head::kLinear;
   return s;
 }
@@ -58,9 +60,9 @@ TEST(ComputeGae, LambdaOneGivesTheDiscountedReturnPlusBootstrap) {
 }
 
 // A rollout of n samples of `ppo`'s own policy, with advantages of both signs.
-PpoRollout sampled_rollout(Ppo& ppo, int n, std::mt19937_64& rng) {
+PpoRollout sampled_rollout(Ppo& ppo, int n, std::mt19937_64& rng, int window = 1) {
   PpoRollout r;
-  r.resize(3, 2, n, 1);
+  r.resize(3, 2, n, 1, window);
   std::normal_distribution<float> z(0.0f, 1.0f);
   for (Eigen::Index i = 0; i < r.input.size(); ++i) r.input.data()[i] = z(rng);
   Mat<float> a, lp, v;
@@ -79,15 +81,17 @@ double loss_at(Ppo& ppo, const PpoRollout& r, const std::vector<Eigen::Index>& i
   return ppo.loss_gradients(r, idx, 0, static_cast<int>(idx.size())).loss;
 }
 
-TEST(Ppo, LossGradientsMatchFiniteDifferences) {
+// The loss gradients of networks with this window (1: MLP; > 1: LSTM over the window) against
+// central differences of the loss.
+void check_loss_gradients(int window) {
   PpoConfig c;
   c.envs = 16;
   c.minibatch = 16;
   c.clip = 0.2;
   c.entropy_coef = 0.05;
-  Ppo ppo(c, tiny_spec(3, 2), tiny_spec(3, 1), 5);
+  Ppo ppo(c, tiny_spec(3, 2, window), tiny_spec(3, 1, window), 5);
   std::mt19937_64 rng(9);
-  const PpoRollout r = sampled_rollout(ppo, 16, rng);
+  const PpoRollout r = sampled_rollout(ppo, 16, rng, window);
   // Move the policy a little off the one that sampled, so the ratios are not all 1.
   ppo.set_log_std(Eigen::Vector2f(0.05f, -0.04f));
   std::vector<Eigen::Index> idx(16);
@@ -129,6 +133,10 @@ TEST(Ppo, LossGradientsMatchFiniteDifferences) {
     EXPECT_NEAR(g_std[k], (lu - ld) / (2 * eps), 0.03 * std::abs((lu - ld) / (2 * eps)) + 2e-4) << "log σ " << k;
   }
 }
+
+TEST(Ppo, LossGradientsMatchFiniteDifferences) { check_loss_gradients(1); }
+
+TEST(Ppo, RecurrentLossGradientsMatchFiniteDifferences) { check_loss_gradients(3); }
 
 TEST(Ppo, ClippedSamplesPassNoPolicyGradient) {
   // With ε tiny, every sample whose ratio moved in its advantage's favour is clipped. Make all
@@ -195,6 +203,7 @@ TEST(Ppo, RefusesNetworksItCannotUse) {
   tanh_actor.head = policy::Head::kTanh;
   EXPECT_THROW(Ppo(c, tanh_actor, tiny_spec(3, 1), 1), std::invalid_argument);
   EXPECT_THROW(Ppo(c, tiny_spec(3, 2), tiny_spec(3, 2), 1), std::invalid_argument);
+  EXPECT_THROW(Ppo(c, tiny_spec(3, 2, 4), tiny_spec(3, 1, 2), 1), std::invalid_argument);  // windows differ
   c.clip = 0.0;
   EXPECT_THROW(Ppo(c, tiny_spec(3, 2), tiny_spec(3, 1), 1), std::invalid_argument);
 }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "policy/policy_inference.h"
 #include "tests/training/point_mass_env.h"
 #include "training/return_evaluation.h"
 
@@ -77,11 +78,50 @@ TEST(PpoTrainer, ASeedReproducesTheRun) {
   EXPECT_NE(a.snapshot().params, d.snapshot().params);
 }
 
-TEST(PpoTrainer, RefusesRecurrentNetworks) {
+TEST(PpoTrainer, RefusesAnMlpWithHistory) {
   TrainingConfig c = point_mass_ppo(1024);
-  c.network.kind = "lstm";
   c.network.history = 8;
   EXPECT_THROW(PpoTrainer(c, kPointMass), std::invalid_argument);
+}
+
+// The recurrent variant trains on the windows PolicyInference runs: the actor's mean on each
+// stored window equals what PolicyInference says when fed the episode step by step.
+TEST(PpoTrainer, RecurrentWindowsAreWhatPolicyInferenceSees) {
+  TrainingConfig c = point_mass_ppo(4 * 64);
+  c.network.kind = "lstm";
+  c.network.history = 4;
+  c.network.hidden = 16;
+  c.ppo.envs = 4;
+  c.ppo.steps_per_env = 64;
+  c.ppo.minibatch = 64;
+  PpoTrainer trainer(c, kPointMass);
+  trainer.run(nullptr, {});  // one rollout and its update; both sides below use the updated actor
+  const PpoRollout& r = trainer.rollout();
+  const ActorSnapshot actor = trainer.snapshot();
+  policy::PolicyInference inference(actor.spec, actor.params);
+  policy::InferenceState state = inference.make_state();
+  policy::Network<float> net(actor.spec, 1);
+  net.set_params(actor.params);
+  const int in = actor.spec.step_input_dim, T = actor.spec.window;
+  int compared = 0, episodes = 0;
+  for (int t = 0; t < r.steps; ++t) {
+    const Eigen::Index i = static_cast<Eigen::Index>(t) * r.envs;  // env 0
+    Mat<float> x(in, T), y(2, 1), late(0, 1);
+    for (int k = 0; k < T; ++k) x.col(k) = r.input.col(i).segment(k * in, in);
+    net.forward(x, late, 1, y);
+    const Eigen::VectorXf newest = x.col(T - 1);
+    float a[2];
+    ASSERT_EQ(inference.act(newest.data(), newest.data() + 2, state, a), policy::InferenceStatus::kOk);
+    EXPECT_NEAR(a[0], y(0, 0), 1e-5f) << "step " << t;
+    EXPECT_NEAR(a[1], y(1, 0), 1e-5f) << "step " << t;
+    ++compared;
+    if (r.done(0, i) > 0.5f) {
+      policy::PolicyInference::reset(state);
+      ++episodes;
+    }
+  }
+  EXPECT_EQ(compared, 64);
+  EXPECT_GE(episodes, 2);  // the comparison crossed episode starts (the window's padding)
 }
 
 }  // namespace
