@@ -226,8 +226,11 @@ Image plot_training_curves(const TrainingCurves& curves, const PlotParams& p) {
       for (double sign : {-1.0, 1.0}) {
         for (std::size_t r = 0; r + 1 < ys.size(); ++r) {
           if (std::isnan(ys[r]) || std::isnan(ys[r + 1])) continue;
-          const Eigen::Vector2d a = l.to_pixel(curves.q_updates[r], ys[r] + sign * curves.spread[i][r]);
-          const Eigen::Vector2d b = l.to_pixel(curves.q_updates[r + 1], ys[r + 1] + sign * curves.spread[i][r + 1]);
+          const auto band = [&](std::size_t k) {
+            return std::clamp(ys[k] + sign * curves.spread[i][k], l.y_min, l.y_max);  // a rate stays in [0, 1]
+          };
+          const Eigen::Vector2d a = l.to_pixel(curves.q_updates[r], band(r));
+          const Eigen::Vector2d b = l.to_pixel(curves.q_updates[r + 1], band(r + 1));
           draw_line(img, a.x(), a.y(), b.x(), b.y(), light, 1.0);
         }
       }
