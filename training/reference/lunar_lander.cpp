@@ -65,6 +65,43 @@ void read_body(b2Body* body, const Eigen::VectorXd& f, int at) {
   body->SetAwake(true);
 }
 
+// The legs (i = −1, +1) of a lander at (x0, y0), each on a revolute joint whose motor is the spring.
+std::array<b2Body*, 2> create_legs(b2World& w, b2Body* lander, double x0, double y0) {
+  std::array<b2Body*, 2> legs{};
+  for (int k = 0; k < 2; ++k) {
+    const int i = k == 0 ? -1 : 1;
+    b2BodyDef leg_def;
+    leg_def.type = b2_dynamicBody;
+    leg_def.position.Set(static_cast<float>(x0 - i * kLegAway / kScale), static_cast<float>(y0));
+    leg_def.angle = static_cast<float>(i * 0.05);
+    b2Body* leg = w.CreateBody(&leg_def);
+    b2PolygonShape box;
+    box.SetAsBox(static_cast<float>(kLegW / kScale), static_cast<float>(kLegH / kScale));
+    b2FixtureDef leg_fixture;
+    leg_fixture.shape = &box;
+    leg_fixture.density = 1.0f;
+    leg_fixture.restitution = 0.0f;
+    leg_fixture.friction = 0.2f;
+    leg_fixture.filter.categoryBits = 0x0020;
+    leg_fixture.filter.maskBits = 0x001;
+    leg->CreateFixture(&leg_fixture);
+    b2RevoluteJointDef rjd;
+    rjd.bodyA = lander;
+    rjd.bodyB = leg;
+    rjd.localAnchorA.Set(0.0f, 0.0f);
+    rjd.localAnchorB.Set(static_cast<float>(i * kLegAway / kScale), static_cast<float>(kLegDown / kScale));
+    rjd.enableMotor = true;
+    rjd.enableLimit = true;
+    rjd.maxMotorTorque = static_cast<float>(kLegSpringTorque);
+    rjd.motorSpeed = static_cast<float>(0.3 * i);
+    rjd.lowerAngle = static_cast<float>(i == -1 ? 0.9 - 0.5 : -0.9);
+    rjd.upperAngle = static_cast<float>(i == -1 ? 0.9 : -0.9 + 0.5);
+    w.CreateJoint(&rjd);
+    legs[k] = leg;
+  }
+  return legs;
+}
+
 }  // namespace
 
 struct LunarLander::World {
@@ -156,38 +193,7 @@ void LunarLander::build(const Eigen::VectorXd& context) {
   hull_fixture.filter.maskBits = 0x001;
   lander->CreateFixture(&hull_fixture);
   world_->lander = lander;
-  // The legs (i = −1, +1), each on a revolute joint whose motor is the spring.
-  for (int k = 0; k < 2; ++k) {
-    const int i = k == 0 ? -1 : 1;
-    b2BodyDef leg_def;
-    leg_def.type = b2_dynamicBody;
-    leg_def.position.Set(static_cast<float>(x0 - i * kLegAway / kScale), static_cast<float>(y0));
-    leg_def.angle = static_cast<float>(i * 0.05);
-    b2Body* leg = w.CreateBody(&leg_def);
-    b2PolygonShape box;
-    box.SetAsBox(static_cast<float>(kLegW / kScale), static_cast<float>(kLegH / kScale));
-    b2FixtureDef leg_fixture;
-    leg_fixture.shape = &box;
-    leg_fixture.density = 1.0f;
-    leg_fixture.restitution = 0.0f;
-    leg_fixture.friction = 0.2f;
-    leg_fixture.filter.categoryBits = 0x0020;
-    leg_fixture.filter.maskBits = 0x001;
-    leg->CreateFixture(&leg_fixture);
-    b2RevoluteJointDef rjd;
-    rjd.bodyA = lander;
-    rjd.bodyB = leg;
-    rjd.localAnchorA.Set(0.0f, 0.0f);
-    rjd.localAnchorB.Set(static_cast<float>(i * kLegAway / kScale), static_cast<float>(kLegDown / kScale));
-    rjd.enableMotor = true;
-    rjd.enableLimit = true;
-    rjd.maxMotorTorque = static_cast<float>(kLegSpringTorque);
-    rjd.motorSpeed = static_cast<float>(0.3 * i);
-    rjd.lowerAngle = static_cast<float>(i == -1 ? 0.9 - 0.5 : -0.9);
-    rjd.upperAngle = static_cast<float>(i == -1 ? 0.9 : -0.9 + 0.5);
-    w.CreateJoint(&rjd);
-    world_->legs[k] = leg;
-  }
+  world_->legs = create_legs(w, lander, x0, y0);
   world_->contacts.lander = lander;
   world_->contacts.legs = world_->legs;
 }
