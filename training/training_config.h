@@ -175,7 +175,7 @@ struct TrainingConfig {
   std::string env = "landing";
   /// The learner: "td3" (TD3 + HER + demonstrations, training/trainer.h) or "ppo" (the on-policy
   /// baseline, training/ppo_trainer.h; its budget and hyper-parameters are the [ppo] section,
-  /// its network width network.hidden; HER, demos, [td3], [exploration] and [schedule] other than
+  /// its networks network.kind, hidden and history; HER, demos, [td3], [exploration] and [schedule] but
   /// eval_episodes do not apply).
   std::string algo = "td3";
   TaskConfig task;
