@@ -14,8 +14,10 @@ ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& ma
     throw std::invalid_argument("evaluate_returns: episodes must be >= 1, got " + std::to_string(episodes));
   threads = std::clamp(threads, 1, 2);
   std::vector<RolloutResult> results(static_cast<std::size_t>(episodes));
+  bool own_reward = false;
   const auto work = [&](int part) {
     const std::unique_ptr<GoalEnv> env = make_env();
+    if (part == 0) own_reward = env->has_step_reward();
     for (int i = part; i < episodes; i += threads) {
       std::mt19937_64 rng(seed + static_cast<std::uint64_t>(i));
       const EpisodeStart start = env->sample_start(rng, -1.0);
@@ -36,6 +38,7 @@ ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& ma
   }
   ReturnStats stats;
   stats.episodes = episodes;
+  stats.own_reward = own_reward;
   for (const RolloutResult& r : results) {
     stats.mean += r.episode_return / episodes;
     stats.mean_length += static_cast<double>(r.episode.length()) / episodes;

@@ -18,6 +18,9 @@ struct ReturnStats {
   double std = 0.0;          ///< population standard deviation of the returns
   double mean_length = 0.0;  ///< mean policy steps per episode
   double goal_rate = 0.0;    ///< episodes whose sparse goal was reached (goal-conditioned tasks)
+  /// The task has its own reward (GoalEnv::has_step_reward): judged by the return; otherwise by
+  /// the goal rate (a sparse goal task: the return is 0).
+  bool own_reward = false;
 };
 
 /// Episode i starts from sample_start with an rng seeded `seed + i` and is flown by the actor

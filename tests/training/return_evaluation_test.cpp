@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/training/point_mass_env.h"
+
 namespace perch::training {
 namespace {
 
@@ -61,6 +63,11 @@ TEST(ReturnEvaluation, MeanAndStdOfTheReturnsOfSeededEpisodes) {
   EXPECT_NEAR(one.std, std::sqrt(var), 1e-12);
   EXPECT_DOUBLE_EQ(one.mean_length, 4.0);
   EXPECT_EQ(one.goal_rate, 0.0);
+  EXPECT_TRUE(one.own_reward);  // judged by its return
+  // A sparse goal task has no reward of its own: it is judged by the goal rate.
+  const ReturnStats sparse = evaluate_returns([] { return std::make_unique<testing::PointMassEnv>(); }, nullptr, 4, 40);
+  EXPECT_FALSE(sparse.own_reward);
+  EXPECT_EQ(sparse.mean, 0.0);
   // Two threads: the same episodes, the same numbers.
   const ReturnStats two = evaluate_returns(make, nullptr, n, 40, 2);
   EXPECT_NEAR(two.mean, one.mean, 1e-12);

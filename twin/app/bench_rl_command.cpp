@@ -217,8 +217,8 @@ int run_bench_rl(const BenchRlOptions& o) {
   summary["goal_rate_mean_over_seeds"] = goal_mean;
   summary["goal_rate_std_over_seeds"] = goal_std;
   const std::string x = config.algo == "ppo" ? "env_steps" : "q_updates";
-  const bool goal_env = config.env == "lunar-goal";  // sparse: the curve is the goal rate
-  summary["curve_y"] = goal_env ? "eval_goal_rate" : "eval_return_mean";
+  // A sparse goal task (no reward of its own): the curve is the goal rate.
+  summary["curve_y"] = !runs.front().eval.own_reward ? "eval_goal_rate" : "eval_return_mean";
   summary["curve"] = learning_curve(runs, x, summary["curve_y"]);
   fs::create_directories(out);
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";

@@ -1,6 +1,7 @@
 // `perch eval`: the landing benchmark (design.md §8) on an actor weights file, or on the task's
 // demonstrator (`--demonstrator`), the baseline the policy learns from. For a reference-suite
-// env (the config's `env`: pendulum, lunar) it is the mean return instead (docs/rl-reference.md).
+// env (the config's `env`: pendulum, lunar, lunar-goal) it is the mean return (or goal rate) instead
+// (docs/rl-reference.md).
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -69,9 +70,8 @@ void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, cons
         config.env.c_str(), r.episodes, static_cast<long long>(o.seed), r.mean, r.std, r.goal_rate, r.mean_length);
   } else {
     // A sparse goal task (lunar-goal) is judged by its goal rate; the dense ones by their return.
-    const bool sparse = !perch::training::reference::env_factory(config)()->has_step_reward();
     char judged[96];
-    if (sparse) {
+    if (!r.own_reward) {
       std::snprintf(judged, sizeof judged, "goal reached %.1f %%", 100 * r.goal_rate);
     } else {
       std::snprintf(judged, sizeof judged, "return %.1f ± %.1f", r.mean, r.std);

@@ -150,52 +150,54 @@ void print_progress(const TrainerStatus& s, std::int64_t target, const std::vect
   std::fflush(stdout);
 }
 
-// The landing task's progress: success at π/8 and π/4 (the row's last columns) and its line.
-std::vector<double> landing_progress(const TaskConfig& task, const ActorSnapshot& actor, const TrainerStatus& s,
-                                     const TrainingConfig& config, double ups, bool quiet) {
+// The progress evaluation of both learners, on a fixed seed: the landing benchmark at π/8 and
+// π/4 (columns success, goal reached, landed per angle), or a reference-suite env's return over
+// eval_episodes (columns mean, std, goal rate). threads 1: a TD3 rollout thread keeps the other core.
+struct ProgressEval {
+  std::vector<double> columns;       // eval_columns(config)
+  std::vector<AngleResult> landing;  // the landing task's
+  ReturnStats returns;               // a reference env's
+};
+
+ProgressEval evaluate_progress(const TrainingConfig& config, const reference::EnvFactory& make_env,
+                               const ActorSnapshot& actor, std::uint64_t seed) {
+  ProgressEval e;
+  if (reference::is_reference_env(config)) {
+    e.returns = evaluate_returns(make_env, &actor, config.schedule.eval_episodes, seed, 1);
+    e.columns = {e.returns.mean, e.returns.std, e.returns.goal_rate};
+    return e;
+  }
   BenchmarkOptions bo;
   bo.angles_rad = kProgressAngles;
   bo.episodes = config.schedule.eval_episodes;
-  bo.seed = 7000000 + static_cast<std::uint64_t>(s.updates);
-  bo.threads = 1;  // the rollout thread keeps the other core
-  const std::vector<AngleResult> eval = run_benchmark(task, actor, bo);
-  if (!quiet) print_progress(s, config.schedule.updates, eval, ups);
-  std::vector<double> cols;
-  for (const AngleResult& a : eval) {
-    cols.push_back(a.success_rate);
-    cols.push_back(a.goal_reached_rate);
-    cols.push_back(a.landed_rate);
+  bo.seed = seed;
+  bo.threads = 1;
+  e.landing = run_benchmark(config.task, &actor, bo);
+  for (const AngleResult& a : e.landing) {
+    for (double v : {a.success_rate, a.goal_reached_rate, a.landed_rate}) e.columns.push_back(v);
   }
-  return cols;
+  return e;
 }
 
-// A reference-suite env's progress: the deterministic actor's return over eval_episodes (its goal
-// rate for the sparse lunar-goal).
-std::vector<double> reference_progress(const reference::EnvFactory& make_env, const ActorSnapshot& actor,
-                                       const TrainerStatus& s, const TrainingConfig& config, double ups, bool quiet) {
-  const ReturnStats r = evaluate_returns(make_env, &actor, config.schedule.eval_episodes,
-                                         7000000 + static_cast<std::uint64_t>(s.updates), 1);
-  if (!quiet) {
-    const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
-    char judged[96];
-    if (make_env()->has_step_reward()) {
-      std::snprintf(judged, sizeof judged, "return %8.1f ± %6.1f (train %8.1f)", r.mean, r.std, s.recent_return);
-    } else {
-      std::snprintf(judged, sizeof judged, "goal %3.0f%% (train %3.0f%%)", 100 * r.goal_rate, 100 * s.recent_goal_rate);
-    }
-    std::printf("updates %7lld/%lld | env steps %8lld | %s %s | Q %.3f | %.0f upd/s | ETA %.0f s\n",
-                static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
-                static_cast<long long>(s.env_steps), config.env.c_str(), judged, s.mean_q, ups, eta);
-    std::fflush(stdout);
+// TD3's progress line for a reference-suite env: its return (its goal rate for the sparse lunar-goal).
+void print_reference_progress(const TrainerStatus& s, const ReturnStats& r, const TrainingConfig& config, double ups) {
+  const double eta = ups > 0 ? (config.schedule.updates - s.updates) / ups : 0.0;
+  char judged[96];
+  if (r.own_reward) {
+    std::snprintf(judged, sizeof judged, "return %8.1f ± %6.1f (train %8.1f)", r.mean, r.std, s.recent_return);
+  } else {
+    std::snprintf(judged, sizeof judged, "goal %3.0f%% (train %3.0f%%)", 100 * r.goal_rate, 100 * s.recent_goal_rate);
   }
-  return {s.recent_return, r.mean, r.std, r.goal_rate};
+  std::printf("updates %7lld/%lld | env steps %8lld | %s %s | Q %.3f | %.0f upd/s | ETA %.0f s\n",
+              static_cast<long long>(s.updates), static_cast<long long>(config.schedule.updates),
+              static_cast<long long>(s.env_steps), config.env.c_str(), judged, s.mean_q, ups, eta);
+  std::fflush(stdout);
 }
 
 int run_train(const TrainOptions& o) {
   TrainingConfig config;
   const std::unique_ptr<RunDirectory> run = open_run(o, config);
   if (config.algo != "td3") throw std::runtime_error("perch train: --resume is for TD3 runs, " + o.resume + " is PPO");
-  const TaskConfig task = config.task;
   const reference::EnvFactory make_env = reference::env_factory(config);
   Trainer trainer(config, make_env);
   const std::int64_t demo = trainer.collect_demonstrations();
@@ -224,11 +226,14 @@ int run_train(const TrainOptions& o) {
     const double elapsed = wall();
     const double ups = (s.updates - updates0) / std::max(1e-9, elapsed - wall0);
     std::vector<double> row = status_row(s, elapsed, ups);
-    const std::vector<double> eval = reference::is_reference_env(config)
-                                         ? reference_progress(make_env, trainer.snapshot(), s, config, ups, o.quiet)
-                                         : landing_progress(task, trainer.snapshot(), s, config, ups, o.quiet);
-    row.insert(row.end(), eval.begin(), eval.end());
+    const ProgressEval eval =
+        evaluate_progress(config, make_env, trainer.snapshot(), 7000000 + static_cast<std::uint64_t>(s.updates));
+    const bool reference_env = reference::is_reference_env(config);
+    if (reference_env) row.push_back(s.recent_return);  // train_return, before the evaluation's columns
+    row.insert(row.end(), eval.columns.begin(), eval.columns.end());
     run->append_metrics(row);
+    if (!o.quiet && reference_env) print_reference_progress(s, eval.returns, config, ups);
+    if (!o.quiet && !reference_env) print_progress(s, config.schedule.updates, eval.landing, ups);
     if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
       run->save_checkpoint(trainer.td3(), {s.updates, s.env_steps, s.parameter_noise_sigma, elapsed});
       last_ckpt = s.updates;
@@ -248,31 +253,16 @@ int run_train(const TrainOptions& o) {
   return g_stop ? 130 : 0;
 }
 
-// PPO's progress evaluation: the deterministic policy's return (reference suite) or its landing
-// rates at π/8 and π/4, as columns and as a short text for the progress line.
-std::vector<double> ppo_evaluation(const TrainingConfig& config, const reference::EnvFactory& make_env,
-                                   const ActorSnapshot& actor, std::uint64_t seed, std::string& text) {
+// PPO's progress text: the deterministic policy's return, or its success at π/8 and π/4.
+std::string ppo_progress_text(const ProgressEval& e) {
   char buf[160];
-  if (reference::is_reference_env(config)) {
-    const ReturnStats r = evaluate_returns(make_env, &actor, config.schedule.eval_episodes, seed, 1);
-    std::snprintf(buf, sizeof buf, "eval return %8.1f ± %6.1f", r.mean, r.std);
-    text = buf;
-    return {r.mean, r.std, r.goal_rate};
+  if (e.landing.empty()) {
+    std::snprintf(buf, sizeof buf, "eval return %8.1f ± %6.1f", e.returns.mean, e.returns.std);
+  } else {
+    std::snprintf(buf, sizeof buf, "π/8 success %3.0f%% | π/4 success %3.0f%%", 100 * e.landing[0].success_rate,
+                  100 * e.landing[1].success_rate);
   }
-  BenchmarkOptions bo;
-  bo.angles_rad = kProgressAngles;
-  bo.episodes = config.schedule.eval_episodes;
-  bo.seed = seed;
-  bo.threads = 1;
-  const std::vector<AngleResult> eval = run_benchmark(config.task, &actor, bo);
-  std::snprintf(buf, sizeof buf, "π/8 success %3.0f%% | π/4 success %3.0f%%", 100 * eval[0].success_rate,
-                100 * eval[1].success_rate);
-  text = buf;
-  std::vector<double> cols;
-  for (const AngleResult& a : eval) {
-    for (double v : {a.success_rate, a.goal_reached_rate, a.landed_rate}) cols.push_back(v);
-  }
-  return cols;
+  return buf;
 }
 
 // `algo = "ppo"`: the on-policy baseline (training/ppo_trainer.h). No resume: a PPO run is short.
@@ -292,9 +282,9 @@ int run_ppo_train(const TrainOptions& o) {
   const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const auto every = [&](const PpoStatus& s) {
     const double elapsed = wall(), sps = s.env_steps / std::max(1e-9, elapsed);
-    std::string text;
-    const std::vector<double> eval =
-        ppo_evaluation(config, make_env, trainer.snapshot(), 7000000 + static_cast<std::uint64_t>(s.env_steps), text);
+    const ProgressEval eval =
+        evaluate_progress(config, make_env, trainer.snapshot(), 7000000 + static_cast<std::uint64_t>(s.env_steps));
+    const std::string text = ppo_progress_text(eval);
     std::vector<double> row = {static_cast<double>(s.gradient_steps),
                                static_cast<double>(s.env_steps),
                                static_cast<double>(s.episodes),
@@ -308,7 +298,7 @@ int run_ppo_train(const TrainOptions& o) {
                                s.last.std,
                                s.recent_return,
                                s.recent_goal_rate};
-    row.insert(row.end(), eval.begin(), eval.end());
+    row.insert(row.end(), eval.columns.begin(), eval.columns.end());
     run->append_metrics(row);
     if (!o.quiet) {
       const double eta = (config.ppo.env_steps - s.env_steps) / std::max(1e-9, sps);
