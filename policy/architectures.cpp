@@ -14,6 +14,8 @@ void validate(const PolicyDims& d) {
   if (d.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(d.hidden));
   if (d.window < 1) fail("window must be >= 1, got " + std::to_string(d.window));
   if (!d.recurrent && d.window != 1) fail("window must be 1 for the MLP networks, got " + std::to_string(d.window));
+  if (d.recurrent && d.critic_action_at_input)
+    fail("critic_action_at_input is for the MLP critic (the LSTM critic takes a_t after its trunk, Fig. B.1)");
 }
 
 NetworkSpec actor_spec(const PolicyDims& d) {
@@ -43,6 +45,7 @@ NetworkSpec critic_spec(const PolicyDims& d) {
   s.recurrent = d.recurrent;
   s.layer_norm = false;
   s.head = Head::kLinear;
+  s.late_at_input = d.critic_action_at_input;
   return s;
 }
 

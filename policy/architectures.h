@@ -7,6 +7,8 @@
 //                                                 → FC-128 → ReLU → LSTM-128 | FC-128 → ReLU
 //                                                 → [·, a_t] → FC-128 → ReLU → linear head (1)
 //
+// With critic_action_at_input (MLP), the critic is [g, s_t, a_{t−1}, μ, a_t] → FC → FC → FC → head.
+//
 // μ (the dynamics parameters) is seen only by the critic: the omniscient critic (thesis §3.1.1).
 // LayerNorm only in the actor, where parameter-space noise needs it (Appendix B.2).
 
@@ -24,6 +26,9 @@ struct PolicyDims {
   int window = 8;                ///< T (Table A.1 "Recurrent Steps": 8); must be 1 when !recurrent
   bool recurrent = true;         ///< LSTM (Fig. B.1) or the MLP variant
   bool actor_layer_norm = true;  ///< LayerNorm in the actor (Appendix B.2, for parameter noise)
+  /// The critic takes a_t with its first layer's input, Q([g, s_t, a_{t−1}, μ, a_t]) as TD3's
+  /// and SB3's critics do, instead of after its trunk (Fig. B.1). MLP only.
+  bool critic_action_at_input = false;
 };
 
 /// Throws std::invalid_argument naming the bad field and value.

@@ -21,6 +21,11 @@ void validate(const NetworkSpec& spec) {
   if (spec.window < 1) fail("window must be >= 1, got " + std::to_string(spec.window));
   if (!spec.recurrent && spec.window != 1)
     fail("window must be 1 for a non-recurrent network, got " + std::to_string(spec.window));
+  if (spec.late_at_input && spec.late_input_dim < 1)
+    fail("late_at_input needs a late input (late_input_dim >= 1), got late_input_dim " +
+         std::to_string(spec.late_input_dim));
+  if (spec.late_at_input && spec.recurrent)
+    fail("late_at_input is for non-recurrent networks (the LSTM critic takes a_t after its trunk, Fig. B.1)");
   if (spec.head != Head::kLinear && spec.head != Head::kTanh)
     fail("head must be 0 (linear) or 1 (tanh), got " + std::to_string(static_cast<std::uint32_t>(spec.head)));
 }
@@ -36,8 +41,8 @@ template <class S>
 Network<S>::Network(const NetworkSpec& spec, int max_batch)
     : spec_((validate(spec), spec)),
       max_batch_(checked_batch(max_batch)),
-      l1_(spec.step_input_dim, spec.hidden),
-      l3_(spec.hidden + spec.late_input_dim, spec.hidden),
+      l1_(spec.step_input_dim + (spec.late_at_input ? spec.late_input_dim : 0), spec.hidden),
+      l3_(spec.hidden + (spec.late_at_input ? 0 : spec.late_input_dim), spec.hidden),
       head_(spec.hidden, spec.output_dim) {
   const int H = spec.hidden;
   const int T = spec.window;
@@ -75,8 +80,10 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
 
   // Workspaces for max_batch samples.
   const int TB = T * B;
-  const int L = spec.late_input_dim;
-  x_.resize(spec.step_input_dim, TB);
+  const int L_in = spec.late_at_input ? spec.late_input_dim : 0;  // late rows of layer 1's input
+  const int L = spec.late_at_input ? 0 : spec.late_input_dim;      // late rows of layer 3's input
+  x_.resize(spec.step_input_dim + L_in, TB);
+  d_x_.resize(spec.step_input_dim + L_in, L_in > 0 ? B : 0);
   pre1_.resize(H, spec.layer_norm ? TB : 0);
   a1_.resize(H, TB);
   pre2_.resize(H, spec.layer_norm && !spec.recurrent ? B : 0);
@@ -158,10 +165,18 @@ void Network<S>::forward_trunk(CRef<S> x_in, int batch) {
     throw std::invalid_argument("network: trunk input " + std::to_string(x_in.rows()) + "x" +
                                 std::to_string(x_in.cols()) + " does not fit batch " + std::to_string(batch));
   batch_ = batch;
+  const Eigen::Index n = static_cast<Eigen::Index>(spec_.window) * batch;
+  x_.topRows(spec_.step_input_dim).leftCols(n) = x_in;
+  // With the late input at layer 1, the trunk runs in forward_head, once the late input is known.
+  if (!spec_.late_at_input) run_trunk();
+}
+
+template <class S>
+void Network<S>::run_trunk() {
   const int H = spec_.hidden;
+  const int batch = batch_;
   const Eigen::Index n = static_cast<Eigen::Index>(spec_.window) * batch;
   auto x = x_.leftCols(n);
-  x = x_in;
   // Layer 1 on every step of the window at once.
   hidden_forward(l1_, ln1_.get(), x, pre1_.leftCols(ln1_ ? n : 0), a1_.leftCols(n));
   // Layer 2: LSTM over the window, or Dense → [LN] → ReLU; z = output at the last step.
@@ -182,8 +197,14 @@ void Network<S>::forward_head(CRef<S> late, MRef<S> y) {
   if (late.rows() != spec_.late_input_dim || late.cols() != B || y.rows() != spec_.output_dim || y.cols() != B)
     throw std::invalid_argument("network: head input " + std::to_string(late.rows()) + "x" +
                                 std::to_string(late.cols()) + " or output does not fit batch " + std::to_string(B));
-  // [z; late] → Dense → [LN] → ReLU → Dense → (tanh | linear).
-  if (spec_.late_input_dim > 0) joined_.bottomRows(spec_.late_input_dim).leftCols(B) = late;
+  if (spec_.late_at_input) {
+    // [x; late] → trunk → z (non-recurrent: the window is one step).
+    x_.bottomRows(spec_.late_input_dim).leftCols(B) = late;
+    run_trunk();
+  } else if (spec_.late_input_dim > 0) {
+    joined_.bottomRows(spec_.late_input_dim).leftCols(B) = late;  // [z; late]
+  }
+  // → Dense → [LN] → ReLU → Dense → (tanh | linear).
   hidden_forward(l3_, ln3_.get(), joined_.leftCols(B), pre3_.leftCols(ln3_ ? B : 0), a3_.leftCols(B));
   auto yy = y_.leftCols(B);
   head_.forward(a3_.leftCols(B), yy);
@@ -218,11 +239,10 @@ void Network<S>::head_backward(CRef<S> dy, bool param_grads) {
 }
 
 template <class S>
-void Network<S>::backward(CRef<S> dy) {
+MRef<S> Network<S>::trunk_backward(bool param_grads) {
   const int H = spec_.hidden;
   const int B = batch_;
   const Eigen::Index n = static_cast<Eigen::Index>(spec_.window) * B;
-  head_backward(dy, true);
   // Layer 2: the gradient reaches only the last step's output z.
   if (l2_lstm_) {
     l2_lstm_->backward(d_joined_.topRows(H).leftCols(B), d_a1_.leftCols(n));
@@ -231,19 +251,34 @@ void Network<S>::backward(CRef<S> dy) {
     auto d_a2 = d_a2_.leftCols(B);
     d_a2 = d_joined_.topRows(H).leftCols(B);
     MRef<S> g = hidden_backward(*l2_dense_, ln2_.get(), a1_.leftCols(B), a2_.leftCols(B), d_a2,
-                                d_pre2_.leftCols(ln2_ ? B : 0), true);
+                                d_pre2_.leftCols(ln2_ ? B : 0), param_grads);
     l2_dense_->backward_input(g, d_a1_.leftCols(B));
     flops_ += gemm_flops(H, H, B);
   }
-  // Layer 1 (its input gradient is not needed).
-  hidden_backward(l1_, ln1_.get(), x_.leftCols(n), a1_.leftCols(n), d_a1_.leftCols(n), d_pre1_.leftCols(ln1_ ? n : 0),
-                  true);
+  // Layer 1, up to its pre-activation gradient.
+  return hidden_backward(l1_, ln1_.get(), x_.leftCols(n), a1_.leftCols(n), d_a1_.leftCols(n),
+                         d_pre1_.leftCols(ln1_ ? n : 0), param_grads);
+}
+
+template <class S>
+void Network<S>::backward(CRef<S> dy) {
+  head_backward(dy, true);
+  trunk_backward(true);  // layer 1's input gradient is not needed
 }
 
 template <class S>
 void Network<S>::backward_late_input(CRef<S> dy, MRef<S> d_late) {
   head_backward(dy, false);
-  d_late = d_joined_.bottomRows(spec_.late_input_dim).leftCols(batch_);
+  if (!spec_.late_at_input) {
+    d_late = d_joined_.bottomRows(spec_.late_input_dim).leftCols(batch_);
+    return;
+  }
+  // Through the trunk to layer 1's input, whose last rows are the late input.
+  MRef<S> g = trunk_backward(false);
+  auto d_x = d_x_.leftCols(batch_);
+  l1_.backward_input(g, d_x);
+  flops_ += gemm_flops(l1_.in_dim(), spec_.hidden, batch_);
+  d_late = d_x.bottomRows(spec_.late_input_dim);
 }
 
 template class Network<float>;

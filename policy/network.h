@@ -4,6 +4,8 @@
 //   trunk:  x_t → Dense → [LayerNorm] → ReLU → (LSTM over the window | Dense → [LN] → ReLU) → z
 //   head:   [z; late] → Dense → [LayerNorm] → ReLU → Dense → (tanh | linear) → y
 //
+// or, with late_at_input (MLP only), x = [x_t; late] and the head takes z alone.
+//
 // x_t are the per-step inputs of a time-major window of T steps (T = 1 for the MLP); z is the
 // second layer's output at the window's last step; `late` is concatenated after the trunk (the
 // critic's action a_t, which exists only at the last step). Because the action enters after the
@@ -37,6 +39,10 @@ struct NetworkSpec {
   bool recurrent = false;   ///< second layer is an LSTM (Fig. B.1) instead of Dense+ReLU
   bool layer_norm = false;  ///< LayerNorm before each hidden ReLU (actor, for parameter noise)
   Head head = Head::kLinear;
+  /// The late input joins layer 1's input, [x; late], instead of the trunk's output (the critic
+  /// Q([s, a]) of TD3 and Stable-Baselines3). Non-recurrent only. A trunk pass then serves one
+  /// late input: forward_head runs the whole network.
+  bool late_at_input = false;
 
   bool operator==(const NetworkSpec&) const = default;
 };
@@ -70,7 +76,8 @@ class Network {
   /// Copies the parameters of a network of the same spec (targets, perturbed actors).
   void copy_params_from(const Network& other);
 
-  /// Trunk on x (step_input_dim × window·batch, time-major); keeps its activations.
+  /// Trunk on x (step_input_dim × window·batch, time-major); keeps its activations. With
+  /// late_at_input it only stores x: the trunk runs in forward_head.
   void forward_trunk(CRef<S> x, int batch);
   /// Head on the last trunk output and late (late_input_dim × batch); y: output_dim × batch.
   void forward_head(CRef<S> late, MRef<S> y);
@@ -79,7 +86,8 @@ class Network {
 
   /// Backward from dL/dy through the whole network for the last forward; accumulates into grads().
   void backward(CRef<S> dy);
-  /// dL/d(late) only, through the head (no parameter gradients): the critic's dQ/da.
+  /// dL/d(late) only, through the head (and the trunk with late_at_input), with no parameter
+  /// gradients: the critic's dQ/da.
   void backward_late_input(CRef<S> dy, MRef<S> d_late);
 
   /// Matrix-product FLOPs done since construction (forward and backward), for benchmarks.
@@ -90,8 +98,12 @@ class Network {
   // Backward of Dense → [LN] → ReLU: d_act is overwritten; returns the pre-activation gradient.
   MRef<S> hidden_backward(Dense<S>& dense, LayerNorm<S>* ln, CRef<S> x, CRef<S> act, MRef<S> d_act, MRef<S> d_pre,
                           bool param_grads);
+  // Layers 1 and 2 on x_ (batch_ samples); z into joined_'s top rows.
+  void run_trunk();
   // Head and third layer backward; leaves dL/d[z; late] in d_joined_.
   void head_backward(CRef<S> dy, bool param_grads);
+  // Layers 2 and 1 backward from d_joined_'s top rows; returns layer 1's pre-activation gradient.
+  MRef<S> trunk_backward(bool param_grads);
 
   NetworkSpec spec_;
   int max_batch_;
@@ -105,7 +117,8 @@ class Network {
   std::unique_ptr<LayerNorm<S>> ln1_, ln2_, ln3_;
 
   // Activations (columns: window·batch for the first two layers, batch after the trunk).
-  Mat<S> x_;          // step_input × T·B: copy of the trunk input
+  Mat<S> x_;          // (step_input [+ late]) × T·B: copy of the trunk input
+  Mat<S> d_x_;        // its gradient, late_at_input only
   Mat<S> pre1_, a1_;  // hidden × T·B
   Mat<S> pre2_, a2_;  // hidden × T·B (LSTM: a2_ holds h_t of every step)
   Mat<S> joined_;     // (hidden + late) × B: [z; late]

@@ -13,8 +13,12 @@ static_assert(std::endian::native == std::endian::little, "weight files are litt
 
 namespace {
 
-constexpr std::size_t kHeaderBytes = 60;  // magic 8, version 4, arch size 4, arch 36, count 8
-constexpr std::uint32_t kArchBytes = 36;  // nine 32-bit fields
+// Version 1: nine 32-bit architecture fields; version 2 adds late_at_input. A network without
+// late_at_input is written as version 1, so its files stay what they were.
+constexpr std::uint32_t kArchBytesV1 = 36;
+constexpr std::uint32_t kArchBytesV2 = 40;
+// magic 8, version 4, arch size 4, arch, count 8
+constexpr std::size_t header_bytes(std::uint32_t arch_bytes) { return 24 + arch_bytes; }
 
 std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> table{};
@@ -49,7 +53,7 @@ std::string describe(const NetworkSpec& s) {
          ", late_input_dim " + std::to_string(s.late_input_dim) + ", hidden " + std::to_string(s.hidden) +
          ", output_dim " + std::to_string(s.output_dim) + ", window " + std::to_string(s.window) + ", recurrent " +
          std::to_string(s.recurrent) + ", layer_norm " + std::to_string(s.layer_norm) + ", head " +
-         std::to_string(static_cast<std::uint32_t>(s.head));
+         std::to_string(static_cast<std::uint32_t>(s.head)) + ", late_at_input " + std::to_string(s.late_at_input);
 }
 
 }  // namespace
@@ -63,11 +67,13 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t cr
 
 std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<float>& params) {
   validate(spec);
+  const bool v2 = spec.late_at_input;
+  const std::uint32_t arch_bytes = v2 ? kArchBytesV2 : kArchBytesV1;
   std::vector<std::uint8_t> out;
-  out.reserve(kHeaderBytes + 4 * static_cast<std::size_t>(params.size()) + 4);
+  out.reserve(header_bytes(arch_bytes) + 4 * static_cast<std::size_t>(params.size()) + 4);
   put_bytes(out, kWeightFileMagic, 8);
-  put<std::uint32_t>(out, kWeightFileVersion);
-  put<std::uint32_t>(out, kArchBytes);
+  put<std::uint32_t>(out, v2 ? 2u : 1u);
+  put<std::uint32_t>(out, arch_bytes);
   put<std::int32_t>(out, spec.step_input_dim);
   put<std::int32_t>(out, spec.goal_dim);
   put<std::int32_t>(out, spec.late_input_dim);
@@ -77,6 +83,7 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
   put<std::uint32_t>(out, spec.recurrent ? 1u : 0u);
   put<std::uint32_t>(out, spec.layer_norm ? 1u : 0u);
   put<std::uint32_t>(out, static_cast<std::uint32_t>(spec.head));
+  if (v2) put<std::uint32_t>(out, 1u);
   put<std::uint64_t>(out, static_cast<std::uint64_t>(params.size()));
   put_bytes(out, params.data(), 4 * static_cast<std::size_t>(params.size()));
   put<std::uint32_t>(out, crc32(out.data(), out.size()));
@@ -88,22 +95,28 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   auto fail = [&](const std::string& what) { throw WeightFileError(source + ": " + what); };
   if (in.size() < 8 || std::memcmp(in.data(), kWeightFileMagic, 8) != 0)
     fail("not a perch weight file (bad magic; expected \"PERCHNN\\0\")");
-  if (in.size() < kHeaderBytes + 4)
-    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " + std::to_string(kHeaderBytes + 4) +
-         "-byte header and checksum");
+  if (in.size() < header_bytes(kArchBytesV1) + 4)
+    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " +
+         std::to_string(header_bytes(kArchBytesV1) + 4) + "-byte header and checksum");
   const auto version = get<std::uint32_t>(in, 8);
-  if (version != kWeightFileVersion)
-    fail("unsupported format version " + std::to_string(version) + " (this build reads " +
+  if (version != 1 && version != kWeightFileVersion)
+    fail("unsupported format version " + std::to_string(version) + " (this build reads 1 to " +
          std::to_string(kWeightFileVersion) + ")");
   const auto arch_bytes = get<std::uint32_t>(in, 12);
-  if (arch_bytes != kArchBytes)
-    fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " + std::to_string(kArchBytes));
-  const auto count = get<std::uint64_t>(in, 52);
-  if (count > (in.size() - kHeaderBytes) / 4)
+  const std::uint32_t want_arch = version == 1 ? kArchBytesV1 : kArchBytesV2;
+  if (arch_bytes != want_arch)
+    fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " + std::to_string(want_arch) +
+         " for version " + std::to_string(version));
+  const std::size_t header = header_bytes(arch_bytes);
+  if (in.size() < header + 4)
+    fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " + std::to_string(header + 4) +
+         "-byte header and checksum");
+  const auto count = get<std::uint64_t>(in, 16 + arch_bytes);
+  if (count > (in.size() - header) / 4)
     fail("truncated: header announces " + std::to_string(count) + " parameters (" +
-         std::to_string(kHeaderBytes + 4 * count + 4) + " bytes) but the file has " + std::to_string(in.size()) +
+         std::to_string(header + 4 * count + 4) + " bytes) but the file has " + std::to_string(in.size()) +
          " bytes");
-  const std::size_t expected_size = kHeaderBytes + 4 * count + 4;
+  const std::size_t expected_size = header + 4 * count + 4;
   if (in.size() < expected_size)
     fail("truncated: expected " + std::to_string(expected_size) + " bytes, got " + std::to_string(in.size()));
   if (in.size() > expected_size)
@@ -123,9 +136,11 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   const auto recurrent = get<std::uint32_t>(in, 40);
   const auto layer_norm = get<std::uint32_t>(in, 44);
   const auto head = get<std::uint32_t>(in, 48);
-  if (recurrent > 1 || layer_norm > 1)
-    fail("invalid architecture: recurrent and layer_norm must be 0 or 1, got " + std::to_string(recurrent) + " and " +
-         std::to_string(layer_norm));
+  const auto late_at_input = version == 1 ? 0u : get<std::uint32_t>(in, 52);
+  if (recurrent > 1 || layer_norm > 1 || late_at_input > 1)
+    fail("invalid architecture: recurrent, layer_norm and late_at_input must be 0 or 1, got " +
+         std::to_string(recurrent) + ", " + std::to_string(layer_norm) + " and " + std::to_string(late_at_input));
+  spec.late_at_input = late_at_input == 1;
   spec.recurrent = recurrent == 1;
   spec.layer_norm = layer_norm == 1;
   spec.head = static_cast<Head>(head);
@@ -142,7 +157,7 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
          "}, which has " + std::to_string(shape.layout().size()));
 
   Vec<float> params(static_cast<Eigen::Index>(count));
-  std::memcpy(params.data(), in.data() + kHeaderBytes, 4 * count);
+  std::memcpy(params.data(), in.data() + header, 4 * count);
   for (Eigen::Index i = 0; i < params.size(); ++i) {
     if (!std::isfinite(params[i]))
       fail("non-finite parameter at index " + std::to_string(i) + " (value " + std::to_string(params[i]) + ")");

@@ -14,7 +14,9 @@
 namespace perch::policy {
 
 inline constexpr char kWeightFileMagic[8] = {'P', 'E', 'R', 'C', 'H', 'N', 'N', '\0'};
-inline constexpr std::uint32_t kWeightFileVersion = 1;
+/// The newest format version this build reads and writes. A network without late_at_input is
+/// written as version 1 (docs/networks.md), so such files are what they always were.
+inline constexpr std::uint32_t kWeightFileVersion = 2;
 
 /// Raised by every load failure; what() names the file and what was wrong.
 class WeightFileError : public std::runtime_error {

@@ -24,6 +24,7 @@ policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& c
   dims.recurrent = config.network.kind == "lstm";
   dims.window = config.network.history;
   dims.actor_layer_norm = config.network.layer_norm;
+  dims.critic_action_at_input = config.network.critic_action_at_input;
   return dims;
 }
 

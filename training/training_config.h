@@ -135,6 +135,9 @@ struct NetworkConfig {
   int history = 1;                 ///< history window T of the sample layout (LSTM: 8, Table A.1), [1, 64]
   bool omniscient_critic = false;  ///< the critic sees μ (thesis §3.1.2)
   bool layer_norm = true;          ///< layer-normalized actor for parameter noise (Appendix B.2)
+  /// The MLP critic takes a_t at its input, Q([g, s, a]) as TD3/SB3 (policy/architectures.h),
+  /// instead of after two layers of state features (Fig. B.1).
+  bool critic_action_at_input = false;
 };
 
 /// TD3 hyper-parameters (Alg. 4, Table A.1), mapped onto the NN engineer's Td3Config.

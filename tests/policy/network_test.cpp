@@ -60,6 +60,60 @@ TEST(Network, RecurrentActorGradients) { check_network_gradients(actor_spec(smal
 TEST(Network, RecurrentCriticGradients) { check_network_gradients(critic_spec(small_dims(true)), 21); }
 TEST(Network, MlpActorGradients) { check_network_gradients(actor_spec(small_dims(false)), 22); }
 TEST(Network, MlpCriticGradients) { check_network_gradients(critic_spec(small_dims(false)), 23); }
+TEST(Network, MlpCriticWithTheActionAtItsInputGradients) {
+  PolicyDims d = small_dims(false);
+  d.critic_action_at_input = true;
+  check_network_gradients(critic_spec(d), 24);
+}
+
+// The actor step's pattern: one forward_trunk, then forward_head for a_data and for π(s), then
+// dQ/da of the last. With the action at the input each head pass is a whole network pass.
+TEST(Network, ActionAtTheInputGivesWhatTwoWholePassesGive) {
+  PolicyDims d = small_dims(false);
+  d.critic_action_at_input = true;
+  const NetworkSpec spec = critic_spec(d);
+  EXPECT_TRUE(spec.late_at_input);
+  constexpr int kBatch = 4;
+  Network<double> shared(spec, kBatch), whole(spec, kBatch);
+  std::mt19937_64 rng(31);
+  shared.init(rng);
+  shared.mutable_params() += testing::random_matrix(static_cast<int>(shared.params().size()), 1, rng, 0.3);
+  whole.copy_params_from(shared);
+  const Mat<double> x = testing::random_matrix(spec.step_input_dim, kBatch, rng);
+  const Mat<double> a1 = testing::random_matrix(spec.late_input_dim, kBatch, rng);
+  const Mat<double> a2 = testing::random_matrix(spec.late_input_dim, kBatch, rng);
+  Mat<double> y1(1, kBatch), y2(1, kBatch), z1(1, kBatch), z2(1, kBatch);
+  const Mat<double> dy = Mat<double>::Ones(1, kBatch);
+  Mat<double> d_shared(spec.late_input_dim, kBatch), d_whole(spec.late_input_dim, kBatch);
+  shared.forward_trunk(x, kBatch);
+  shared.forward_head(a1, y1);
+  shared.forward_head(a2, y2);
+  shared.backward_late_input(dy, d_shared);
+  whole.forward(x, a1, kBatch, z1);
+  whole.forward(x, a2, kBatch, z2);
+  whole.backward_late_input(dy, d_whole);
+  EXPECT_EQ(y1, z1);
+  EXPECT_EQ(y2, z2);
+  EXPECT_NE(y1, y2);  // the action reaches the output
+  EXPECT_EQ(d_shared, d_whole);
+}
+
+TEST(Network, ActionAtTheInputOnlyForAnMlpWithALateInput) {
+  NetworkSpec spec = critic_spec(small_dims(true));
+  spec.late_at_input = true;
+  for (const NetworkSpec& bad : {spec, [] {
+         NetworkSpec a = actor_spec(small_dims(false));
+         a.late_at_input = true;  // an actor has no late input
+         return a;
+       }()}) {
+    try {
+      Network<float> net(bad, 1);
+      FAIL() << "accepted late_at_input";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("late_at_input"), std::string::npos) << e.what();
+    }
+  }
+}
 
 TEST(Network, InitIsDeterministicInTheSeed) {
   const NetworkSpec spec = actor_spec(small_dims(true));
@@ -84,8 +138,10 @@ TEST(Network, RejectsBadSpecNamingTheField) {
 }
 
 TEST(Network, ForwardAndBackwardDoNotAllocate) {
-  for (bool recurrent : {false, true}) {
+  for (int variant : {0, 1, 2}) {
+    const bool recurrent = variant == 1;
     PolicyDims d = small_dims(recurrent);
+    d.critic_action_at_input = variant == 2;
     d.hidden = 128;
     d.window = recurrent ? 8 : 1;
     const NetworkSpec spec = critic_spec(d);
@@ -103,7 +159,7 @@ TEST(Network, ForwardAndBackwardDoNotAllocate) {
       net.backward_late_input(dy, d_late);
       net.forward(x.leftCols(spec.window * 100), late.leftCols(100), 100, y.leftCols(100));
     });
-    EXPECT_EQ(allocations, 0) << (recurrent ? "recurrent" : "mlp");
+    EXPECT_EQ(allocations, 0) << "variant " << variant;
   }
 }
 

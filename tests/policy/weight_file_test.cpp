@@ -119,6 +119,48 @@ TEST(WeightFile, EachCorruptionHasItsOwnMessage) {
   EXPECT_EQ(error_of(flipped, nullptr).rfind("test.pnw: ", 0), 0u);
 }
 
+// Version 2 exists for late_at_input; every other network is written as version 1, as before.
+TEST(WeightFile, AnActionAtInputCriticIsVersion2AndEveryOtherNetworkVersion1) {
+  PolicyDims d = dims();
+  d.recurrent = false;
+  d.window = 1;
+  Network<float> late(critic_spec(d), 1);
+  const std::vector<std::uint8_t> v1 = valid_bytes(late);
+  std::uint32_t version = 0, arch = 0;
+  std::memcpy(&version, v1.data() + 8, 4);
+  std::memcpy(&arch, v1.data() + 12, 4);
+  EXPECT_EQ(version, 1u);
+  EXPECT_EQ(arch, 36u);
+  EXPECT_EQ(v1.size(), 60 + 4 * static_cast<std::size_t>(late.params().size()) + 4);
+
+  d.critic_action_at_input = true;
+  Network<float> early(critic_spec(d), 1);
+  const std::vector<std::uint8_t> v2 = valid_bytes(early);
+  std::memcpy(&version, v2.data() + 8, 4);
+  std::memcpy(&arch, v2.data() + 12, 4);
+  EXPECT_EQ(version, 2u);
+  EXPECT_EQ(arch, 40u);
+  NetworkSpec spec;
+  EXPECT_EQ(decode_weights(v2, "v2.pnw", spec), early.params());
+  EXPECT_TRUE(spec.late_at_input);
+  EXPECT_EQ(spec, early.spec());
+  // The two critics differ in shape: neither file loads as the other.
+  EXPECT_NE(error_of(v2, &late.spec()).find("wrong architecture"), std::string::npos);
+  EXPECT_NE(error_of(v1, &early.spec()).find("wrong architecture"), std::string::npos);
+
+  auto bad_flag = v2;
+  const std::uint32_t two = 2;
+  std::memcpy(bad_flag.data() + 52, &two, 4);
+  reseal(bad_flag);
+  EXPECT_NE(error_of(bad_flag, nullptr).find("late_at_input must be 0 or 1"), std::string::npos)
+      << error_of(bad_flag, nullptr);
+  auto short_arch = v2;
+  const std::uint32_t thirty_six = 36;
+  std::memcpy(short_arch.data() + 12, &thirty_six, 4);
+  reseal(short_arch);
+  EXPECT_NE(error_of(short_arch, nullptr).find("expected 40 for version 2"), std::string::npos);
+}
+
 TEST(WeightFile, MissingFileSaysSo) {
   Network<float> net(actor_spec(dims()), 1);
   try {

@@ -152,9 +152,16 @@ TEST(Td3, TerminalTargetsStopAtTheRewardTruncatedOnesBootstrap) {
   }
 }
 
+// The three critics: MLP, LSTM (a_t after the trunk, Fig. B.1) and MLP with a_t at its input.
+policy::PolicyDims variant_dims(int variant) {
+  policy::PolicyDims d = dims(variant == 1);
+  d.critic_action_at_input = variant == 2;
+  return d;
+}
+
 TEST(Td3, CriticLossFallsOnAFixedBatchAndFlopsAreCounted) {
-  for (bool recurrent : {false, true}) {
-    const auto d = dims(recurrent);
+  for (int variant : {0, 1, 2}) {
+    const auto d = variant_dims(variant);
     Td3 td3(small_config(), d, 6);
     std::mt19937_64 rng(7);
     Td3Batch batch = random_batch(d, 8, rng);
@@ -168,7 +175,7 @@ TEST(Td3, CriticLossFallsOnAFixedBatchAndFlopsAreCounted) {
       if (k == 0) first = s.critic_loss;
       last = s.critic_loss;
     }
-    EXPECT_LT(last, first / 5.0) << (recurrent ? "recurrent" : "mlp");
+    EXPECT_LT(last, first / 5.0) << "variant " << variant;
     EXPECT_EQ(td3.updates(), 300);
   }
 }
@@ -191,8 +198,8 @@ TEST(Td3, SaveLoadRoundTripAndPerturbation) {
 }
 
 TEST(Td3, UpdateDoesNotAllocate) {
-  for (bool recurrent : {false, true}) {
-    const auto d = dims(recurrent);
+  for (int variant : {0, 1, 2}) {
+    const auto d = variant_dims(variant);
     Td3 td3(small_config(), d, 12);
     std::mt19937_64 rng(13);
     const Td3Batch batch = random_batch(d, 8, rng), demo = random_batch(d, 16, rng);
@@ -200,7 +207,7 @@ TEST(Td3, UpdateDoesNotAllocate) {
     const long allocations = policy::testing::count_allocations([&] {
       for (int k = 0; k < 4; ++k) (void)td3.update(batch, &demo);  // critic and actor steps
     });
-    EXPECT_EQ(allocations, 0) << (recurrent ? "recurrent" : "mlp");
+    EXPECT_EQ(allocations, 0) << "variant " << variant;
   }
 }
 

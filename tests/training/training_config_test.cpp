@@ -46,6 +46,9 @@ TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
   EXPECT_NE(error_of("[task]\nnot_a_field = 1\n").find("unknown field task.not_a_field"), std::string::npos);
   EXPECT_NE(error_of("[task]\npolicy_rate_hz = 33\n").find("task.policy_rate_hz"), std::string::npos);
   EXPECT_NE(error_of("[network]\nhistory = 8\n").find("network.history"), std::string::npos);
+  EXPECT_NE(error_of("[network]\nkind = \"lstm\"\nhistory = 8\ncritic_action_at_input = true\n")
+                .find("network.critic_action_at_input is for network.kind = \"mlp\""),
+            std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger_capacity = 0\n").find("demos.dagger_capacity"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger = \"yes\"\n").find("demos.dagger"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger = true\nepisodes = 0\n").find("demos.dagger needs demonstrations"),
