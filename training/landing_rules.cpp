@@ -134,6 +134,12 @@ Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vect
   return control::clip_action(a_demo + scale * control::clip_action(a_policy));
 }
 
+double curriculum_angle_max(const TaskConfig& task, double f) {
+  if (task.angle_curriculum_until <= 0.0) return task.angle_max_rad;
+  const double w = std::clamp(f / task.angle_curriculum_until, 0.0, 1.0);
+  return task.angle_curriculum_start_rad + w * (task.angle_max_rad - task.angle_curriculum_start_rad);
+}
+
 EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe, std::mt19937_64& rng,
                                   double angle_rad) {
   EpisodeStart start;

@@ -113,6 +113,10 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 [[nodiscard]] EpisodeStart sample_landing_start(const TaskConfig& task, const physics::Airframe& airframe,
                                                 std::mt19937_64& rng, double angle_rad);
 
+/// The incline curriculum (TaskConfig::angle_curriculum_until): the largest incline a training
+/// episode draws at the trainer's progress f ∈ [0, 1]. angle_max_rad when the curriculum is off.
+[[nodiscard]] double curriculum_angle_max(const TaskConfig& task, double f);
+
 /// The seed of an episode's observation noise: a hash of its start (goal, μ, first state), so the
 /// same start sees the same noise and drawing it consumes nothing from the caller's generator
 /// (runs without noise keep their random streams).

@@ -11,6 +11,7 @@
 #include "policy/architectures.h"
 #include "policy/param_noise.h"
 #include "training/batch_assembly.h"
+#include "training/landing_rules.h"
 
 namespace perch::training {
 
@@ -153,7 +154,7 @@ std::int64_t Trainer::collect_demonstrations() {
   return demos_->size();
 }
 
-EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_demo) {
+EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, double f, bool& from_demo) {
   // §4.2.3: some episodes start from a demonstration state near its end (close to the goal).
   from_demo = false;
   if (!demo_resets_.empty() && std::bernoulli_distribution(config_.demos.reset_probability)(rng)) {
@@ -162,6 +163,12 @@ EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_
     const std::vector<EpisodeStart>& resets = demo_resets_[pick_ep(rng)];
     std::uniform_int_distribution<std::size_t> pick_t(0, resets.size() - 1);
     return resets[pick_t(rng)];
+  }
+  const TaskConfig& task = config_.task;
+  if (task.angle_curriculum_until > 0.0) {
+    const double angle =
+        std::uniform_real_distribution<double>(task.angle_min_rad, curriculum_angle_max(task, f))(rng);
+    return env.sample_start(rng, angle);
   }
   return env.sample_start(rng, -1.0);
 }
@@ -195,7 +202,7 @@ RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapsh
   env.set_progress(progress(updates));
   ActorRunner runner(snapshot, noise, rng);
   bool from_demo = false;
-  const EpisodeStart start = draw_start(env, rng, from_demo);
+  const EpisodeStart start = draw_start(env, rng, progress(updates), from_demo);
   const ActionSource source = [&](GoalEnv&, const Eigen::VectorXd& goal, const Eigen::VectorXd& obs) {
     return runner.act(goal, obs, rng);
   };

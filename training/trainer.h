@@ -87,7 +87,9 @@ class Trainer {
 
  private:
   struct Shared;
-  [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, bool& from_demo);
+  // A training episode's start at progress f: a demo state (reset_probability) or a fresh draw,
+  // its incline from the task's curriculum (TaskConfig::angle_curriculum_until).
+  [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, double f, bool& from_demo);
   // Fraction of the budget (schedule.updates) done after `updates`, in [0, 1].
   [[nodiscard]] double progress(std::int64_t updates) const;
   [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,

@@ -61,6 +61,8 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
   v.field("task", "tolerance_scale_final", t.tolerance_scale_final,
           [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  v.field("task", "angle_curriculum_until", t.angle_curriculum_until, unit);
+  v.field("task", "angle_curriculum_start_rad", t.angle_curriculum_start_rad, angle);
   v.field("task", "residual", t.residual, any);
   v.field("task", "residual_scale", t.residual_scale,
           [](double x) { return x > 0.0 && x <= 2.0 ? "" : "must be in (0, 2]"; });
@@ -307,6 +309,13 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
   if (config.task.angle_min_rad > config.task.angle_max_rad) {
     throw std::runtime_error(origin + ": task.angle_min_rad must be <= task.angle_max_rad, got " +
                              as_text(config.task.angle_min_rad) + " > " + as_text(config.task.angle_max_rad));
+  }
+  const TaskConfig& t = config.task;
+  if (t.angle_curriculum_until > 0.0 &&
+      (t.angle_curriculum_start_rad < t.angle_min_rad || t.angle_curriculum_start_rad > t.angle_max_rad)) {
+    throw std::runtime_error(origin + ": task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad] = [" +
+                             as_text(t.angle_min_rad) + ", " + as_text(t.angle_max_rad) + "], got " +
+                             as_text(t.angle_curriculum_start_rad));
   }
   const double steps = 1.0 / (config.task.policy_rate_hz * config.task.physics_dt_s);
   if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {

@@ -69,6 +69,13 @@ struct TaskConfig {
   /// the late policy aims inside the contract's box, not at its edge where the perch commit
   /// drops it too hard. The benchmark always judges the contract's tolerances. (0, 1]; 1 = off.
   double tolerance_scale_final = 1.0;
+  /// Learning: an incline curriculum (Bengio et al. 2009). Training episodes draw the incline
+  /// uniformly from [angle_min_rad, m(f)], m rising linearly from angle_curriculum_start_rad to
+  /// angle_max_rad over the first angle_curriculum_until of the budget, so the learner meets
+  /// the steep plates after it has learned the gentle ones. [0, 1]; 0 = off (the whole range
+  /// from the first episode). Demonstrations and the benchmark draw their inclines as without.
+  double angle_curriculum_until = 0.0;
+  double angle_curriculum_start_rad = 0.2;  ///< m(0), in [angle_min_rad, angle_max_rad] when on
   /// Residual policy learning (Silver et al. 2018, "Residual policy learning"; Johannink et al.
   /// 2019, "Residual reinforcement learning for robot control"): the policy's action is a
   /// correction to the perching demonstrator's, a = clip(a_demo + residual_scale · a_π), and the

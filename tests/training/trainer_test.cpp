@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/training/point_mass_env.h"
+#include "training/landing_rules.h"
 #include "training/landing_task.h"
 
 namespace perch::training {
@@ -228,12 +229,17 @@ TEST(TrainerTest, BcWeightAnnealsToItsFinalValue) {
 
 // The trainer tells the task how far through the budget it is (GoalEnv::set_progress), before
 // every episode it flies and every update it labels, so task curricula follow the budget.
+// It also records the incline each fresh start was drawn with, beside the progress last told.
 class ProgressRecorder final : public GoalEnv {
  public:
-  explicit ProgressRecorder(std::vector<double>* seen) : seen_(seen) {}
+  explicit ProgressRecorder(std::vector<double>* seen, std::vector<std::pair<double, double>>* starts = nullptr)
+      : seen_(seen), starts_(starts) {}
   const GoalTaskSpec& spec() const override { return inner_.spec(); }
   int max_steps() const override { return inner_.max_steps(); }
-  EpisodeStart sample_start(std::mt19937_64& rng, double a) override { return inner_.sample_start(rng, a); }
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override {
+    if (starts_) starts_->emplace_back(seen_->empty() ? -1.0 : seen_->back(), a);
+    return inner_.sample_start(rng, a);
+  }
   void reset(const EpisodeStart& s) override { inner_.reset(s); }
   StepStatus step(const Eigen::VectorXd& a) override { return inner_.step(a); }
   Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
@@ -244,6 +250,7 @@ class ProgressRecorder final : public GoalEnv {
  private:
   testing::PointMassEnv inner_;
   std::vector<double>* seen_;
+  std::vector<std::pair<double, double>>* starts_;
 };
 
 TEST(TrainerTest, TheTaskHearsTheTrainersProgress) {
@@ -257,6 +264,42 @@ TEST(TrainerTest, TheTaskHearsTheTrainersProgress) {
   // The last update labelled its batch at k = 199 of N = 400 (or an episode after it).
   EXPECT_NEAR(seen.back(), 199.0 / 400.0, 1.0 / 400.0 + 1e-12);
   EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+}
+
+// TaskConfig::angle_curriculum_until: fresh training starts draw their incline from
+// [angle_min, m(f)], m rising from the start value to angle_max over that part of the budget.
+TEST(TrainerTest, InclineCurriculumWidensTheTrainingInclinesOverTheBudget) {
+  TrainingConfig c = point_mass_config();
+  c.schedule.updates = 400;
+  c.task.angle_min_rad = 0.0;
+  c.task.angle_max_rad = 0.9;
+  c.task.angle_curriculum_start_rad = 0.1;
+  c.task.angle_curriculum_until = 0.5;
+  std::vector<double> seen;
+  std::vector<std::pair<double, double>> starts;
+  Trainer trainer(c, [&] { return std::make_unique<ProgressRecorder>(&seen, &starts); });
+  trainer.run(400, nullptr, 100, nullptr);
+  int late_steep = 0, early = 0;
+  for (const auto& [f, angle] : starts) {
+    if (f < 0.0) continue;  // drawn before the first episode (none here: no demonstrations)
+    EXPECT_GE(angle, 0.0) << "at f " << f;
+    EXPECT_LE(angle, curriculum_angle_max(c.task, f) + 1e-12) << "at f " << f;
+    if (f < 0.05) ++early;
+    if (f > 0.5 && angle > 0.5) ++late_steep;
+  }
+  EXPECT_GT(early, 0);
+  EXPECT_GT(late_steep, 0);  // past until, the whole range
+  EXPECT_DOUBLE_EQ(curriculum_angle_max(c.task, 0.0), 0.1);
+  EXPECT_DOUBLE_EQ(curriculum_angle_max(c.task, 0.25), 0.5);
+  EXPECT_DOUBLE_EQ(curriculum_angle_max(c.task, 0.75), 0.9);
+  // Off: the task draws from its own range (angle < 0).
+  c.task.angle_curriculum_until = 0.0;
+  starts.clear();
+  seen.clear();
+  Trainer plain(c, [&] { return std::make_unique<ProgressRecorder>(&seen, &starts); });
+  plain.run(100, nullptr, 100, nullptr);
+  ASSERT_FALSE(starts.empty());
+  for (const auto& start : starts) EXPECT_LT(start.second, 0.0);
 }
 
 TEST(TrainerTest, StopFlagEndsTheRunEarly) {

@@ -174,7 +174,8 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
     // the first contact, so only the tick's last state can be one). Not mirrored here (partial):
     // TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's goal is judged
-    // with the config's tolerances, unverified, as if both were off.
+    // with the config's tolerances, unverified, as if both were off — and the incline
+    // curriculum (the twins draw their inclines from the whole range).
     const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
     if (!counts) last_counts = false;
     if (counts && training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {
