@@ -81,7 +81,7 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
   // Workspaces for max_batch samples.
   const int TB = T * B;
   const int L_in = spec.late_at_input ? spec.late_input_dim : 0;  // late rows of layer 1's input
-  const int L = spec.late_at_input ? 0 : spec.late_input_dim;      // late rows of layer 3's input
+  const int L = spec.late_at_input ? 0 : spec.late_input_dim;     // late rows of layer 3's input
   x_.resize(spec.step_input_dim + L_in, TB);
   d_x_.resize(spec.step_input_dim + L_in, L_in > 0 ? B : 0);
   pre1_.resize(H, spec.layer_norm ? TB : 0);

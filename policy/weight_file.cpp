@@ -114,8 +114,7 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   const auto count = get<std::uint64_t>(in, 16 + arch_bytes);
   if (count > (in.size() - header) / 4)
     fail("truncated: header announces " + std::to_string(count) + " parameters (" +
-         std::to_string(header + 4 * count + 4) + " bytes) but the file has " + std::to_string(in.size()) +
-         " bytes");
+         std::to_string(header + 4 * count + 4) + " bytes) but the file has " + std::to_string(in.size()) + " bytes");
   const std::size_t expected_size = header + 4 * count + 4;
   if (in.size() < expected_size)
     fail("truncated: expected " + std::to_string(expected_size) + " bytes, got " + std::to_string(in.size()));

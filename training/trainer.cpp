@@ -166,8 +166,7 @@ EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, double f, b
   }
   const TaskConfig& task = config_.task;
   if (task.angle_curriculum_until > 0.0) {
-    const double angle =
-        std::uniform_real_distribution<double>(task.angle_min_rad, curriculum_angle_max(task, f))(rng);
+    const double angle = std::uniform_real_distribution<double>(task.angle_min_rad, curriculum_angle_max(task, f))(rng);
     return env.sample_start(rng, angle);
   }
   return env.sample_start(rng, -1.0);

@@ -313,9 +313,9 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
   const TaskConfig& t = config.task;
   if (t.angle_curriculum_until > 0.0 &&
       (t.angle_curriculum_start_rad < t.angle_min_rad || t.angle_curriculum_start_rad > t.angle_max_rad)) {
-    throw std::runtime_error(origin + ": task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad] = [" +
-                             as_text(t.angle_min_rad) + ", " + as_text(t.angle_max_rad) + "], got " +
-                             as_text(t.angle_curriculum_start_rad));
+    throw std::runtime_error(
+        origin + ": task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad] = [" +
+        as_text(t.angle_min_rad) + ", " + as_text(t.angle_max_rad) + "], got " + as_text(t.angle_curriculum_start_rad));
   }
   const double steps = 1.0 / (config.task.policy_rate_hz * config.task.physics_dt_s);
   if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {

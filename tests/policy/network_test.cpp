@@ -102,10 +102,10 @@ TEST(Network, ActionAtTheInputOnlyForAnMlpWithALateInput) {
   NetworkSpec spec = critic_spec(small_dims(true));
   spec.late_at_input = true;
   for (const NetworkSpec& bad : {spec, [] {
-         NetworkSpec a = actor_spec(small_dims(false));
-         a.late_at_input = true;  // an actor has no late input
-         return a;
-       }()}) {
+                                   NetworkSpec a = actor_spec(small_dims(false));
+                                   a.late_at_input = true;  // an actor has no late input
+                                   return a;
+                                 }()}) {
     try {
       Network<float> net(bad, 1);
       FAIL() << "accepted late_at_input";
