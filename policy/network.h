@@ -9,7 +9,8 @@
 // x_t are the per-step inputs of a time-major window of T steps (T = 1 for the MLP); z is the
 // second layer's output at the window's last step; `late` is concatenated after the trunk (the
 // critic's action a_t, which exists only at the last step). Because the action enters after the
-// trunk, one trunk pass serves Q(s, π(s)) and Q(s, a_demo), and dQ/da needs only the head.
+// trunk, one trunk pass serves Q(s, π(s)) and Q(s, a_demo), and dQ/da needs only the head. With
+// late_at_input every forward_head is a whole pass, and dQ/da goes through every layer.
 //
 // All parameters live in one flat vector (see parameter_layout.h); all workspaces are allocated
 // in the constructor for at most max_batch samples, so forward and backward never allocate.
@@ -80,6 +81,7 @@ class Network {
   /// late_at_input it only stores x: the trunk runs in forward_head.
   void forward_trunk(CRef<S> x, int batch);
   /// Head on the last trunk output and late (late_input_dim × batch); y: output_dim × batch.
+  /// With late_at_input: the whole network on the stored x and late.
   void forward_head(CRef<S> late, MRef<S> y);
   /// forward_trunk then forward_head.
   void forward(CRef<S> x, CRef<S> late, int batch, MRef<S> y);

@@ -99,7 +99,7 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
     fail("truncated: " + std::to_string(in.size()) + " bytes, shorter than the " +
          std::to_string(header_bytes(kArchBytesV1) + 4) + "-byte header and checksum");
   const auto version = get<std::uint32_t>(in, 8);
-  if (version != 1 && version != kWeightFileVersion)
+  if (version < 1 || version > kWeightFileVersion)
     fail("unsupported format version " + std::to_string(version) + " (this build reads 1 to " +
          std::to_string(kWeightFileVersion) + ")");
   const auto arch_bytes = get<std::uint32_t>(in, 12);
@@ -139,6 +139,8 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   if (recurrent > 1 || layer_norm > 1 || late_at_input > 1)
     fail("invalid architecture: recurrent, layer_norm and late_at_input must be 0 or 1, got " +
          std::to_string(recurrent) + ", " + std::to_string(layer_norm) + " and " + std::to_string(late_at_input));
+  if (version == 2 && late_at_input != 1)
+    fail("invalid architecture: version 2 is written only for late_at_input networks, got late_at_input 0");
   spec.late_at_input = late_at_input == 1;
   spec.recurrent = recurrent == 1;
   spec.layer_norm = layer_norm == 1;

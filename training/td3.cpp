@@ -248,19 +248,20 @@ Td3Stats Td3::update(const Td3Batch& batch, const Td3Batch* demo_batch) {
   return stats;
 }
 
-void Td3::evaluate_actor(int n, bool with_q2) {
+void Td3::evaluate_actor(int n, bool with_data, bool with_q2) {
   Workspace& w = *ws_;
   const Eigen::Index tn = static_cast<Eigen::Index>(n) * window();
-  // π(s), then one critic-1 trunk pass shared by Q1(s, a_data) and Q1(s, π(s)); the last head
-  // pass is π(s), which the backward uses.
+  // π(s), then Q1(s, a_data) and Q1(s, π(s)) after one critic-1 forward_trunk (one trunk pass for
+  // both, unless the critic takes the action at its input); the last head pass is π(s), which
+  // the backward uses.
   actor_->forward(w.actor_in.leftCols(tn), w.no_late.leftCols(n), n, w.pi.leftCols(n));
-  if (with_q2) {
+  if (with_data && with_q2) {
     critic2_->forward_trunk(w.critic_in.leftCols(tn), n);
     critic2_->forward_head(w.actions.leftCols(n), w.q2_data.leftCols(n));
     critic2_->forward_head(w.pi.leftCols(n), w.q2_pi.leftCols(n));
   }
   critic1_->forward_trunk(w.critic_in.leftCols(tn), n);
-  critic1_->forward_head(w.actions.leftCols(n), w.q_data.leftCols(n));
+  if (with_data) critic1_->forward_head(w.actions.leftCols(n), w.q_data.leftCols(n));
   critic1_->forward_head(w.pi.leftCols(n), w.q_pi.leftCols(n));
 }
 
@@ -282,8 +283,9 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
   const bool labelled = demo != nullptr && has_bc_targets(*demo);
   if (labelled) w.actions.middleCols(nb, nd) = demo->bc_action;
   actor_->zero_grads();
-  // Q2 only when the Q-filter will read it.
-  evaluate_actor(n, config_.q_filter && config_.q_filter_min);
+  // Q(s, a_data) only when the Q-filter will read it: on demo samples with the filter on.
+  const bool filter = config_.q_filter && nd > 0;
+  evaluate_actor(n, filter, filter && config_.q_filter_min);
   stats.actor_updated = true;
   stats.actor_q = w.q_pi.leftCols(n).mean();
 
@@ -329,7 +331,7 @@ std::vector<bool> Td3::q_filter(const Td3Batch& demo_batch) {
   const int n = static_cast<int>(demo_batch.size());
   assemble_inputs(demo_batch, nullptr, false);
   if (has_bc_targets(demo_batch)) ws_->actions.leftCols(n) = demo_batch.bc_action;
-  evaluate_actor(n, config_.q_filter_min);
+  evaluate_actor(n, true, config_.q_filter_min);
   std::vector<bool> mask(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) mask[static_cast<std::size_t>(j)] = passes_q_filter(j);
   return mask;

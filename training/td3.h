@@ -132,9 +132,9 @@ class Td3 {
   void check_batch(const Td3Batch& b, int max_size, const char* name) const;
   void assemble_inputs(const Td3Batch& batch, const Td3Batch* demo, bool next);
   void assemble_actor_only(const Mat<float>& obs, const Mat<float>& goal);
-  // π(s), Q1(s, a_data) and Q1(s, π(s)) for the first n assembled samples (workspace q_data,
-  // q_pi); with_q2 also Q2 of both (q2_data, q2_pi), for the Q-filter on min(Q1, Q2).
-  void evaluate_actor(int n, bool with_q2);
+  // π(s) and Q1(s, π(s)) for the first n assembled samples (workspace pi, q_pi); with_data also
+  // Q1(s, a_data) (q_data), and with_q2 then Q2 of both (q2_data, q2_pi), for the Q-filter.
+  void evaluate_actor(int n, bool with_data, bool with_q2);
   // The Q-filter's verdict on sample j of the last evaluate_actor().
   bool passes_q_filter(Eigen::Index j) const;
   void actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stats);

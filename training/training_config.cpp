@@ -311,6 +311,11 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
                              as_text(config.task.angle_min_rad) + " > " + as_text(config.task.angle_max_rad));
   }
   const TaskConfig& t = config.task;
+  if (t.angle_curriculum_until > 0.0 && config.env != "landing") {
+    throw std::runtime_error(origin +
+                             ": task.angle_curriculum_until is for env = \"landing\" (the inclines), got env = \"" +
+                             config.env + "\"");
+  }
   if (t.angle_curriculum_until > 0.0 &&
       (t.angle_curriculum_start_rad < t.angle_min_rad || t.angle_curriculum_start_rad > t.angle_max_rad)) {
     throw std::runtime_error(

@@ -66,36 +66,62 @@ TEST(Network, MlpCriticWithTheActionAtItsInputGradients) {
   check_network_gradients(critic_spec(d), 24);
 }
 
-// The actor step's pattern: one forward_trunk, then forward_head for a_data and for π(s), then
-// dQ/da of the last. With the action at the input each head pass is a whole network pass.
-TEST(Network, ActionAtTheInputGivesWhatTwoWholePassesGive) {
+// With the action at the input the critic is an MLP on [x; a]: the same numbers as a network
+// whose per-step input is [x; a] and that has no late input (the same parameter layout). And
+// the actor step's pattern — one forward_trunk, forward_head for a_data, then for π(s), then dQ/da
+// — gives what a fresh network run on π(s) alone gives.
+TEST(Network, ActionAtTheInputIsAnMlpOnStateAndAction) {
   PolicyDims d = small_dims(false);
   d.critic_action_at_input = true;
   const NetworkSpec spec = critic_spec(d);
   EXPECT_TRUE(spec.late_at_input);
+  NetworkSpec joined = spec;
+  joined.step_input_dim = spec.step_input_dim + spec.late_input_dim;
+  joined.late_input_dim = 0;
+  joined.late_at_input = false;
   constexpr int kBatch = 4;
-  Network<double> shared(spec, kBatch), whole(spec, kBatch);
+  Network<double> net(spec, kBatch), fresh(spec, kBatch), reference(joined, kBatch);
   std::mt19937_64 rng(31);
-  shared.init(rng);
-  shared.mutable_params() += testing::random_matrix(static_cast<int>(shared.params().size()), 1, rng, 0.3);
-  whole.copy_params_from(shared);
+  net.init(rng);
+  net.mutable_params() += testing::random_matrix(static_cast<int>(net.params().size()), 1, rng, 0.3);
+  fresh.copy_params_from(net);
+  reference.set_params(net.params());
   const Mat<double> x = testing::random_matrix(spec.step_input_dim, kBatch, rng);
   const Mat<double> a1 = testing::random_matrix(spec.late_input_dim, kBatch, rng);
   const Mat<double> a2 = testing::random_matrix(spec.late_input_dim, kBatch, rng);
-  Mat<double> y1(1, kBatch), y2(1, kBatch), z1(1, kBatch), z2(1, kBatch);
-  const Mat<double> dy = Mat<double>::Ones(1, kBatch);
-  Mat<double> d_shared(spec.late_input_dim, kBatch), d_whole(spec.late_input_dim, kBatch);
-  shared.forward_trunk(x, kBatch);
-  shared.forward_head(a1, y1);
-  shared.forward_head(a2, y2);
-  shared.backward_late_input(dy, d_shared);
-  whole.forward(x, a1, kBatch, z1);
-  whole.forward(x, a2, kBatch, z2);
-  whole.backward_late_input(dy, d_whole);
-  EXPECT_EQ(y1, z1);
-  EXPECT_EQ(y2, z2);
-  EXPECT_NE(y1, y2);  // the action reaches the output
-  EXPECT_EQ(d_shared, d_whole);
+  Mat<double> y1(1, kBatch), y2(1, kBatch), z2(1, kBatch), r1(1, kBatch), r2(1, kBatch);
+  Mat<double> x1(joined.step_input_dim, kBatch), x2(joined.step_input_dim, kBatch);
+  x1 << x, a1;
+  x2 << x, a2;
+  const Mat<double> none(0, kBatch), dy = Mat<double>::Ones(1, kBatch);
+  reference.forward(x1, none, kBatch, r1);
+  reference.forward(x2, none, kBatch, r2);
+  net.forward_trunk(x, kBatch);
+  net.forward_head(a1, y1);
+  net.forward_head(a2, y2);
+  EXPECT_LT((y1 - r1).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((y2 - r2).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((y1 - y2).cwiseAbs().maxCoeff(), 1e-6);  // the action reaches the output
+  Mat<double> d_net(spec.late_input_dim, kBatch), d_fresh(spec.late_input_dim, kBatch);
+  net.backward_late_input(dy, d_net);
+  fresh.forward(x, a2, kBatch, z2);
+  fresh.backward_late_input(dy, d_fresh);
+  EXPECT_EQ(d_net, d_fresh);  // of the last head pass, a2
+  Mat<double> d_a1(spec.late_input_dim, kBatch);
+  fresh.forward(x, a1, kBatch, z2);
+  fresh.backward_late_input(dy, d_a1);
+  EXPECT_GT((d_a1 - d_net).cwiseAbs().maxCoeff(), 1e-9);  // dQ/da depends on a
+}
+
+// LayerNorm (which critic_spec never turns on) on the at-input path too.
+TEST(Network, ActionAtTheInputWithLayerNormAndATanhHeadGradients) {
+  PolicyDims d = small_dims(false);
+  d.critic_action_at_input = true;
+  NetworkSpec spec = critic_spec(d);
+  spec.layer_norm = true;
+  spec.head = Head::kTanh;
+  spec.output_dim = 2;
+  check_network_gradients(spec, 25);
 }
 
 TEST(Network, ActionAtTheInputOnlyForAnMlpWithALateInput) {

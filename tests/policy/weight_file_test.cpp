@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -154,11 +155,31 @@ TEST(WeightFile, AnActionAtInputCriticIsVersion2AndEveryOtherNetworkVersion1) {
   reseal(bad_flag);
   EXPECT_NE(error_of(bad_flag, nullptr).find("late_at_input must be 0 or 1"), std::string::npos)
       << error_of(bad_flag, nullptr);
+  auto flag_off = v2;
+  const std::uint32_t zero = 0;
+  std::memcpy(flag_off.data() + 52, &zero, 4);
+  reseal(flag_off);
+  EXPECT_NE(error_of(flag_off, nullptr).find("version 2 is written only for late_at_input networks"),
+            std::string::npos);
   auto short_arch = v2;
   const std::uint32_t thirty_six = 36;
   std::memcpy(short_arch.data() + 12, &thirty_six, 4);
   reseal(short_arch);
   EXPECT_NE(error_of(short_arch, nullptr).find("expected 40 for version 2"), std::string::npos);
+}
+
+// The files written before version 2 existed decode and re-encode to the same bytes.
+TEST(WeightFile, AShippedVersion1FileReencodesByteForByte) {
+  for (const char* name : {"landing_mlp_seed1.pnw", "landing_residual_mlp_seed4.pnw"}) {
+    const std::string path = std::string(PERCH_SOURCE_DIR) + "/policy/models/" + name;
+    std::ifstream f(path, std::ios::binary);
+    ASSERT_TRUE(f) << path;
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    NetworkSpec spec;
+    const Vec<float> params = decode_weights(bytes, path, spec);
+    EXPECT_FALSE(spec.late_at_input);
+    EXPECT_EQ(encode_weights(spec, params), bytes) << name;
+  }
 }
 
 TEST(WeightFile, MissingFileSaysSo) {

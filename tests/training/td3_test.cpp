@@ -56,9 +56,16 @@ void inputs(const policy::PolicyDims& d, const Td3Batch& b, bool next, Mat<float
     }
 }
 
+// The three critics: MLP, LSTM (a_t after the trunk, Fig. B.1) and MLP with a_t at its input.
+policy::PolicyDims variant_dims(int variant) {
+  policy::PolicyDims d = dims(variant == 1);
+  d.critic_action_at_input = variant == 2;
+  return d;
+}
+
 TEST(Td3, QFilterKeepsADemoOnlyWhereItsActionScoresHigher) {
-  for (bool recurrent : {false, true}) {
-    const auto d = dims(recurrent);
+  for (int variant : {0, 1, 2}) {
+    const auto d = variant_dims(variant);
     Td3 td3(small_config(), d, 1);
     std::mt19937_64 rng(2);
     const Td3Batch demo = random_batch(d, 16, rng);
@@ -152,13 +159,6 @@ TEST(Td3, TerminalTargetsStopAtTheRewardTruncatedOnesBootstrap) {
   }
 }
 
-// The three critics: MLP, LSTM (a_t after the trunk, Fig. B.1) and MLP with a_t at its input.
-policy::PolicyDims variant_dims(int variant) {
-  policy::PolicyDims d = dims(variant == 1);
-  d.critic_action_at_input = variant == 2;
-  return d;
-}
-
 TEST(Td3, CriticLossFallsOnAFixedBatchAndFlopsAreCounted) {
   for (int variant : {0, 1, 2}) {
     const auto d = variant_dims(variant);
@@ -181,14 +181,18 @@ TEST(Td3, CriticLossFallsOnAFixedBatchAndFlopsAreCounted) {
 }
 
 TEST(Td3, SaveLoadRoundTripAndPerturbation) {
+  for (int variant : {1, 2}) {  // the LSTM, and the MLP with the action at the critic's input (version 2 files)
+    const auto dv = variant_dims(variant);
+    Td3 a(small_config(), dv, 8), b(small_config(), dv, 9);
+    const auto dir = std::filesystem::temp_directory_path() / "perch_td3_test";
+    a.save(dir);
+    b.load(dir);
+    EXPECT_EQ(a.actor().params(), b.actor().params());
+    EXPECT_EQ(a.critic2_target().params(), b.critic2_target().params()) << "variant " << variant;
+    std::filesystem::remove_all(dir);
+  }
   const auto d = dims(true);
-  Td3 a(small_config(), d, 8), b(small_config(), d, 9);
-  const auto dir = std::filesystem::temp_directory_path() / "perch_td3_test";
-  a.save(dir);
-  b.load(dir);
-  EXPECT_EQ(a.actor().params(), b.actor().params());
-  EXPECT_EQ(a.critic2_target().params(), b.critic2_target().params());
-  std::filesystem::remove_all(dir);
+  Td3 a(small_config(), d, 8);
 
   std::mt19937_64 rng(10);
   const Td3Batch batch = random_batch(d, 8, rng);

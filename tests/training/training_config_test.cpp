@@ -78,6 +78,9 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   EXPECT_NE(error_of("[task]\nangle_max_rad = 0.5\nangle_curriculum_until = 0.5\nangle_curriculum_start_rad = 0.7\n")
                 .find("task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad]"),
             std::string::npos);
+  EXPECT_NE(error_of("env = \"pendulum\"\n[task]\nangle_curriculum_until = 0.5\n")
+                .find("task.angle_curriculum_until is for env = \"landing\""),
+            std::string::npos);
 }
 
 TEST(TrainingConfigTest, RefusesToLoosenTheContract) {
