@@ -113,113 +113,32 @@
     </participant>
 
     <!--
-      Lockstep: drone state, rotor command and position setpoint. Reliable, synchronous publication
-      (the sample leaves in the write() call: lowest latency), a 1 ms heartbeat so a lost packet is
-      repaired at once. History: transient-local, the last 64 samples. The lockstep protocol has at
-      most one unacknowledged sample per topic (the twin waits for command k before it publishes
-      state k+1), so 64 never overflows: nothing is lost, nothing reordered. Transient-local closes
-      the discovery race (a reader matched a moment after the write still gets the sample) and
-      lets a participant that restarts pick up the step the others are waiting on.
+      Flight data, every physics step, in lockstep and in real time: drone and observed state,
+      rotor command and position setpoint. Reliable, synchronous publication (the sample leaves in
+      the write() call: lowest latency), a 1 ms heartbeat so a lost packet is repaired at once.
+      History: transient-local, the last 64 samples. The lockstep protocol has at most one
+      unacknowledged sample per topic (the twin waits for command k before it publishes state
+      k+1), so 64 never overflows: nothing is lost, nothing reordered. Transient-local lets a
+      reader matched a moment after the write still get the sample, and lets a participant that
+      restarts pick up the step the others are waiting on.
 
-      Data sharing stays at Fast DDS's default (AUTO: on for these bounded, keyless types between
-      processes of one host). Measured 2026-12-14 (docs/dds.md, Benchmark) it is the fastest
-      reliable path here: lockstep about 20 % more steps/s than with data sharing off (shared-memory
-      transport), and UDP is slower still. It has the real-time hazard too (a process killed or
-      stopped while it holds a pool lock can terminate its peer, see realtime_*), and in one of three
-      simultaneous starts the first sample written just after matching never arrived (the
-      twin writes state 0 only after its peers matched and re-sends the goal, so lockstep episodes
-      are not affected: 0 failures in 30 fresh starts). Lockstep keeps it: a dead peer ends a
-      lockstep episode anyway (the twin's lockstep timeout), there is nothing to keep flying.
-      Best effort would be faster still (fewer threads woken per sample) but nothing would repair a
-      lost sample: not an option for "nothing lost".
+      Data sharing is OFF (Fast DDS's default, AUTO, turns it on for these bounded, keyless types
+      between processes of one host). With it, samples were lost, not only late:
+        - lockstep (2026-12-19, docs/dds.md "Why data sharing is off"): a rotor command, a state or
+          a setpoint written after matching never reached its reader, at step 0 and at step 10 of
+          healthy episodes; the lockstep DDS tests failed in 5 of 24 runs six at a time (and once
+          in CI), 0 of 36 with it off;
+        - real time (2026-12-14): a reader works inside its writer's shared-memory pool under an
+          interprocess lock; a control participant killed with SIGKILL while holding it leaves
+          it taken, and the twin's next write throws boost::interprocess "Interprocess mutex
+          timeout when locking. Possible deadlock: owner died without unlocking?" from a Fast DDS
+          thread, which terminates it (realtime_watchdog_test).
+      The price is small: lockstep 4,418 against 4,657 steps/s with it (2026-12-19, three
+      interleaved rounds, within the run-to-run spread; 18 % in 2026-12-14's rounds; docs/dds.md,
+      Benchmark). Best effort would be faster still but nothing would repair a lost sample: not an
+      option for "nothing lost".
     -->
-    <data_writer profile_name="lockstep_writer">
-      <topic>
-        <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>64</depth>
-        </historyQos>
-      </topic>
-      <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-          <max_blocking_time>
-            <sec>1</sec>
-          </max_blocking_time>
-        </reliability>
-        <durability>
-          <kind>TRANSIENT_LOCAL</kind>
-        </durability>
-        <publishMode>
-          <kind>SYNCHRONOUS</kind>
-        </publishMode>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration>
-            <sec>0</sec>
-            <nanosec>500000000</nanosec>
-          </lease_duration>
-          <announcement_period>
-            <sec>0</sec>
-            <nanosec>100000000</nanosec>
-          </announcement_period>
-        </liveliness>
-      </qos>
-      <times>
-        <heartbeatPeriod>
-          <sec>0</sec>
-          <nanosec>1000000</nanosec>
-        </heartbeatPeriod>
-        <nackResponseDelay>
-          <sec>0</sec>
-          <nanosec>0</nanosec>
-        </nackResponseDelay>
-      </times>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
-    </data_writer>
-
-    <data_reader profile_name="lockstep_reader">
-      <topic>
-        <historyQos>
-          <kind>KEEP_LAST</kind>
-          <depth>64</depth>
-        </historyQos>
-      </topic>
-      <qos>
-        <reliability>
-          <kind>RELIABLE</kind>
-        </reliability>
-        <durability>
-          <kind>TRANSIENT_LOCAL</kind>
-        </durability>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration>
-            <sec>0</sec>
-            <nanosec>500000000</nanosec>
-          </lease_duration>
-        </liveliness>
-      </qos>
-      <times>
-        <heartbeatResponseDelay>
-          <sec>0</sec>
-          <nanosec>0</nanosec>
-        </heartbeatResponseDelay>
-      </times>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
-    </data_reader>
-
-    <!--
-      Real time (the twin on its real-time clock, control in real-time mode): the lockstep profiles
-      without data sharing. With data sharing (Fast DDS's default AUTO for these bounded types on
-      one host) a reader works inside its writer's shared-memory pool under an interprocess lock;
-      a control participant killed with SIGKILL while holding such a lock leaves it taken, and the
-      twin's next write throws boost::interprocess "Interprocess mutex timeout when locking.
-      Possible deadlock: owner died without unlocking?" from a Fast DDS thread, which terminates
-      it (seen in realtime_watchdog_test). The real-time watchdog exists for exactly that death,
-      so these endpoints copy samples instead. Lockstep keeps data sharing (its speed).
-    -->
-    <data_writer profile_name="realtime_writer">
+    <data_writer profile_name="flight_writer">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
@@ -267,7 +186,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
 
-    <data_reader profile_name="realtime_reader">
+    <data_reader profile_name="flight_reader">
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>

@@ -66,8 +66,8 @@ double g_pingpong_rate = 0, g_lockstep_rate = 0, g_inprocess_rate = 0, g_futex_r
 // state with step == UINT64_MAX arrives.
 int run_echo(int domain) {
   DdsParticipant participant({domain, "perch_bench_echo", perch::twin::default_qos_file(), ""});
-  DdsReader<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "lockstep_reader");
-  DdsWriter<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "lockstep_writer");
+  DdsReader<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "flight_reader");
+  DdsWriter<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "flight_writer");
   DdsWaiter waiter;
   waiter.attach(states.data_condition());
   perch_msgs::msg::dds_::DroneState_ state;
@@ -116,8 +116,8 @@ void BM_DdsPingPong(benchmark::State& bench) {
   std::vector<double> rtt_us;
   {
     DdsParticipant participant({domain, "perch_bench_ping", perch::twin::default_qos_file(), ""});
-    DdsWriter<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "lockstep_writer");
-    DdsReader<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "lockstep_reader");
+    DdsWriter<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "flight_writer");
+    DdsReader<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "flight_reader");
     // Discovery on its own WaitSet: the events condition stays triggered after the last match
     // or liveliness change, and on the measuring WaitSet it would turn every wait into a spin.
     {
@@ -141,10 +141,10 @@ void BM_DdsPingPong(benchmark::State& bench) {
     state.rotor_speed_radps({400.0, 400.0, 400.0, 400.0});
     perch_msgs::msg::dds_::RotorCommand_ command;
     // Handshake, not timed: step 0 is written again every 50 ms until its answer arrives. Both
-    // participants start together here, and with data sharing Fast DDS 2.9 sometimes never
-    // delivers a sample written just after matching (seen in 1 start of 3 without this; the twin
-    // re-sends its goal for the same reason, docs/dds.md). Late duplicate answers to step 0 are
-    // skipped below (their step is not k).
+    // participants start together here, and Fast DDS 2.9 sometimes never delivers a sample
+    // written just after matching (seen in 1 start of 3 without this, with data sharing; the twin
+    // re-sends its goal and state 0 for the same reason, docs/dds.md). Late duplicate answers to
+    // step 0 are skipped below (their step is not k).
     bool answered = false;
     for (int tries = 0; tries < 40 && !answered; ++tries) {
       state.step(0);

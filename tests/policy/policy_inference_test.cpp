@@ -5,6 +5,7 @@
 #include "malloc_counter.h"
 #include "policy/architectures.h"
 #include "policy/weight_file.h"
+#include "tests/temp_path.h"
 
 namespace perch::policy {
 namespace {
@@ -24,7 +25,7 @@ TEST(PolicyInference, MatchesTheBatchedActorOnTheSameWindow) {
   std::mt19937_64 rng(1);
   actor.init(rng);
   actor.mutable_params() *= 3.0f;  // make actions clearly non-zero
-  const auto path = std::filesystem::temp_directory_path() / "perch_inference_test.pnw";
+  const auto path = perch::test::temp_path("perch_inference_test.pnw");
   save_weights(actor, path);
   PolicyInference policy(path);
   std::filesystem::remove(path);

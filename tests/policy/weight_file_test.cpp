@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "policy/architectures.h"
+#include "tests/temp_path.h"
 
 namespace perch::policy {
 namespace {
@@ -53,7 +54,7 @@ TEST(WeightFile, RoundTripThroughAFile) {
   Network<float> a(actor_spec(dims()), 1), b(actor_spec(dims()), 1);
   std::mt19937_64 rng(1);
   a.init(rng);
-  const auto path = std::filesystem::temp_directory_path() / "perch_weight_file_test.pnw";
+  const auto path = perch::test::temp_path("perch_weight_file_test.pnw");
   save_weights(a, path);
   load_weights(path, b);
   EXPECT_EQ(a.params(), b.params());

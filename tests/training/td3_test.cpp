@@ -6,6 +6,7 @@
 
 #include "../policy/malloc_counter.h"
 #include "policy/weight_file.h"
+#include "tests/temp_path.h"
 
 namespace perch::training {
 namespace {
@@ -184,7 +185,7 @@ TEST(Td3, SaveLoadRoundTripAndPerturbation) {
   for (int variant : {1, 2}) {  // the LSTM, and the MLP with the action at the critic's input (version 2 files)
     const auto dv = variant_dims(variant);
     Td3 a(small_config(), dv, 8), b(small_config(), dv, 9);
-    const auto dir = std::filesystem::temp_directory_path() / "perch_td3_test";
+    const auto dir = perch::test::temp_path("perch_td3_test");
     a.save(dir);
     b.load(dir);
     EXPECT_EQ(a.actor().params(), b.actor().params());

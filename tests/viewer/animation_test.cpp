@@ -10,13 +10,15 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/temp_path.h"
+
 namespace perch::viewer {
 namespace {
 
 TEST(Apng, ThreeFramesReadBackAsAPngWithAnimationChunks) {
   std::vector<Image> frames = {Image(6, 4, {255, 0, 0}), Image(6, 4, {0, 255, 0}), Image(6, 4, {0, 0, 255})};
   frames[0].set(5, 3, {1, 2, 3});
-  const auto file = std::filesystem::temp_directory_path() / "perch_apng_test.png";
+  const auto file = perch::test::temp_path("perch_apng_test.png");
   write_apng(frames, 0.04, file);
   // Frame 0 is the default image every PNG reader sees.
   const Image first = read_png(file);
@@ -42,7 +44,7 @@ TEST(Apng, ThreeFramesReadBackAsAPngWithAnimationChunks) {
 }
 
 TEST(Apng, RejectsBadInput) {
-  const auto file = std::filesystem::temp_directory_path() / "perch_apng_bad.png";
+  const auto file = perch::test::temp_path("perch_apng_bad.png");
   EXPECT_THROW(write_apng({}, 0.04, file), std::invalid_argument);
   EXPECT_THROW(write_apng({Image(2, 2), Image(3, 2)}, 0.04, file), std::invalid_argument);
   EXPECT_THROW(write_apng({Image(2, 2)}, 0.0, file), std::invalid_argument);

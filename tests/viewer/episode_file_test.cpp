@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/temp_path.h"
 #include "viewer/filmstrip.h"
 
 namespace perch::viewer {
@@ -48,7 +49,7 @@ std::string load_error(const std::string& text) {
 
 TEST(EpisodeFile, RoundTripsBitExactly) {
   const EpisodeRecord e = small_episode();
-  const auto file = std::filesystem::temp_directory_path() / "perch_episode_roundtrip.json";
+  const auto file = perch::test::temp_path("perch_episode_roundtrip.json");
   save_episode(e, file);
   const EpisodeRecord back = load_episode(file);
   std::filesystem::remove(file);

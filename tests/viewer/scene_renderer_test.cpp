@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "physics/scene.h"
+#include "tests/temp_path.h"
 #include "tests/viewer/test_airframe.h"
 
 namespace perch::viewer {
@@ -201,7 +202,7 @@ TEST(ImagePng, BadOutputPathNamesThePath) {
 TEST(ImagePng, RoundTripsPixels) {
   Image img(5, 3, {10, 20, 30});
   img.set(4, 2, {200, 100, 50});
-  const auto file = std::filesystem::temp_directory_path() / "perch_viewer_roundtrip.png";
+  const auto file = perch::test::temp_path("perch_viewer_roundtrip.png");
   write_png(img, file);
   const Image back = read_png(file);
   std::filesystem::remove(file);

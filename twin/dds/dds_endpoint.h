@@ -36,7 +36,7 @@ class DdsWriter {
  public:
   using Sample = typename PubSubType::type;
 
-  /// Creates the writer of `topic_name` with the XML profile `profile` (e.g. "lockstep_writer").
+  /// Creates the writer of `topic_name` with the XML profile `profile` (e.g. "flight_writer").
   DdsWriter(DdsParticipant& participant, const std::string& topic_name, const std::string& profile)
       : participant_(participant) {
     auto& topic = participant.topic<PubSubType>(topic_name);
@@ -89,7 +89,7 @@ class DdsReader {
  public:
   using Sample = typename PubSubType::type;
 
-  /// Creates the reader of `topic_name` with the XML profile `profile` (e.g. "lockstep_reader").
+  /// Creates the reader of `topic_name` with the XML profile `profile` (e.g. "flight_reader").
   /// Its status condition triggers on data available.
   DdsReader(DdsParticipant& participant, const std::string& topic_name, const std::string& profile)
       : participant_(participant) {

@@ -1,6 +1,8 @@
 #include "twin/dds/episode_stream.h"
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -62,12 +64,18 @@ bool EpisodeStreamWriter::publish_end(EpisodeEventMsg& event) {
 }
 
 bool EpisodeStreamWriter::wait_delivered(std::chrono::milliseconds timeout) {
-  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
-  const eprosima::fastrtps::Duration_t t(static_cast<int32_t>(s.count()),
-                                         static_cast<uint32_t>((timeout - s).count() * 1000000));
+  // One deadline for both writers: `timeout` bounds the whole wait.
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto remaining = [&] {
+    const auto left =
+        std::max(std::chrono::steady_clock::duration::zero(), deadline - std::chrono::steady_clock::now());
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(left);
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left - s);
+    return eprosima::fastrtps::Duration_t(static_cast<int32_t>(s.count()), static_cast<uint32_t>(ns.count()));
+  };
   using eprosima::fastrtps::types::ReturnCode_t;
-  return steps_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK &&
-         events_.raw().wait_for_acknowledgments(t) == ReturnCode_t::RETCODE_OK;
+  return steps_.raw().wait_for_acknowledgments(remaining()) == ReturnCode_t::RETCODE_OK &&
+         events_.raw().wait_for_acknowledgments(remaining()) == ReturnCode_t::RETCODE_OK;
 }
 
 EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces)

@@ -59,11 +59,10 @@ class ControlRunner {
         airframe_(physics::load_airframe_by_name(o.airframe)),
         controller_(airframe_, controller_params(o)),
         dds_({o.domain_id, "perch_control_" + o.ns}),
-        states_(dds_, set_topic(o.ns, kDroneStateTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
+        states_(dds_, set_topic(o.ns, kDroneStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
-        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), o.lockstep ? "lockstep_reader" : "realtime_reader"),
-        // Real time: no data sharing (idl/qos_profiles.xml, realtime_*): this process may be killed.
-        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), o.lockstep ? "lockstep_writer" : "realtime_writer"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),
+        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_writer"),
         reject_log_("control " + o.ns) {
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
@@ -75,7 +74,8 @@ class ControlRunner {
     spdlog::info("control {}: up ({} setpoints, {})", o_.ns, o_.source == SetpointSource::kGoal ? "goal" : "policy",
                  o_.lockstep ? "lockstep" : "real time");
     return answer_states(
-        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); });
+        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); },
+        [&](const DroneStateMsg& s) { resend(s); });
   }
 
  private:
@@ -103,6 +103,7 @@ class ControlRunner {
         reject_log_.reject("position_setpoint step " + std::to_string(sp.step()) + ": " + why);
         continue;
       }
+      if (sp.episode_id() == episode_id_ && sp.step() == 0 && next_tick_ > 0) continue;  // a handshake re-send
       if (sp.episode_id() < episode_id_ || (sp.episode_id() == episode_id_ && sp.step() < next_tick_)) {
         reject_log_.reject("position_setpoint for episode " + std::to_string(sp.episode_id()) + " step " +
                            std::to_string(sp.step()) + " is stale (at episode " + std::to_string(episode_id_) +
@@ -187,6 +188,13 @@ class ControlRunner {
     c.action(policy ? setpoint_msg_.action() : std::array<double, 2>{0.0, 0.0});
     if (!commands_.write(c)) spdlog::warn("control {}: rotor_command of step {} not published", o_.ns, k);
     return 0;
+  }
+
+  // The twin re-sent the state answered last (its handshake): the same command once more.
+  void resend(const DroneStateMsg& s) {
+    if (command_msg_.episode_id() != s.episode_id() || command_msg_.step() != s.step()) return;  // not answered
+    if (!commands_.write(command_msg_))
+      spdlog::warn("control {}: rotor_command of step {} not re-sent", o_.ns, command_msg_.step());
   }
 
   std::map<std::pair<std::uint64_t, std::uint64_t>, PositionSetpointMsg>::iterator latest_setpoint(std::uint64_t k) {

@@ -67,10 +67,10 @@ class PolicyRunner {
         rotor_count_(physics::load_airframe_by_name(task_config_.airframe).rotors.size()),
         dds_({o.domain_id, "perch_policy_" + o.ns}),
         // What the policy sees: the twin's observation channel, or the real drone's estimate.
-        states_(dds_, set_topic(o.ns, kObservedStateTopic), "lockstep_reader"),
+        states_(dds_, set_topic(o.ns, kObservedStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_reader"),
-        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_writer"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_writer"),
         reject_log_("policy " + o.ns),
         base_(
             training::task_perching_demonstrator(task_config_, physics::load_airframe_by_name(task_config_.airframe))) {
@@ -106,7 +106,8 @@ class PolicyRunner {
         actor_.spec.step_input_dim, actor_.spec.output_dim, task_config_.airframe, task_config_.policy_rate_hz,
         period_steps_, task_config_.action_scale_m);
     const int rc = answer_states(
-        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); });
+        waiter_, pending_, o_.lockstep, shutdown_, [&] { drain(); }, [&](const DroneStateMsg& s) { return answer(s); },
+        [&](const DroneStateMsg& s) { resend(s); });
     if (rc != 0 && !shutdown_.requested()) return rc;
     spdlog::info(
         "policy {}: {} setpoints published, weights version {} ({} accepted, {} rejected), {} samples rejected", o_.ns,
@@ -224,6 +225,13 @@ class PolicyRunner {
     ++published_;
     last_tick_ = k;
     return 0;
+  }
+
+  // The twin re-sent the state answered last (its handshake): the same setpoint once more.
+  void resend(const DroneStateMsg& s) {
+    if (published_ == 0 || setpoint_msg_.episode_id() != s.episode_id() || setpoint_msg_.step() != s.step()) return;
+    if (!setpoints_.write(setpoint_msg_))
+      spdlog::warn("policy {}: position_setpoint of step {} not re-sent", o_.ns, setpoint_msg_.step());
   }
 
   PolicyParticipantOptions o_;

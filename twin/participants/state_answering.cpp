@@ -1,18 +1,30 @@
 #include "twin/participants/state_answering.h"
 
 #include <chrono>
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace perch::twin {
 
 int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep, ShutdownSignal& shutdown,
-                  const std::function<void()>& drain, const std::function<int(const DroneStateMsg&)>& answer) {
+                  const std::function<void()>& drain, const std::function<int(const DroneStateMsg&)>& answer,
+                  const std::function<void(const DroneStateMsg&)>& resend) {
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> last;  // (episode, step) answered last
   while (!shutdown.requested()) {
     (void)waiter.wait(std::chrono::seconds(1));
     drain();
     if (!lockstep && pending.size() > 1) pending.erase(pending.begin(), pending.end() - 1);  // the newest only
     while (!pending.empty() && !shutdown.requested()) {
-      const int rc = answer(pending.front());
+      const DroneStateMsg& s = pending.front();
+      const std::pair<std::uint64_t, std::uint64_t> key{s.episode_id(), s.step()};
+      int rc = 0;
+      if (lockstep && last == key) {
+        resend(s);
+      } else {
+        rc = answer(s);
+        last = key;
+      }
       pending.pop_front();
       if (rc != 0) return rc;
     }

@@ -15,9 +15,16 @@ namespace perch::twin {
 /// Until shutdown or an answer returns non-zero: waits on `waiter` (1 s at most), calls `drain`
 /// (which queues states into `pending`), then answers the queued states (in real time only the
 /// newest one). Returns the first non-zero answer, or 0 / 128 + signal on shutdown.
+///
+/// In lockstep a state of the same episode and step as the one answered last is the twin's
+/// handshake re-send (twin_participant.cpp, wait_command): it is not answered again (an answer
+/// moves the controller and the policy's recurrent window, so the episode would no longer be
+/// the in-process one) but passed to `resend`, which writes the answer already given once more,
+/// in case that one was lost.
 [[nodiscard]] int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep,
                                 ShutdownSignal& shutdown, const std::function<void()>& drain,
-                                const std::function<int(const DroneStateMsg&)>& answer);
+                                const std::function<int(const DroneStateMsg&)>& answer,
+                                const std::function<void(const DroneStateMsg&)>& resend);
 
 enum class EpisodeChange { kSame, kNew, kOld };
 

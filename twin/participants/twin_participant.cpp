@@ -45,10 +45,9 @@ class TwinRunner {
         watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
                   SafeStateParams{o.command_timeout_s, o.safe_descent_mps}),
         dds_({o.domain_id, "perch_twin_" + o.ns}),
-        states_(dds_, o.ns, o.clock == TwinClock::kRealtime),
+        states_(dds_, o.ns),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
-        commands_(dds_, set_topic(o.ns, kRotorCommandTopic),
-                  o.clock == TwinClock::kRealtime ? "realtime_reader" : "lockstep_reader"),
+        commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_reader"),
         control_(dds_, set_topic(o.ns, kTwinControlTopic), "latched_reader"),
         reject_log_("twin " + o.ns) {
     if (o.stream_episodes) stream_.emplace(dds_, o.ns);
@@ -243,12 +242,19 @@ class TwinRunner {
   }
 
   // Lockstep: blocks until the command for step k arrives. The first command of an episode (step
-  // 0) answers start_episode()'s handshake: until it arrives, the goal (and in real time the start
-  // state) is written again every kHandshakeRepeat, because a latched sample written a moment
-  // before control's reader matched sometimes never reaches that late joiner with Fast DDS 2.9
-  // (transient-local late-joiner delivery, cf. eProsima/Fast-DDS#3822); a fresh write goes to the
-  // matched readers directly. Repeats are harmless: control and policy keep an episode's newest goal.
+  // 0) answers start_episode()'s handshake: until it arrives, the goal and state 0 are written
+  // again every kHandshakeRepeat, because with Fast DDS 2.9 a sample written a moment after its
+  // writer matched sometimes never reaches the reader (cf. eProsima/Fast-DDS#3822), on any link
+  // of the first exchange (docs/dds.md). Control and policy keep an episode's newest goal and
+  // re-send their answer to a repeated state instead of answering it again (state_answering.h).
+  // Lockstep re-sends state 0 as first written (the same noise); real time publishes the current
+  // state. Re-sent commands for step 0 after the first are dropped silently.
   static constexpr auto kHandshakeRepeat = std::chrono::milliseconds(50);
+
+  // A re-sent answer to the handshake (see above), once the first one was taken.
+  bool is_handshake_resend(const RotorCommandMsg& c, std::uint64_t k, bool got) const {
+    return c.episode_id() == episode_id_ && c.step() == 0 && (k > 0 || got);
+  }
 
   Wait wait_command(std::uint64_t k, RotorCommandMsg& out) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -260,6 +266,7 @@ class TwinRunner {
       bool got = false;
       RotorCommandMsg c;
       while (commands_.take(c) == TakeResult::kSample) {
+        if (is_handshake_resend(c, k, got)) continue;
         if (got) {
           reject_log_.reject("rotor_command for step " + std::to_string(c.step()) + " after the one for step " +
                              std::to_string(k));
@@ -274,8 +281,8 @@ class TwinRunner {
       }
       if (got) {
         if (repeats > 0) {
-          spdlog::info("twin {}: first rotor_command of episode {} after {} re-sends of the goal{}", o_.ns, episode_id_,
-                       repeats, o_.clock == TwinClock::kRealtime ? " and start state" : "");
+          spdlog::info("twin {}: first rotor_command of episode {} after {} re-sends of the goal and state 0", o_.ns,
+                       episode_id_, repeats);
         }
         return Wait::kGot;
       }
@@ -287,7 +294,11 @@ class TwinRunner {
       if (handshake && now >= next_repeat) {
         if (!goal_writer_.write(goal_msg_))
           spdlog::warn("twin {}: landing goal of episode {} not re-sent", o_.ns, episode_id_);
-        if (o_.clock == TwinClock::kRealtime) publish_state(msg::TWIN_MODE_REALTIME);
+        if (o_.clock == TwinClock::kRealtime) {
+          publish_state(msg::TWIN_MODE_REALTIME);
+        } else {
+          states_.republish(o_.ns);
+        }
         ++repeats;
         next_repeat = now + kHandshakeRepeat;
       }

@@ -6,11 +6,10 @@
 
 namespace perch::twin {
 
-// Real time: no data sharing, so a killed control cannot leave a pool lock behind that
-// terminates the twin (idl/qos_profiles.xml, realtime_*).
-TwinStatePublisher::TwinStatePublisher(DdsParticipant& dds, const std::string& ns, bool realtime)
-    : truth_(dds, set_topic(ns, kDroneStateTopic), realtime ? "realtime_writer" : "lockstep_writer"),
-      observed_(dds, set_topic(ns, kObservedStateTopic), realtime ? "realtime_writer" : "lockstep_writer") {}
+// The flight profile in lockstep and in real time: no data sharing (idl/qos_profiles.xml).
+TwinStatePublisher::TwinStatePublisher(DdsParticipant& dds, const std::string& ns)
+    : truth_(dds, set_topic(ns, kDroneStateTopic), "flight_writer"),
+      observed_(dds, set_topic(ns, kObservedStateTopic), "flight_writer") {}
 
 void TwinStatePublisher::reset(const physics::DynamicsParams& mu, const physics::RigidBodyState& s0,
                                std::uint64_t noise_seed) {
@@ -27,11 +26,17 @@ const DroneStateMsg& TwinStatePublisher::publish(const physics::Twin& twin, std:
   msg_.rotor_speed_radps().assign(w.data(), w.data() + w.size());
   msg_.in_contact(twin.contacts().any());
   msg_.twin_mode(mode);
-  to_msg(observation_.observed(twin.state()), msg_);
-  if (!observed_.write(msg_)) spdlog::warn("twin {}: observed state of step {} not published", ns, k);
+  observed_msg_ = msg_;
+  to_msg(observation_.observed(twin.state()), observed_msg_);
   to_msg(twin.state(), msg_);
-  if (!truth_.write(msg_)) spdlog::warn("twin {}: drone state of step {} not published", ns, k);
+  republish(ns);
   return msg_;
+}
+
+void TwinStatePublisher::republish(const std::string& ns) {
+  if (!observed_.write(observed_msg_))
+    spdlog::warn("twin {}: observed state of step {} not published", ns, observed_msg_.step());
+  if (!truth_.write(msg_)) spdlog::warn("twin {}: drone state of step {} not published", ns, msg_.step());
 }
 
 void TwinStatePublisher::attach_events(DdsWaiter& waiter) {

@@ -22,8 +22,8 @@ namespace perch::twin {
 
 class TwinStatePublisher {
  public:
-  /// Both writers on rt/<ns>/perch/..., with the lockstep or the real-time profile.
-  TwinStatePublisher(DdsParticipant& dds, const std::string& ns, bool realtime);
+  /// Both writers on rt/<ns>/perch/..., with the flight profile (idl/qos_profiles.xml).
+  TwinStatePublisher(DdsParticipant& dds, const std::string& ns);
 
   /// A new episode from the twin's reset state s0 under μ, its noise drawn from `noise_seed`.
   void reset(const physics::DynamicsParams& mu, const physics::RigidBodyState& s0, std::uint64_t noise_seed);
@@ -33,6 +33,9 @@ class TwinStatePublisher {
   /// drone_state message as written (the trainers' step record starts from it).
   const DroneStateMsg& publish(const physics::Twin& twin, std::uint64_t episode_id, std::uint8_t mode,
                                const std::string& ns);
+  /// Writes the last published step again, both messages exactly as they were (the observation
+  /// noise is not drawn again): the lockstep handshake's re-send of state 0.
+  void republish(const std::string& ns);
 
   /// Readers matched on both topics (control on drone_state, policies on observed_state).
   [[nodiscard]] int matched_readers() const { return truth_.matched_readers() + observed_.matched_readers(); }
@@ -45,7 +48,8 @@ class TwinStatePublisher {
   DdsWriter<perch_msgs::msg::dds_::DroneState_PubSubType> truth_;
   DdsWriter<perch_msgs::msg::dds_::DroneState_PubSubType> observed_;
   physics::ObservationChannel observation_;
-  DroneStateMsg msg_;
+  DroneStateMsg observed_msg_;  // the last observed_state written
+  DroneStateMsg msg_;           // the last drone_state written
 };
 
 }  // namespace perch::twin

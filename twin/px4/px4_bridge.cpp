@@ -78,10 +78,10 @@ class BridgeRunner {
         period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.heartbeat_rate_hz))),
         dds_({o.domain_id, "perch_px4_bridge_" + o.ns}),
         odometry_(dds_, px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
-        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "lockstep_reader"),
-        states_(dds_, set_topic(o.ns, kDroneStateTopic), "lockstep_writer"),
+        setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),
+        states_(dds_, set_topic(o.ns, kDroneStateTopic), "flight_writer"),
         // A real drone's estimate is what its policy observes: the same sample on observed_state.
-        observed_(dds_, set_topic(o.ns, kObservedStateTopic), "lockstep_writer"),
+        observed_(dds_, set_topic(o.ns, kObservedStateTopic), "flight_writer"),
         trajectory_(dds_, px4_topic(o.px4_ns, "in", "trajectory_setpoint"), "telemetry_writer"),
         offboard_(dds_, px4_topic(o.px4_ns, "in", "offboard_control_mode"), "telemetry_writer"),
         odometry_rejects_("px4-bridge " + o.ns + " odometry"),

@@ -45,7 +45,7 @@ TEST(LiveView, SnapshotsTheFirstContactOfAnEpisode) {
   twin::DdsWriter<msg::LandingGoal_PubSubType> goal_writer(dds, twin::set_topic(ns, twin::kLandingGoalTopic),
                                                            "latched_writer");
   twin::DdsWriter<msg::DroneState_PubSubType> state_writer(dds, twin::set_topic(ns, twin::kDroneStateTopic),
-                                                           "lockstep_writer");
+                                                           "flight_writer");
   msg::LandingGoal_ goal;
   goal.episode_id(3);
   goal.p_W({0.0, -2.0, 2.0});

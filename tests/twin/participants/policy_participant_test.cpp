@@ -28,6 +28,7 @@
 #include "policy/architectures.h"
 #include "policy/network.h"
 #include "policy/weight_file.h"
+#include "tests/temp_path.h"
 #include "tests/twin/participants/participant_test_support.h"
 #include "training/landing_benchmark.h"
 #include "training/landing_rules.h"
@@ -96,9 +97,10 @@ void expect_dds_episode_equals_in_process(const std::string& weights, const std:
   for (auto& e : collector.poll(500ms)) episodes.push_back(std::move(e));
   const auto rc = twin->wait_for(10s);
   const std::string twin_log = twin->drain_output();
-  ASSERT_EQ(episodes.size(), 1u) << twin_log << control->drain_output() << policy->drain_output();
-  ASSERT_TRUE(rc.has_value());
-  EXPECT_EQ(*rc, 0) << twin_log;
+  const std::string peers_log = control->drain_output() + policy->drain_output();
+  ASSERT_EQ(episodes.size(), 1u) << twin_log << peers_log;
+  ASSERT_TRUE(rc.has_value()) << "the twin did not exit\n" << twin_log << peers_log;
+  EXPECT_EQ(*rc, 0) << twin_log << peers_log;
   const CollectedEpisode& dds = episodes[0];
 
   // Step count and outcome.
@@ -167,7 +169,7 @@ TEST(PolicyParticipant, ResidualPolicyUnderObservationNoiseOverDdsEqualsInProces
 // carried across ticks exactly as in-process (a freshly initialized residual actor under
 // randomization; any difference in its window changes the trajectory's bits).
 TEST(PolicyParticipant, LstmPolicyCarriesItsWindowAcrossTicksAsInProcess) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "perch_lstm_policy_test";
+  const std::filesystem::path dir = perch::test::temp_path("perch_lstm_policy_test");
   std::filesystem::create_directories(dir);
   training::TrainingConfig config;
   config.task.randomize_dynamics = true;
@@ -194,10 +196,10 @@ class FakeTwin {
  public:
   explicit FakeTwin(const std::string& ns)
       : dds_({test::test_domain_id(), "test_fake_twin"}),
-        states_(dds_, set_topic(ns, kObservedStateTopic), "lockstep_writer"),
+        states_(dds_, set_topic(ns, kObservedStateTopic), "flight_writer"),
         goals_(dds_, set_topic(ns, kLandingGoalTopic), "latched_writer"),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer"),
-        setpoints_(dds_, set_topic(ns, kPositionSetpointTopic), "lockstep_reader") {}
+        setpoints_(dds_, set_topic(ns, kPositionSetpointTopic), "flight_reader") {}
 
   bool matched() const {
     return states_.matched_readers() >= 1 && weights_.matched_readers() >= 1 && setpoints_.matched_writers() >= 1;

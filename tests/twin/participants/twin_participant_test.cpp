@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -138,25 +139,30 @@ TEST(TwinParticipant, ObservedStateIsTheTruthThroughTheObservationChannelOfMu) {
     if (mu.latency_steps >= 3) break;
   }
   DdsParticipant fake({test::test_domain_id(), "fake_control_obs"});
-  DdsReader<msg::DroneState_PubSubType> truth(fake, set_topic("obs", kDroneStateTopic), "lockstep_reader");
-  DdsReader<msg::DroneState_PubSubType> seen(fake, set_topic("obs", kObservedStateTopic), "lockstep_reader");
-  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("obs", kRotorCommandTopic), "lockstep_writer");
+  DdsReader<msg::DroneState_PubSubType> truth(fake, set_topic("obs", kDroneStateTopic), "flight_reader");
+  DdsReader<msg::DroneState_PubSubType> seen(fake, set_topic("obs", kObservedStateTopic), "flight_reader");
+  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("obs", kRotorCommandTopic), "flight_writer");
   auto twin = test::start_perch({"twin", "--ns", "obs", "--episodes", "1", "--seed", std::to_string(seed),
                                  "--randomize", "--time-limit", "0.04", "--no-stream", "--expect-readers", "2"});
   DdsWaiter waiter;
   waiter.attach(truth.data_condition());
   waiter.attach(seen.data_condition());
-  const auto take = [&](DdsReader<msg::DroneState_PubSubType>& r, DroneStateMsg& s, std::chrono::milliseconds t) {
+  // The next state of step `min_step` or later: the twin's handshake re-sends state 0 until the
+  // first command arrives (twin_participant.cpp), and this fake control answers it once.
+  const auto take = [&](DdsReader<msg::DroneState_PubSubType>& r, DroneStateMsg& s, std::chrono::milliseconds t,
+                        std::uint64_t min_step) {
     const auto deadline = std::chrono::steady_clock::now() + t;
     while (std::chrono::steady_clock::now() < deadline) {
-      if (r.take(s) == TakeResult::kSample) return true;
+      while (r.take(s) == TakeResult::kSample) {
+        if (s.step() >= min_step) return true;
+      }
       (void)waiter.wait(20ms);
     }
     return false;
   };
   std::vector<DroneStateMsg> truths, seens;
   DroneStateMsg s;
-  ASSERT_TRUE(take(truth, s, 20s)) << twin->drain_output();
+  ASSERT_TRUE(take(truth, s, 20s, 0)) << twin->drain_output();
   ASSERT_TRUE(test::eventually([&] { return commands.matched_readers() > 0; }, 5s));
   RotorCommandMsg c;
   c.episode_id(s.episode_id());
@@ -164,11 +170,11 @@ TEST(TwinParticipant, ObservedStateIsTheTruthThroughTheObservationChannelOfMu) {
   for (;;) {
     truths.push_back(s);
     DroneStateMsg o;
-    ASSERT_TRUE(take(seen, o, 5s)) << "step " << s.step();
+    ASSERT_TRUE(take(seen, o, 5s, s.step())) << "step " << s.step();
     seens.push_back(o);
     c.step(s.step());
     ASSERT_TRUE(commands.write(c));
-    if (!take(truth, s, 2s)) break;  // the twin ended its 40 ms episode
+    if (!take(truth, s, 2s, s.step() + 1)) break;  // the twin ended its 40 ms episode
   }
   ASSERT_EQ(twin->wait_for(10s), std::optional<int>(0));
   ASSERT_GE(truths.size(), 15u);
@@ -191,16 +197,23 @@ TEST(TwinParticipant, ObservedStateIsTheTruthThroughTheObservationChannelOfMu) {
 
 TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
   DdsParticipant fake({test::test_domain_id(), "fake_control"});
-  DdsReader<msg::DroneState_PubSubType> states(fake, set_topic("bad", kDroneStateTopic), "lockstep_reader");
-  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("bad", kRotorCommandTopic), "lockstep_writer");
+  DdsReader<msg::DroneState_PubSubType> states(fake, set_topic("bad", kDroneStateTopic), "flight_reader");
+  DdsWriter<msg::RotorCommand_PubSubType> commands(fake, set_topic("bad", kRotorCommandTopic), "flight_writer");
   auto twin = test::start_perch({"twin", "--ns", "bad", "--episodes", "1", "--time-limit", "0.01", "--no-stream"});
   DdsWaiter waiter;
   waiter.attach(states.data_condition());
   DroneStateMsg s;
+  // The next step's state; the twin's handshake re-sends of state 0 (twin_participant.cpp) are
+  // skipped, as control skips them.
+  std::optional<std::uint64_t> last_step;
   const auto next_state = [&](std::chrono::milliseconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
-      if (states.take(s) == TakeResult::kSample) return true;
+      while (states.take(s) == TakeResult::kSample) {
+        if (last_step && s.step() <= *last_step) continue;
+        last_step = s.step();
+        return true;
+      }
       (void)waiter.wait(50ms);
     }
     return false;
@@ -246,8 +259,8 @@ TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
 // The test plays the twin: a NaN state and a denormalized quaternion get no command.
 TEST(ControlParticipant, MalformedStatesAreRejectedWithAReason) {
   DdsParticipant fake({test::test_domain_id(), "fake_twin"});
-  DdsWriter<msg::DroneState_PubSubType> states(fake, set_topic("badc", kDroneStateTopic), "lockstep_writer");
-  DdsReader<msg::RotorCommand_PubSubType> commands(fake, set_topic("badc", kRotorCommandTopic), "lockstep_reader");
+  DdsWriter<msg::DroneState_PubSubType> states(fake, set_topic("badc", kDroneStateTopic), "flight_writer");
+  DdsReader<msg::RotorCommand_PubSubType> commands(fake, set_topic("badc", kRotorCommandTopic), "flight_reader");
   auto control = test::start_perch({"control", "--ns", "badc", "--setpoint", "policy"});
   ASSERT_TRUE(test::eventually([&] { return states.matched_readers() > 0 && commands.matched_writers() > 0; }, 20s));
   DroneStateMsg s;

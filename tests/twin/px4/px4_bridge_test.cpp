@@ -116,7 +116,7 @@ class FakePx4 {
 // Collects every DroneState_ the bridge publishes.
 struct StateLog {
   explicit StateLog(DdsParticipant& p, const std::string& ns)
-      : reader(p, set_topic(ns, kDroneStateTopic), "lockstep_reader") {}
+      : reader(p, set_topic(ns, kDroneStateTopic), "flight_reader") {}
   void drain() {
     DroneStateMsg s;
     while (reader.take(s) == TakeResult::kSample) states.push_back(s);
@@ -231,7 +231,7 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   DdsParticipant p({test::test_domain_id(), "test_px4_bridge_setpoints"});
   FakePx4 px4(p, "");
   StateLog log(p, "pb1");
-  DdsWriter<msg::PositionSetpoint_PubSubType> setpoints(p, set_topic("pb1", kPositionSetpointTopic), "lockstep_writer");
+  DdsWriter<msg::PositionSetpoint_PubSubType> setpoints(p, set_topic("pb1", kPositionSetpointTopic), "flight_writer");
   auto bridge = test::start_perch(
       {"px4-bridge", "--ns", "pb1", "--origin-enu", "0,-2,0", "--setpoint-timeout", std::to_string(kTimeoutS)});
   ASSERT_TRUE(test::eventually([&] { return px4.matched() && setpoints.matched_readers() > 0; }, 20s))
