@@ -28,16 +28,28 @@ SafeDescent::SafeDescent(const physics::Airframe& nominal_airframe, GeometricCon
 
 void SafeDescent::engage(const physics::RigidBodyState& state) {
   engaged_ = true;
-  hold_xy_W_ = state.p_WB_W.head<2>();
+  holding_ = false;
+  hold_p_W_ = state.p_WB_W;
   controller_.reset();
+}
+
+void SafeDescent::hold(const physics::RigidBodyState& state) {
+  engage(state);
+  holding_ = true;
 }
 
 ControlOutput SafeDescent::update(const physics::RigidBodyState& state, double dt) {
   if (!engaged_) engage(state);
-  // Error form (eq. 1.14–1.15): hold x, y; sink at descent_speed_mps; no z position term.
-  ErrorSetpoint e;
-  e.e_p_W = Eigen::Vector3d(state.p_WB_W.x() - hold_xy_W_.x(), state.p_WB_W.y() - hold_xy_W_.y(), 0.0);
-  e.e_v_W = state.v_WB_W - Eigen::Vector3d(0.0, 0.0, -params_.descent_speed_mps);
+  ErrorSetpoint e;  // error form, eq. 1.14–1.15
+  if (holding_) {
+    // The hold: brake to a stop at p_hold.
+    e.e_p_W = state.p_WB_W - hold_p_W_;
+    e.e_v_W = state.v_WB_W;
+  } else {
+    // The descent: hold x, y; sink at descent_speed_mps; no z position term.
+    e.e_p_W = Eigen::Vector3d(state.p_WB_W.x() - hold_p_W_.x(), state.p_WB_W.y() - hold_p_W_.y(), 0.0);
+    e.e_v_W = state.v_WB_W - Eigen::Vector3d(0.0, 0.0, -params_.descent_speed_mps);
+  }
   return controller_.update(state, e, dt);
 }
 

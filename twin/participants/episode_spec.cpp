@@ -1,11 +1,35 @@
 #include "twin/participants/episode_spec.h"
 
 #include <cmath>
+#include <random>
 
+#include "physics/airframe.h"
 #include "training/landing_rules.h"
 #include "twin/dds/dds_convert.h"
 
 namespace perch::twin {
+
+physics::DynamicsParams episode_mu(const EpisodeSpec& spec) {
+  if (spec.mu) return *spec.mu;
+  if (!spec.randomize) return {};
+  std::mt19937_64 rng(spec.seed);
+  return physics::draw_dynamics(physics::RandomizationRanges{}, rng);
+}
+
+perch_msgs::msg::dds_::LandingGoal_ episode_goal(const EpisodeSpec& spec, const physics::Twin& twin) {
+  perch_msgs::msg::dds_::LandingGoal_ goal;
+  if (spec.goal) {
+    goal = *spec.goal;
+  } else {
+    const Eigen::Vector3d p = physics::landing_point_W(twin.nominal_airframe(), twin.plate());
+    const Eigen::Vector3d n = twin.plate().R_WP.col(2);
+    goal.p_W({p.x(), p.y(), p.z()});
+    goal.z_axis_W({n.x(), n.y(), n.z()});
+  }
+  goal.episode_id(spec.episode_id);
+  goal.plate_angle_rad(twin.scene().plate_angle_rad);
+  return goal;
+}
 
 EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Eigen::Vector3d& start_p_WB_W,
                              const std::optional<training::TaskConfig>& task, double plate_angle_rad) {

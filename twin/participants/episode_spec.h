@@ -11,6 +11,7 @@
 #include "perch_msgs/TwinControl.h"
 #include "physics/dynamics_params.h"
 #include "physics/rigid_body_state.h"
+#include "physics/twin.h"
 #include "training/landing_goal.h"
 #include "training/training_config.h"
 
@@ -37,6 +38,14 @@ struct EpisodeSpec {
 [[nodiscard]] EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize,
                                            const Eigen::Vector3d& start_p_WB_W,
                                            const std::optional<training::TaskConfig>& task, double plate_angle_rad);
+
+/// The episode's μ: the given one, a draw from `seed` over the whole randomization range, or
+/// the nominal one.
+[[nodiscard]] physics::DynamicsParams episode_mu(const EpisodeSpec& spec);
+
+/// The episode's goal as published: the spec's, or the landing point of `twin`'s plate (feet on
+/// its centre) with z along its normal, at rest; with the episode id and the plate angle.
+[[nodiscard]] perch_msgs::msg::dds_::LandingGoal_ episode_goal(const EpisodeSpec& spec, const physics::Twin& twin);
 
 /// A RESET's episode: returns it, or sets `why` (naming the bad field) and returns nothing.
 /// `last_reset_id`: episodes must come in increasing order.

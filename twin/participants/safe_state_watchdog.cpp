@@ -13,11 +13,17 @@ SafeStateWatchdog::SafeStateWatchdog(const physics::Airframe& nominal_airframe,
     throw std::invalid_argument("watchdog: command timeout must be > 0 s, got " +
                                 std::to_string(params.command_timeout_s));
   }
+  if (!(params.hold_after_s >= 0 && params.hold_after_s <= params.command_timeout_s)) {
+    throw std::invalid_argument("watchdog: hold-after must be in [0, command timeout " +
+                                std::to_string(params.command_timeout_s) + "] s, got " +
+                                std::to_string(params.hold_after_s));
+  }
 }
 
 void SafeStateWatchdog::reset() {
   has_command_ = false;
   safe_ = false;
+  holding_ = false;
   reason_.clear();
 }
 
@@ -34,8 +40,11 @@ SafeStateWatchdog::Change SafeStateWatchdog::update(Clock::time_point now, const
   const auto timeout =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.command_timeout_s));
   const bool fresh = has_command_ && age <= timeout && alive;
+  const auto hold_after =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.hold_after_s));
   if (!safe_ && !fresh) {
     safe_ = true;
+    holding_ = false;
     descent_.engage(state);
     if (!has_command_) {
       reason_ = "no rotor_command yet";
@@ -53,6 +62,18 @@ SafeStateWatchdog::Change SafeStateWatchdog::update(Clock::time_point now, const
   if (safe_ && fresh) {
     safe_ = false;
     return Change::kResumed;
+  }
+  if (safe_) return Change::kNone;
+  // Not safe, the newest command is fresh: replay it, or hold if it is late.
+  const bool late = age > hold_after && params_.hold_after_s < params_.command_timeout_s;
+  if (late && !holding_) {
+    holding_ = true;
+    descent_.hold(state);
+    return Change::kHoldStarted;
+  }
+  if (!late && holding_) {
+    holding_ = false;
+    return Change::kHoldEnded;
   }
   return Change::kNone;
 }

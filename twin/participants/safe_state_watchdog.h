@@ -11,6 +11,12 @@
 //            the first commands, because a reader learns of AUTOMATIC liveliness after the data;
 //            that tripped the safe state 3 ms into a healthy flight)
 //   resumes  on the first fresh command after tripping
+//   holds    before it trips: once the newest command is older than hold_after (but the
+//            watchdog still waits), the twin no longer replays it open loop, torques included,
+//            but flies the hold (control/safe_descent.h: brake to a stop where the commands
+//            stopped) until a fresh command arrives or the watchdog trips. Replaying a command
+//            left behind in a roll reversal tumbled the drone for up to 3.1 m below its path
+//            with a 0.25 s timeout; with the hold after 20 ms, 0.04 m (tests/control/safe_descent_test.cpp).
 
 #include <chrono>
 #include <cstdint>
@@ -25,6 +31,9 @@ namespace perch::twin {
 struct SafeStateParams {
   double command_timeout_s = 0.1;  ///< newest command older than this trips the watchdog, s, > 0
   double safe_descent_mps = 0.5;   ///< the safe state's descent speed, m/s, > 0
+  /// The newest command older than this (and not yet stale) is no longer replayed: the hold
+  /// flies instead, s, in [0, command_timeout_s]; = command_timeout_s: replay until the trip.
+  double hold_after_s = 0.02;
 };
 
 /// The command writer's liveliness as the twin's reader sees it.
@@ -36,7 +45,7 @@ struct WriterLiveliness {
 class SafeStateWatchdog {
  public:
   using Clock = std::chrono::steady_clock;
-  enum class Change { kNone, kEntered, kResumed };
+  enum class Change { kNone, kEntered, kResumed, kHoldStarted, kHoldEnded };
 
   SafeStateWatchdog(const physics::Airframe& nominal_airframe, const control::GeometricControllerParams& gains,
                     SafeStateParams params);
@@ -48,9 +57,12 @@ class SafeStateWatchdog {
   /// Decides for this physics step; on entering the safe state the descent engages at `state`.
   Change update(Clock::time_point now, const WriterLiveliness& liveliness, const physics::RigidBodyState& state);
   [[nodiscard]] bool safe() const { return safe_; }
+  /// The hold flies (a late command, not yet stale; see the top of this file).
+  [[nodiscard]] bool holding() const { return holding_; }
   /// Why the watchdog last tripped (for the log).
   [[nodiscard]] const std::string& reason() const { return reason_; }
-  /// The safe state's rotor speeds for this step (call while safe()), dt: physics step, s.
+  /// The safe state's or the hold's rotor speeds for this step (call while safe() or
+  /// holding()), dt: physics step, s.
   [[nodiscard]] control::RotorVector descent_command(const physics::RigidBodyState& state, double dt);
   [[nodiscard]] const control::SafeDescent& descent() const { return descent_; }
 
@@ -59,6 +71,7 @@ class SafeStateWatchdog {
   control::SafeDescent descent_;
   bool has_command_ = false;
   bool safe_ = false;
+  bool holding_ = false;
   Clock::time_point last_command_{};
   std::uint64_t lost_at_command_ = 0;  // liveliness lost count when the newest command arrived
   std::string reason_;

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
-#include <random>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -43,7 +42,7 @@ class TwinRunner {
         shutdown_(shutdown),
         twin_(make_twin(o)),
         watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
-                  SafeStateParams{o.command_timeout_s, o.safe_descent_mps}),
+                  SafeStateParams{o.command_timeout_s, o.safe_descent_mps, o.hold_after_s}),
         dds_({o.domain_id, "perch_twin_" + o.ns}),
         states_(dds_, o.ns),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
@@ -138,13 +137,7 @@ class TwinRunner {
 
   void start_episode(const EpisodeSpec& spec) {
     if (spec.plate_angle_rad) twin_.set_plate_angle(*spec.plate_angle_rad);
-    physics::DynamicsParams mu;
-    if (spec.mu) {
-      mu = *spec.mu;
-    } else if (spec.randomize) {
-      std::mt19937_64 rng(spec.seed);
-      mu = physics::draw_dynamics(physics::RandomizationRanges{}, rng);
-    }
+    const physics::DynamicsParams mu = episode_mu(spec);
     twin_.reset(spec.s0, mu);
     states_.reset(mu, twin_.state(), spec.observation_seed.value_or(observation_seed_of_episode(spec.seed)));
     commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
@@ -155,17 +148,7 @@ class TwinRunner {
     summary_ = {};
     summary_.episode_id = episode_id_;
 
-    msg::LandingGoal_ goal;
-    if (spec.goal) {
-      goal = *spec.goal;
-    } else {
-      const Eigen::Vector3d p = physics::landing_point_W(twin_.nominal_airframe(), twin_.plate());
-      const Eigen::Vector3d n = twin_.plate().R_WP.col(2);
-      goal.p_W({p.x(), p.y(), p.z()});
-      goal.z_axis_W({n.x(), n.y(), n.z()});
-    }
-    goal.episode_id(episode_id_);
-    goal.plate_angle_rad(twin_.scene().plate_angle_rad);
+    const msg::LandingGoal_ goal = episode_goal(spec, twin_);
     if (!goal_writer_.write(goal))
       spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
@@ -209,6 +192,8 @@ class TwinRunner {
       if (!stream_->publish_end(e)) spdlog::warn("twin {}: episode {} end event not published", o_.ns, episode_id_);
     }
     log_episode_end(o_.ns, episode_id_, twin_, outcome);
+    if (summary_.holds > 0)
+      spdlog::info("twin {}: episode {}: {} holds on late commands", o_.ns, episode_id_, summary_.holds);
   }
 
   // TwinControl: RESET queues (or interrupts with) a new episode; SHUTDOWN ends the process.
@@ -386,6 +371,8 @@ class TwinRunner {
     }
   }
 
+  static constexpr std::uint64_t kHoldsLogged = 3;  // per episode
+
   // Real time: the watchdog's decision for this step (safe_state_watchdog.h), logged when it changes.
   void watch() {
     switch (watchdog_.update(Clock::now(), liveliness(), twin_.state())) {
@@ -400,6 +387,13 @@ class TwinRunner {
       case SafeStateWatchdog::Change::kResumed:
         spdlog::info("twin {}: fresh rotor_command (step {}): resumed", o_.ns, last_cmd_.step());
         break;
+      case SafeStateWatchdog::Change::kHoldStarted:
+        if (++summary_.holds <= kHoldsLogged) {
+          spdlog::info("twin {}: rotor_command over {:.0f} ms late: holding position{}", o_.ns, o_.hold_after_s * 1e3,
+                       summary_.holds == kHoldsLogged ? " (further holds of this episode are only counted)" : "");
+        }
+        break;
+      case SafeStateWatchdog::Change::kHoldEnded: break;
       case SafeStateWatchdog::Change::kNone: break;
     }
   }
@@ -431,14 +425,15 @@ class TwinRunner {
       }
       watch();
       const bool safe = watchdog_.safe();
-      if (safe) {
+      const bool own = safe || watchdog_.holding();  // the twin flies itself: descent or hold
+      if (own) {
         command_ = watchdog_.descent_command(twin_.state(), o_.physics.dt_s);
       } else {
         command_ = Eigen::Map<const Eigen::VectorXd>(last_cmd_.rotor_speed_radps().data(),
                                                      static_cast<Eigen::Index>(last_cmd_.rotor_speed_radps().size()));
       }
       if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
-      record_step(safe ? nullptr : &last_cmd_);
+      record_step(own ? nullptr : &last_cmd_);
       const physics::StepStatus st = step_twin();
       commit_.after_step(twin_);
       publish_state(safe ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);

@@ -12,7 +12,8 @@
 //               a safe state: a controlled descent at safe_descent_mps holding the horizontal
 //               position where it tripped (control/safe_descent.h: the twin's own geometric
 //               controller, righting a drone the held command tumbled), motors to idle after
-//               touchdown. A fresh command ends the safe state ("resumed").
+//               touchdown. A fresh command ends the safe state ("resumed"). Before it trips, a
+//               command older than hold_after_s is not replayed: the twin holds position itself.
 
 #include <cstdint>
 #include <optional>
@@ -56,6 +57,7 @@ struct TwinParticipantOptions {
   double realtime_rate = 1.0;      ///< realtime: simulated seconds per wall second, (0, 100]
   double command_timeout_s = 0.1;  ///< realtime watchdog: newest command older than this, s
   double safe_descent_mps = 0.5;   ///< realtime safe state: descent speed, m/s
+  double hold_after_s = 0.02;      ///< realtime: a command older than this is not replayed (the hold), s
 
   bool stream_episodes = true;  ///< publish EpisodeStep_/EpisodeEvent_ for trainers
 
@@ -81,6 +83,7 @@ struct TwinEpisodeSummary {
   double touchdown_speed_mps = -1.0;
   double tilt_error_rad = -1.0;
   std::uint64_t safe_state_entries = 0;  ///< realtime: times the watchdog tripped
+  std::uint64_t holds = 0;               ///< realtime: times a late command started the hold
 };
 
 /// Runs the twin until its episodes are done, a SHUTDOWN arrives or a signal. Returns the

@@ -25,6 +25,10 @@ void TwinParticipantOptions::validate() const {
     bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
   if (!(command_timeout_s > 0)) bad("command timeout must be > 0 s, got " + std::to_string(command_timeout_s));
   if (!(safe_descent_mps > 0)) bad("safe descent speed must be > 0 m/s, got " + std::to_string(safe_descent_mps));
+  if (!(hold_after_s >= 0 && hold_after_s <= command_timeout_s)) {
+    bad("hold-after must be in [0, command timeout " + std::to_string(command_timeout_s) + "] s, got " +
+        std::to_string(hold_after_s));
+  }
 }
 
 void TwinParticipantOptions::with_task(const training::TaskConfig& task_config) {

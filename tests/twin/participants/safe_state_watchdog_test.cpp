@@ -1,6 +1,7 @@
 // The real-time watchdog without processes or DDS: when it trips (command age, a writer that lost
 // liveliness after the newest command), when it does not (alive_writers() reading 0 before the
-// reader learned of the writer), when it resumes, and that the safe state flies a descent.
+// reader learned of the writer), when it resumes, that the safe state flies a descent, and the
+// hold before it: a late command is no longer replayed.
 #include "twin/participants/safe_state_watchdog.h"
 
 #include <chrono>
@@ -16,9 +17,10 @@ namespace {
 using namespace std::chrono_literals;
 using Change = SafeStateWatchdog::Change;
 
+// hold_after = timeout: no hold, the trip alone (WatchdogHold below has the hold).
 struct WatchdogTest : ::testing::Test {
   physics::Airframe airframe = physics::load_airframe_by_name("x500");
-  SafeStateWatchdog watchdog{airframe, control::load_controller_params_by_name("x500"), SafeStateParams{0.1, 0.5}};
+  SafeStateWatchdog watchdog{airframe, control::load_controller_params_by_name("x500"), SafeStateParams{0.1, 0.5, 0.1}};
   SafeStateWatchdog::Clock::time_point t0 = SafeStateWatchdog::Clock::now();
   physics::RigidBodyState state;
   WatchdogTest() { state.p_WB_W = {1.0, -2.0, 3.0}; }
@@ -76,10 +78,57 @@ TEST_F(WatchdogTest, SafeStateFliesADescentCommand) {
   }
 }
 
-TEST(SafeStateWatchdog, RejectsABadTimeout) {
+// Given a 20 ms hold-after and a 100 ms timeout, when the newest command ages, then it is
+// replayed up to 20 ms, the hold flies from 20 ms to 100 ms (brake to a stop where it started),
+// a fresh command ends the hold, and after 100 ms the safe state takes over from the hold.
+TEST_F(WatchdogTest, ALateCommandStartsTheHoldAndAFreshOneEndsIt) {
+  SafeStateWatchdog held(airframe, control::load_controller_params_by_name("x500"), SafeStateParams{0.1, 0.5, 0.02});
+  held.command_arrived(t0, {0, 1});
+  EXPECT_EQ(held.update(t0 + 20ms, {0, 1}, state), Change::kNone);  // at the limit: replayed
+  EXPECT_FALSE(held.holding());
+  EXPECT_EQ(held.update(t0 + 21ms, {0, 1}, state), Change::kHoldStarted);
+  EXPECT_TRUE(held.holding());
+  EXPECT_FALSE(held.safe());
+  EXPECT_TRUE(held.descent().holding());
+  EXPECT_EQ(held.descent().hold_xy_W(), Eigen::Vector2d(1.0, -2.0));
+  EXPECT_EQ(held.update(t0 + 50ms, {0, 1}, state), Change::kNone);  // still holding
+  held.command_arrived(t0 + 60ms, {0, 1});
+  EXPECT_EQ(held.update(t0 + 61ms, {0, 1}, state), Change::kHoldEnded);
+  EXPECT_FALSE(held.holding());
+  // Late again, then stale: the hold, then the safe state (the descent, no longer the hold).
+  EXPECT_EQ(held.update(t0 + 90ms, {0, 1}, state), Change::kHoldStarted);
+  state.p_WB_W = {4.0, 5.0, 6.0};
+  EXPECT_EQ(held.update(t0 + 161ms, {0, 1}, state), Change::kEntered);
+  EXPECT_TRUE(held.safe());
+  EXPECT_FALSE(held.holding());
+  EXPECT_FALSE(held.descent().holding());
+  EXPECT_EQ(held.descent().hold_xy_W(), Eigen::Vector2d(4.0, 5.0));  // the descent starts where it tripped
+  // A writer that lost liveliness trips at once, with no hold first.
+  held.command_arrived(t0 + 170ms, {0, 1});
+  EXPECT_EQ(held.update(t0 + 171ms, {0, 1}, state), Change::kResumed);
+  EXPECT_EQ(held.update(t0 + 172ms, {1, 0}, state), Change::kEntered);
+}
+
+// Given hold_after = command timeout, then the newest command is replayed until the trip.
+TEST_F(WatchdogTest, HoldAfterTheTimeoutNeverHolds) {
+  watchdog.command_arrived(t0, {0, 1});
+  for (int ms = 1; ms <= 100; ++ms) EXPECT_EQ(watchdog.update(t0 + ms * 1ms, {0, 1}, state), Change::kNone);
+  EXPECT_FALSE(watchdog.holding());
+  EXPECT_EQ(watchdog.update(t0 + 101ms, {0, 1}, state), Change::kEntered);
+}
+
+TEST(SafeStateWatchdog, RejectsABadTimeoutOrHoldAfter) {
   const physics::Airframe airframe = physics::load_airframe_by_name("x500");
-  EXPECT_THROW(SafeStateWatchdog(airframe, control::load_controller_params_by_name("x500"), SafeStateParams{0.0, 0.5}),
-               std::invalid_argument);
+  const control::GeometricControllerParams gains = control::load_controller_params_by_name("x500");
+  EXPECT_THROW(SafeStateWatchdog(airframe, gains, SafeStateParams{0.0, 0.5}), std::invalid_argument);
+  for (double bad : {-0.01, 0.11}) {
+    try {
+      SafeStateWatchdog(airframe, gains, SafeStateParams{0.1, 0.5, bad});
+      ADD_FAILURE() << "hold-after " << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("hold-after must be in [0, command timeout"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -279,6 +281,23 @@ TEST(ControlParticipant, MalformedStatesAreRejectedWithAReason) {
   const std::string log = control->drain_output();
   EXPECT_NE(log.find("v_WB_W[0] is nan"), std::string::npos) << log;
   EXPECT_NE(log.find("q_WB has norm 2"), std::string::npos) << log;
+}
+
+// Real-time options: a hold-after outside [0, command timeout] is refused, naming the value.
+TEST(TwinParticipantOptions, HoldAfterMustLieWithinTheCommandTimeout) {
+  TwinParticipantOptions o;
+  o.command_timeout_s = 0.1;
+  o.hold_after_s = 0.1;
+  EXPECT_NO_THROW(o.validate());
+  for (double bad : {-0.001, 0.2}) {
+    o.hold_after_s = bad;
+    try {
+      o.validate();
+      ADD_FAILURE() << "hold-after " << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("hold-after must be in [0, command timeout"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
