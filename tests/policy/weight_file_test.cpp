@@ -171,7 +171,7 @@ TEST(WeightFile, AnActionAtInputCriticIsVersion2AndEveryOtherNetworkVersion1) {
 
 // The files written before version 2 existed decode and re-encode to the same bytes.
 TEST(WeightFile, AShippedVersion1FileReencodesByteForByte) {
-  for (const char* name : {"landing_mlp_seed1.pnw", "landing_residual_mlp_seed4.pnw"}) {
+  for (const char* name : {"landing_mlp_seed1.pnw", "landing_residual_mlp_seed3.pnw"}) {
     const std::string path = std::string(PERCH_SOURCE_DIR) + "/policy/models/" + name;
     std::ifstream f(path, std::ios::binary);
     ASSERT_TRUE(f) << path;

@@ -157,7 +157,7 @@ TEST(PolicyParticipant, BenchmarkEpisodeOverDdsEqualsInProcess) {
 // participant reads observed_state (noise and latency drawn as in-process), plans the perching
 // demonstrator and adds the actor's correction, bit for bit as LandingTask.
 TEST(PolicyParticipant, ResidualPolicyUnderObservationNoiseOverDdsEqualsInProcess) {
-  const std::string residual = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_residual_mlp_seed4.pnw";
+  const std::string residual = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_residual_mlp_seed3.pnw";
   const training::TaskConfig task = training::task_config_for_weights(residual);
   ASSERT_TRUE(task.residual && task.randomize_dynamics);
   const training::TaskEpisodeStart start = training::benchmark_episode_start(task, M_PI / 8.0, 20260106);
