@@ -118,7 +118,8 @@
       the write() call: lowest latency), a 1 ms heartbeat so a lost packet is repaired at once.
       History: transient-local, the last 64 samples. The lockstep protocol has at most one
       unacknowledged sample per topic (the twin waits for command k before it publishes state
-      k+1), so 64 never overflows: nothing is lost, nothing reordered. Transient-local lets a
+      k+1) apart from the step-0 handshake's identical copies, so no distinct sample is pushed
+      out: nothing is lost, nothing reordered. Transient-local lets a
       reader matched a moment after the write still get the sample, and lets a participant that
       restarts pick up the step the others are waiting on.
 
@@ -127,7 +128,7 @@
         - lockstep (2026-12-19, docs/dds.md "Why data sharing is off"): a rotor command, a state or
           a setpoint written after matching never reached its reader, at step 0 and at step 10 of
           healthy episodes; the lockstep DDS tests failed in 5 of 24 runs six at a time (and once
-          in CI), 0 of 36 with it off;
+          in CI), no lost sample in 36 with it off;
         - real time (2026-12-14): a reader works inside its writer's shared-memory pool under an
           interprocess lock; a control participant killed with SIGKILL while holding it leaves
           it taken, and the twin's next write throws boost::interprocess "Interprocess mutex

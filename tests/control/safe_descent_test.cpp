@@ -191,7 +191,7 @@ TEST(SafeDescent, TheHoldBeforeTheTripKeepsTheDropSmallAtEveryKillTime) {
   std::printf("worst drop below the path over kill times 0.3-1.2 s: replayed %.2f m, held %.2f m (tilt %.2f rad)\n",
               worst_replayed, worst_held, worst_held_tilt);
   EXPECT_GT(worst_replayed, 2.0);  // the failure is in the sweep
-  EXPECT_LT(worst_held, 0.5);
+  EXPECT_LT(worst_held, 0.2);  // issue 19 asks < 0.5 m; 0.04 m measured
   EXPECT_LT(worst_held_tilt, 0.7);  // the flight's own tilt limit (0.6 rad) plus its overshoot
 }
 
@@ -210,8 +210,8 @@ TEST(SafeDescent, HoldBrakesToAStopWhereItEngaged) {
   for (int k = 0; k < static_cast<int>(3.0 / kDtS); ++k) {
     ASSERT_EQ(twin.step(safe.update(twin.state(), kDtS).rotor_speed_radps), physics::StepStatus::kRunning);
   }
-  EXPECT_LT((twin.state().p_WB_W - s0.p_WB_W).norm(), 1.0) << twin.state().p_WB_W.transpose();
-  EXPECT_LT(twin.state().v_WB_W.norm(), 0.1) << twin.state().v_WB_W.transpose();
+  EXPECT_LT((twin.state().p_WB_W - s0.p_WB_W).norm(), 0.05) << twin.state().p_WB_W.transpose();
+  EXPECT_LT(twin.state().v_WB_W.norm(), 0.05) << twin.state().v_WB_W.transpose();
   // engage() ends the hold: the descent sinks.
   safe.engage(twin.state());
   EXPECT_FALSE(safe.holding());

@@ -169,7 +169,8 @@ TEST(WeightFile, AnActionAtInputCriticIsVersion2AndEveryOtherNetworkVersion1) {
   EXPECT_NE(error_of(short_arch, nullptr).find("expected 40 for version 2"), std::string::npos);
 }
 
-// The files written before version 2 existed decode and re-encode to the same bytes.
+// The shipped version-1 files (every actor is written as version 1, before and after version 2
+// existed; landing_mlp_seed1.pnw predates it) decode and re-encode to the same bytes.
 TEST(WeightFile, AShippedVersion1FileReencodesByteForByte) {
   for (const char* name : {"landing_mlp_seed1.pnw", "landing_residual_mlp_seed3.pnw"}) {
     const std::string path = std::string(PERCH_SOURCE_DIR) + "/policy/models/" + name;

@@ -47,7 +47,7 @@ CommandRun twin_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--hold-after", o->hold_after_s,
                  "Real time: a command older than this is no longer replayed; the twin holds position until a "
-                 "fresh one or the watchdog trips (= --command-timeout: replay until the trip), s")
+                 "fresh one or the watchdog trips (>= --command-timeout: replay until the trip), s")
       ->capture_default_str();
   sub.add_flag("!--no-stream", o->stream_episodes, "Do not stream episode steps to trainers");
   sub.add_option("--task-config", *task_config,

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "physics/airframe.h"
+#include "physics/twin.h"
 #include "training/landing_rules.h"
 #include "twin/dds/dds_convert.h"
 

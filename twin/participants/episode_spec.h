@@ -11,9 +11,12 @@
 #include "perch_msgs/TwinControl.h"
 #include "physics/dynamics_params.h"
 #include "physics/rigid_body_state.h"
-#include "physics/twin.h"
 #include "training/landing_goal.h"
 #include "training/training_config.h"
+
+namespace perch::physics {
+class Twin;
+}
 
 namespace perch::twin {
 

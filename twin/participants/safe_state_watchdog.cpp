@@ -13,10 +13,8 @@ SafeStateWatchdog::SafeStateWatchdog(const physics::Airframe& nominal_airframe,
     throw std::invalid_argument("watchdog: command timeout must be > 0 s, got " +
                                 std::to_string(params.command_timeout_s));
   }
-  if (!(params.hold_after_s >= 0 && params.hold_after_s <= params.command_timeout_s)) {
-    throw std::invalid_argument("watchdog: hold-after must be in [0, command timeout " +
-                                std::to_string(params.command_timeout_s) + "] s, got " +
-                                std::to_string(params.hold_after_s));
+  if (!(params.hold_after_s > 0)) {
+    throw std::invalid_argument("watchdog: hold-after must be > 0 s, got " + std::to_string(params.hold_after_s));
   }
 }
 
@@ -44,7 +42,6 @@ SafeStateWatchdog::Change SafeStateWatchdog::update(Clock::time_point now, const
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.hold_after_s));
   if (!safe_ && !fresh) {
     safe_ = true;
-    holding_ = false;
     descent_.engage(state);
     if (!has_command_) {
       reason_ = "no rotor_command yet";
@@ -57,18 +54,32 @@ SafeStateWatchdog::Change SafeStateWatchdog::update(Clock::time_point now, const
       reason_ = "rotor_command writer lost DDS liveliness (alive " + std::to_string(liveliness.alive_writers) +
                 ", lost " + std::to_string(liveliness.lost_count) + " times)";
     }
+    if (holding_) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "; held position for the last %.0f ms",
+                    std::chrono::duration<double, std::milli>(now - hold_since_).count());
+      reason_ += buf;
+      holding_ = false;
+    }
     return Change::kEntered;
   }
-  if (safe_ && fresh) {
+  if (safe_ && !fresh) return Change::kNone;
+  // The newest command is fresh: replay it, or hold if it is late (also right after resuming on
+  // regained liveliness with an old command).
+  const bool late = age > hold_after && params_.hold_after_s < params_.command_timeout_s;
+  if (safe_) {
     safe_ = false;
+    holding_ = late;
+    if (late) {
+      descent_.hold(state);
+      hold_since_ = now;
+    }
     return Change::kResumed;
   }
-  if (safe_) return Change::kNone;
-  // Not safe, the newest command is fresh: replay it, or hold if it is late.
-  const bool late = age > hold_after && params_.hold_after_s < params_.command_timeout_s;
   if (late && !holding_) {
     holding_ = true;
     descent_.hold(state);
+    hold_since_ = now;
     return Change::kHoldStarted;
   }
   if (!late && holding_) {

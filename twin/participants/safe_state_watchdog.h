@@ -32,7 +32,7 @@ struct SafeStateParams {
   double command_timeout_s = 0.1;  ///< newest command older than this trips the watchdog, s, > 0
   double safe_descent_mps = 0.5;   ///< the safe state's descent speed, m/s, > 0
   /// The newest command older than this (and not yet stale) is no longer replayed: the hold
-  /// flies instead, s, in [0, command_timeout_s]; = command_timeout_s: replay until the trip.
+  /// flies instead, s, > 0; >= command_timeout_s: no hold, replay until the trip.
   double hold_after_s = 0.02;
 };
 
@@ -73,6 +73,7 @@ class SafeStateWatchdog {
   bool safe_ = false;
   bool holding_ = false;
   Clock::time_point last_command_{};
+  Clock::time_point hold_since_{};     // when the running hold started
   std::uint64_t lost_at_command_ = 0;  // liveliness lost count when the newest command arrived
   std::string reason_;
 };

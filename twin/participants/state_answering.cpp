@@ -10,7 +10,10 @@ namespace perch::twin {
 int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep, ShutdownSignal& shutdown,
                   const std::function<void()>& drain, const std::function<int(const DroneStateMsg&)>& answer,
                   const std::function<void(const DroneStateMsg&)>& resend) {
-  std::optional<std::pair<std::uint64_t, std::uint64_t>> last;  // (episode, step) answered last
+  // Lockstep: the newest (episode, step) passed to `answer`. A state of that episode at or before
+  // that step is a repeat; a state of an older episode still goes to `answer` (which rejects it)
+  // and leaves the mark where it is.
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> newest;
   while (!shutdown.requested()) {
     (void)waiter.wait(std::chrono::seconds(1));
     drain();
@@ -19,11 +22,11 @@ int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lo
       const DroneStateMsg& s = pending.front();
       const std::pair<std::uint64_t, std::uint64_t> key{s.episode_id(), s.step()};
       int rc = 0;
-      if (lockstep && last == key) {
+      if (lockstep && newest && key.first == newest->first && key.second <= newest->second) {
         resend(s);
       } else {
         rc = answer(s);
-        last = key;
+        if (!newest || key > *newest) newest = key;
       }
       pending.pop_front();
       if (rc != 0) return rc;

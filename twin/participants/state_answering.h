@@ -16,11 +16,12 @@ namespace perch::twin {
 /// (which queues states into `pending`), then answers the queued states (in real time only the
 /// newest one). Returns the first non-zero answer, or 0 / 128 + signal on shutdown.
 ///
-/// In lockstep a state of the same episode and step as the one answered last is the twin's
-/// handshake re-send (twin_participant.cpp, wait_command): it is not answered again (an answer
-/// moves the controller and the policy's recurrent window, so the episode would no longer be
-/// the in-process one) but passed to `resend`, which writes the answer already given once more,
-/// in case that one was lost.
+/// In lockstep a state of the newest episode answered, at or before its newest step answered, is
+/// a repeat (the twin's handshake re-sends state 0: twin_participant.cpp, wait_command): it is
+/// not answered again (an answer moves the controller and the policy's recurrent window, so the
+/// episode would no longer be the in-process one) but passed to `resend`, which writes the answer
+/// given to that state once more if it still holds it, in case that one was lost. States of an
+/// older episode still go to `answer` (which rejects them). Real time answers every state.
 [[nodiscard]] int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep,
                                 ShutdownSignal& shutdown, const std::function<void()>& drain,
                                 const std::function<int(const DroneStateMsg&)>& answer,

@@ -7,7 +7,7 @@
 // Two clocks:
 //   lockstep  — state k out, then block (WaitSet) until the command for exactly step k arrives,
 //               then step. Commands of another step or episode are rejected with a logged reason.
-//   realtime  — step with the wall clock (scaled by realtime_rate), holding the newest command.
+//   realtime  — step with the wall clock (scaled by realtime_rate), replaying the newest command.
 //               A watchdog on command age and on the command writer's DDS liveliness switches to
 //               a safe state: a controlled descent at safe_descent_mps holding the horizontal
 //               position where it tripped (control/safe_descent.h: the twin's own geometric
@@ -57,7 +57,9 @@ struct TwinParticipantOptions {
   double realtime_rate = 1.0;      ///< realtime: simulated seconds per wall second, (0, 100]
   double command_timeout_s = 0.1;  ///< realtime watchdog: newest command older than this, s
   double safe_descent_mps = 0.5;   ///< realtime safe state: descent speed, m/s
-  double hold_after_s = 0.02;      ///< realtime: a command older than this is not replayed (the hold), s
+  /// realtime: a command older than this is not replayed (the hold), s, > 0 and more than two wall
+  /// periods (2 dt / rate); >= command_timeout_s: no hold
+  double hold_after_s = 0.02;
 
   bool stream_episodes = true;  ///< publish EpisodeStep_/EpisodeEvent_ for trainers
 

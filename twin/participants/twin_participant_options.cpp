@@ -25,9 +25,13 @@ void TwinParticipantOptions::validate() const {
     bad("realtime rate must be in (0, 100], got " + std::to_string(realtime_rate));
   if (!(command_timeout_s > 0)) bad("command timeout must be > 0 s, got " + std::to_string(command_timeout_s));
   if (!(safe_descent_mps > 0)) bad("safe descent speed must be > 0 m/s, got " + std::to_string(safe_descent_mps));
-  if (!(hold_after_s >= 0 && hold_after_s <= command_timeout_s)) {
-    bad("hold-after must be in [0, command timeout " + std::to_string(command_timeout_s) + "] s, got " +
-        std::to_string(hold_after_s));
+  if (!(hold_after_s > 0)) bad("hold-after must be > 0 s, got " + std::to_string(hold_after_s));
+  // A command can arrive only once per wall period dt / rate: a hold-after within two periods
+  // would hold at every step. (hold-after >= command timeout: no hold, nothing to check.)
+  const double period_s = physics.dt_s / realtime_rate;
+  if (clock == TwinClock::kRealtime && hold_after_s < command_timeout_s && hold_after_s <= 2 * period_s) {
+    bad("hold-after must exceed two wall periods of the physics step (2 dt / rate = " + std::to_string(2 * period_s) +
+        " s), got " + std::to_string(hold_after_s));
   }
 }
 

@@ -276,11 +276,17 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   policy::Network<float> narrow_net(narrow, 1);
   std::mt19937_64 rng(3);
   narrow_net.init(rng);
+  // One at a time: the latched weights reader keeps the newest sample only, so a sample the
+  // participant has not taken yet would be replaced by the next one (acknowledged is not taken).
+  std::string log;
   fake.publish_weights(to_message(narrow, narrow_net.params(), 5));
+  ASSERT_TRUE(output_contains(*policy, log, "policy_weights version 5 rejected", 10s)) << log;
   fake.publish_weights(to_message(spec, params, 1));
+  ASSERT_TRUE(output_contains(*policy, log, "policy_weights version 1 rejected", 10s)) << log;
   PolicyWeightsMsg corrupted = to_message(spec, params, 6);
   corrupted.blob()[200] ^= 0x40;
   fake.publish_weights(corrupted);
+  ASSERT_TRUE(output_contains(*policy, log, "policy_weights version 6 rejected", 10s)) << log;
   // A NaN state: rejected, and the participant keeps answering.
   fake.publish_state(1, static_cast<std::uint64_t>(period), s, rotors, std::numeric_limits<double>::quiet_NaN());
   fake.publish_state(1, static_cast<std::uint64_t>(period), s, rotors);
@@ -307,7 +313,6 @@ TEST(PolicyParticipant, WeightsOverDdsAreCheckedAndSwappedByVersion) {
   EXPECT_EQ(sp->weights_version(), 7u);
 
   // Still alive: it ends on SIGTERM (exit 128 + 15), not by a crash; every reason was logged.
-  std::string log;
   ASSERT_TRUE(output_contains(*policy, log, "weights version 7 accepted", 10s)) << log;
   EXPECT_EQ(policy->terminate(), 128 + 15);
   log += policy->drain_output();

@@ -112,8 +112,9 @@ TEST(RealtimeWatchdog, KillingControlTripsSafeStateAndRestartResumes) {
   const std::string log = twin->drain_output();
   EXPECT_NE(log.find("safe state"), std::string::npos) << log;
   EXPECT_NE(log.find("resumed"), std::string::npos) << log;
-  // Between the kill and the trip the twin held position instead of replaying the last command.
-  EXPECT_NE(log.find("ms late: holding position"), std::string::npos) << log;
+  // Between the kill and the trip the twin held position instead of replaying the last command
+  // (the trip's log line says for how long).
+  EXPECT_NE(log.find("; held position for the last"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -99,6 +99,7 @@ TEST_F(WatchdogTest, ALateCommandStartsTheHoldAndAFreshOneEndsIt) {
   EXPECT_EQ(held.update(t0 + 90ms, {0, 1}, state), Change::kHoldStarted);
   state.p_WB_W = {4.0, 5.0, 6.0};
   EXPECT_EQ(held.update(t0 + 161ms, {0, 1}, state), Change::kEntered);
+  EXPECT_NE(held.reason().find("; held position for the last 71 ms"), std::string::npos) << held.reason();
   EXPECT_TRUE(held.safe());
   EXPECT_FALSE(held.holding());
   EXPECT_FALSE(held.descent().holding());
@@ -107,9 +108,13 @@ TEST_F(WatchdogTest, ALateCommandStartsTheHoldAndAFreshOneEndsIt) {
   held.command_arrived(t0 + 170ms, {0, 1});
   EXPECT_EQ(held.update(t0 + 171ms, {0, 1}, state), Change::kResumed);
   EXPECT_EQ(held.update(t0 + 172ms, {1, 0}, state), Change::kEntered);
+  // Resumed on regained liveliness with a command already late: resumed straight into the hold.
+  EXPECT_EQ(held.update(t0 + 200ms, {1, 1}, state), Change::kResumed);
+  EXPECT_FALSE(held.safe());
+  EXPECT_TRUE(held.holding());
 }
 
-// Given hold_after = command timeout, then the newest command is replayed until the trip.
+// Given hold_after = command timeout (or more), then the newest command is replayed until the trip.
 TEST_F(WatchdogTest, HoldAfterTheTimeoutNeverHolds) {
   watchdog.command_arrived(t0, {0, 1});
   for (int ms = 1; ms <= 100; ++ms) EXPECT_EQ(watchdog.update(t0 + ms * 1ms, {0, 1}, state), Change::kNone);
@@ -121,14 +126,15 @@ TEST(SafeStateWatchdog, RejectsABadTimeoutOrHoldAfter) {
   const physics::Airframe airframe = physics::load_airframe_by_name("x500");
   const control::GeometricControllerParams gains = control::load_controller_params_by_name("x500");
   EXPECT_THROW(SafeStateWatchdog(airframe, gains, SafeStateParams{0.0, 0.5}), std::invalid_argument);
-  for (double bad : {-0.01, 0.11}) {
+  for (double bad : {-0.01, 0.0}) {
     try {
       SafeStateWatchdog(airframe, gains, SafeStateParams{0.1, 0.5, bad});
       ADD_FAILURE() << "hold-after " << bad << " accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("hold-after must be in [0, command timeout"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("hold-after must be > 0 s"), std::string::npos) << e.what();
     }
   }
+  EXPECT_NO_THROW(SafeStateWatchdog(airframe, gains, SafeStateParams{0.1, 0.5, 0.2}));  // no hold
 }
 
 }  // namespace

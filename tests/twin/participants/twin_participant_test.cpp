@@ -244,6 +244,13 @@ TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
   ASSERT_TRUE(commands.write(c));
   ASSERT_TRUE(next_state(5s));
   EXPECT_EQ(s.step(), 1u);
+  // At step 1: an exact copy of the accepted step-0 command (a handshake re-send) is dropped
+  // silently; a different one for step 0 is rejected with its reason (once: the count below).
+  c.step(0);
+  ASSERT_TRUE(commands.write(c));
+  c.rotor_speed_radps({hover[0] + 1.0, hover[1], hover[2], hover[3]});
+  ASSERT_TRUE(commands.write(c));
+  c.rotor_speed_radps(hover);
   // Answer the remaining steps until the twin ends its 10 ms episode.
   for (std::uint64_t k = 1; k < 5; ++k) {
     c.step(s.step());
@@ -256,6 +263,12 @@ TEST(TwinParticipant, MalformedCommandsAreRejectedWithAReason) {
   EXPECT_NE(log.find("rotor_command for step 5, expected 0"), std::string::npos) << log;
   EXPECT_NE(log.find("while running episode"), std::string::npos) << log;
   EXPECT_NE(log.find("has 2 entries, the airframe has 4 rotors"), std::string::npos) << log;
+  std::size_t step0_rejects = 0;
+  for (auto at = log.find("rotor_command for step 0, expected 1"); at != std::string::npos;
+       at = log.find("rotor_command for step 0, expected 1", at + 1)) {
+    ++step0_rejects;
+  }
+  EXPECT_EQ(step0_rejects, 1u) << log;
 }
 
 // The test plays the twin: a NaN state and a denormalized quaternion get no command.
@@ -283,21 +296,32 @@ TEST(ControlParticipant, MalformedStatesAreRejectedWithAReason) {
   EXPECT_NE(log.find("q_WB has norm 2"), std::string::npos) << log;
 }
 
-// Real-time options: a hold-after outside [0, command timeout] is refused, naming the value.
-TEST(TwinParticipantOptions, HoldAfterMustLieWithinTheCommandTimeout) {
-  TwinParticipantOptions o;
-  o.command_timeout_s = 0.1;
-  o.hold_after_s = 0.1;
-  EXPECT_NO_THROW(o.validate());
-  for (double bad : {-0.001, 0.2}) {
-    o.hold_after_s = bad;
+// Options: a hold-after <= 0 is refused; in real time one within two wall periods of the physics
+// step too (it would hold at every step), unless it is no hold at all (>= the command timeout).
+TEST(TwinParticipantOptions, HoldAfterMustBePositiveAndLongerThanTwoWallPeriods) {
+  const auto refused = [](const TwinParticipantOptions& o, const std::string& why) {
     try {
       o.validate();
-      ADD_FAILURE() << "hold-after " << bad << " accepted";
+      return testing::AssertionFailure() << "hold-after " << o.hold_after_s << " accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("hold-after must be in [0, command timeout"), std::string::npos) << e.what();
+      if (std::string(e.what()).find(why) != std::string::npos) return testing::AssertionSuccess();
+      return testing::AssertionFailure() << e.what();
     }
-  }
+  };
+  TwinParticipantOptions o;
+  o.command_timeout_s = 0.01;  // below the 20 ms default: no hold, valid
+  EXPECT_NO_THROW(o.validate());
+  o.hold_after_s = 0.0;
+  EXPECT_TRUE(refused(o, "hold-after must be > 0 s"));
+  o.clock = TwinClock::kRealtime;
+  o.command_timeout_s = 0.1;
+  o.hold_after_s = 0.02;
+  o.realtime_rate = 1.0;  // 2 ms periods
+  EXPECT_NO_THROW(o.validate());
+  o.realtime_rate = 0.1;  // 20 ms periods: a hold at every step
+  EXPECT_TRUE(refused(o, "hold-after must exceed two wall periods"));
+  o.hold_after_s = 0.1;  // = the timeout: no hold
+  EXPECT_NO_THROW(o.validate());
 }
 
 }  // namespace
