@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(PERCH_NATIVE "Compile for this machine's CPU (-march=native): AVX2/AVX-512 for the networks" ON)
 option(PERCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PERCH_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+set(PERCH_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplies every test's timeout (sanitizer builds: .ci/sanitize)")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(PERCH_NATIVE)

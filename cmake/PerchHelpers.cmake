@@ -10,6 +10,8 @@ function(perch_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  # Sanitizer builds run several times slower (.ci/sanitize sets the scale).
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${PERCH_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")

@@ -164,6 +164,7 @@ TEST(Network, RejectsBadSpecNamingTheField) {
 }
 
 TEST(Network, ForwardAndBackwardDoNotAllocate) {
+  if (!testing::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc: allocations not counted";
   for (int variant : {0, 1, 2}) {
     const bool recurrent = variant == 1;
     PolicyDims d = small_dims(recurrent);

@@ -66,7 +66,7 @@ TEST(PolicyInference, ActDoesNotAllocateAndRejectsNonFiniteInput) {
   const long allocations = testing::count_allocations([&] {
     for (int k = 0; k < 10; ++k) (void)policy.act(goal, obs, state, action);
   });
-  EXPECT_EQ(allocations, 0);
+  if (testing::kCountsAllocations) EXPECT_EQ(allocations, 0);  // not counted under AddressSanitizer
   obs[2] = std::numeric_limits<float>::infinity();
   EXPECT_EQ(policy.act(goal, obs, state, action), InferenceStatus::kNonFiniteInput);
 }

@@ -203,6 +203,7 @@ TEST(Td3, SaveLoadRoundTripAndPerturbation) {
 }
 
 TEST(Td3, UpdateDoesNotAllocate) {
+  if (!policy::testing::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc: allocations not counted";
   for (int variant : {0, 1, 2}) {
     const auto d = variant_dims(variant);
     Td3 td3(small_config(), d, 12);
