@@ -103,7 +103,7 @@ class ControlRunner {
         reject_log_.reject("position_setpoint step " + std::to_string(sp.step()) + ": " + why);
         continue;
       }
-      if (sp.episode_id() == episode_id_ && sp.step() == 0 && next_tick_ > 0) continue;  // a handshake re-send
+      if (sp.episode_id() == episode_id_ && sp == setpoint_msg_) continue;  // a re-send of the one in use
       if (sp.episode_id() < episode_id_ || (sp.episode_id() == episode_id_ && sp.step() < next_tick_)) {
         reject_log_.reject("position_setpoint for episode " + std::to_string(sp.episode_id()) + " step " +
                            std::to_string(sp.step()) + " is stale (at episode " + std::to_string(episode_id_) +

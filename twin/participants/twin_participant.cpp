@@ -143,7 +143,6 @@ class TwinRunner {
     commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
                                           : training::PerchCommit();
     episode_id_ = spec.episode_id;
-    step0_cmd_.reset();
     max_steps_ = spec.max_steps;
     command_ = twin_.rotor_speeds();
     summary_ = {};
@@ -234,15 +233,15 @@ class TwinRunner {
   // of the first exchange (docs/dds.md). Control and policy keep an episode's newest goal; in
   // lockstep they re-send their answer to a repeated state instead of answering it again
   // (state_answering.h). Lockstep re-sends state 0 as first written (the same noise); real time
-  // publishes the current state. Exact copies of the accepted step-0 command are dropped
-  // silently; anything else goes through check() and is rejected with its reason.
+  // publishes the current state. An exact copy of the command last accepted is dropped silently;
+  // anything else goes through check() and is rejected with its reason.
   static constexpr auto kHandshakeRepeat = std::chrono::milliseconds(50);
 
-  // A re-sent answer to the handshake (see above): an exact copy of the step-0 command taken.
-  bool is_handshake_resend(const RotorCommandMsg& c, std::uint64_t k, bool got, const RotorCommandMsg& out) const {
-    if (c.episode_id() != episode_id_ || c.step() != 0) return false;
-    if (k == 0) return got && c == out;
-    return step0_cmd_ && c == *step0_cmd_;
+  // A re-sent answer (see above): an exact copy of the command last accepted in this episode,
+  // which `out` holds (taken in this call, or at k > 0 the previous step's: run_lockstep passes
+  // the same message every step).
+  bool is_resend(const RotorCommandMsg& c, std::uint64_t k, bool got, const RotorCommandMsg& out) const {
+    return (got || k > 0) && c.episode_id() == episode_id_ && c == out;
   }
 
   Wait wait_command(std::uint64_t k, RotorCommandMsg& out) {
@@ -255,7 +254,7 @@ class TwinRunner {
       bool got = false;
       RotorCommandMsg c;
       while (commands_.take(c) == TakeResult::kSample) {
-        if (is_handshake_resend(c, k, got, out)) continue;
+        if (is_resend(c, k, got, out)) continue;
         if (got) {
           reject_log_.reject("rotor_command for step " + std::to_string(c.step()) + " after the one for step " +
                              std::to_string(k));
@@ -269,7 +268,6 @@ class TwinRunner {
         got = true;
       }
       if (got) {
-        if (handshake) step0_cmd_ = out;
         if (repeats > 0) {
           spdlog::info("twin {}: first rotor_command of episode {} after {} re-sends of the goal and state 0", o_.ns,
                        episode_id_, repeats);
@@ -480,10 +478,9 @@ class TwinRunner {
   const DroneStateMsg* state_msg_ = nullptr;  // the last drone_state published
   EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
-  std::vector<float> rtt_us_;                 // lockstep: state k out → command k in, µs, per step
-  msg::LandingGoal_ goal_msg_;                // the running episode's goal, as published (re-sent in the handshake)
-  RotorCommandMsg last_cmd_;                  // real time: the newest accepted command
-  std::optional<RotorCommandMsg> step0_cmd_;  // the running episode's accepted step-0 command
+  std::vector<float> rtt_us_;   // lockstep: state k out → command k in, µs, per step
+  msg::LandingGoal_ goal_msg_;  // the running episode's goal, as published (re-sent in the handshake)
+  RotorCommandMsg last_cmd_;    // real time: the newest accepted command
 };
 
 }  // namespace
