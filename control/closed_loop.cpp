@@ -15,6 +15,7 @@ void ClosedLoopOptions::validate() const {
     throw std::invalid_argument("closed loop: max_policy_steps must be >= 1, got " + std::to_string(max_policy_steps));
   }
   control::validate(action);
+  if (px4_controller) px4_controller->validate();
 }
 
 const char* to_string(RolloutEnd end) {
@@ -33,6 +34,7 @@ ClosedLoop::ClosedLoop(const physics::Airframe& airframe, const physics::ScenePa
                        physics::TwinOptions twin_options)
     : twin_(airframe, scene, twin_options), controller_(airframe, gains), options_(options) {
   options_.validate();
+  if (options_.px4_controller) px4_ = std::make_unique<Px4Controller>(airframe, *options_.px4_controller);
   rotor_cmd_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(airframe.rotors.size()));
   idle_cmd_ =
       Eigen::VectorXd::Constant(static_cast<Eigen::Index>(airframe.rotors.size()), airframe.rotor_speed_min_radps);
@@ -43,6 +45,7 @@ double ClosedLoop::policy_dt_s() const { return options_.physics_steps_per_polic
 void ClosedLoop::reset(const physics::RigidBodyState& s0, const physics::DynamicsParams& mu) {
   twin_.reset(s0, mu);
   controller_.reset();
+  if (px4_) px4_->reset();
   policy_step_ = 0;
   motors_idle_ = false;
 }
@@ -81,13 +84,25 @@ PolicyStepRecord ClosedLoop::step(const PositionSetpoint& setpoint, const Physic
   r.action = setpoint_to_action(setpoint, r.state, options_.action);
   const double dt = twin_.options().dt_s;
   for (int i = 0; i < options_.physics_steps_per_policy_step; ++i) {
-    const ControlOutput out = controller_.update(twin_.state(), setpoint, dt);
-    if (severity(out.status) > severity(r.controller_status)) r.controller_status = out.status;
-    if (motors_idle_) {
-      rotor_cmd_ = idle_cmd_;
+    ControllerStatus status = ControllerStatus::kOk;
+    if (px4_) {
+      const Px4ControlOutput out = px4_->update(twin_.state(), setpoint, dt);
+      status = out.status;
+      if (motors_idle_) {
+        rotor_cmd_ = idle_cmd_;
+      } else {
+        rotor_cmd_ = out.rotor_speed_radps;
+      }
     } else {
-      rotor_cmd_ = out.rotor_speed_radps;
+      const ControlOutput out = controller_.update(twin_.state(), setpoint, dt);
+      status = out.status;
+      if (motors_idle_) {
+        rotor_cmd_ = idle_cmd_;
+      } else {
+        rotor_cmd_ = out.rotor_speed_radps;
+      }
     }
+    if (severity(status) > severity(r.controller_status)) r.controller_status = status;
     r.step_status = twin_.step(rotor_cmd_);
     r.camera_contact = r.camera_contact || twin_.camera_contact();
     if (r.step_status == physics::StepStatus::kRejectedCommand || r.step_status == physics::StepStatus::kDiverged) {

@@ -11,12 +11,15 @@
 // controller, must adapt — thesis §3.1.1). No heap allocation per step.
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "control/geometric_controller.h"
 #include "control/policy_action.h"
+#include "control/px4_controller.h"
 #include "physics/dynamics_params.h"
 #include "physics/landing_judge.h"
 #include "physics/twin.h"
@@ -33,6 +36,10 @@ struct ClosedLoopOptions {
   bool stop_on_camera_contact = true;
   /// run(): stop when the landing judge decides (landed, crashed, ...).
   bool stop_on_judge_outcome = true;
+  /// When set, the vehicle flies PX4's controller cascade (px4_controller.h) with these parameters
+  /// instead of perch's geometric controller (the `gains` of the constructor are then unused for
+  /// flight): a policy trained or evaluated against the autopilot a PX4 vehicle has.
+  std::optional<Px4ControllerParams> px4_controller;
 
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -108,6 +115,7 @@ class ClosedLoop {
  private:
   physics::Twin twin_;
   GeometricController controller_;
+  std::unique_ptr<Px4Controller> px4_;  ///< set when options.px4_controller is
   ClosedLoopOptions options_;
   Eigen::VectorXd rotor_cmd_;  ///< preallocated command buffer for Twin::step
   Eigen::VectorXd idle_cmd_;   ///< every rotor at its minimum speed (set_motors_idle)

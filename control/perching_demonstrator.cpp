@@ -38,6 +38,22 @@ void PerchingDemonstratorParams::validate() const {
   if (!(velocity_gain >= 1.0) || !std::isfinite(velocity_gain)) fail("velocity_gain", velocity_gain, "must be >= 1");
 }
 
+namespace {
+
+// PX4's position loop as eq. 1.16 gains (see the header): y from MPC_XY_*, z from MPC_Z_*.
+GeometricControllerParams px4_equivalent_gains(const Px4ControllerParams& px4, double mass_kg) {
+  px4.validate();
+  GeometricControllerParams g;
+  // The velocity D term acts on the measured acceleration, a = K_vel e_v − K_d a: a = K_vel e_v / (1 + K_d).
+  const double xy = mass_kg / (1.0 + px4.xy_vel_d);
+  const double z = mass_kg / (1.0 + px4.z_vel_d);
+  g.k_p_Npm = Eigen::Vector3d(xy * px4.xy_vel_p * px4.xy_p, xy * px4.xy_vel_p * px4.xy_p, z * px4.z_vel_p * px4.z_p);
+  g.k_v_Nspm = Eigen::Vector3d(xy * px4.xy_vel_p, xy * px4.xy_vel_p, z * px4.z_vel_p);
+  return g;
+}
+
+}  // namespace
+
 PerchingDemonstrator::PerchingDemonstrator(const PerchingDemonstratorParams& params,
                                            const GeometricControllerParams& gains, double mass_kg,
                                            const PolicyActionParams& action)
@@ -50,6 +66,10 @@ PerchingDemonstrator::PerchingDemonstrator(const PerchingDemonstratorParams& par
   validate(action_);
   if (!(mass_kg > 0.0)) throw std::invalid_argument("perching demonstrator: mass_kg must be > 0");
 }
+
+PerchingDemonstrator::PerchingDemonstrator(const PerchingDemonstratorParams& params, const Px4ControllerParams& px4,
+                                           double mass_kg, const PolicyActionParams& action)
+    : PerchingDemonstrator(params, px4_equivalent_gains(px4, mass_kg), mass_kg, action) {}
 
 void PerchingDemonstrator::reset(const Eigen::Vector3d& p_start_W, const Eigen::Vector3d& p_goal_W,
                                  const Eigen::Vector3d& n_goal_W) {

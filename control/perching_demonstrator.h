@@ -31,6 +31,7 @@
 
 #include "control/geometric_controller.h"
 #include "control/policy_action.h"
+#include "control/px4_controller.h"
 #include "physics/rigid_body_state.h"
 
 namespace perch::control {
@@ -56,6 +57,12 @@ struct ReferencePoint {
 class PerchingDemonstrator {
  public:
   PerchingDemonstrator(const PerchingDemonstratorParams& params, const GeometricControllerParams& gains, double mass_kg,
+                       const PolicyActionParams& action);
+  /// The same for a vehicle whose position loop is PX4's cascade (px4_controller.h): its P
+  /// position and P velocity gains make, ignoring the velocity I term, the linear law
+  /// a (1 + K_d) = −K_vel K_pos e_p − K_vel v of eq. 1.16's form (K_d: the velocity D term, on the
+  /// measured acceleration), i.e. K_p = m K_vel K_pos / (1 + K_d), K_v = m K_vel / (1 + K_d).
+  PerchingDemonstrator(const PerchingDemonstratorParams& params, const Px4ControllerParams& px4, double mass_kg,
                        const PolicyActionParams& action);
 
   /// Plans a new episode from the (hovering) start position to the goal position p_goal_W with

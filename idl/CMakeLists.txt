@@ -36,6 +36,9 @@ set(PERCH_PX4_IDL_FILES
   px4/TrajectorySetpoint.idl
   px4/OffboardControlMode.idl
   px4/VehicleCommand.idl
+  px4/VehicleStatus.idl
+  px4/VehicleStatusV1.idl
+  px4/VehicleLandDetected.idl
 )
 foreach(idl ${PERCH_PX4_IDL_FILES})
   get_filename_component(stem ${idl} NAME_WE)

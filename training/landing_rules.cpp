@@ -47,6 +47,13 @@ control::GeometricControllerParams task_controller_params(const TaskConfig& task
   return gains;
 }
 
+control::Px4ControllerParams task_px4_controller_params(const TaskConfig& task) {
+  control::Px4ControllerParams p;
+  p.tilt_max_rad = task.max_tilt_rad;  // MPC_TILTMAX_AIR: a perching vehicle needs more than 45°
+  p.validate();
+  return p;
+}
+
 control::PolicyActionParams task_action_params(const TaskConfig& task) {
   control::PolicyActionParams p;
   p.scale_m = task.action_scale_m;
@@ -126,6 +133,10 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 }
 
 control::PerchingDemonstrator task_perching_demonstrator(const TaskConfig& task, const physics::Airframe& airframe) {
+  if (task.controller == "px4") {
+    return control::PerchingDemonstrator(task.perching, task_px4_controller_params(task), airframe.mass_kg,
+                                         task_action_params(task));
+  }
   return control::PerchingDemonstrator(task.perching, task_controller_params(task), airframe.mass_kg,
                                        task_action_params(task));
 }

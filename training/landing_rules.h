@@ -67,6 +67,9 @@ enum class TaskMode { kLearning, kBenchmark };
 /// The airframe's shipped gains with the task's tilt limit (TaskConfig::max_tilt_rad: the learning
 /// action needs tilts up to the steepest benchmark plate, π/3). Throws on bad gains.
 [[nodiscard]] control::GeometricControllerParams task_controller_params(const TaskConfig& task);
+/// PX4's cascade for task.controller = "px4": PX4 v1.15's defaults with MPC_TILTMAX_AIR =
+/// task.max_tilt_rad.
+[[nodiscard]] control::Px4ControllerParams task_px4_controller_params(const TaskConfig& task);
 /// The learning action's parameters: s = action_scale_m (control/policy_action.h, §6.1.3), validated.
 [[nodiscard]] control::PolicyActionParams task_action_params(const TaskConfig& task);
 /// The episode clock after `policy_steps` policy steps, s (the feature kTime).

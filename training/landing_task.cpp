@@ -61,6 +61,7 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   control::ClosedLoopOptions loop;
   loop.physics_steps_per_policy_step = physics_steps_per_action(task);
   loop.action = action_params_;
+  if (task.controller == "px4") loop.px4_controller = task_px4_controller_params(task);
   loop_ =
       std::make_unique<control::ClosedLoop>(airframe_, physics::SceneParams{}, gains, loop, task_twin_options(task));
 

@@ -51,6 +51,9 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "demo_hover_above_m", t.demo_hover_above_m, non_negative);
   v.field("task", "max_tilt_rad", t.max_tilt_rad,
           [](double x) { return x > 0.0 && x < 1.5707963267948966 ? "" : "must be in (0, pi/2) rad"; });
+  v.field("task", "controller", t.controller, [](const std::string& s) {
+    return s == "geometric" || s == "px4" ? "" : "must be \"geometric\" or \"px4\"";
+  });
   v.field("task", "commit_at_goal", t.commit_at_goal, any);
   v.field("task", "run_on_s", t.run_on_s, positive);
   v.field("task", "randomize_dynamics", t.randomize_dynamics, any);
@@ -367,7 +370,9 @@ TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
   const fs::path w = fs::absolute(weights);
   const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
   if (fs::exists(beside)) return load_training_config(beside);
-  for (const fs::path& dir : {w.parent_path(), w.parent_path().parent_path()}) {
+  // RUN/final/actor.pnw and RUN/checkpoints/uN/actor.pnw: the run's config.toml is 1 or 2 levels up.
+  for (const fs::path& dir :
+       {w.parent_path(), w.parent_path().parent_path(), w.parent_path().parent_path().parent_path()}) {
     if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml");
     if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml");
   }

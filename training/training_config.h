@@ -40,6 +40,10 @@ struct TaskConfig {
   double demo_hover_above_m =
       0.05;  ///< hover: the demonstrator hovers this far above the goal (+ the plate's rise under the feet), m, ≥ 0
   double max_tilt_rad = 1.2;  ///< overrides the controller's tilt limit so a π/3 plate is reachable, rad, (0, π/2)
+  /// The vehicle's controller: "geometric" (perch's, control/geometric_controller.h) or "px4"
+  /// (PX4's cascade with its default parameters, control/px4_controller.h, what `perch px4-sim`
+  /// flies; max_tilt_rad is then MPC_TILTMAX_AIR). The demonstrators plan with perch's gains either way.
+  std::string controller = "geometric";
   /// Benchmark: the first time the sparse goal is reached in flight, the motors are cut to idle
   /// (the perch commit: at the goal the feet are within the position tolerance of the plate, at
   /// rest, aligned with it), so the drone drops the last centimetres feet first and the judge
@@ -213,8 +217,8 @@ struct TrainingConfig {
 /// The same from TOML text (`origin` names it in errors).
 [[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text, const std::string& origin);
 /// The config a weights file was trained with: `config_override` if given, else NAME.config.toml
-/// beside NAME.pnw, else config.toml (or task.toml) in its folder or the folder above (a run
-/// directory's final/ or checkpoints/), else the defaults.
+/// beside NAME.pnw, else config.toml (or task.toml) in its folder or up to two folders above (a run
+/// directory's final/ and checkpoints/uN/), else the defaults.
 [[nodiscard]] TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
                                                          const std::filesystem::path& config_override);
 /// The full resolved config as TOML text (every field), readable by parse_training_config.

@@ -7,3 +7,4 @@ perch_add_test(closed_loop_test SOURCES closed_loop_test.cpp LIBS perch_control 
 perch_add_test(demonstrator_test SOURCES demonstrator_test.cpp LIBS perch_control TIMEOUT 60)
 perch_add_test(perching_demonstrator_test SOURCES perching_demonstrator_test.cpp LIBS perch_control TIMEOUT 60)
 perch_add_test(safe_descent_test SOURCES safe_descent_test.cpp LIBS perch_control TIMEOUT 60)
+perch_add_test(px4_controller_test SOURCES px4_controller_test.cpp LIBS perch_control TIMEOUT 60)

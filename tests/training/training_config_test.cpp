@@ -1,8 +1,11 @@
 #include "training/training_config.h"
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "tests/temp_path.h"
 
 namespace perch::training {
 namespace {
@@ -99,6 +102,26 @@ TEST(TrainingConfigTest, ShippedConfigsLoad) {
   EXPECT_EQ(load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml").schedule.updates,
             51200);
   EXPECT_THROW((void)load_training_config("/nonexistent.toml"), std::runtime_error);
+}
+
+// Given a run directory (config.toml, final/actor.pnw, checkpoints/u10240/actor.pnw), when the
+// config of either weights file is looked up, then it is the run's (a checkpoint is two folders
+// deep: it used to fall back to the defaults, and an evaluation of it flew the wrong task), and the
+// task.controller field is read and checked.
+TEST(TrainingConfigTest, WeightsFindTheirRunsConfig) {
+  namespace fs = std::filesystem;
+  const fs::path run = perch::test::temp_path("config_lookup_run");
+  fs::remove_all(run);
+  fs::create_directories(run / "final");
+  fs::create_directories(run / "checkpoints" / "u10240");
+  std::ofstream(run / "config.toml") << "[task]\ncontroller = \"px4\"\naction_scale_m = 6.0\n";
+  for (const fs::path& w : {run / "final" / "actor.pnw", run / "checkpoints" / "u10240" / "actor.pnw"}) {
+    const TrainingConfig c = training_config_for_weights(w, "");
+    EXPECT_EQ(c.task.controller, "px4") << w;
+    EXPECT_DOUBLE_EQ(c.task.action_scale_m, 6.0) << w;
+  }
+  fs::remove_all(run);
+  EXPECT_NE(error_of("[task]\ncontroller = \"lee\"\n").find("task.controller"), std::string::npos);
 }
 
 }  // namespace

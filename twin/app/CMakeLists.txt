@@ -9,5 +9,5 @@ add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
 # build/perch, beside nothing else: the README's and CI's commands run it from there.
 set_target_properties(perch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})
-target_link_libraries(perch PRIVATE CLI11::CLI11 perch_app perch_participants perch_dds_trainer perch_px4_bridge
+target_link_libraries(perch PRIVATE CLI11::CLI11 perch_app perch_participants perch_dds_trainer perch_px4_bridge perch_px4_sim
                                     perch_viewer perch_reference perch_training perch_physics)

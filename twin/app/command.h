@@ -30,5 +30,6 @@ CommandRun control_command(CLI::App& sub);
 CommandRun policy_command(CLI::App& sub);
 CommandRun publish_weights_command(CLI::App& sub);
 CommandRun px4_bridge_command(CLI::App& sub);
+CommandRun px4_sim_command(CLI::App& sub);
 
 }  // namespace perch::twin

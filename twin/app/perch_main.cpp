@@ -41,6 +41,9 @@ const CommandEntry kCommands[] = {
      &perch::twin::publish_weights_command},
     {"px4-bridge", "Real-drone bridge: PX4 uXRCE-DDS topics <-> perch topics (NED/FRD <-> ENU/FLU)",
      &perch::twin::px4_bridge_command},
+    {"px4-sim",
+     "PX4-interface vehicle in the twin (PX4's topics, controller cascade and offboard rules): PX4 SITL's stand-in",
+     &perch::twin::px4_sim_command},
 };
 
 }  // namespace

@@ -1,13 +1,13 @@
 // `perch px4-bridge`: PX4's uXRCE-DDS topics ↔ a perch set's topics (twin/px4/px4_bridge.h, docs/px4.md).
 #include <CLI/CLI.hpp>
 
+#include "training/landing_rules.h"
+#include "training/training_config.h"
 #include "twin/app/command.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/px4/px4_bridge.h"
 
 namespace perch::twin {
-namespace {}  // namespace
-
 CommandRun px4_bridge_command(CLI::App& sub) {
   auto o = std::make_shared<Px4BridgeOptions>();
   auto origin = std::make_shared<std::vector<double>>(std::vector<double>{0.0, 0.0, 0.0});
@@ -54,9 +54,33 @@ CommandRun px4_bridge_command(CLI::App& sub) {
       ->expected(3);
   sub.add_option("--plate-angle", o->plate_angle_rad, "--goal: incline of the real plate about x_W, rad, (-pi/2, pi/2)")
       ->capture_default_str();
-  return [o, origin, goal] {
+  auto scene_goal = std::make_shared<bool>(false);
+  sub.add_flag("--scene-goal", *scene_goal,
+               "the goal of perch's own scene at --plate-angle (what px4-sim flies), instead of --goal");
+  auto no_commit = std::make_shared<bool>(false);
+  sub.add_flag("--no-commit", *no_commit,
+               "do not force-disarm PX4 at the goal (the perch commit; on by default with a goal)");
+  sub.add_option("--task-config", o->task_config,
+                 "training config TOML whose task gives the airframe (--scene-goal) and the commit's goal tolerance");
+  auto version = std::make_shared<std::string>("1.15");
+  sub.add_option("--px4-version", *version, "PX4 release whose topics and layouts to speak: 1.15 or 1.16")
+      ->capture_default_str();
+  sub.add_option("--align-timeout", o->align_timeout_s,
+                 "start the episode this long after OFFBOARD engaged even if the heading is not aligned, s")
+      ->capture_default_str();
+  return [o, origin, goal, scene_goal, no_commit, version] {
     o->alignment.origin_W = Eigen::Vector3d((*origin)[0], (*origin)[1], (*origin)[2]);
+    o->px4_version = px4::parse_px4_version(*version);
+    o->commit_at_goal = !*no_commit;
+    if (!goal->empty() && *scene_goal) throw std::invalid_argument("px4-bridge: give --goal or --scene-goal, not both");
     if (!goal->empty()) o->goal_p_W = Eigen::Vector3d((*goal)[0], (*goal)[1], (*goal)[2]);
+    if (*scene_goal) {
+      const training::TaskConfig task =
+          o->task_config.empty() ? training::TaskConfig{} : training::load_training_config(o->task_config).task;
+      const training::Goal g =
+          training::landing_goal(physics::load_airframe_by_name(task.airframe), o->plate_angle_rad);
+      o->goal_p_W = g.segment<3>(training::GoalLayout::kPosition);
+    }
     o->validate();
     ShutdownSignal shutdown;
     return run_px4_bridge(*o, shutdown);

@@ -1,33 +1,37 @@
 #pragma once
 // The real-drone bridge (`perch px4-bridge`, design.md §6, docs/px4.md): PX4's uXRCE-DDS topics on
 // one side, the topics a perch twin set uses on the other, so the policy participant flies a real
-// drone unchanged. DDS glue only; the frame math is twin/px4/px4_frames.h.
+// drone unchanged. DDS glue only; the frame math is twin/px4/px4_frames.h, the episode and safety
+// rules twin/px4/px4_offboard_session.h.
 //
-//   rt/[<px4_ns>/]fmu/out/vehicle_odometry  (VehicleOdometry_, NED/FRD)
-//        → rt/<ns>/perch/drone_state       (DroneState_, ENU/FLU, twin_mode REALTIME or SAFE)
-//   rt/<ns>/perch/position_setpoint         (PositionSetpoint_, W)
-//        → rt/[<px4_ns>/]fmu/in/trajectory_setpoint   (TrajectorySetpoint_, NED, NaN = unused)
+//   rt/[<px4_ns>/]fmu/out/vehicle_odometry        (VehicleOdometry_, NED/FRD)
+//        → rt/<ns>/perch/drone_state and observed_state (DroneState_, ENU/FLU), during an episode
+//   rt/[<px4_ns>/]fmu/out/vehicle_status[_v1]     (VehicleStatus_ of --px4-version: armed, nav state)
+//   rt/[<px4_ns>/]fmu/out/vehicle_land_detected   (contact: no perch commit after it)
+//   rt/<ns>/perch/position_setpoint               (PositionSetpoint_, W)
+//        → rt/[<px4_ns>/]fmu/in/trajectory_setpoint   (TrajectorySetpoint_, NED)
 //        + rt/[<px4_ns>/]fmu/in/offboard_control_mode (heartbeat, position control)
-//   optional (--arm-and-offboard): rt/[<px4_ns>/]fmu/in/vehicle_command (offboard mode, arm)
-//   optional (--goal): rt/<ns>/perch/landing_goal (LandingGoal_, latched), the measured landing
-//            point of the real camera with the goal convention of the landing task
+//   rt/[<px4_ns>/]fmu/in/vehicle_command          (the perch commit's forced disarm; with
+//        --arm-and-offboard also offboard mode and arm)
+//   rt/<ns>/perch/landing_goal                    (LandingGoal_, latched, per episode, with --goal)
 //
-// Safety: the offboard heartbeat (and the trajectory setpoint with it) is published at the
-// heartbeat rate only while the newest setpoint is younger than the setpoint timeout, its writer is
-// alive (DDS liveliness) and odometry is fresh. Otherwise the bridge stops both, logs why, and
-// marks every DroneState_ TWIN_MODE_SAFE; PX4 then takes its own offboard-loss failsafe
-// (COM_OF_LOSS_T, COM_OBL_RC_ACT). Fresh setpoints resume the heartbeat (logged "resumed"); PX4
-// does not re-enter offboard by itself after a failsafe.
+// Episodes: PX4 engaging OFFBOARD (read from vehicle_status) starts one; the bridge first turns the
+// vehicle to the heading the policy was trained at, then the episode clock starts at 0 (docs/px4.md).
+// Safety: the heartbeat flows only while odometry is fresh and a policy participant is alive, and
+// in an episode only while its setpoints are fresh; otherwise the bridge stops it, logs why, and
+// marks DroneState_ TWIN_MODE_SAFE; PX4 then takes its offboard-loss failsafe (COM_OF_LOSS_T,
+// COM_OBL_RC_ACT).
 //
-// Not done (docs/px4.md): VehicleStatus and command acknowledgements are not read (the bridge does
-// not know whether PX4 is armed or in offboard); rotor speeds and contact are not measured
-// (DroneState_ carries zeros and false); tested against a fake PX4 only, never a real one.
+// Not done (docs/px4.md): command acknowledgements are not read; rotor speeds and contact are not
+// in DroneState_ (zeros and false); flown against px4-sim (PX4's interface and controller
+// structure in perch's twin) and a fake PX4, never a real PX4.
 
 #include <cstdint>
 #include <optional>
 #include <string>
 
 #include "twin/px4/px4_frames.h"
+#include "twin/px4/px4_message_versions.h"
 
 namespace perch::twin {
 
@@ -41,7 +45,8 @@ struct Px4BridgeOptions {
   double odometry_timeout_s = 0.5;  ///< older odometry stops the heartbeat, s, (0, 5]
   double heartbeat_rate_hz = 20.0;  ///< OffboardControlMode_ rate while fresh, Hz, [10, 200]
   px4::WorldAlignment alignment;    ///< where PX4's local NED origin sits in perch's world
-  std::uint64_t episode_id = 1;     ///< episode id stamped on every DroneState_ (one flight)
+  std::uint64_t episode_id = 1;     ///< the first episode's id; each OFFBOARD engagement starts the next
+  px4::Px4Version px4_version = px4::Px4Version::k1_15;  ///< PX4 release of the topics and layouts
   /// DroneState_.step = round(time_s / step_dt): the twin's physics-step index for the same drone
   /// time, so consumers that count steps (the policy ticks every N steps) keep the twin's time base
   /// whatever PX4's odometry rate. Steps strictly increase; gaps are normal. s, (0, 0.1].
@@ -53,6 +58,12 @@ struct Px4BridgeOptions {
   /// (v = 0, ω = 0) with z_B along the plate normal (0, sin θ, cos θ) (training::landing_goal).
   std::optional<Eigen::Vector3d> goal_p_W;
   double plate_angle_rad = 0.0;  ///< θ of the real plate (physics/scene.h sign), rad, |θ| < π/2
+  /// --goal: force-disarm PX4 the first time an odometry sample in flight meets the landing
+  /// contract's goal tolerance (the perch commit, as the benchmark flies it: motors cut at the goal).
+  bool commit_at_goal = true;
+  /// Training config whose task gives the goal tolerance of the commit ("": the defaults).
+  std::string task_config;
+  double align_timeout_s = 8.0;  ///< start the episode after this even if the heading is not aligned, s
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;

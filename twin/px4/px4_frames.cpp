@@ -123,6 +123,34 @@ Px4TrajectorySetpoint world_to_trajectory_setpoint(const Eigen::Vector3d& p_des_
   return sp;
 }
 
+Px4Odometry world_to_odometry(const physics::RigidBodyState& s, const WorldAlignment& a, std::uint64_t t_us) {
+  const Eigen::Quaterniond q_ENU_W = q_z(-a.yaw_rad);
+  Px4Odometry o;
+  o.timestamp_sample_us = t_us;
+  o.pose_frame = kPoseFrameNed;
+  o.position = enu_to_ned(q_ENU_W * (s.p_WB_W - a.origin_W));
+  const Eigen::Quaterniond q = enu_flu_to_ned_frd(q_ENU_W * s.q_WB.normalized());
+  o.q_wxyz = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  o.velocity_frame = kVelocityFrameNed;
+  o.velocity = enu_to_ned(q_ENU_W * s.v_WB_W);
+  o.angular_velocity = flu_to_frd(s.w_WB_B);
+  return o;
+}
+
+std::string trajectory_setpoint_to_world(const Px4TrajectorySetpoint& sp, const WorldAlignment& a, WorldSetpoint& out) {
+  if (!sp.position.allFinite()) return "position is not finite (px4-sim flies position control only)";
+  if (!std::isfinite(sp.yaw)) return "yaw is not finite (px4-sim needs a heading)";
+  const Eigen::Quaterniond q_W_ENU = q_z(a.yaw_rad);
+  const auto or_zero = [](const Eigen::Vector3f& v) {
+    return v.allFinite() ? Eigen::Vector3d(v.cast<double>()) : Eigen::Vector3d::Zero();
+  };
+  out.p_W = a.origin_W + q_W_ENU * ned_to_enu(sp.position.cast<double>());
+  out.v_W = q_W_ENU * ned_to_enu(or_zero(sp.velocity));
+  out.a_W = q_W_ENU * ned_to_enu(or_zero(sp.acceleration));
+  out.yaw_W = wrap_pi(yaw_ned_to_enu(static_cast<double>(sp.yaw)) + a.yaw_rad);
+  return "";
+}
+
 std::uint64_t to_timestamp_us(std::chrono::system_clock::time_point t) {
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count();
   return us < 0 ? 0 : static_cast<std::uint64_t>(us);

@@ -130,6 +130,24 @@ struct Px4TrajectorySetpoint {
 // --- Timestamps ---------------------------------------------------------------------------------
 
 /// µs since the UNIX epoch of `t`: the time base of DDS-side PX4 timestamps (the Micro XRCE-DDS
+/// The inverse of odometry_to_world, what a PX4 vehicle publishes (px4-sim): perch's state in W →
+/// pose and velocity in PX4's local NED frame (pose_frame 1, velocity_frame 1), q body FRD → NED,
+/// angular velocity in FRD; the variances zero (a perfect estimate), quality 100.
+[[nodiscard]] Px4Odometry world_to_odometry(const physics::RigidBodyState& state, const WorldAlignment& alignment,
+                                            std::uint64_t timestamp_sample_us);
+
+/// A trajectory setpoint as a vehicle reads it, in perch's world W.
+struct WorldSetpoint {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< feed-forward, m/s (NaN in the message: 0)
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< feed-forward, m/s² (NaN in the message: 0)
+  double yaw_W = 0.0;                             ///< rad
+};
+/// NED trajectory setpoint → W (the inverse of world_to_trajectory_setpoint). px4-sim flies
+/// position control: a NaN position or yaw component is refused (returns why; "" when converted).
+[[nodiscard]] std::string trajectory_setpoint_to_world(const Px4TrajectorySetpoint& setpoint,
+                                                       const WorldAlignment& alignment, WorldSetpoint& out);
+
 /// agent's clock, which PX4 maps to its own with time sync, like ROS 2 nodes do).
 [[nodiscard]] std::uint64_t to_timestamp_us(std::chrono::system_clock::time_point t);
 /// (t_us − t0_us) in seconds, negative when t_us < t0_us.

@@ -9,3 +9,5 @@ add_test(NAME perch_px4_bridge_bad_px4_ns COMMAND perch px4-bridge --px4-ns UAV-
 set_tests_properties(perch_px4_bridge_bad_px4_ns PROPERTIES PASS_REGULAR_EXPRESSION "namespace 'UAV-1'")
 add_test(NAME perch_px4_bridge_bad_origin COMMAND perch px4-bridge --origin-enu 0,nan,0)
 set_tests_properties(perch_px4_bridge_bad_origin PROPERTIES PASS_REGULAR_EXPRESSION "origin must be finite")
+perch_add_test(px4_commander_test SOURCES px4_commander_test.cpp LIBS perch_px4_vehicle TIMEOUT 30)
+perch_add_test(px4_vehicle_test SOURCES px4_vehicle_test.cpp LIBS perch_px4_vehicle TIMEOUT 60)

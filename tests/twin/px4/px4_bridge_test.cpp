@@ -1,8 +1,9 @@
-// `perch px4-bridge` end to end over loopback DDS (random domain per run): this test process plays
-// PX4 (a fake uxrce_dds_client: VehicleOdometry_ out with PX4's writer QoS, TrajectorySetpoint_ /
-// OffboardControlMode_ in with PX4's reader QoS) and the policy (PositionSetpoint_ out, DroneState_
-// in, with the lockstep profiles a perch set uses); the bridge runs as a child process. No real PX4
-// is involved (docs/px4.md says what that leaves untested).
+// `perch px4-bridge` over loopback DDS (random domain per run): this test process plays PX4 (a fake
+// uxrce_dds_client: VehicleOdometry_ and VehicleStatus_ out with PX4's writer QoS,
+// TrajectorySetpoint_ / OffboardControlMode_ in with PX4's reader QoS) and the policy
+// (PositionSetpoint_ out, DroneState_ in, with the profiles a perch set uses); the bridge runs as a
+// child process. The flight through px4-sim is tests/twin/px4/px4_sim_test.cpp; no real PX4 is
+// involved (docs/px4.md says what that leaves untested).
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +20,9 @@
 #include "px4_msgs/OffboardControlModePubSubTypes.h"
 #include "px4_msgs/TrajectorySetpointPubSubTypes.h"
 #include "px4_msgs/VehicleCommandPubSubTypes.h"
+#include "px4_msgs/VehicleLandDetectedPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
+#include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "tests/twin/participants/participant_test_support.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
@@ -50,12 +53,13 @@ px4msg::VehicleOdometry_ known_odometry(std::uint64_t t_us) {
   return o;
 }
 
-// PX4's side: odometry out (published every 10 ms by a thread while running), setpoints and the
-// heartbeat in, each received sample with the time it arrived.
+// PX4's side: odometry and vehicle status out (published every 10 ms by a thread while running),
+// setpoints and the heartbeat in, each received sample with the time it arrived.
 class FakePx4 {
  public:
   FakePx4(DdsParticipant& p, const std::string& px4_ns)
       : odometry_(p, px4_topic(px4_ns, "out", "vehicle_odometry"), "px4_writer"),
+        status_(p, px4_topic(px4_ns, "out", "vehicle_status"), "px4_writer"),
         trajectory_(p, px4_topic(px4_ns, "in", "trajectory_setpoint"), "px4_reader"),
         offboard_(p, px4_topic(px4_ns, "in", "offboard_control_mode"), "px4_reader") {}
   ~FakePx4() { stop(); }
@@ -69,6 +73,7 @@ class FakePx4 {
         {
           std::lock_guard lock(mutex_);
           (void)odometry_.write(next_);
+          (void)status_.write(status_msg_);
           next_.timestamp(next_.timestamp() + 10'000);
           next_.timestamp_sample(next_.timestamp_sample() + 10'000);
         }
@@ -82,6 +87,13 @@ class FakePx4 {
     next_ = o;
     next_.timestamp(t);
     next_.timestamp_sample(t);
+  }
+  /// The vehicle status published from now on: armed, nav_state (2 Position, 14 offboard).
+  void set_status(bool armed, std::uint8_t nav_state) {
+    std::lock_guard lock(mutex_);
+    status_msg_.arming_state(armed ? 2 : 1);
+    status_msg_.nav_state(nav_state);
+    status_msg_.nav_state_user_intention(nav_state);
   }
   void stop() {
     running_ = false;
@@ -100,15 +112,18 @@ class FakePx4 {
     while (offboard_.take(m) == TakeResult::kSample) r.heartbeats.emplace_back(Clock::now(), m);
   }
   [[nodiscard]] bool matched() const {
-    return odometry_.matched_readers() > 0 && trajectory_.matched_writers() > 0 && offboard_.matched_writers() > 0;
+    return odometry_.matched_readers() > 0 && status_.matched_readers() > 0 && trajectory_.matched_writers() > 0 &&
+           offboard_.matched_writers() > 0;
   }
 
  private:
   DdsWriter<px4msg::VehicleOdometry_PubSubType> odometry_;
+  DdsWriter<px4msg::VehicleStatus_PubSubType> status_;
   DdsReader<px4msg::TrajectorySetpoint_PubSubType> trajectory_;
   DdsReader<px4msg::OffboardControlMode_PubSubType> offboard_;
   std::mutex mutex_;
   px4msg::VehicleOdometry_ next_;
+  px4msg::VehicleStatus_ status_msg_;  // disarmed until set_status
   std::atomic<bool> running_{false};
   std::thread thread_;
 };
@@ -130,14 +145,31 @@ std::string wait_output(ChildProcess& bridge) {
   return bridge.drain_output();
 }
 
+// Given PX4 in OFFBOARD (armed) publishing a known pose, when the bridge's alignment times out (the
+// fake vehicle moves and turns, so it never settles), then episode 1 starts: its goal is latched
+// and every odometry sample is republished in perch's frames with the episode clock from 0.
 TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected) {
   DdsParticipant p({test::test_domain_id(), "test_px4_bridge_odometry"});
   FakePx4 px4(p, "uav_1");  // namespaced PX4: rt/uav_1/fmu/...
   StateLog log(p, "pb0");
   DdsReader<msg::LandingGoal_PubSubType> goals(p, set_topic("pb0", kLandingGoalTopic), "latched_reader");
   auto bridge = test::start_perch({"px4-bridge", "--ns", "pb0", "--px4-ns", "uav_1", "--origin-enu", "0,-2,0", "--goal",
-                                   "0,-1.75,1.875", "--plate-angle", "0.5"});
+                                   "0,-1.75,1.875", "--plate-angle", "0.5", "--align-timeout", "0.2"});
   ASSERT_TRUE(test::eventually([&] { return px4.matched() && log.reader.matched_writers() > 0; }, 20s))
+      << wait_output(*bridge);
+
+  // Before OFFBOARD nothing is published on perch's side; then the episode starts.
+  px4.start(known_odometry(5'000'000));
+  std::this_thread::sleep_for(300ms);
+  log.drain();
+  EXPECT_TRUE(log.states.empty()) << "drone_state before any episode";
+  px4.set_status(true, 14);
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        log.drain();
+        return log.states.size() >= 3;
+      },
+      10s))
       << wait_output(*bridge);
 
   // The landing goal given on the command line is latched for episode 1: at rest, z along the normal.
@@ -150,15 +182,6 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   EXPECT_NEAR(g.z_axis_W()[2], std::cos(0.5), 1e-15);
   EXPECT_EQ(g.plate_angle_rad(), 0.5);
 
-  // Given PX4 publishing a known pose, then the bridge republishes it in perch's frames.
-  px4.start(known_odometry(5'000'000));
-  ASSERT_TRUE(test::eventually(
-      [&] {
-        log.drain();
-        return log.states.size() >= 3;
-      },
-      10s))
-      << wait_output(*bridge);
   const DroneStateMsg& s = log.states.front();
   // p: NED (2, 1, −3) → ENU (1, 2, 3) → + origin (0, −2, 0).
   EXPECT_NEAR(s.p_WB_W()[0], 1.0, 1e-9);
@@ -224,19 +247,44 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   EXPECT_NE(out.find("position[0] is"), std::string::npos) << out;
   EXPECT_NE(out.find("q has norm 0"), std::string::npos) << out;
   EXPECT_NE(out.find("rejected sample"), std::string::npos) << out;
+  EXPECT_NE(out.find("heading not aligned after"), std::string::npos) << out;
+  EXPECT_NE(out.find("episode 1 started"), std::string::npos) << out;
 }
 
+// Given a policy participant and PX4 in Position mode, then the bridge streams the heartbeat with a
+// hold setpoint where the vehicle is (so PX4 may be switched to offboard at any time); once PX4 is
+// in OFFBOARD and the episode runs, the policy's setpoints reach PX4 in NED, and the heartbeat stops
+// when they go stale.
 TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhenStale) {
   constexpr double kTimeoutS = 0.3;
   DdsParticipant p({test::test_domain_id(), "test_px4_bridge_setpoints"});
   FakePx4 px4(p, "");
   StateLog log(p, "pb1");
   DdsWriter<msg::PositionSetpoint_PubSubType> setpoints(p, set_topic("pb1", kPositionSetpointTopic), "flight_writer");
-  auto bridge = test::start_perch(
-      {"px4-bridge", "--ns", "pb1", "--origin-enu", "0,-2,0", "--setpoint-timeout", std::to_string(kTimeoutS)});
+  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb1", "--origin-enu", "0,-2,0", "--setpoint-timeout",
+                                   std::to_string(kTimeoutS), "--align-timeout", "0.2"});
   ASSERT_TRUE(test::eventually([&] { return px4.matched() && setpoints.matched_readers() > 0; }, 20s))
       << wait_output(*bridge);
+  px4.set_status(true, 2);               // armed, Position mode
   px4.start(known_odometry(1'000'000));  // fresh odometry throughout
+  FakePx4::Received rx;
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        px4.drain(rx);
+        return rx.heartbeats.size() >= 3 && !rx.trajectory.empty();
+      },
+      10s))
+      << wait_output(*bridge);
+  // The hold setpoint: the vehicle's own NED position (2, 1, −3) and heading (east, π/2).
+  const px4msg::TrajectorySetpoint_& hold = rx.trajectory.back().second;
+  EXPECT_NEAR(hold.position()[0], 2.0f, 1e-5);
+  EXPECT_NEAR(hold.position()[1], 1.0f, 1e-5);
+  EXPECT_NEAR(hold.position()[2], -3.0f, 1e-5);
+  EXPECT_NEAR(hold.yaw(), kPi / 2, 1e-5);
+  log.drain();
+  EXPECT_TRUE(log.states.empty()) << "drone_state before the episode";
+
+  px4.set_status(true, 14);  // the pilot engages OFFBOARD
   ASSERT_TRUE(test::eventually(
       [&] {
         log.drain();
@@ -245,16 +293,15 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
       10s))
       << wait_output(*bridge);
 
-  FakePx4::Received rx;
-  // A malformed setpoint (NaN position) is rejected: no heartbeat, no trajectory setpoint.
+  rx = {};
+  // A malformed setpoint (NaN position) is rejected: it never reaches PX4.
   PositionSetpointMsg sp;
   sp.episode_id(1);
   sp.p_des_W({std::nan(""), -2.0, 3.0});
   ASSERT_TRUE(setpoints.write(sp));
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(100ms);
   px4.drain(rx);
-  EXPECT_TRUE(rx.heartbeats.empty()) << "heartbeat without a valid setpoint";
-  EXPECT_TRUE(rx.trajectory.empty());
+  for (const auto& [when, tr] : rx.trajectory) EXPECT_TRUE(std::isfinite(tr.position()[0]));
 
   // Given setpoints at 50 Hz for 1 s, then PX4 gets them in NED and a position-control heartbeat ≥ 10 Hz.
   const auto send_for = [&](std::chrono::milliseconds how_long) {
@@ -326,7 +373,8 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   ASSERT_FALSE(bridge->poll().has_value()) << "the bridge died";
   const std::string out = wait_output(*bridge);
   EXPECT_NE(out.find("p_des_W[0] is"), std::string::npos) << out;
-  EXPECT_NE(out.find("offboard heartbeat started"), std::string::npos) << out;
+  EXPECT_NE(out.find("offboard heartbeat started (position control, idle)"), std::string::npos) << out;
+  EXPECT_NE(out.find("OFFBOARD engaged"), std::string::npos) << out;
   EXPECT_NE(out.find("offboard heartbeat stopped: newest position setpoint is"), std::string::npos) << out;
   EXPECT_NE(out.find("offboard heartbeat resumed"), std::string::npos) << out;
 }
@@ -404,45 +452,55 @@ TEST(Px4Types, CdrLayoutMatchesPx4Msgs) {
   EXPECT_EQ(cmd[48], 1);                          // target_system
   EXPECT_EQ(at<std::uint16_t>(cmd, 52), 0x1234);  // source_component: uint16 (v1.15), 2-aligned
   EXPECT_EQ(cmd[55], 1);                          // from_external
-}
 
-// The whole real-drone chain minus PX4 itself: fake PX4 odometry → bridge → `perch policy` (the
-// shipped actor, real time) → bridge → TrajectorySetpoint_ + heartbeat at the fake PX4. Checks the
-// wiring (QoS, namespaces, goal, rotor count, step time base), not the flight.
-TEST(Px4Bridge, ThePolicyParticipantFliesThroughTheBridge) {
-  DdsParticipant p({test::test_domain_id(), "test_px4_bridge_policy"});
-  FakePx4 px4(p, "");
-  auto bridge = test::start_perch({"px4-bridge", "--ns", "pb2", "--goal", "0,-1.9,1.85", "--plate-angle", "0.3927"});
-  auto policy = test::start_perch({"policy", "--ns", "pb2", "--clock", "realtime", "--weights",
-                                   std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw"});
-  ASSERT_TRUE(test::eventually([&] { return px4.matched(); }, 20s)) << wait_output(*bridge);
-  // Hovering 2 m up at the origin, heading east (perch yaw 0), at rest.
-  auto hover = known_odometry(1'000'000);
-  hover.position({0.0f, 0.0f, -2.0f});
-  hover.velocity({0.0f, 0.0f, 0.0f});
-  hover.angular_velocity({0.0f, 0.0f, 0.0f});
-  px4.start(hover);
-  FakePx4::Received rx;
-  const bool flowing = test::eventually(
-      [&] {
-        px4.drain(rx);
-        return rx.heartbeats.size() >= 5 && !rx.trajectory.empty();
-      },
-      30s);
-  px4.stop();
-  const std::string policy_log = policy->terminate() >= 0 ? policy->drain_output() : "";
-  const std::string bridge_log = wait_output(*bridge);
-  ASSERT_TRUE(flowing) << "bridge:\n" << bridge_log << "\npolicy:\n" << policy_log;
-  const px4msg::TrajectorySetpoint_& t = rx.trajectory.back().second;
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_TRUE(std::isfinite(t.position()[i])) << i;
-    EXPECT_TRUE(std::isfinite(t.velocity()[i])) << i;
-    EXPECT_TRUE(std::isnan(t.acceleration()[i])) << i;
-  }
-  // The policy's action moves the setpoint by at most the action scale around the drone (§6.1.3).
-  EXPECT_LT(std::abs(t.position()[2] + 2.0f), 1.5f) << t.position()[2];
-  EXPECT_EQ(policy_log.find("rejected sample"), std::string::npos) << policy_log;  // states and goal accepted
-  EXPECT_NE(policy_log.find("0 samples rejected"), std::string::npos) << policy_log;
+  // VehicleStatus: v1.15's 41 fields, and v1.16's (MESSAGE_VERSION 1) without the two
+  // avoidance_system_* bools: the tail moves 2 bytes up, everything before stays.
+  px4msg::VehicleStatus_ v15;
+  v15.timestamp(11);
+  v15.arming_state(2);
+  v15.nav_state_timestamp(13);
+  v15.nav_state(14);
+  v15.valid_nav_states_mask(0xAABBCCDD);
+  v15.failsafe(true);
+  v15.system_id(1);
+  v15.parachute_system_healthy(true);
+  v15.avoidance_system_valid(true);
+  v15.pre_flight_checks_pass(true);
+  const auto st15 = cdr_bytes<px4msg::VehicleStatus_PubSubType>(v15);
+  ASSERT_EQ(st15.size(), 82u);
+  EXPECT_EQ(at<std::uint64_t>(st15, 0), 11u);           // timestamp
+  EXPECT_EQ(st15[24], 2);                               // arming_state
+  EXPECT_EQ(at<std::uint64_t>(st15, 32), 13u);          // nav_state_timestamp (8-aligned)
+  EXPECT_EQ(st15[41], 14);                              // nav_state
+  EXPECT_EQ(at<std::uint32_t>(st15, 44), 0xAABBCCDDu);  // valid_nav_states_mask (4-aligned)
+  EXPECT_EQ(st15[56], 1);                               // failsafe
+  EXPECT_EQ(st15[67], 1);                               // system_id
+  EXPECT_EQ(st15[76], 1);                               // parachute_system_healthy
+  EXPECT_EQ(st15[78], 1);                               // avoidance_system_valid
+  EXPECT_EQ(st15[81], 1);                               // pre_flight_checks_pass
+  px4_msgs_v1_16::msg::dds_::VehicleStatus_ v16;
+  v16.arming_state(2);
+  v16.nav_state(14);
+  v16.parachute_system_healthy(true);
+  v16.pre_flight_checks_pass(true);
+  const auto st16 = cdr_bytes<px4::VehicleStatusV1PubSubType>(v16);
+  ASSERT_EQ(st16.size(), 80u);
+  EXPECT_EQ(st16[24], 2);   // arming_state
+  EXPECT_EQ(st16[41], 14);  // nav_state
+  EXPECT_EQ(st16[76], 1);   // parachute_system_healthy
+  EXPECT_EQ(st16[79], 1);   // pre_flight_checks_pass
+  EXPECT_STREQ(px4::VehicleStatusV1PubSubType().getName(), "px4_msgs::msg::dds_::VehicleStatus_");
+  EXPECT_EQ(px4::vehicle_status_topic_name(px4::Px4Version::k1_16), "vehicle_status_v1");
+  EXPECT_EQ(px4::vehicle_status_topic_name(px4::Px4Version::k1_15), "vehicle_status");
+
+  px4msg::VehicleLandDetected_ land;
+  land.timestamp(5);
+  land.landed(true);
+  land.at_rest(true);
+  const auto ld = cdr_bytes<px4msg::VehicleLandDetected_PubSubType>(land);
+  ASSERT_EQ(ld.size(), 20u);
+  EXPECT_EQ(ld[11], 1);  // landed
+  EXPECT_EQ(ld[19], 1);  // at_rest
 }
 
 }  // namespace

@@ -224,6 +224,39 @@ TEST(Px4Frames, OdometryAndSetpointAreInverse) {
   EXPECT_NEAR(sp.yaw, 0.9, 1e-6);
 }
 
+// Given a state in W and an alignment, when px4-sim publishes it as PX4 odometry and the bridge
+// reads it back, then the state round-trips (1e-12), and a trajectory setpoint does the same
+// through world_to_trajectory_setpoint / trajectory_setpoint_to_world (float precision), with
+// NaN feed-forward read as zero and a NaN position refused.
+TEST(Px4Frames, VehicleSideRoundTrips) {
+  WorldAlignment a;
+  a.origin_W = Eigen::Vector3d(0.5, -2.0, 0.1);
+  a.yaw_rad = -2.2;
+  physics::RigidBodyState s;
+  s.p_WB_W = Eigen::Vector3d(1.0, 2.0, 3.0);
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.4, 1.0).normalized()));
+  s.v_WB_W = Eigen::Vector3d(-0.3, 0.8, 0.2);
+  s.w_WB_B = Eigen::Vector3d(0.1, -0.5, 0.9);
+  const Px4Odometry o = world_to_odometry(s, a, 1234);
+  EXPECT_EQ(o.timestamp_sample_us, 1234u);
+  physics::RigidBodyState back;
+  ASSERT_EQ(odometry_to_world(o, a, back), "");
+  EXPECT_LE((back.p_WB_W - s.p_WB_W).norm(), 1e-12);
+  EXPECT_LE((back.v_WB_W - s.v_WB_W).norm(), 1e-12);
+  EXPECT_LE((back.w_WB_B - s.w_WB_B).norm(), 1e-12);
+  EXPECT_LE(back.q_WB.angularDistance(s.q_WB), 1e-12);
+
+  Px4TrajectorySetpoint sp = world_to_trajectory_setpoint(s.p_WB_W, s.v_WB_W, 2.9, a);
+  WorldSetpoint w;
+  ASSERT_EQ(trajectory_setpoint_to_world(sp, a, w), "");
+  EXPECT_LE((w.p_W - s.p_WB_W).norm(), 1e-5);
+  EXPECT_LE((w.v_W - s.v_WB_W).norm(), 1e-5);
+  EXPECT_LE(w.a_W.norm(), 1e-12);  // NaN acceleration: no feed-forward
+  EXPECT_NEAR(wrap_pi(w.yaw_W - 2.9), 0.0, 1e-5);
+  sp.position.y() = kUnset;
+  EXPECT_NE(trajectory_setpoint_to_world(sp, a, w).find("position"), std::string::npos);
+}
+
 TEST(Px4Frames, AlignmentValidation) {
   WorldAlignment a;
   a.yaw_rad = 4.0;

@@ -1,0 +1,137 @@
+#include "twin/px4/px4_offboard_session.h"
+
+#include <cmath>
+
+#include "training/landing_goal.h"
+#include "twin/px4/px4_frames.h"
+
+namespace perch::twin::px4 {
+
+namespace {
+
+double yaw_of(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+control::PositionSetpoint hold_at(const physics::RigidBodyState& s, double yaw) {
+  control::PositionSetpoint sp;
+  sp.p_des_W = s.p_WB_W;
+  sp.yaw_des = yaw;
+  return sp;
+}
+
+}  // namespace
+
+const char* to_string(SessionPhase phase) {
+  switch (phase) {
+    case SessionPhase::kIdle: return "idle";
+    case SessionPhase::kAligning: return "aligning";
+    case SessionPhase::kEpisode: return "episode";
+    case SessionPhase::kCommitted: return "committed";
+  }
+  return "unknown";
+}
+
+OffboardSession::OffboardSession(const OffboardSessionOptions& options)
+    : o_(options), next_episode_id_(options.first_episode_id) {}
+
+SessionEvents OffboardSession::end_episode(const std::string& why) {
+  SessionEvents e;
+  if (phase_ == SessionPhase::kEpisode || phase_ == SessionPhase::kCommitted) e.ended = why;
+  phase_ = SessionPhase::kIdle;
+  hold_.reset();
+  policy_setpoint_.reset();
+  return e;
+}
+
+SessionEvents OffboardSession::on_status(double t, bool armed, std::uint8_t nav_state) {
+  armed_ = armed;
+  offboard_ = nav_state == static_cast<std::uint8_t>(NavState::kOffboard);
+  if (phase_ != SessionPhase::kIdle && !offboard_) {
+    return end_episode("PX4 left OFFBOARD (nav_state " + std::to_string(nav_state) + ")");
+  }
+  if (phase_ == SessionPhase::kEpisode && !armed_) return end_episode("PX4 disarmed");
+  if (phase_ == SessionPhase::kIdle && offboard_ && armed_ && last_state_) {
+    phase_ = SessionPhase::kAligning;
+    align_started_t_ = t;
+    hold_ = hold_at(*last_state_, o_.heading_W_rad);
+    touched_ = false;
+  }
+  return {};
+}
+
+void OffboardSession::on_land_detected(bool contact) { touched_ = touched_ || contact; }
+
+SessionEvents OffboardSession::on_odometry(double t, double sample_s, const physics::RigidBodyState& s) {
+  last_state_ = s;
+  last_odometry_t_ = t;
+  SessionEvents e;
+  if (phase_ == SessionPhase::kAligning) {
+    const double yaw_error = std::abs(wrap_pi(yaw_of(s.q_WB) - o_.heading_W_rad));
+    const bool aligned = yaw_error < o_.align_yaw_tolerance_rad && s.w_WB_B.norm() < o_.align_rate_tolerance_radps &&
+                         s.v_WB_W.norm() < o_.align_speed_tolerance_mps;
+    const bool late = t - align_started_t_ > o_.align_timeout_s;
+    if (aligned || late) {
+      if (!aligned) {
+        e.note = "heading not aligned after " + std::to_string(o_.align_timeout_s) + " s (yaw error " +
+                 std::to_string(yaw_error) + " rad): the episode starts anyway";
+      }
+      phase_ = SessionPhase::kEpisode;
+      episode_id_ = next_episode_id_++;
+      t0_sample_s_ = sample_s;
+      episode_started_t_ = t;
+      e.episode_started = true;
+    }
+    return e;
+  }
+  if (phase_ == SessionPhase::kEpisode && o_.commit_at_goal && o_.goal && !touched_ &&
+      training::sparse_reward(training::achieved_goal(s), *o_.goal, o_.tolerance) > 0.5) {
+    phase_ = SessionPhase::kCommitted;
+    e.commit = true;
+  }
+  return e;
+}
+
+void OffboardSession::on_setpoint(double t, const control::PositionSetpoint& setpoint) {
+  if (phase_ != SessionPhase::kEpisode && phase_ != SessionPhase::kCommitted) return;
+  policy_setpoint_ = setpoint;
+  policy_setpoint_t_ = t;
+}
+
+std::string OffboardSession::heartbeat_blocker(double t, bool policy_present, bool setpoint_writer_lost) const {
+  if (!last_odometry_t_) return "no odometry yet";
+  if (t - *last_odometry_t_ > o_.odometry_timeout_s) {
+    return "newest odometry is " + std::to_string(t - *last_odometry_t_) + " s old (timeout " +
+           std::to_string(o_.odometry_timeout_s) + " s)";
+  }
+  if (phase_ == SessionPhase::kIdle || phase_ == SessionPhase::kAligning) {
+    return policy_present ? "" : "no policy participant (no live position_setpoint writer)";
+  }
+  if (phase_ == SessionPhase::kCommitted) return "";
+  // Episode: the policy's setpoints must be fresh; the first one gets the timeout from the start.
+  const double since = policy_setpoint_ ? t - policy_setpoint_t_ : t - episode_started_t_;
+  if (since > o_.setpoint_timeout_s) {
+    return policy_setpoint_ ? "newest position setpoint is " + std::to_string(since) + " s old (timeout " +
+                                  std::to_string(o_.setpoint_timeout_s) + " s)"
+                            : "no position setpoint " + std::to_string(since) + " s into the episode";
+  }
+  if (setpoint_writer_lost) return "the setpoint writer lost DDS liveliness";
+  return "";
+}
+
+std::optional<control::PositionSetpoint> OffboardSession::trajectory_setpoint() const {
+  switch (phase_) {
+    case SessionPhase::kIdle:
+      if (!last_state_) return std::nullopt;
+      return hold_at(*last_state_, yaw_of(last_state_->q_WB));
+    case SessionPhase::kAligning: return hold_;
+    case SessionPhase::kEpisode:
+    case SessionPhase::kCommitted:
+      if (policy_setpoint_) return policy_setpoint_;
+      return hold_;
+  }
+  return std::nullopt;
+}
+
+}  // namespace perch::twin::px4
