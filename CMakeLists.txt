@@ -1,7 +1,7 @@
 # perch — learning to land a quadcopter on an inclined surface.
 # One library per top-level folder; one `perch` executable with subcommands.
 cmake_minimum_required(VERSION 3.22)
-project(perch VERSION 0.1.0 LANGUAGES CXX)
+project(perch VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

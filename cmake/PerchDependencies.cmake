@@ -18,6 +18,8 @@ find_package(box2d 2.4 REQUIRED)                      # libbox2d-dev (LunarLande
 find_package(Threads REQUIRED)
 if(PERCH_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # libgtest-dev
+  find_package(CycloneDDS REQUIRED)                   # cyclonedds-dev + cyclonedds-tools (idlc): the PX4 bridge's
+                                                      # interop test talks to a peer on another DDS vendor
 endif()
 if(PERCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)                    # libbenchmark-dev

@@ -113,6 +113,32 @@
     </participant>
 
     <!--
+      The companion computer of a real drone (docs/px4.md, "Any DDS vendor"): Fast DDS's built-in
+      transports (UDPv4 on every interface, shared memory) and the standard DDS discovery
+      (SPDP multicast 239.255.0.1:7400 plus unicast), the configuration MicroXRCEAgent, ROS 2 and
+      other DDS vendors (Cyclone DDS, Connext) use by default, so the bridge finds the agent on the
+      same host and on another one. It reaches the machine's network: never the default here, and
+      tests use it only inside network namespaces they make (tests/twin/px4/interop/).
+      PERCH_DDS_PROFILE=perch_participant_companion perch px4-bridge ...
+    -->
+    <participant profile_name="perch_participant_companion">
+      <rtps>
+        <name>perch</name>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
       Flight data, every physics step, in lockstep and in real time: drone and observed state,
       rotor command and position setpoint. Reliable, synchronous publication (the sample leaves in
       the write() call: lowest latency), a 1 ms heartbeat so a lost packet is repaired at once.

@@ -1,0 +1,121 @@
+// The bridge's offboard session without DDS: idle hold and heartbeat rules, engagement → heading
+// alignment → episode clock, the commit at the goal, and the end of an episode.
+#include "twin/px4/px4_offboard_session.h"
+
+#include <gtest/gtest.h>
+
+namespace perch::twin::px4 {
+namespace {
+
+constexpr std::uint8_t kPosCtl = 2;
+constexpr std::uint8_t kOffboard = 14;
+
+physics::RigidBodyState at(const Eigen::Vector3d& p, double yaw) {
+  physics::RigidBodyState s;
+  s.p_WB_W = p;
+  s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return s;
+}
+
+// Given odometry of a vehicle hovering at yaw 1 in Position mode, then the session is idle, holds
+// it where it is with its own heading, and lets the heartbeat flow only with a policy present.
+TEST(OffboardSession, IdleHoldsWhereTheVehicleIs) {
+  OffboardSession s(OffboardSessionOptions{});
+  EXPECT_FALSE(s.trajectory_setpoint().has_value());
+  EXPECT_EQ(s.heartbeat_blocker(0.0, true, false), "no odometry yet");
+  (void)s.on_status(0.0, true, kPosCtl);
+  (void)s.on_odometry(0.0, 10.0, at(Eigen::Vector3d(1, 2, 3), 1.0));
+  ASSERT_TRUE(s.trajectory_setpoint().has_value());
+  EXPECT_EQ(s.trajectory_setpoint()->p_des_W, Eigen::Vector3d(1, 2, 3));
+  EXPECT_NEAR(s.trajectory_setpoint()->yaw_des, 1.0, 1e-12);
+  EXPECT_EQ(s.heartbeat_blocker(0.1, true, false), "");
+  EXPECT_NE(s.heartbeat_blocker(0.1, false, false).find("no policy participant"), std::string::npos);
+  EXPECT_NE(s.heartbeat_blocker(0.7, true, false).find("newest odometry"), std::string::npos);
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+}
+
+// Given OFFBOARD engaged at yaw 1, then the session holds the engagement point while turning to
+// yaw 0; the episode starts at the first still, aligned sample, with that sample as time 0 and
+// the first episode id; policy setpoints are flown from then on.
+TEST(OffboardSession, EngagementAlignsThenStartsTheEpisodeClock) {
+  OffboardSessionOptions o;
+  o.first_episode_id = 7;
+  OffboardSession s(o);
+  (void)s.on_odometry(0.0, 10.0, at(Eigen::Vector3d(1, 2, 3), 1.0));
+  (void)s.on_status(0.0, true, kOffboard);
+  EXPECT_EQ(s.phase(), SessionPhase::kAligning);
+  EXPECT_EQ(s.trajectory_setpoint()->p_des_W, Eigen::Vector3d(1, 2, 3));
+  EXPECT_DOUBLE_EQ(s.trajectory_setpoint()->yaw_des, 0.0);
+  EXPECT_FALSE(s.on_odometry(0.5, 10.5, at(Eigen::Vector3d(1, 2, 3), 0.3)).episode_started);
+  physics::RigidBodyState moving = at(Eigen::Vector3d(1, 2, 3), 0.01);
+  moving.v_WB_W.x() = 0.5;
+  EXPECT_FALSE(s.on_odometry(0.6, 10.6, moving).episode_started);  // aligned but not still
+  const SessionEvents e = s.on_odometry(0.7, 10.7, at(Eigen::Vector3d(1, 2, 3), 0.01));
+  EXPECT_TRUE(e.episode_started);
+  EXPECT_EQ(s.phase(), SessionPhase::kEpisode);
+  EXPECT_EQ(s.episode_id(), 7u);
+  EXPECT_NEAR(s.episode_time_s(10.7), 0.0, 1e-12);
+  EXPECT_NEAR(s.episode_time_s(11.2), 0.5, 1e-12);
+  // Episode: the first setpoint gets the timeout from the episode's start, later ones from the last
+  // (odometry stays fresh throughout).
+  const auto fresh = [&](double t) { (void)s.on_odometry(t, 10.0 + t, at(Eigen::Vector3d(1, 2, 3), 0.01)); };
+  fresh(1.1);
+  EXPECT_EQ(s.heartbeat_blocker(1.1, true, false), "");
+  fresh(1.3);
+  EXPECT_NE(s.heartbeat_blocker(1.3, true, false).find("no position setpoint"), std::string::npos);
+  control::PositionSetpoint sp;
+  sp.p_des_W = Eigen::Vector3d(0, -1, 2);
+  s.on_setpoint(1.3, sp);
+  EXPECT_EQ(s.trajectory_setpoint()->p_des_W, sp.p_des_W);
+  fresh(1.5);
+  EXPECT_EQ(s.heartbeat_blocker(1.5, true, false), "");
+  EXPECT_NE(s.heartbeat_blocker(1.5, true, true).find("liveliness"), std::string::npos);
+  fresh(1.9);
+  EXPECT_NE(s.heartbeat_blocker(1.9, true, false).find("newest position setpoint"), std::string::npos);
+}
+
+// Given an episode towards a goal, when a sample in flight meets the contract's tolerance, then
+// the session commits once (force-disarm); after a land-detector contact it never does; leaving
+// OFFBOARD ends the episode and the next engagement is the next episode id.
+TEST(OffboardSession, CommitsAtTheGoalAndEndsWhenOffboardEnds) {
+  OffboardSessionOptions o;
+  training::Goal g = training::Goal::Zero();
+  g.segment<3>(training::GoalLayout::kPosition) = Eigen::Vector3d(0, -1.9, 2.0);
+  g.segment<3>(training::GoalLayout::kZAxis) = Eigen::Vector3d(0, 0, 1);
+  o.goal = g;
+  OffboardSession s(o);
+  (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)s.on_status(0.0, true, kOffboard);
+  ASSERT_TRUE(s.on_odometry(0.01, 1.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
+  EXPECT_FALSE(s.on_odometry(0.02, 1.02, at(Eigen::Vector3d(0, -1.0, 2), 0.0)).commit);
+  EXPECT_TRUE(s.on_odometry(0.03, 1.03, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit);
+  EXPECT_EQ(s.phase(), SessionPhase::kCommitted);
+  EXPECT_FALSE(s.on_odometry(0.04, 1.04, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit);
+  EXPECT_TRUE(s.on_status(0.5, false, kOffboard).ended.empty());  // disarmed by the commit: still committed
+  const SessionEvents end = s.on_status(1.0, false, kPosCtl);
+  EXPECT_NE(end.ended.find("left OFFBOARD"), std::string::npos);
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+
+  (void)s.on_status(2.0, true, kOffboard);
+  ASSERT_TRUE(s.on_odometry(2.01, 3.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
+  EXPECT_EQ(s.episode_id(), 2u);
+  s.on_land_detected(true);
+  EXPECT_FALSE(s.on_odometry(2.02, 3.02, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit) << "commit after contact";
+  EXPECT_NE(s.on_status(2.5, false, kOffboard).ended.find("disarmed"), std::string::npos);
+}
+
+// Given a vehicle that never settles, then the episode starts after align_timeout_s with a note.
+TEST(OffboardSession, AlignmentTimesOut) {
+  OffboardSessionOptions o;
+  o.align_timeout_s = 1.0;
+  OffboardSession s(o);
+  (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 2.0));
+  (void)s.on_status(0.0, true, kOffboard);
+  EXPECT_FALSE(s.on_odometry(0.9, 1.9, at(Eigen::Vector3d(0, 0, 2), 2.0)).episode_started);
+  const SessionEvents e = s.on_odometry(1.1, 2.1, at(Eigen::Vector3d(0, 0, 2), 2.0));
+  EXPECT_TRUE(e.episode_started);
+  EXPECT_NE(e.note.find("heading not aligned"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace perch::twin::px4
