@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The landing benchmark over PX4's interface (issue 16, docs/px4.md): per plate angle, FLIGHTS
+# real-time flights of `perch px4-sim` (PX4's topics, controller cascade and offboard rules; start
+# heading uniform in [-pi, pi), OFFBOARD engaged by the simulated pilot 0.5-3 s after each start)
+# flown by `perch policy` through `perch px4-bridge`, on a loopback DDS domain of its own. Prints a
+# table: success (the twin's judge: landed), touchdown speed, the trajectory setpoint's age when
+# px4-sim receives it and the heartbeat interval (p50 / p99).
+#
+#   tests/bench/px4_flight_bench.sh [WEIGHTS] [FLIGHTS] [ANGLES] [SEED] [PX4_VERSION]
+#   defaults: policy/models/landing_px4_residual_mlp_seed11.pnw, 20, 0.3927,0.7854, 1, 1.15
+# Real time: about 10 s per flight (20 flights x 2 angles: ~7 minutes).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+PERCH=${PERCH:-$ROOT/build/perch}
+WEIGHTS=${1:-$ROOT/policy/models/landing_px4_residual_mlp_seed11.pnw}
+FLIGHTS=${2:-20}
+ANGLES=${3:-0.3927,0.7854}
+SEED=${4:-1}
+VERSION=${5:-1.15}
+DOMAIN=$((150 + $$ % 80))
+OUT=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
+TILT=$(awk 'BEGIN { print 1.2 * 180 / 3.141592653589793 }')  # the policy's MPC_TILTMAX_AIR (task.max_tilt_rad)
+
+printf "px4 flight benchmark: %s, %s flights per angle, seed %s, PX4 v%s interface, domain %s\n" \
+  "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$VERSION" "$DOMAIN"
+printf "%-10s %8s %8s %12s %14s %14s %14s\n" angle flights success td_speed sp_age_p50 sp_age_p99 hb_p99
+for angle in ${ANGLES//,/ }; do
+  "$PERCH" px4-bridge --domain $DOMAIN --ns bench --px4-version $VERSION --scene-goal --plate-angle $angle \
+    > "$OUT/bridge_$angle.log" 2>&1 &
+  bridge=$!
+  "$PERCH" policy --domain $DOMAIN --ns bench --clock realtime --weights "$WEIGHTS" > "$OUT/policy_$angle.log" 2>&1 &
+  policy=$!
+  "$PERCH" px4-sim --domain $DOMAIN --px4-version $VERSION --plate-angle $angle --flights $FLIGHTS --seed $SEED \
+    --param MPC_TILTMAX_AIR=$TILT --results "$OUT/flights_$angle.jsonl" > "$OUT/sim_$angle.log" 2>&1
+  kill -INT $bridge $policy; wait $bridge $policy 2>/dev/null || true
+  python3 - "$OUT/flights_$angle.jsonl" "$OUT/sim_$angle.log" "$angle" <<'PY'
+import json, re, statistics, sys
+flights = [json.loads(l) for l in open(sys.argv[1])]
+log = open(sys.argv[2]).read()
+landed = [f for f in flights if f["outcome"] == "landed"]
+td = [f["touchdown_speed_mps"] for f in flights if f["touchdown_speed_mps"] >= 0]
+m = re.search(r"age at arrival p50 ([\d.na]+) ms, p99 ([\d.na]+) ms; heartbeat interval p50 ([\d.na]+) ms, p99 ([\d.na]+) ms", log)
+p50, p99, hb50, hb99 = m.groups() if m else ("?", "?", "?", "?")
+outcomes = {}
+for f in flights: outcomes[f["outcome"]] = outcomes.get(f["outcome"], 0) + 1
+print("%-10s %8d %7.1f%% %9.2f m/s %11s ms %11s ms %11s ms   %s" % (
+    sys.argv[3] + " rad", len(flights), 100.0 * len(landed) / max(1, len(flights)),
+    statistics.mean(td) if td else -1.0, p50, p99, hb99, " ".join("%s %d" % kv for kv in sorted(outcomes.items()))))
+PY
+done
