@@ -193,6 +193,7 @@ class BridgeRunner {
   void drain_status_of(Reader& reader) {
     typename Reader::Sample m;
     while (reader.take(m) == TakeResult::kSample) {
+      status_seen_ = true;
       const bool armed = m.arming_state() == 2;  // ARMING_STATE_ARMED
       if (armed != px4_armed_ || m.nav_state() != px4_nav_state_) {
         spdlog::info("px4-bridge {}: PX4 {}, nav_state {}{}", o_.ns, armed ? "armed" : "disarmed", m.nav_state(),
@@ -253,6 +254,13 @@ class BridgeRunner {
       if (const std::string why = px4::odometry_to_world(od, o_.alignment, s); !why.empty()) {
         odometry_rejects_.reject("vehicle_odometry at " + std::to_string(od.timestamp_sample_us) + " us: " + why);
         continue;
+      }
+      if (!first_odometry_t_) first_odometry_t_ = now_s();
+      if (!status_seen_ && !status_warned_ && now_s() - *first_odometry_t_ > 5.0) {
+        status_warned_ = true;
+        spdlog::warn("px4-bridge {}: odometry for 5 s but no {}: no episode can start (is --px4-version {} right?)",
+                     o_.ns, px4_topic(o_.px4_ns, "out", px4::vehicle_status_topic_name(o_.px4_version)),
+                     px4::to_string(o_.px4_version));
       }
       const double sample_s = static_cast<double>(od.timestamp_sample_us) * 1e-6;
       log_events(session_.on_odometry(now_s(), sample_s, s));
@@ -412,6 +420,9 @@ class BridgeRunner {
   bool safe_ = false;  // the heartbeat was stopped: DroneState_ says TWIN_MODE_SAFE
   bool commanded_ = false;
   bool px4_armed_ = false;
+  bool status_seen_ = false;
+  bool status_warned_ = false;
+  std::optional<double> first_odometry_t_;
   std::uint8_t px4_nav_state_ = 0;
   std::uint64_t episodes_ = 0;
   std::uint64_t forwarded_states_ = 0;
