@@ -18,8 +18,12 @@ find_package(box2d 2.4 REQUIRED)                      # libbox2d-dev (LunarLande
 find_package(Threads REQUIRED)
 if(PERCH_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # libgtest-dev
-  find_package(CycloneDDS REQUIRED)                   # cyclonedds-dev + cyclonedds-tools (idlc): the PX4 bridge's
-                                                      # interop test talks to a peer on another DDS vendor
+  # cyclonedds-dev + cyclonedds-tools (idlc): the PX4 bridge's interop test talks to a peer on another
+  # DDS vendor. .ci/setup installs it; without it that one test is not built (said at configure time).
+  find_package(CycloneDDS QUIET)
+  if(NOT CycloneDDS_FOUND)
+    message(STATUS "perch: Cyclone DDS not found: the bridge's interop test (tests/twin/px4/interop) is left out")
+  endif()
 endif()
 if(PERCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)                    # libbenchmark-dev

@@ -150,11 +150,10 @@ void Px4Controller::reset() {
   last_.thrust_setpoint_W = Eigen::Vector3d(0.0, 0.0, hover_thrust_);
 }
 
-// PositionControl::_positionControl, _velocityControl and _accelerationControl (PX4 v1.15), in W.
+// PositionControl::_positionControl (PX4 v1.15), in W, then the velocity loop.
 void Px4Controller::position_and_velocity_control(const physics::RigidBodyState& state,
                                                   const PositionSetpoint& setpoint, double dt, bool& limited) {
   const Px4ControllerParams& p = params_;
-  constexpr double g = physics::kGravityMps2;
   // vel_dot: PX4 low-passes the velocity derivative (MPC_VELD_LP) for the D term.
   if (initialized_) {
     const Eigen::Vector3d raw = (state.v_WB_W - prev_velocity_W_) / dt;
@@ -188,7 +187,14 @@ void Px4Controller::position_and_velocity_control(const physics::RigidBodyState&
   if (vel_sp.z() > p.z_vel_max_up_mps || vel_sp.z() < -p.z_vel_max_dn_mps) limited = true;
   vel_sp.z() = std::clamp(vel_sp.z(), -p.z_vel_max_dn_mps, p.z_vel_max_up_mps);
   last_.velocity_setpoint_W = vel_sp;
+  velocity_control(state, setpoint, vel_sp, dt, limited);
+}
 
+// PositionControl::_velocityControl and _accelerationControl (PX4 v1.15), in W.
+void Px4Controller::velocity_control(const physics::RigidBodyState& state, const PositionSetpoint& setpoint,
+                                     const Eigen::Vector3d& vel_sp, double dt, bool& limited) {
+  const Px4ControllerParams& p = params_;
+  constexpr double g = physics::kGravityMps2;
   // PID velocity → acceleration setpoint (the vertical integral bounded by g).
   vel_int_.z() = std::clamp(vel_int_.z(), -g, g);
   const Eigen::Vector3d gain_p(p.xy_vel_p, p.xy_vel_p, p.z_vel_p);

@@ -97,7 +97,8 @@ class Px4Controller {
   /// One step of the cascade at the physics rate dt (the position loop runs every
   /// position_loop_period_s, the attitude and rate loops every call). The setpoint is PX4's
   /// trajectory setpoint in W: position, velocity and acceleration feed-forward (0 = none), yaw.
-  /// Never throws; a non-finite state or setpoint flies hover thrust with level attitude.
+  /// Never throws; a non-finite state or setpoint (or one that overflows the loops) commands hover
+  /// thrust with zero torque and resets the loops.
   [[nodiscard]] Px4ControlOutput update(const physics::RigidBodyState& state, const PositionSetpoint& setpoint,
                                         double dt);
 
@@ -114,6 +115,8 @@ class Px4Controller {
  private:
   void position_and_velocity_control(const physics::RigidBodyState& state, const PositionSetpoint& setpoint, double dt,
                                      bool& limited);
+  void velocity_control(const physics::RigidBodyState& state, const PositionSetpoint& setpoint,
+                        const Eigen::Vector3d& vel_sp, double dt, bool& limited);
   [[nodiscard]] Eigen::Vector3d rate_setpoint(const Eigen::Quaterniond& q, bool& limited) const;
   [[nodiscard]] Px4ControlOutput hover_output(ControllerStatus status) const;
   [[nodiscard]] Eigen::Vector3d rate_control(const Eigen::Vector3d& rate_sp, const Eigen::Vector3d& rate, double dt);

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -370,9 +371,11 @@ TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
   const fs::path w = fs::absolute(weights);
   const fs::path beside = w.parent_path() / (w.stem().string() + ".config.toml");
   if (fs::exists(beside)) return load_training_config(beside);
-  // RUN/final/actor.pnw and RUN/checkpoints/uN/actor.pnw: the run's config.toml is 1 or 2 levels up.
-  for (const fs::path& dir :
-       {w.parent_path(), w.parent_path().parent_path(), w.parent_path().parent_path().parent_path()}) {
+  // RUN/final/actor.pnw: the run's config.toml one folder up; RUN/checkpoints/uN/actor.pnw: two.
+  std::vector<fs::path> dirs = {w.parent_path(), w.parent_path().parent_path()};
+  if (w.parent_path().parent_path().filename() == "checkpoints")
+    dirs.push_back(w.parent_path().parent_path().parent_path());
+  for (const fs::path& dir : dirs) {
     if (fs::exists(dir / "config.toml")) return load_training_config(dir / "config.toml");
     if (fs::exists(dir / "task.toml")) return load_training_config(dir / "task.toml");
   }

@@ -217,8 +217,8 @@ struct TrainingConfig {
 /// The same from TOML text (`origin` names it in errors).
 [[nodiscard]] TrainingConfig parse_training_config(const std::string& toml_text, const std::string& origin);
 /// The config a weights file was trained with: `config_override` if given, else NAME.config.toml
-/// beside NAME.pnw, else config.toml (or task.toml) in its folder or up to two folders above (a run
-/// directory's final/ and checkpoints/uN/), else the defaults.
+/// beside NAME.pnw, else config.toml (or task.toml) in its folder or the folder above (a run
+/// directory's final/), or two above for RUN/checkpoints/uN/, else the defaults.
 [[nodiscard]] TrainingConfig training_config_for_weights(const std::filesystem::path& weights,
                                                          const std::filesystem::path& config_override);
 /// The full resolved config as TOML text (every field), readable by parse_training_config.

@@ -7,6 +7,7 @@
 #   trainer/       perch_dds_trainer    DDS episode source and the trainer fed by twin sets
 #   px4/           perch_px4_frames     NED/FRD <-> ENU/FLU frame math (no DDS)
 #                  perch_px4_vehicle    PX4's commander + the twin flown by PX4's cascade (no DDS)
+#                  perch_px4_session    the bridge's episodes and heartbeat rules (no DDS)
 #                  perch_px4_bridge     PX4 uXRCE-DDS topics <-> perch topics
 #                  perch_px4_sim        `perch px4-sim`: the vehicle behind PX4's topics
 #   app/           perch (executable)   main, the command table, every subcommand, launch, demo

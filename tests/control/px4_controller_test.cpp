@@ -89,6 +89,72 @@ TEST(Px4Controller, TracksOneMetreSteps) {
   }
 }
 
+double yaw_of(const physics::RigidBodyState& s) {
+  const Eigen::Vector3d x = s.q_WB * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+// Given a hover at yaw 0, when the yaw setpoint is +2 or −2 rad, then the vehicle turns that way
+// (the sign through ENU/FLU), settles within 0.02 rad in 6 s without losing height, and the
+// attitude setpoint's nose points along the commanded heading (bodyzToAttitude with yaw ≠ 0).
+TEST(Px4Controller, YawTurnsTheCommandedWay) {
+  Flight f;
+  const Eigen::Vector3d p(0.0, 0.0, 2.0);
+  for (double target : {2.0, -2.0}) {
+    PositionSetpoint sp = at(p);
+    sp.yaw_des = target;
+    double first_move = 0.0;
+    double last_yaw = 0.0;
+    double worst_dz = 0.0;
+    fly(f, hover_at(p), sp, 6.0, [&](double t, const physics::RigidBodyState& s) {
+      if (t <= 0.3 && first_move == 0.0 && std::abs(yaw_of(s)) > 0.01) first_move = yaw_of(s);
+      last_yaw = yaw_of(s);
+      worst_dz = std::max(worst_dz, std::abs(s.p_WB_W.z() - p.z()));
+    });
+    EXPECT_GT(first_move * target, 0.0) << "turned the wrong way for " << target;
+    EXPECT_NEAR(last_yaw, target, 0.02);
+    EXPECT_LT(worst_dz, 0.05);
+  }
+  Px4Controller controller(f.airframe, f.params);
+  PositionSetpoint north = at(p);
+  north.yaw_des = M_PI / 2;
+  const Px4ControlOutput out = controller.update(hover_at(p), north, 0.002);
+  const Eigen::Vector3d nose = out.attitude_setpoint * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(nose.y(), 1.0, 1e-9);
+  EXPECT_NEAR(nose.x(), 0.0, 1e-9);
+}
+
+// Given setpoints 8 m above and then 8 m below, when flown, then the climb is held to
+// MPC_Z_VEL_MAX_UP and the descent to MPC_Z_VEL_MAX_DN (10 %: the PI velocity loop overshoots its
+// setpoint a little, 1.61 m/s for 1.5 measured), and each ends within 0.3 m of overshoot: the
+// vertical anti-windup and thrust limits let the integral recover.
+TEST(Px4Controller, VerticalLimitsAndRecovery) {
+  Flight f;
+  const Eigen::Vector3d low(0.0, 0.0, 3.0);
+  const Eigen::Vector3d high(0.0, 0.0, 11.0);
+  double fastest_up = 0.0;
+  double top = 0.0;
+  physics::RigidBodyState end_state;
+  fly(f, hover_at(low), at(high), 8.0, [&](double, const physics::RigidBodyState& s) {
+    fastest_up = std::max(fastest_up, s.v_WB_W.z());
+    top = std::max(top, s.p_WB_W.z());
+    end_state = s;
+  });
+  EXPECT_LT(fastest_up, f.params.z_vel_max_up_mps * 1.1);
+  EXPECT_GT(fastest_up, f.params.z_vel_max_up_mps * 0.9);
+  EXPECT_LT(top - high.z(), 0.3);
+  EXPECT_NEAR(end_state.p_WB_W.z(), high.z(), 0.1);
+  double fastest_down = 0.0;
+  double bottom = 1e9;
+  fly(f, hover_at(high), at(low), 10.0, [&](double, const physics::RigidBodyState& s) {
+    fastest_down = std::max(fastest_down, -s.v_WB_W.z());
+    bottom = std::min(bottom, s.p_WB_W.z());
+  });
+  EXPECT_LT(fastest_down, f.params.z_vel_max_dn_mps * 1.1);
+  EXPECT_GT(fastest_down, f.params.z_vel_max_dn_mps * 0.9);
+  EXPECT_LT(low.z() - bottom, 0.3);
+}
+
 // Given a setpoint 20 m away horizontally, when PX4's cascade flies toward it, then the thrust
 // never tilts past MPC_TILTMAX_AIR and the speed stays within MPC_XY_VEL_MAX (plus 10 %).
 TEST(Px4Controller, RespectsTiltAndVelocityLimits) {

@@ -51,6 +51,13 @@ CommandRun control_command(CLI::App& sub) {
     if (!task_config->empty() || !task_weights->empty()) {
       const training::TaskConfig task = task_config->empty() ? training::task_config_for_weights(*task_weights)
                                                              : training::load_training_config(*task_config).task;
+      if (task.controller != "geometric") {
+        // A DDS twin set would fly the wrong controller: refuse rather than differ from in-process.
+        throw std::invalid_argument(
+            "perch control: the task flies task.controller = \"" + task.controller +
+            "\" (PX4's cascade); perch control is perch's geometric controller. Train and evaluate that task "
+            "in-process (perch train / eval), fly it through perch px4-sim + px4-bridge (docs/px4.md)");
+      }
       // The task's airframe, physics step, policy period and tilt limit (training/landing_rules.h).
       o->airframe = task.airframe;
       o->dt_s = task.physics_dt_s;

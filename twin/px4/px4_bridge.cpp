@@ -18,12 +18,14 @@
 #include "px4_msgs/VehicleCommandPubSubTypes.h"
 #include "px4_msgs/VehicleLandDetectedPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
+#include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "training/training_config.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/px4/px4_offboard_session.h"
+#include "twin/px4/px4_status_v1_type.h"
 
 namespace perch::twin {
 
@@ -51,6 +53,9 @@ void Px4BridgeOptions::validate() const {
     bad("--px4-system-id must be in 1..255, got " + std::to_string(px4_system_id));
   }
   alignment.validate();
+  if (!(align_timeout_s > 0.0 && align_timeout_s <= 60.0)) {
+    bad("--align-timeout must be in (0, 60] s, got " + std::to_string(align_timeout_s));
+  }
   if (goal_p_W && !goal_p_W->allFinite()) bad("--goal must be finite");
   if (!(std::abs(plate_angle_rad) < std::numbers::pi / 2)) {
     bad("--plate-angle must be in (-pi/2, pi/2) rad, got " + std::to_string(plate_angle_rad));
@@ -168,6 +173,7 @@ class BridgeRunner {
     s.odometry_timeout_s = o.odometry_timeout_s;
     s.first_episode_id = o.episode_id;
     s.align_timeout_s = o.align_timeout_s;
+    s.episode_time_limit_s = task.episode_time_s;
     s.tolerance = task.tolerance;
     s.commit_at_goal = o.commit_at_goal;
     if (o.goal_p_W) {
@@ -202,7 +208,7 @@ class BridgeRunner {
         px4_nav_state_ = m.nav_state();
       }
       const px4::SessionPhase before = session_.phase();
-      log_events(session_.on_status(now_s(), armed, m.nav_state()));
+      log_events(session_.on_status(now_s(), armed, m.nav_state(), m.nav_state_user_intention()));
       if (before == px4::SessionPhase::kIdle && session_.phase() == px4::SessionPhase::kAligning) {
         spdlog::info("px4-bridge {}: OFFBOARD engaged: holding position, turning to the trained heading", o_.ns);
       }
@@ -227,12 +233,13 @@ class BridgeRunner {
       ++episodes_;
       setpoints_in_episode_ = 0;
       last_step_.reset();
-      spdlog::info("px4-bridge {}: episode {} started (heading aligned): episode clock 0", o_.ns,
-                   session_.episode_id());
+      spdlog::info("px4-bridge {}: episode {} started ({}): episode clock 0", o_.ns, session_.episode_id(),
+                   e.note.empty() ? "heading aligned" : "alignment timed out");
       if (goal_writer_) publish_goal();
     }
     if (e.commit) {
       send_command(px4::kCmdArmDisarm, 0.0f, px4::kForceDisarmCode);
+      disarms_sent_ = 1;
       spdlog::info("px4-bridge {}: episode {}: goal reached in flight: perch commit, forced disarm sent", o_.ns,
                    session_.episode_id());
     }
@@ -266,7 +273,8 @@ class BridgeRunner {
       log_events(session_.on_odometry(now_s(), sample_s, s));
       if (odometry_stale_) spdlog::info("px4-bridge {}: odometry back", o_.ns);
       odometry_stale_ = false;
-      if (episode_running()) forward_state(s, session_.episode_time_s(sample_s));
+      // During the episode, and after the bridge had to stop it (marked SAFE) until the pilot takes over.
+      if (episode_running() || session_.waiting_for_pilot()) forward_state(s, session_.episode_time_s(sample_s));
     }
   }
 
@@ -314,6 +322,19 @@ class BridgeRunner {
   }
 
   void heartbeat() {
+    // The commit's disarm travels best effort: again every heartbeat period until PX4 reports it.
+    if (session_.phase() == px4::SessionPhase::kCommitted && session_.armed()) {
+      if (disarms_sent_ < kMaxDisarms) {
+        send_command(px4::kCmdArmDisarm, 0.0f, px4::kForceDisarmCode);
+        ++disarms_sent_;
+      } else if (disarms_sent_ == kMaxDisarms) {
+        ++disarms_sent_;
+        spdlog::error(
+            "px4-bridge {}: PX4 still armed after {} forced disarms: the heartbeat is stopped, PX4's "
+            "offboard-loss failsafe takes over",
+            o_.ns, kMaxDisarms);
+      }
+    }
     const std::string why = blocker();
     if (!why.empty()) {
       if (why.rfind("newest odometry", 0) == 0 && !odometry_stale_) {
@@ -327,6 +348,7 @@ class BridgeRunner {
             "px4-bridge {}: offboard heartbeat stopped: {}; PX4 falls back to its offboard-loss failsafe "
             "(COM_OF_LOSS_T, COM_OBL_RC_ACT)",
             o_.ns, why);
+        log_events(session_.on_heartbeat_stopped(now_s(), why));
       }
       return;
     }
@@ -419,6 +441,8 @@ class BridgeRunner {
   bool heartbeat_on_ = false;
   bool safe_ = false;  // the heartbeat was stopped: DroneState_ says TWIN_MODE_SAFE
   bool commanded_ = false;
+  static constexpr int kMaxDisarms = 10;
+  int disarms_sent_ = 0;
   bool px4_armed_ = false;
   bool status_seen_ = false;
   bool status_warned_ = false;

@@ -75,6 +75,7 @@ CommandResult Commander::on_command(double t, std::uint32_t command, float param
     }
     case kCmdNavLand:
       intention_ = NavState::kAutoLand;
+      failsafe_ = false;
       set_mode(t, NavState::kAutoLand);
       return {true, ""};
     case kCmdArmDisarm: {

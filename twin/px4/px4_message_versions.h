@@ -8,11 +8,9 @@
 // and TrajectorySetpoint are version 0 in v1.16 (same names, same layouts); OffboardControlMode is
 // not versioned. PX4's main branch has moved on (VehicleStatus v5, VehicleOdometry v1 with an
 // acceleration field, VehicleCommand v2): not supported here, since its layouts keep changing.
+// No DDS here: the v1.16 status type is twin/px4/px4_status_v1_type.h.
 
 #include <string>
-
-#include "px4_msgs/VehicleStatusPubSubTypes.h"
-#include "px4_msgs/VehicleStatusV1PubSubTypes.h"
 
 namespace perch::twin::px4 {
 
@@ -24,12 +22,5 @@ enum class Px4Version { k1_15, k1_16 };
 
 /// The vehicle status topic's name (without "rt/fmu/out/"): vehicle_status or vehicle_status_v1.
 [[nodiscard]] std::string vehicle_status_topic_name(Px4Version version);
-
-/// v1.16's VehicleStatus under the DDS type name px4_msgs gives it (px4_msgs::msg::dds_::VehicleStatus_,
-/// the same as v1.15's; see idl/px4/VehicleStatusV1.idl).
-class VehicleStatusV1PubSubType : public px4_msgs_v1_16::msg::dds_::VehicleStatus_PubSubType {
- public:
-  VehicleStatusV1PubSubType() { setName("px4_msgs::msg::dds_::VehicleStatus_"); }
-};
 
 }  // namespace perch::twin::px4

@@ -45,20 +45,32 @@ SessionEvents OffboardSession::end_episode(const std::string& why) {
   return e;
 }
 
-SessionEvents OffboardSession::on_status(double t, bool armed, std::uint8_t nav_state) {
+SessionEvents OffboardSession::on_status(double t, bool armed, std::uint8_t nav_state, std::uint8_t user_intention) {
   armed_ = armed;
   offboard_ = nav_state == static_cast<std::uint8_t>(NavState::kOffboard);
+  if (waiting_for_pilot_ && (!armed_ || user_intention != static_cast<std::uint8_t>(NavState::kOffboard))) {
+    waiting_for_pilot_ = false;  // the pilot took over (or the vehicle is down): the next engagement is theirs
+  }
+  if (phase_ != SessionPhase::kIdle && !armed_) {
+    return end_episode(phase_ == SessionPhase::kCommitted ? "PX4 disarmed (the perch commit)" : "PX4 disarmed");
+  }
   if (phase_ != SessionPhase::kIdle && !offboard_) {
     return end_episode("PX4 left OFFBOARD (nav_state " + std::to_string(nav_state) + ")");
   }
-  if (phase_ == SessionPhase::kEpisode && !armed_) return end_episode("PX4 disarmed");
-  if (phase_ == SessionPhase::kIdle && offboard_ && armed_ && last_state_) {
+  if (phase_ == SessionPhase::kIdle && offboard_ && armed_ && last_state_ && !waiting_for_pilot_) {
     phase_ = SessionPhase::kAligning;
     align_started_t_ = t;
     hold_ = hold_at(*last_state_, o_.heading_W_rad);
     touched_ = false;
   }
   return {};
+}
+
+SessionEvents OffboardSession::on_heartbeat_stopped(double /*t*/, const std::string& why) {
+  if (phase_ == SessionPhase::kIdle) return {};
+  if (phase_ == SessionPhase::kCommitted) return {};  // expected: the disarm ends it
+  waiting_for_pilot_ = true;
+  return end_episode("offboard heartbeat stopped (" + why + "); waiting for the pilot to take over");
 }
 
 void OffboardSession::on_land_detected(bool contact) { touched_ = touched_ || contact; }
@@ -88,13 +100,14 @@ SessionEvents OffboardSession::on_odometry(double t, double sample_s, const phys
   if (phase_ == SessionPhase::kEpisode && o_.commit_at_goal && o_.goal && !touched_ &&
       training::sparse_reward(training::achieved_goal(s), *o_.goal, o_.tolerance) > 0.5) {
     phase_ = SessionPhase::kCommitted;
+    policy_setpoint_.reset();
     e.commit = true;
   }
   return e;
 }
 
 void OffboardSession::on_setpoint(double t, const control::PositionSetpoint& setpoint) {
-  if (phase_ != SessionPhase::kEpisode && phase_ != SessionPhase::kCommitted) return;
+  if (phase_ != SessionPhase::kEpisode) return;
   policy_setpoint_ = setpoint;
   policy_setpoint_t_ = t;
 }
@@ -105,10 +118,14 @@ std::string OffboardSession::heartbeat_blocker(double t, bool policy_present, bo
     return "newest odometry is " + std::to_string(t - *last_odometry_t_) + " s old (timeout " +
            std::to_string(o_.odometry_timeout_s) + " s)";
   }
+  if (waiting_for_pilot_) return "stopped in the last episode; waiting for the pilot to take over (or a disarm)";
   if (phase_ == SessionPhase::kIdle || phase_ == SessionPhase::kAligning) {
     return policy_present ? "" : "no policy participant (no live position_setpoint writer)";
   }
-  if (phase_ == SessionPhase::kCommitted) return "";
+  if (phase_ == SessionPhase::kCommitted) return "the perch commit (forced disarm)";
+  if (t - episode_started_t_ > o_.episode_time_limit_s) {
+    return "the episode's time limit (" + std::to_string(o_.episode_time_limit_s) + " s)";
+  }
   // Episode: the policy's setpoints must be fresh; the first one gets the timeout from the start.
   const double since = policy_setpoint_ ? t - policy_setpoint_t_ : t - episode_started_t_;
   if (since > o_.setpoint_timeout_s) {
@@ -127,9 +144,9 @@ std::optional<control::PositionSetpoint> OffboardSession::trajectory_setpoint() 
       return hold_at(*last_state_, yaw_of(last_state_->q_WB));
     case SessionPhase::kAligning: return hold_;
     case SessionPhase::kEpisode:
-    case SessionPhase::kCommitted:
       if (policy_setpoint_) return policy_setpoint_;
       return hold_;
+    case SessionPhase::kCommitted: return hold_;  // not sent: the heartbeat is stopped
   }
   return std::nullopt;
 }

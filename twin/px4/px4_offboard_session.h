@@ -14,9 +14,13 @@
 //              setpoints are forwarded; perch states are published. With a goal and commit on,
 //              the first odometry sample in flight within the landing contract's goal tolerance
 //              commits: the bridge force-disarms PX4 (the perch commit: motors cut).
-//   committed  after the commit, until PX4 leaves OFFBOARD.
-// Leaving OFFBOARD (the pilot, a failsafe) or disarming ends the episode; the next engagement
-// starts the next episode id.
+//   committed  after the commit: no heartbeat and no policy setpoint any more (the bridge re-sends
+//              the disarm until PX4 reports it); PX4's disarm ends the episode.
+// Leaving OFFBOARD (the pilot, a failsafe), a disarm or the task's time limit ends the episode;
+// the next engagement starts the next episode id. After the bridge had to stop the heartbeat in
+// an episode (stale setpoints, a dead policy, the time limit), it stays stopped until the pilot
+// takes over (PX4's user intention is no longer OFFBOARD) or PX4 disarms: PX4 returns to OFFBOARD
+// by itself when the signal comes back, and only the pilot may start the next episode.
 
 #include <cstdint>
 #include <optional>
@@ -37,6 +41,9 @@ struct OffboardSessionOptions {
   double align_rate_tolerance_radps = 0.3;
   double align_speed_tolerance_mps = 0.3;
   double align_timeout_s = 8.0;  ///< start the episode anyway after this, s
+  /// The episode ends this long after its start (the task's episode_time_s: the policy's clock
+  /// feature was trained on [0, 1]); the heartbeat then stops and PX4 holds in Position mode.
+  double episode_time_limit_s = 6.0;
   std::uint64_t first_episode_id = 1;
   std::optional<training::Goal> goal;  ///< the landing goal (perch's convention), for the commit
   training::GoalTolerance tolerance;   ///< the landing contract's
@@ -58,8 +65,12 @@ class OffboardSession {
  public:
   explicit OffboardSession(const OffboardSessionOptions& options);
 
-  /// vehicle_status at time t (the bridge's clock, s).
-  SessionEvents on_status(double t, bool armed, std::uint8_t nav_state);
+  /// vehicle_status at time t (the bridge's clock, s): arming, the running mode and the user's
+  /// intention (nav_state_user_intention).
+  SessionEvents on_status(double t, bool armed, std::uint8_t nav_state, std::uint8_t user_intention);
+  /// The bridge stopped the heartbeat at t because of `why` (heartbeat_blocker's reason). In an
+  /// episode this ends it and latches the stop until the pilot takes over or PX4 disarms.
+  SessionEvents on_heartbeat_stopped(double t, const std::string& why);
   /// vehicle_land_detected: any contact latches "touched" for the episode (no commit after it).
   void on_land_detected(bool ground_contact_or_landed);
   /// An odometry sample in W at the bridge's time t, sampled at `sample_s` (PX4's clock, s).
@@ -78,6 +89,9 @@ class OffboardSession {
   /// Episode time of an odometry sample, s (valid in an episode).
   [[nodiscard]] double episode_time_s(double sample_s) const { return sample_s - t0_sample_s_; }
   [[nodiscard]] bool offboard() const { return offboard_; }
+  [[nodiscard]] bool armed() const { return armed_; }
+  /// True while the stop latch holds (see the header comment).
+  [[nodiscard]] bool waiting_for_pilot() const { return waiting_for_pilot_; }
 
  private:
   SessionEvents end_episode(const std::string& why);
@@ -87,6 +101,7 @@ class OffboardSession {
   bool armed_ = false;
   bool offboard_ = false;
   bool touched_ = false;
+  bool waiting_for_pilot_ = false;
   std::uint64_t episode_id_ = 0;  // of the running or last episode
   std::uint64_t next_episode_id_;
   std::optional<physics::RigidBodyState> last_state_;

@@ -18,12 +18,14 @@
 #include "px4_msgs/VehicleCommandPubSubTypes.h"
 #include "px4_msgs/VehicleLandDetectedPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
+#include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "training/landing_rules.h"
 #include "training/training_config.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/px4/px4_bridge.h"
+#include "twin/px4/px4_status_v1_type.h"
 
 namespace perch::twin {
 
@@ -190,7 +192,7 @@ class SimRunner {
       }
       if (engaged_at < 0.0 && vehicle_.commander().nav_state() == px4::NavState::kOffboard) engaged_at = t;
       (void)vehicle_.step();
-      publish(t);
+      publish(vehicle_.clock_s());  // the state after the step, stamped with its own time
       pace();
       const physics::JudgeReport& judge = vehicle_.twin().judge();
       if (judge.outcome != physics::Outcome::kInFlight) {
@@ -294,12 +296,14 @@ class SimRunner {
       if (!ok) spdlog::warn("px4-sim: vehicle_status not published");
     }
     const bool landed = vehicle_.landed();
-    if (t >= next_land_s_ || landed != last_landed_) {
+    const bool contact = vehicle_.twin().contacts().any();
+    if (t >= next_land_s_ || landed != last_landed_ || contact != last_contact_) {
       next_land_s_ = t + 1.0;
       last_landed_ = landed;
+      last_contact_ = contact;
       px4msg::VehicleLandDetected_ m;
       m.timestamp(us(t));
-      m.ground_contact(vehicle_.twin().contacts().any());
+      m.ground_contact(contact);
       m.maybe_landed(landed);
       m.landed(landed);
       m.at_rest(landed);
@@ -366,6 +370,7 @@ class SimRunner {
   double next_land_s_ = 0.0;
   std::tuple<bool, px4::NavState, bool, px4::NavState> last_status_key_{};
   bool last_landed_ = false;
+  bool last_contact_ = false;
   bool was_armed_ = false;
   double armed_at_s_ = 0.0;
   double last_heartbeat_s_ = 0.0;

@@ -43,7 +43,7 @@ struct Px4SimOptions {
   double engage_min_s = 0.5;                     ///< the pilot switches to OFFBOARD after U(min, max) s, ≥ 0
   double engage_max_s = 3.0;
   bool pilot = true;                ///< false: only a VehicleCommand_ switches modes
-  double flight_timeout_s = 25.0;   ///< after engagement, s, > 0
+  double flight_timeout_s = 15.0;   ///< after engagement, s, > 0 (the bridge ends its episode after 6 s)
   double odometry_rate_hz = 100.0;  ///< vehicle_odometry rate, Hz, [10, 500]
   px4::Px4VehicleOptions vehicle;   ///< MPC_* / MC_* / COM_* parameters
   std::string results_file;         ///< when set, one JSON object per flight (JSON lines)

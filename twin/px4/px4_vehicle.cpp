@@ -111,6 +111,7 @@ void Px4Vehicle::reset(const physics::RigidBodyState& s0, const physics::Dynamic
   commander_ = Commander(options_.commander, true, NavState::kPosCtl);
   offboard_.reset();
   landed_ = false;
+  resting_s_ = 0.0;
   was_armed_ = true;
   enter_mode(NavState::kPosCtl);
 }
@@ -159,8 +160,16 @@ physics::StepStatus Px4Vehicle::step() {
   }
   const physics::StepStatus status = twin_.step(rotor_cmd_);
   const physics::RigidBodyState& after = twin_.state();
-  const bool contact = twin_.contacts().any() || twin_.judge().touched_down;
-  landed_ = landed_ || (contact && after.v_WB_W.norm() < kLandedSpeedMps && after.w_WB_B.norm() < 0.5);
+  // Land detector: contact with the vehicle nearly at rest for kLandTriggerS (PX4's LNDMC_TRIG_TIME);
+  // it clears when the contact ends (a bounce, a takeoff).
+  const bool contact = twin_.contacts().any();
+  if (contact && after.v_WB_W.norm() < kLandedSpeedMps && after.w_WB_B.norm() < 0.5) {
+    resting_s_ += twin_.options().dt_s;
+  } else {
+    resting_s_ = 0.0;
+  }
+  if (!contact) landed_ = false;
+  if (resting_s_ >= kLandTriggerS) landed_ = true;
   return status;
 }
 

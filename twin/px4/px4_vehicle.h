@@ -8,7 +8,10 @@
 // → hold the position and yaw where the mode was entered (Position mode with centred sticks);
 // OFFBOARD → the newest trajectory setpoint (the hold until one arrives); AUTO_LAND → descend at
 // MPC_LAND_SPEED over the point where landing started. The land detector says `landed` when the
-// twin's feet or body touch anything and the vehicle is nearly at rest.
+// twin's feet or body have touched something with the vehicle nearly at rest for kLandTriggerS
+// (then the motors idle, and Land mode disarms after COM_DISARM_LAND); it clears when the contact
+// ends. (A feet-first touchdown on the plate idles the motors at once in any case: the twin's own
+// rule, physics::TwinOptions::motor_idle_after_touchdown.)
 
 #include <optional>
 #include <string>
@@ -65,6 +68,8 @@ class Px4Vehicle {
   [[nodiscard]] bool landed() const { return landed_; }
   /// Vertical speed below which (with a contact) the land detector says landed, m/s.
   static constexpr double kLandedSpeedMps = 0.1;
+  /// How long the landed condition must hold, s (PX4's LNDMC_TRIG_TIME default).
+  static constexpr double kLandTriggerS = 1.0;
 
  private:
   void enter_mode(NavState mode);
@@ -81,6 +86,7 @@ class Px4Vehicle {
   control::PositionSetpoint hold_;
   std::optional<control::PositionSetpoint> offboard_;
   bool landed_ = false;
+  double resting_s_ = 0.0;
 };
 
 }  // namespace perch::twin::px4

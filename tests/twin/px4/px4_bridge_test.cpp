@@ -28,6 +28,7 @@
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/px4/px4_bridge.h"
+#include "twin/px4/px4_status_v1_type.h"
 
 namespace perch::twin {
 namespace {
@@ -365,10 +366,19 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   log.drain();
   EXPECT_EQ(log.states.back().twin_mode(), msg::TWIN_MODE_SAFE);
 
-  // Fresh setpoints resume the heartbeat.
+  // PX4 would return to OFFBOARD by itself once the heartbeat is back: the bridge keeps it stopped,
+  // even with fresh setpoints, until the pilot takes over (PX4's intention leaves OFFBOARD).
   rx = {};
   send_for(500ms);
-  EXPECT_GE(rx.heartbeats.size(), 3u);
+  EXPECT_TRUE(rx.heartbeats.empty()) << rx.heartbeats.size() << " heartbeats while waiting for the pilot";
+  px4.set_status(true, 2);  // the pilot switches to Position mode: the idle hold heartbeat resumes
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        px4.drain(rx);
+        return rx.heartbeats.size() >= 3;
+      },
+      10s))
+      << wait_output(*bridge);
   px4.stop();
   ASSERT_FALSE(bridge->poll().has_value()) << "the bridge died";
   const std::string out = wait_output(*bridge);
@@ -376,7 +386,8 @@ TEST(Px4Bridge, SetpointsBecomeNedTrajectorySetpointsWithAHeartbeatThatStopsWhen
   EXPECT_NE(out.find("offboard heartbeat started (position control, idle)"), std::string::npos) << out;
   EXPECT_NE(out.find("OFFBOARD engaged"), std::string::npos) << out;
   EXPECT_NE(out.find("offboard heartbeat stopped: newest position setpoint is"), std::string::npos) << out;
-  EXPECT_NE(out.find("offboard heartbeat resumed"), std::string::npos) << out;
+  EXPECT_NE(out.find("offboard heartbeat resumed (position control, idle)"), std::string::npos) << out;
+  EXPECT_NE(out.find("waiting for the pilot to take over"), std::string::npos) << out;
 }
 
 // CDR bytes of the px4 types as PX4's client lays them out (msg field order, natural alignment,

@@ -23,7 +23,7 @@ TEST(OffboardSession, IdleHoldsWhereTheVehicleIs) {
   OffboardSession s(OffboardSessionOptions{});
   EXPECT_FALSE(s.trajectory_setpoint().has_value());
   EXPECT_EQ(s.heartbeat_blocker(0.0, true, false), "no odometry yet");
-  (void)s.on_status(0.0, true, kPosCtl);
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);
   (void)s.on_odometry(0.0, 10.0, at(Eigen::Vector3d(1, 2, 3), 1.0));
   ASSERT_TRUE(s.trajectory_setpoint().has_value());
   EXPECT_EQ(s.trajectory_setpoint()->p_des_W, Eigen::Vector3d(1, 2, 3));
@@ -42,7 +42,7 @@ TEST(OffboardSession, EngagementAlignsThenStartsTheEpisodeClock) {
   o.first_episode_id = 7;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 10.0, at(Eigen::Vector3d(1, 2, 3), 1.0));
-  (void)s.on_status(0.0, true, kOffboard);
+  (void)s.on_status(0.0, true, kOffboard, kOffboard);
   EXPECT_EQ(s.phase(), SessionPhase::kAligning);
   EXPECT_EQ(s.trajectory_setpoint()->p_des_W, Eigen::Vector3d(1, 2, 3));
   EXPECT_DOUBLE_EQ(s.trajectory_setpoint()->yaw_des, 0.0);
@@ -85,23 +85,76 @@ TEST(OffboardSession, CommitsAtTheGoalAndEndsWhenOffboardEnds) {
   o.goal = g;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
-  (void)s.on_status(0.0, true, kOffboard);
+  (void)s.on_status(0.0, true, kOffboard, kOffboard);
   ASSERT_TRUE(s.on_odometry(0.01, 1.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
   EXPECT_FALSE(s.on_odometry(0.02, 1.02, at(Eigen::Vector3d(0, -1.0, 2), 0.0)).commit);
   EXPECT_TRUE(s.on_odometry(0.03, 1.03, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit);
   EXPECT_EQ(s.phase(), SessionPhase::kCommitted);
   EXPECT_FALSE(s.on_odometry(0.04, 1.04, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit);
-  EXPECT_TRUE(s.on_status(0.5, false, kOffboard).ended.empty());  // disarmed by the commit: still committed
-  const SessionEvents end = s.on_status(1.0, false, kPosCtl);
-  EXPECT_NE(end.ended.find("left OFFBOARD"), std::string::npos);
+  // Committed: no heartbeat (a lost disarm leaves PX4 to its offboard-loss failsafe, not to the
+  // policy's last setpoint on the plate), and policy setpoints are no longer taken.
+  EXPECT_NE(s.heartbeat_blocker(0.05, true, false).find("perch commit"), std::string::npos);
+  control::PositionSetpoint into_plate;
+  into_plate.p_des_W = Eigen::Vector3d(0, -2.2, 1.8);
+  s.on_setpoint(0.05, into_plate);
+  EXPECT_NE(s.trajectory_setpoint()->p_des_W, into_plate.p_des_W);
+  EXPECT_TRUE(s.on_heartbeat_stopped(0.06, "the perch commit").ended.empty());
+  EXPECT_FALSE(s.waiting_for_pilot());
+  // PX4's disarm ends the episode.
+  const SessionEvents end = s.on_status(0.5, false, kOffboard, kOffboard);
+  EXPECT_NE(end.ended.find("disarmed (the perch commit)"), std::string::npos) << end.ended;
   EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+  (void)s.on_status(1.0, false, kPosCtl, kPosCtl);
 
-  (void)s.on_status(2.0, true, kOffboard);
+  (void)s.on_status(2.0, true, kOffboard, kOffboard);
   ASSERT_TRUE(s.on_odometry(2.01, 3.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
   EXPECT_EQ(s.episode_id(), 2u);
   s.on_land_detected(true);
   EXPECT_FALSE(s.on_odometry(2.02, 3.02, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit) << "commit after contact";
-  EXPECT_NE(s.on_status(2.5, false, kOffboard).ended.find("disarmed"), std::string::npos);
+  EXPECT_NE(s.on_status(2.5, false, kOffboard, kOffboard).ended.find("disarmed"), std::string::npos);
+}
+
+// Given an episode whose heartbeat the bridge had to stop (a dead policy), when PX4's fallback
+// clears and it returns to OFFBOARD by itself, then no episode starts and the heartbeat stays
+// stopped until the pilot takes over (intention no longer OFFBOARD); a disarm while aligning ends
+// the alignment; the time limit stops an episode.
+TEST(OffboardSession, AfterAStopOnlyThePilotStartsTheNextEpisode) {
+  OffboardSession s(OffboardSessionOptions{});
+  (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)s.on_status(0.0, true, kOffboard, kOffboard);
+  ASSERT_TRUE(s.on_odometry(0.01, 1.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
+  const SessionEvents stop = s.on_heartbeat_stopped(0.6, "the setpoint writer lost DDS liveliness");
+  EXPECT_NE(stop.ended.find("waiting for the pilot"), std::string::npos) << stop.ended;
+  EXPECT_TRUE(s.waiting_for_pilot());
+  (void)s.on_status(1.6, true, kPosCtl, kOffboard);    // PX4's fallback: intention still OFFBOARD
+  (void)s.on_status(3.0, true, kOffboard, kOffboard);  // ... and back by itself
+  (void)s.on_odometry(3.0, 4.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+  EXPECT_NE(s.heartbeat_blocker(3.0, true, false).find("waiting for the pilot"), std::string::npos);
+  (void)s.on_status(4.0, true, kPosCtl, kPosCtl);  // the pilot takes over
+  EXPECT_FALSE(s.waiting_for_pilot());
+  (void)s.on_odometry(4.0, 5.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  EXPECT_EQ(s.heartbeat_blocker(4.0, true, false), "");
+  (void)s.on_status(5.0, true, kOffboard, kOffboard);  // and engages again
+  EXPECT_EQ(s.phase(), SessionPhase::kAligning);
+  (void)s.on_status(5.1, false, kOffboard, kOffboard);  // disarmed while aligning
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+  (void)s.on_odometry(5.2, 6.2, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle) << "an episode started on a disarmed vehicle";
+
+  OffboardSessionOptions o;
+  o.episode_time_limit_s = 2.0;
+  OffboardSession t(o);
+  (void)t.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)t.on_status(0.0, true, kOffboard, kOffboard);
+  ASSERT_TRUE(t.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
+  control::PositionSetpoint sp;
+  for (double time = 0.1; time < 2.05; time += 0.1) {
+    (void)t.on_odometry(time, 1.0 + time, at(Eigen::Vector3d(0, 0, 2), 0.0));
+    t.on_setpoint(time, sp);
+  }
+  EXPECT_EQ(t.heartbeat_blocker(1.95, true, false), "");
+  EXPECT_NE(t.heartbeat_blocker(2.05, true, false).find("time limit"), std::string::npos);
 }
 
 // Given a vehicle that never settles, then the episode starts after align_timeout_s with a note.
@@ -110,7 +163,7 @@ TEST(OffboardSession, AlignmentTimesOut) {
   o.align_timeout_s = 1.0;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 2.0));
-  (void)s.on_status(0.0, true, kOffboard);
+  (void)s.on_status(0.0, true, kOffboard, kOffboard);
   EXPECT_FALSE(s.on_odometry(0.9, 1.9, at(Eigen::Vector3d(0, 0, 2), 2.0)).episode_started);
   const SessionEvents e = s.on_odometry(1.1, 2.1, at(Eigen::Vector3d(0, 0, 2), 2.0));
   EXPECT_TRUE(e.episode_started);

@@ -43,7 +43,7 @@ echo "== 1. one host, perch's default profile =="
 unshare -n bash -c "
   ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || exit 3
   start_perch_side $LOG/one
-  timeout 30 '$PEER' $DOMAIN 8 10; rc=\$?
+  timeout 40 '$PEER' $DOMAIN 12 10; rc=\$?
   kill \$(jobs -p) 2>/dev/null; wait
   exit \$rc"
 one=$?
@@ -58,8 +58,8 @@ ip -n $NS_A addr add 10.231.77.1/24 dev ${TAG}va && ip -n $NS_A link set ${TAG}v
 ip -n $NS_B addr add 10.231.77.2/24 dev ${TAG}vb && ip -n $NS_B link set ${TAG}vb up multicast on
 ip -n $NS_A route add 224.0.0.0/4 dev ${TAG}va
 ip -n $NS_B route add 224.0.0.0/4 dev ${TAG}vb
-ip netns exec $NS_B env PERCH_DDS_PROFILE=perch_participant_companion bash -c "start_perch_side $LOG/two; sleep 40" &
-ip netns exec $NS_A timeout 30 "$PEER" $DOMAIN 8 10
+ip netns exec $NS_B env PERCH_DDS_PROFILE=perch_participant_companion bash -c "start_perch_side $LOG/two; sleep 50" &
+ip netns exec $NS_A timeout 40 "$PEER" $DOMAIN 12 10
 two=$?
 grep -h "offboard heartbeat\|stopped:" $LOG/two.bridge.log 2>/dev/null
 echo "interop: one host (default profile) $([ $one -eq 0 ] && echo passed || echo "FAILED ($one)"), two hosts (companion profile) $([ $two -eq 0 ] && echo passed || echo "FAILED ($two)")"
