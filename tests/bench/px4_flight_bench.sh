@@ -7,12 +7,12 @@
 # px4-sim receives it and the heartbeat interval (p50 / p99).
 #
 #   tests/bench/px4_flight_bench.sh [WEIGHTS] [FLIGHTS] [ANGLES] [SEED] [PX4_VERSION]
-#   defaults: policy/models/landing_px4_residual_mlp_seed11.pnw, 20, 0.3927,0.7854, 1, 1.15
+#   defaults: policy/models/landing_px4_residual_mlp_seed12.pnw, 20, 0.3927,0.7854, 1, 1.15
 # Real time: about 10 s per flight (20 flights x 2 angles: ~7 minutes).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 PERCH=${PERCH:-$ROOT/build/perch}
-WEIGHTS=${1:-$ROOT/policy/models/landing_px4_residual_mlp_seed11.pnw}
+WEIGHTS=${1:-$ROOT/policy/models/landing_px4_residual_mlp_seed12.pnw}
 FLIGHTS=${2:-20}
 ANGLES=${3:-0.3927,0.7854}
 SEED=${4:-1}

@@ -25,7 +25,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 namespace px4msg = px4_msgs::msg::dds_;
 
-const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_px4_residual_mlp_seed11.pnw";
+const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_px4_residual_mlp_seed12.pnw";
 
 // The three processes of a flight; their output is read while they run (a full pipe would block them).
 struct Chain {
