@@ -19,6 +19,7 @@ SEED=${4:-1}
 VERSION=${5:-1.15}
 DOMAIN=$((150 + $$ % 80))
 OUT=$(mktemp -d)
+KEEP=${PX4_BENCH_LOGS:-/tmp/px4_flight_bench_logs.$$}
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
 TILT=$(awk 'BEGIN { print 1.2 * 180 / 3.141592653589793 }')  # the policy's MPC_TILTMAX_AIR (task.max_tilt_rad)
 
@@ -26,6 +27,7 @@ printf "px4 flight benchmark: %s, %s flights per angle, seed %s, PX4 v%s interfa
   "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$VERSION" "$DOMAIN"
 printf "%-10s %8s %8s %12s %14s %14s %14s\n" angle flights success td_speed sp_age_p50 sp_age_p99 hb_p99
 for angle in ${ANGLES//,/ }; do
+  DOMAIN=$((DOMAIN + 1))  # a fresh domain per angle: nothing of the last angle's processes is matched
   "$PERCH" px4-bridge --domain $DOMAIN --ns bench --px4-version $VERSION --scene-goal --plate-angle $angle \
     > "$OUT/bridge_$angle.log" 2>&1 &
   bridge=$!
@@ -33,7 +35,13 @@ for angle in ${ANGLES//,/ }; do
   policy=$!
   "$PERCH" px4-sim --domain $DOMAIN --px4-version $VERSION --plate-angle $angle --flights $FLIGHTS --seed $SEED \
     --param MPC_TILTMAX_AIR=$TILT --results "$OUT/flights_$angle.jsonl" > "$OUT/sim_$angle.log" 2>&1
-  kill -INT $bridge $policy; wait $bridge $policy 2>/dev/null || true
+  for pid in $bridge $policy; do
+    if ! kill -0 $pid 2>/dev/null; then  # a participant died during the flights: keep the evidence
+      mkdir -p "$KEEP" && cp "$OUT"/*_$angle.* "$KEEP"/
+      echo "a participant ended before px4-sim did (exit $(wait $pid; echo $?)); logs in $KEEP" >&2
+    fi
+  done
+  kill -INT $bridge $policy 2>/dev/null; wait $bridge $policy 2>/dev/null || true
   python3 - "$OUT/flights_$angle.jsonl" "$OUT/sim_$angle.log" "$angle" <<'PY'
 import json, re, statistics, sys
 flights = [json.loads(l) for l in open(sys.argv[1])]

@@ -127,12 +127,11 @@ struct Px4TrajectorySetpoint {
                                                                  const Eigen::Vector3d& v_des_W, double yaw_des_W_rad,
                                                                  const WorldAlignment& alignment);
 
-// --- Timestamps ---------------------------------------------------------------------------------
+// --- The vehicle's side (px4-sim) ----------------------------------------------------------------
 
-/// µs since the UNIX epoch of `t`: the time base of DDS-side PX4 timestamps (the Micro XRCE-DDS
 /// The inverse of odometry_to_world, what a PX4 vehicle publishes (px4-sim): perch's state in W →
 /// pose and velocity in PX4's local NED frame (pose_frame 1, velocity_frame 1), q body FRD → NED,
-/// angular velocity in FRD; the variances zero (a perfect estimate), quality 100.
+/// angular velocity in FRD (the caller fills the message's other fields).
 [[nodiscard]] Px4Odometry world_to_odometry(const physics::RigidBodyState& state, const WorldAlignment& alignment,
                                             std::uint64_t timestamp_sample_us);
 
@@ -148,6 +147,9 @@ struct WorldSetpoint {
 [[nodiscard]] std::string trajectory_setpoint_to_world(const Px4TrajectorySetpoint& setpoint,
                                                        const WorldAlignment& alignment, WorldSetpoint& out);
 
+// --- Timestamps ---------------------------------------------------------------------------------
+
+/// µs since the UNIX epoch of `t`: the time base of DDS-side PX4 timestamps (the Micro XRCE-DDS
 /// agent's clock, which PX4 maps to its own with time sync, like ROS 2 nodes do).
 [[nodiscard]] std::uint64_t to_timestamp_us(std::chrono::system_clock::time_point t);
 /// (t_us − t0_us) in seconds, negative when t_us < t0_us.
