@@ -58,8 +58,7 @@ TEST(TrainerTest, Td3WithHerSolvesThePointMass) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("point mass: success %.3f → %.3f in %.1f s, %lld env steps\n", before, after, seconds,
               static_cast<long long>(trainer.status().env_steps));
-  EXPECT_GE(after, 0.95);
-  EXPECT_LT(seconds, 60.0);
+  EXPECT_GE(after, 0.95);  // the time is printed, not asserted: speed belongs to the benchmarks
 }
 
 TEST(TrainerTest, DemonstrationsFillAnUnoverwrittenBufferAndOverlappedRunsCount) {
