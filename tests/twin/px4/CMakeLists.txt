@@ -2,6 +2,7 @@
 perch_add_test(px4_frames_test SOURCES px4_frames_test.cpp LIBS perch_px4_frames TIMEOUT 30)
 perch_add_test(px4_bridge_test SOURCES px4_bridge_test.cpp LIBS perch_px4_bridge perch_participants perch_app TIMEOUT 60)
 add_dependencies(px4_bridge_test perch)
+perch_add_test(px4_types_test SOURCES px4_types_test.cpp LIBS perch_px4_bridge TIMEOUT 30)
 add_test(NAME perch_px4_bridge_bad_timeout COMMAND perch px4-bridge --setpoint-timeout -1)
 set_tests_properties(perch_px4_bridge_bad_timeout PROPERTIES
                      PASS_REGULAR_EXPRESSION "--setpoint-timeout must be in \\(0, 5\\] s, got -1")
