@@ -132,6 +132,9 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
     p.corrupt = true;
     spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.first, key.second, expected,
                  step.step() - 1);
+    // Reconsider it now: its FINISHED event may have come in an earlier poll (events and steps are
+    // separate topics), and no later step touches a corrupt episode, so it would stay pending.
+    touched_.push_back(key);
     return;
   }
   p.steps.push_back(std::move(step));

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include "tests/twin/dds/dds_test_support.h"
@@ -143,6 +145,44 @@ TEST(EpisodeStream, GapMakesTheEpisodeIncomplete) {
       5s));
   EXPECT_EQ(collector.stats().missing_steps, 1u);
   EXPECT_EQ(collector.stats().episodes_completed, 0u);
+}
+
+// Given an episode whose FINISHED event is taken before a step that reveals a gap (events and
+// steps travel on separate topics, so this order happens under load), when the gap arrives, then
+// the episode is dropped as incomplete at once; it used to stay pending for ever (no later step
+// touches a corrupt episode), and dds_train_test counted one incomplete episode too few.
+TEST(EpisodeStream, AGapAfterTheEndEventStillDropsTheEpisode) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  EpisodeCollector collector(trainer);
+  EpisodeStreamWriter w(set0, "twin0");
+  ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+  ASSERT_TRUE(w.publish_start(5, 5, {}, {}));
+  for (std::uint64_t k : {0, 1}) {
+    auto s = make_step(5, k);
+    ASSERT_TRUE(w.publish_step(s));
+  }
+  auto end = make_end(5, 4);
+  ASSERT_TRUE(w.publish_end(end));
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        (void)collector.poll(10ms);
+        return collector.stats().steps_accepted == 2;
+      },
+      5s));
+  std::this_thread::sleep_for(100ms);
+  (void)collector.poll(10ms);  // the end event is taken by now: the episode waits for steps 2 and 3
+  EXPECT_EQ(collector.stats().incomplete_episodes, 0u);
+  auto gap = make_step(5, 3);
+  ASSERT_TRUE(w.publish_step(gap));
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        (void)collector.poll(10ms);
+        return collector.stats().incomplete_episodes == 1;
+      },
+      5s))
+      << "the episode stayed pending after its gap";
+  EXPECT_EQ(collector.stats().missing_steps, 1u);
 }
 
 }  // namespace
