@@ -37,11 +37,14 @@ for angle in ${ANGLES//,/ }; do
     --param MPC_TILTMAX_AIR=$TILT --results "$OUT/flights_$angle.jsonl" > "$OUT/sim_$angle.log" 2>&1
   for pid in $bridge $policy; do
     if ! kill -0 $pid 2>/dev/null; then  # a participant died during the flights: keep the evidence
+      rc=0
+      wait $pid || rc=$?
       mkdir -p "$KEEP" && cp "$OUT"/*_$angle.* "$KEEP"/
-      echo "a participant ended before px4-sim did (exit $(wait $pid; echo $?)); logs in $KEEP" >&2
+      echo "a participant ended before px4-sim did (exit $rc); logs in $KEEP" >&2
     fi
   done
-  kill -INT $bridge $policy 2>/dev/null; wait $bridge $policy 2>/dev/null || true
+  kill -INT $bridge $policy 2>/dev/null || true
+  wait $bridge $policy 2>/dev/null || true
   python3 - "$OUT/flights_$angle.jsonl" "$OUT/sim_$angle.log" "$angle" <<'PY'
 import json, re, statistics, sys
 flights = [json.loads(l) for l in open(sys.argv[1])]

@@ -240,6 +240,7 @@ class BridgeRunner {
     if (e.commit) {
       send_command(px4::kCmdArmDisarm, 0.0f, px4::kForceDisarmCode);
       disarms_sent_ = 1;
+      ticks_since_disarm_ = 0;
       spdlog::info("px4-bridge {}: episode {}: goal reached in flight: perch commit, forced disarm sent", o_.ns,
                    session_.episode_id());
     }
@@ -322,8 +323,9 @@ class BridgeRunner {
   }
 
   void heartbeat() {
-    // The commit's disarm travels best effort: again every heartbeat period until PX4 reports it.
-    if (session_.phase() == px4::SessionPhase::kCommitted && session_.armed()) {
+    // The commit's disarm travels best effort: again, spaced out, until PX4 reports it.
+    if (session_.phase() == px4::SessionPhase::kCommitted && session_.armed() && ++ticks_since_disarm_ >= 5) {
+      ticks_since_disarm_ = 0;  // every 5th heartbeat period (250 ms at 20 Hz): ten cover 2.5 s
       if (disarms_sent_ < kMaxDisarms) {
         send_command(px4::kCmdArmDisarm, 0.0f, px4::kForceDisarmCode);
         ++disarms_sent_;
@@ -348,6 +350,11 @@ class BridgeRunner {
             "px4-bridge {}: offboard heartbeat stopped: {}; PX4 falls back to its offboard-loss failsafe "
             "(COM_OF_LOSS_T, COM_OBL_RC_ACT)",
             o_.ns, why);
+      }
+      // Also when the heartbeat was already off (stopped while idle, then PX4's OFFBOARD arrived):
+      // an aligning or running episode without a heartbeat ends here, latched.
+      if (session_.phase() == px4::SessionPhase::kAligning || session_.phase() == px4::SessionPhase::kEpisode) {
+        safe_ = true;
         log_events(session_.on_heartbeat_stopped(now_s(), why));
       }
       return;
@@ -443,6 +450,7 @@ class BridgeRunner {
   bool commanded_ = false;
   static constexpr int kMaxDisarms = 10;
   int disarms_sent_ = 0;
+  int ticks_since_disarm_ = 0;
   bool px4_armed_ = false;
   bool status_seen_ = false;
   bool status_warned_ = false;

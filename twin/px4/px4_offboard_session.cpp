@@ -48,16 +48,25 @@ SessionEvents OffboardSession::end_episode(const std::string& why) {
 SessionEvents OffboardSession::on_status(double t, bool armed, std::uint8_t nav_state, std::uint8_t user_intention) {
   armed_ = armed;
   offboard_ = nav_state == static_cast<std::uint8_t>(NavState::kOffboard);
-  if (waiting_for_pilot_ && (!armed_ || user_intention != static_cast<std::uint8_t>(NavState::kOffboard))) {
+  const bool intention_offboard = user_intention == static_cast<std::uint8_t>(NavState::kOffboard);
+  // Only the pilot's switch INTO offboard engages: PX4 also returns to OFFBOARD by itself after its
+  // offboard-loss fallback (the intention stayed OFFBOARD), and a bridge started during such a
+  // fallback must not take over either.
+  const bool engaged_now = intention_offboard && status_seen_ && !intention_offboard_;
+  if (!status_seen_ && intention_offboard) waiting_for_pilot_ = true;
+  status_seen_ = true;
+  intention_offboard_ = intention_offboard;
+  if (waiting_for_pilot_ && (!armed_ || !intention_offboard)) {
     waiting_for_pilot_ = false;  // the pilot took over (or the vehicle is down): the next engagement is theirs
   }
   if (phase_ != SessionPhase::kIdle && !armed_) {
     return end_episode(phase_ == SessionPhase::kCommitted ? "PX4 disarmed (the perch commit)" : "PX4 disarmed");
   }
   if (phase_ != SessionPhase::kIdle && !offboard_) {
+    if (intention_offboard) waiting_for_pilot_ = true;  // a failsafe, not the pilot: PX4 would come back
     return end_episode("PX4 left OFFBOARD (nav_state " + std::to_string(nav_state) + ")");
   }
-  if (phase_ == SessionPhase::kIdle && offboard_ && armed_ && last_state_ && !waiting_for_pilot_) {
+  if (phase_ == SessionPhase::kIdle && engaged_now && offboard_ && armed_ && last_state_ && !waiting_for_pilot_) {
     phase_ = SessionPhase::kAligning;
     align_started_t_ = t;
     hold_ = hold_at(*last_state_, o_.heading_W_rad);

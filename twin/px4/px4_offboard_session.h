@@ -102,6 +102,8 @@ class OffboardSession {
   bool offboard_ = false;
   bool touched_ = false;
   bool waiting_for_pilot_ = false;
+  bool intention_offboard_ = false;  // the user's intention at the last status
+  bool status_seen_ = false;
   std::uint64_t episode_id_ = 0;  // of the running or last episode
   std::uint64_t next_episode_id_;
   std::optional<physics::RigidBodyState> last_state_;

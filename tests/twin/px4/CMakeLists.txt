@@ -15,6 +15,8 @@ perch_add_test(px4_vehicle_test SOURCES px4_vehicle_test.cpp LIBS perch_px4_vehi
 perch_add_test(px4_offboard_session_test SOURCES px4_offboard_session_test.cpp LIBS perch_px4_session TIMEOUT 30)
 perch_add_test(px4_sim_test SOURCES px4_sim_test.cpp LIBS perch_px4_bridge perch_participants perch_app TIMEOUT 300)
 add_dependencies(px4_sim_test perch)
+# Real time with timing checks (the failsafe delay, alignment): alone, also in sanitizer builds.
+set_tests_properties(px4_sim_test px4_bridge_test PROPERTIES RUN_SERIAL TRUE)
 add_test(NAME perch_px4_sim_bad_version COMMAND perch px4-sim --px4-version main)
 set_tests_properties(perch_px4_sim_bad_version PROPERTIES PASS_REGULAR_EXPRESSION "--px4-version must be 1.15 or 1.16, got 'main'")
 add_test(NAME perch_px4_sim_bad_param COMMAND perch px4-sim --param MPC_XY_CRUISE=5)

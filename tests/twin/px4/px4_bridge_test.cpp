@@ -150,9 +150,12 @@ TEST(Px4Bridge, OdometryBecomesDroneStateInEnuFluAndMalformedOdometryIsRejected)
   FakePx4 px4(p, "uav_1");  // namespaced PX4: rt/uav_1/fmu/...
   StateLog log(p, "pb0");
   DdsReader<msg::LandingGoal_PubSubType> goals(p, set_topic("pb0", kLandingGoalTopic), "latched_reader");
+  // A live setpoint writer: the bridge's heartbeat (without which no episode may run) needs a policy.
+  DdsWriter<msg::PositionSetpoint_PubSubType> policy(p, set_topic("pb0", kPositionSetpointTopic), "flight_writer");
   auto bridge = test::start_perch({"px4-bridge", "--ns", "pb0", "--px4-ns", "uav_1", "--origin-enu", "0,-2,0", "--goal",
                                    "0,-1.75,1.875", "--plate-angle", "0.5", "--align-timeout", "0.2"});
-  ASSERT_TRUE(test::eventually([&] { return px4.matched() && log.reader.matched_writers() > 0; }, 20s))
+  ASSERT_TRUE(test::eventually(
+      [&] { return px4.matched() && log.reader.matched_writers() > 0 && policy.matched_readers() > 0; }, 20s))
       << wait_output(*bridge);
 
   // Before OFFBOARD nothing is published on perch's side; then the episode starts.

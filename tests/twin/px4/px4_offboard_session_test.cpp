@@ -42,6 +42,7 @@ TEST(OffboardSession, EngagementAlignsThenStartsTheEpisodeClock) {
   o.first_episode_id = 7;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 10.0, at(Eigen::Vector3d(1, 2, 3), 1.0));
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);  // Position mode first: engaging is a switch
   (void)s.on_status(0.0, true, kOffboard, kOffboard);
   EXPECT_EQ(s.phase(), SessionPhase::kAligning);
   EXPECT_EQ(s.trajectory_setpoint()->p_des_W, Eigen::Vector3d(1, 2, 3));
@@ -85,6 +86,7 @@ TEST(OffboardSession, CommitsAtTheGoalAndEndsWhenOffboardEnds) {
   o.goal = g;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);  // Position mode first: engaging is a switch
   (void)s.on_status(0.0, true, kOffboard, kOffboard);
   ASSERT_TRUE(s.on_odometry(0.01, 1.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
   EXPECT_FALSE(s.on_odometry(0.02, 1.02, at(Eigen::Vector3d(0, -1.0, 2), 0.0)).commit);
@@ -121,6 +123,7 @@ TEST(OffboardSession, CommitsAtTheGoalAndEndsWhenOffboardEnds) {
 TEST(OffboardSession, AfterAStopOnlyThePilotStartsTheNextEpisode) {
   OffboardSession s(OffboardSessionOptions{});
   (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);  // Position mode first: engaging is a switch
   (void)s.on_status(0.0, true, kOffboard, kOffboard);
   ASSERT_TRUE(s.on_odometry(0.01, 1.01, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
   const SessionEvents stop = s.on_heartbeat_stopped(0.6, "the setpoint writer lost DDS liveliness");
@@ -146,6 +149,7 @@ TEST(OffboardSession, AfterAStopOnlyThePilotStartsTheNextEpisode) {
   o.episode_time_limit_s = 2.0;
   OffboardSession t(o);
   (void)t.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)t.on_status(0.0, true, kPosCtl, kPosCtl);
   (void)t.on_status(0.0, true, kOffboard, kOffboard);
   ASSERT_TRUE(t.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
   control::PositionSetpoint sp;
@@ -157,12 +161,44 @@ TEST(OffboardSession, AfterAStopOnlyThePilotStartsTheNextEpisode) {
   EXPECT_NE(t.heartbeat_blocker(2.05, true, false).find("time limit"), std::string::npos);
 }
 
+// Given a commit whose disarm never arrives, when PX4's own offboard-loss fallback (Position mode,
+// intention still OFFBOARD) and return follow, then no episode starts: only the pilot's switch
+// into OFFBOARD engages; and a bridge whose first status already says intention OFFBOARD waits
+// for the pilot too.
+TEST(OffboardSession, OnlyThePilotsSwitchEngages) {
+  OffboardSessionOptions o;
+  training::Goal g = training::Goal::Zero();
+  g.segment<3>(training::GoalLayout::kPosition) = Eigen::Vector3d(0, -1.9, 2.0);
+  g.segment<3>(training::GoalLayout::kZAxis) = Eigen::Vector3d(0, 0, 1);
+  o.goal = g;
+  OffboardSession s(o);
+  (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);
+  (void)s.on_status(0.1, true, kOffboard, kOffboard);
+  ASSERT_TRUE(s.on_odometry(0.2, 1.2, at(Eigen::Vector3d(0, 0, 2), 0.0)).episode_started);
+  ASSERT_TRUE(s.on_odometry(0.3, 1.3, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0)).commit);
+  (void)s.on_status(1.5, true, kPosCtl, kOffboard);  // the disarm was lost: PX4's fallback
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+  EXPECT_TRUE(s.waiting_for_pilot());
+  (void)s.on_status(2.0, true, kOffboard, kOffboard);  // PX4 back by itself
+  (void)s.on_odometry(2.1, 3.1, at(Eigen::Vector3d(0, -1.9, 2.0), 0.0));
+  EXPECT_EQ(s.phase(), SessionPhase::kIdle);
+
+  OffboardSession late(OffboardSessionOptions{});
+  (void)late.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 0.0));
+  (void)late.on_status(0.0, true, kOffboard, kOffboard);  // the first status: already OFFBOARD
+  EXPECT_EQ(late.phase(), SessionPhase::kIdle);
+  EXPECT_TRUE(late.waiting_for_pilot());
+  EXPECT_NE(late.heartbeat_blocker(0.1, true, false).find("waiting for the pilot"), std::string::npos);
+}
+
 // Given a vehicle that never settles, then the episode starts after align_timeout_s with a note.
 TEST(OffboardSession, AlignmentTimesOut) {
   OffboardSessionOptions o;
   o.align_timeout_s = 1.0;
   OffboardSession s(o);
   (void)s.on_odometry(0.0, 1.0, at(Eigen::Vector3d(0, 0, 2), 2.0));
+  (void)s.on_status(0.0, true, kPosCtl, kPosCtl);  // Position mode first: engaging is a switch
   (void)s.on_status(0.0, true, kOffboard, kOffboard);
   EXPECT_FALSE(s.on_odometry(0.9, 1.9, at(Eigen::Vector3d(0, 0, 2), 2.0)).episode_started);
   const SessionEvents e = s.on_odometry(1.1, 2.1, at(Eigen::Vector3d(0, 0, 2), 2.0));
