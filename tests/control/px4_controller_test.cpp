@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "control/closed_loop.h"
+#include "control/step_response.h"
 #include "physics/airframe.h"
 #include "physics/scene.h"
 
@@ -89,10 +90,7 @@ TEST(Px4Controller, TracksOneMetreSteps) {
   }
 }
 
-double yaw_of(const physics::RigidBodyState& s) {
-  const Eigen::Vector3d x = s.q_WB * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
+double yaw_of(const physics::RigidBodyState& s) { return control::yaw_of(s.q_WB); }
 
 // Given a hover at yaw 0, when the yaw setpoint is +2 or −2 rad, then the vehicle turns that way
 // (the sign through ENU/FLU), settles within 0.02 rad in 6 s without losing height, and the

@@ -2,17 +2,14 @@
 
 #include <cmath>
 
+#include "control/step_response.h"
+
 #include "training/landing_goal.h"
 #include "twin/px4/px4_frames.h"
 
 namespace perch::twin::px4 {
 
 namespace {
-
-double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
 
 control::PositionSetpoint hold_at(const physics::RigidBodyState& s, double yaw) {
   control::PositionSetpoint sp;
@@ -89,7 +86,7 @@ SessionEvents OffboardSession::on_odometry(double t, double sample_s, const phys
   last_odometry_t_ = t;
   SessionEvents e;
   if (phase_ == SessionPhase::kAligning) {
-    const double yaw_error = std::abs(wrap_pi(yaw_of(s.q_WB) - o_.heading_W_rad));
+    const double yaw_error = std::abs(wrap_pi(control::yaw_of(s.q_WB) - o_.heading_W_rad));
     const bool aligned = yaw_error < o_.align_yaw_tolerance_rad && s.w_WB_B.norm() < o_.align_rate_tolerance_radps &&
                          s.v_WB_W.norm() < o_.align_speed_tolerance_mps;
     const bool late = t - align_started_t_ > o_.align_timeout_s;
@@ -150,7 +147,7 @@ std::optional<control::PositionSetpoint> OffboardSession::trajectory_setpoint() 
   switch (phase_) {
     case SessionPhase::kIdle:
       if (!last_state_) return std::nullopt;
-      return hold_at(*last_state_, yaw_of(last_state_->q_WB));
+      return hold_at(*last_state_, control::yaw_of(last_state_->q_WB));
     case SessionPhase::kAligning: return hold_;
     case SessionPhase::kEpisode:
       if (policy_setpoint_) return policy_setpoint_;

@@ -3,16 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "control/step_response.h"
+
 namespace perch::twin::px4 {
-
-namespace {
-
-double yaw_of(const Eigen::Quaterniond& q) {
-  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
-  return std::atan2(x.y(), x.x());
-}
-
-}  // namespace
 
 void Px4VehicleOptions::validate() const {
   controller.validate();
@@ -119,7 +112,8 @@ void Px4Vehicle::reset(const physics::RigidBodyState& s0, const physics::Dynamic
 void Px4Vehicle::enter_mode(NavState mode) {
   mode_ = mode;
   const physics::RigidBodyState& s = twin_.state();
-  hold_ = control::PositionSetpoint{s.p_WB_W, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), yaw_of(s.q_WB)};
+  hold_ =
+      control::PositionSetpoint{s.p_WB_W, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), control::yaw_of(s.q_WB)};
 }
 
 void Px4Vehicle::on_offboard_heartbeat(bool position, bool other_levels) {
