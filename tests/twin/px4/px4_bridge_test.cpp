@@ -21,6 +21,7 @@
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
 #include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "tests/twin/participants/participant_test_support.h"
+#include "tests/twin/px4/known_odometry.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
@@ -35,20 +36,7 @@ namespace px4msg = px4_msgs::msg::dds_;
 using Clock = std::chrono::steady_clock;
 constexpr double kPi = std::numbers::pi;
 
-// A known pose in PX4's frames: 2 m north, 1 m east, 3 m up, heading east (yaw 90° in NED), moving
-// north-west and sinking, turning right. Values exact in float except the quaternion.
-px4msg::VehicleOdometry_ known_odometry(std::uint64_t t_us) {
-  px4msg::VehicleOdometry_ o;
-  o.timestamp(t_us);
-  o.timestamp_sample(t_us);
-  o.pose_frame(px4msg::VehicleOdometry_Constants::POSE_FRAME_NED);
-  o.position({2.0f, 1.0f, -3.0f});
-  o.q({static_cast<float>(std::cos(kPi / 4)), 0.0f, 0.0f, static_cast<float>(std::sin(kPi / 4))});
-  o.velocity_frame(px4msg::VehicleOdometry_Constants::VELOCITY_FRAME_NED);
-  o.velocity({0.5f, -0.25f, 0.125f});
-  o.angular_velocity({0.0625f, 0.125f, 0.5f});
-  return o;
-}
+using test::known_odometry;
 
 // PX4's side: odometry and vehicle status out (published every 10 ms by a thread while running),
 // setpoints and the heartbeat in, each received sample with the time it arrived.

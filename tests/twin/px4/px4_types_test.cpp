@@ -14,6 +14,7 @@
 #include "px4_msgs/VehicleLandDetectedPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
 #include "px4_msgs/VehicleStatusPubSubTypes.h"
+#include "tests/twin/px4/known_odometry.h"
 #include "twin/px4/px4_message_versions.h"
 #include "twin/px4/px4_status_v1_type.h"
 
@@ -21,21 +22,8 @@ namespace perch::twin {
 namespace {
 
 namespace px4msg = px4_msgs::msg::dds_;
-constexpr double kPi = 3.14159265358979323846;
 
-// A known pose in PX4's frames (as in px4_bridge_test.cpp).
-px4msg::VehicleOdometry_ known_odometry(std::uint64_t t_us) {
-  px4msg::VehicleOdometry_ o;
-  o.timestamp(t_us);
-  o.timestamp_sample(t_us);
-  o.pose_frame(px4msg::VehicleOdometry_Constants::POSE_FRAME_NED);
-  o.position({2.0f, 1.0f, -3.0f});
-  o.q({static_cast<float>(std::cos(kPi / 4)), 0.0f, 0.0f, static_cast<float>(std::sin(kPi / 4))});
-  o.velocity_frame(px4msg::VehicleOdometry_Constants::VELOCITY_FRAME_NED);
-  o.velocity({0.5f, -0.25f, 0.125f});
-  o.angular_velocity({0.0625f, 0.125f, 0.5f});
-  return o;
-}
+using test::known_odometry;
 
 // CDR bytes of the px4 types as PX4's client lays them out (msg field order, natural alignment,
 // little endian after the 4-byte encapsulation header): guards the IDL against field reordering or
