@@ -15,6 +15,8 @@ find_package(spdlog REQUIRED)                         # libspdlog-dev
 find_package(tomlplusplus 3 REQUIRED)                 # libtomlplusplus-dev
 find_package(PNG REQUIRED)                            # libpng-dev
 find_package(box2d 2.4 REQUIRED)                      # libbox2d-dev (LunarLander of the RL reference suite)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)   # libssl-dev: DDS Security's keys, certificates, signed documents
+find_package(tinyxml2 REQUIRED)                       # libtinyxml2-dev: reading permissions documents back
 find_package(Threads REQUIRED)
 if(PERCH_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # libgtest-dev

@@ -2,6 +2,7 @@
 # (docs/architecture.md); the algorithm libraries below (physics, control, policy, training,
 # viewer) never include anything from here (tests/architecture/include_rules.cmake checks it).
 #
+#   security/      perch_security       DDS Security: roles, governance/permissions, PKI (no DDS)
 #   dds/           perch_dds            participant, endpoints, waiter, names, message <-> struct
 #   participants/  perch_participants   the twin, control and policy participants
 #   trainer/       perch_dds_trainer    DDS episode source and the trainer fed by twin sets
@@ -11,6 +12,7 @@
 #                  perch_px4_bridge     PX4 uXRCE-DDS topics <-> perch topics
 #                  perch_px4_sim        `perch px4-sim`: the vehicle behind PX4's topics
 #   app/           perch (executable)   main, the command table, every subcommand, launch, demo
+add_subdirectory(security)
 add_subdirectory(dds)
 add_subdirectory(participants)
 add_subdirectory(trainer)

@@ -31,5 +31,9 @@ CommandRun policy_command(CLI::App& sub);
 CommandRun publish_weights_command(CLI::App& sub);
 CommandRun px4_bridge_command(CLI::App& sub);
 CommandRun px4_sim_command(CLI::App& sub);
+CommandRun security_command(CLI::App& sub);
+
+/// `--security DIR` for a subcommand whose participants talk DDS (security_command.cpp).
+void add_security_option(CLI::App& sub);
 
 }  // namespace perch::twin

@@ -280,7 +280,7 @@ int run_over_dds(const DemoOptions& o) {
   std::fflush(stdout);
 
   ShutdownSignal shutdown;  // before any DDS entity and child (children unblock the signals at exec)
-  DdsParticipant dds({domain, "perch_demo"});
+  DdsParticipant dds({domain, "perch_demo", "viewer"});
   EpisodeCollector collector(dds, {ns});
   collector.attach_stop(shutdown.condition());
   std::vector<DemoChild> children = start_participants(o, domain, ns);
@@ -324,6 +324,7 @@ CommandRun demo_command(CLI::App& sub) {
   sub.add_flag("--in-process", o->in_process,
                "fly twin, controller and policy in this process (the libraries) instead of three DDS participants");
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (default: drawn at random)");
+  add_security_option(sub);
   sub.add_option("--timeout", o->timeout_s, "DDS: give up on the episode after this, s")->capture_default_str();
   sub.footer("Exit code 0 when the landing succeeded (goal reached and judged landed), 3 otherwise.");
   return [o] { return o->in_process ? run_in_process(*o) : run_over_dds(*o); };

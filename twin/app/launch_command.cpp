@@ -28,6 +28,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_participant.h"
 #include "twin/dds/dds_waiter.h"
+#include "twin/security/security_store.h"
 
 namespace perch::twin {
 namespace {
@@ -46,6 +47,7 @@ struct SetSpec {
 
 struct LaunchSpec {
   int domain_id = 0;
+  std::string security;  ///< DDS Security directory for every child ("": $PERCH_SECURITY, if set)
   std::vector<SetSpec> sets;
 };
 
@@ -63,6 +65,7 @@ std::vector<std::string> string_array(toml::node_view<const toml::node> node, co
 }
 
 // Launch file:  domain = 17
+//               security = "keys/"   (optional: DDS Security directory, relative to the file)
 //               [[set]]  ns = "twin0"  episodes = 2  seed = 1  clock = "lockstep"
 //                        twin_args = ["--time-limit", "5"]  control_args = [...]
 //                        policy = "policy/models/landing_mlp_seed1.pnw"  policy_args = [...]
@@ -75,6 +78,15 @@ LaunchSpec load_launch_file(const std::filesystem::path& file) {
   }
   LaunchSpec spec;
   spec.domain_id = t["domain"].value_or(0);
+  if (const auto dir = t["security"].value<std::string>()) {
+    const std::filesystem::path p =
+        std::filesystem::path(*dir).is_absolute() ? std::filesystem::path(*dir) : file.parent_path() / *dir;
+    if (!std::filesystem::is_directory(p)) {
+      throw std::invalid_argument("launch file " + file.string() + ": security directory '" + p.string() +
+                                  "' does not exist (perch security init)");
+    }
+    spec.security = std::filesystem::absolute(p).string();
+  }
   const toml::array* sets = t["set"].as_array();
   if (sets == nullptr || sets->empty()) throw std::invalid_argument("launch file " + file.string() + ": no [[set]]");
   for (std::size_t i = 0; i < sets->size(); ++i) {
@@ -276,6 +288,11 @@ int run_launch(const LaunchSpec& spec) {
   const std::string perch = self_executable();
   const std::string domain = std::to_string(spec.domain_id);
   choose_participant_profile(spec);
+  // Children inherit the environment: every participant loads its role from this directory.
+  if (!spec.security.empty()) ::setenv(security::kSecurityEnv, spec.security.c_str(), 1);
+  if (const auto dir = security::security_dir_from_env(); !dir.empty()) {
+    std::printf("launch: DDS Security for every process, from %s\n", dir.c_str());
+  }
   std::vector<Proc> procs;
   for (std::size_t i = 0; i < spec.sets.size(); ++i) start_set(spec.sets[i], i, perch, domain, procs);
   for (std::size_t i = 0; i < procs.size(); ++i) {
@@ -297,6 +314,7 @@ CommandRun launch_command(CLI::App& sub) {
                  "overrides the flags below")
       ->check(CLI::ExistingFile);
   sub.add_option("--domain", spec->domain_id, "DDS domain id, 0..232")->capture_default_str();
+  add_security_option(sub);
   sub.add_option("--ns", *namespaces, "Namespaces, one set each (comma separated)")
       ->delimiter(',')
       ->capture_default_str();

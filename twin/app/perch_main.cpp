@@ -44,6 +44,8 @@ const CommandEntry kCommands[] = {
     {"px4-sim",
      "PX4-interface vehicle in the twin (PX4's topics, controller cascade and offboard rules): PX4 SITL's stand-in",
      &perch::twin::px4_sim_command},
+    {"security", "DDS Security: create (init) and check the keys, certificates and permissions of every role",
+     &perch::twin::security_command},
 };
 
 }  // namespace

@@ -104,6 +104,7 @@ void run_live(const ViewOptions& o, const fs::path& out, const viewer::CameraOve
   twin::DdsParticipantOptions dds_options;
   dds_options.domain_id = o.domain;
   dds_options.name = "perch_view_" + o.ns;
+  dds_options.role = "viewer";
   twin::DdsParticipant dds(dds_options);
   twin::DdsReader<msg::DroneState_PubSubType> states(dds, twin::set_topic(o.ns, twin::kDroneStateTopic),
                                                      "telemetry_reader");
@@ -306,6 +307,7 @@ CommandRun view_command(CLI::App& sub) {
                "OUT/live_<ns>_episode<id>_touchdown.png");
   sub.add_option("--ns", o->ns, "--live: namespace of the twin set (topics rt/<ns>/perch/...)")->capture_default_str();
   sub.add_option("--domain", o->domain, "--live: DDS domain id")->capture_default_str();
+  add_security_option(sub);
   sub.add_option("--count", o->count, "--live: stop after this many touchdown snapshots")->capture_default_str();
   sub.add_option("--timeout", o->timeout_s, "--live: give up (exit 1) after this many seconds; 0 = wait forever")
       ->capture_default_str();

@@ -9,4 +9,4 @@ add_library(perch_dds STATIC
   policy_weights_message.cpp
 )
 target_include_directories(perch_dds PUBLIC ${PERCH_SOURCE_DIR})
-target_link_libraries(perch_dds PUBLIC perch_idl perch_training spdlog::spdlog Threads::Threads)
+target_link_libraries(perch_dds PUBLIC perch_idl perch_security perch_training spdlog::spdlog Threads::Threads)

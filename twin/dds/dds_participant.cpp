@@ -10,6 +10,7 @@
 
 #include "physics/data_dir.h"
 #include "twin/dds/dds_names.h"
+#include "twin/security/security_store.h"
 
 namespace perch::twin {
 
@@ -39,6 +40,24 @@ void load_profiles_once(const std::filesystem::path& file) {
   loaded.insert(key);
 }
 
+// DDS Security's plugins and the role's files (security_store.h checks each one first).
+bool add_security(const DdsParticipantOptions& o, dds::DomainParticipantQos& qos) {
+  const std::filesystem::path dir = o.security_dir.empty() ? security::security_dir_from_env() : o.security_dir;
+  if (dir.empty()) return false;
+  if (o.role.empty()) {
+    throw std::runtime_error("DDS: participant '" + o.name + "' has no security role, but security is on (" +
+                             dir.string() + ")");
+  }
+  try {
+    for (auto& [name, value] : security::participant_properties(dir, o.role)) {
+      qos.properties().properties().emplace_back(name, value);
+    }
+  } catch (const std::exception& e) {
+    throw std::runtime_error("DDS Security, participant '" + o.name + "' (role " + o.role + "): " + e.what());
+  }
+  return true;
+}
+
 }  // namespace
 
 DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
@@ -56,10 +75,12 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
                              " (PERCH_DDS_PROFILE or the participant's options)");
   }
   qos.name(options.name);
+  secure_ = add_security(options, qos);
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("DDS: cannot create participant '" + options.name + "' in domain " +
-                             std::to_string(options.domain_id));
+                             std::to_string(options.domain_id) +
+                             (secure_ ? " with DDS Security (Fast DDS's log above says why)" : ""));
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = publisher_ == nullptr ? nullptr : participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);

@@ -23,12 +23,19 @@ namespace perch::twin {
 [[nodiscard]] std::filesystem::path default_qos_file();
 
 struct DdsParticipantOptions {
-  int domain_id = 0;                                    ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
-  std::string name = "perch";                           ///< participant name, shown by discovery tools
+  int domain_id = 0;           ///< DDS domain, 0..232 (ROS_DOMAIN_ID's range)
+  std::string name = "perch";  ///< participant name, shown by discovery tools
+  /// The participant's security role (twin/security/security_policy.h: "twin", "control",
+  /// "policy", "trainer", "bridge", "viewer", "px4-sim"): which certificate and permissions it
+  /// loads when security is on. Needed only then.
+  std::string role = "";
   std::filesystem::path qos_file = default_qos_file();  ///< Fast DDS XML profiles (idl/qos_profiles.xml)
   /// Participant profile of that file: "" means $PERCH_DDS_PROFILE if set, else the default one
   /// (shared memory + UDP loopback). kUdpOnlyProfile: UDP loopback only.
-  std::string profile;
+  std::string profile = "";
+  /// DDS Security (issue 17, docs/security.md): the security directory (`perch security init`);
+  /// "" means $PERCH_SECURITY, and with both empty the participant runs without security.
+  std::filesystem::path security_dir = "";
 };
 
 /// The QoS file's UDP-loopback-only participant profile (no shared memory), for domains where a
@@ -42,7 +49,8 @@ inline constexpr const char* kUdpOnlyProfile = "perch_participant_udp";
 class DdsParticipant {
  public:
   /// Loads the QoS profiles (once per process and file) and creates the participant, one publisher
-  /// and one subscriber. Throws std::runtime_error naming the file, domain or entity that failed.
+  /// and one subscriber; with security on, with the role's identity and permissions (each file
+  /// checked first). Throws std::runtime_error naming the file, domain or entity that failed.
   explicit DdsParticipant(const DdsParticipantOptions& options);
   ~DdsParticipant();
   DdsParticipant(const DdsParticipant&) = delete;
@@ -61,6 +69,8 @@ class DdsParticipant {
   [[nodiscard]] eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
   [[nodiscard]] int domain_id() const { return domain_id_; }
   [[nodiscard]] const std::string& name() const { return name_; }
+  /// Whether the participant runs with DDS Security (authenticated, access-controlled, protected).
+  [[nodiscard]] bool secure() const { return secure_; }
 
  private:
   eprosima::fastdds::dds::Topic& topic_of_type(const std::string& name, const std::string& type_name,
@@ -69,6 +79,7 @@ class DdsParticipant {
 
   int domain_id_ = 0;
   std::string name_;
+  bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -58,7 +58,7 @@ class ControlRunner {
         shutdown_(shutdown),
         airframe_(physics::load_airframe_by_name(o.airframe)),
         controller_(airframe_, controller_params(o)),
-        dds_({o.domain_id, "perch_control_" + o.ns}),
+        dds_({o.domain_id, "perch_control_" + o.ns, "control"}),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),

@@ -65,7 +65,7 @@ class PolicyRunner {
         shutdown_(shutdown),
         task_config_(training::task_config_for_weights(o.weights, o.task_config)),
         rotor_count_(physics::load_airframe_by_name(task_config_.airframe).rotors.size()),
-        dds_({o.domain_id, "perch_policy_" + o.ns}),
+        dds_({o.domain_id, "perch_policy_" + o.ns, "policy"}),
         // What the policy sees: the twin's observation channel, or the real drone's estimate.
         states_(dds_, set_topic(o.ns, kObservedStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
@@ -279,7 +279,7 @@ int run_policy_participant(const PolicyParticipantOptions& options, ShutdownSign
 int publish_weights_file(const WeightsPublishOptions& o, ShutdownSignal& shutdown) {
   o.validate();
   const PolicyWeightsMsg m = weights_file_message(o.weights, o.version);
-  DdsParticipant dds({o.domain_id, "perch_policy_weights_publisher"});
+  DdsParticipant dds({o.domain_id, "perch_policy_weights_publisher", "trainer"});
   DdsWriter<msg::PolicyWeights_PubSubType> writer(dds, shared_topic(kPolicyWeightsTopic), "latched_writer");
   DdsWaiter waiter;
   waiter.attach(writer.events_condition());

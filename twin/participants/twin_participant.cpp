@@ -43,7 +43,7 @@ class TwinRunner {
         twin_(make_twin(o)),
         watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
                   SafeStateParams{o.command_timeout_s, o.safe_descent_mps, o.hold_after_s}),
-        dds_({o.domain_id, "perch_twin_" + o.ns}),
+        dds_({o.domain_id, "perch_twin_" + o.ns, "twin"}),
         states_(dds_, o.ns),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
         commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_reader"),

@@ -89,7 +89,7 @@ class BridgeRunner {
         task_(o.task_config.empty() ? training::TaskConfig{} : training::load_training_config(o.task_config).task),
         session_(session_options(o, task_)),
         period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.heartbeat_rate_hz))),
-        dds_({o.domain_id, "perch_px4_bridge_" + o.ns}),
+        dds_({o.domain_id, "perch_px4_bridge_" + o.ns, "bridge"}),
         odometry_(dds_, px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
         land_(dds_, px4_topic(o.px4_ns, "out", "vehicle_land_detected"), "px4_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),

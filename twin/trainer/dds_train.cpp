@@ -49,7 +49,7 @@ class DdsTrainerRunner {
                    return std::make_unique<training::LandingTask>(task, training::LandingTask::Mode::kLearning);
                  }),
         source_(o.config.task),
-        dds_({o.domain_id, "perch_trainer"}),
+        dds_({o.domain_id, "perch_trainer", "trainer"}),
         collector_(dds_, o.ns_allow),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
     collector_.attach_stop(shutdown_.condition());
