@@ -8,8 +8,11 @@
 //                          scheduler and system calls allow at all;
 //   BM_DdsLockstepStep   — physics steps/s through `perch twin` ↔ `perch control` in separate
 //                          processes under lockstep (the twin measures the state→command round
-//                          trip of every step and prints it; parsed here).
-// A summary after the table gives lockstep vs ping-pong and vs in-process.
+//                          trip of every step and prints it; parsed here);
+//   BM_DdsLockstepStep/secure:1 — the same with DDS Security on both participants (issue 17:
+//                          authenticated, access-controlled, rotor commands and states
+//                          AES-GCM encrypted; a fresh `perch security init` directory).
+// A summary after the table gives lockstep vs ping-pong and vs in-process, and secure vs plain.
 //
 //   build/tests/bench/dds_bench
 //   build/tests/bench/dds_bench --benchmark_filter=Lockstep
@@ -28,6 +31,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <new>
 #include <random>
 #include <string>
@@ -43,6 +47,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/twin_participant.h"
+#include "twin/security/security_store.h"
 
 namespace {
 
@@ -61,6 +66,7 @@ constexpr const char* kNs = "bench";
 
 // Rates measured in this run, for the summary printed after the table.
 double g_pingpong_rate = 0, g_lockstep_rate = 0, g_inprocess_rate = 0, g_futex_rate = 0;
+double g_secure_lockstep_rate = 0, g_lockstep_rtt_p50 = 0, g_secure_lockstep_rtt_p50 = 0;
 
 // The echo peer: answers every DroneState_ of step k with a RotorCommand_ of step k, until a
 // state with step == UINT64_MAX arrives.
@@ -288,15 +294,37 @@ std::string perch_binary() {
   return self.substr(0, self.rfind("/tests/bench/")) + "/perch";
 }
 
+// A security directory for the secure run, made once (removed at exit).
+std::string security_dir() {
+  static const std::string dir = [] {
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("perch_bench_security_" + std::to_string(getpid()));
+    std::filesystem::remove_all(d);
+    perch::twin::security::init_store(d);
+    std::atexit([] { std::filesystem::remove_all(security_dir()); });
+    return d.string();
+  }();
+  return dir;
+}
+
 // One lockstep episode of 10 s simulated time (5,000 steps), the control participant holding a
-// point 1 m above the landing point so nothing ends the episode early.
+// point 1 m above the landing point so nothing ends the episode early. Arg 1: with DDS Security.
 void BM_DdsLockstepStep(benchmark::State& bench) {
+  const bool secure = bench.range(0) != 0;
   const std::string domain = std::to_string(random_domain());
   const std::string perch = perch_binary();
+  std::vector<std::string> control{perch, "control", "--ns", kNs, "--domain", domain, "--goal-offset", "0,0,1"};
+  std::vector<std::string> twin_args{perch,        "twin", "--ns",         kNs,  "--domain",   domain,
+                                     "--episodes", "1",    "--time-limit", "10", "--no-stream"};
+  if (secure) {
+    for (auto* args : {&control, &twin_args}) {
+      args->push_back("--security");
+      args->push_back(security_dir());
+    }
+  }
   for (auto _ : bench) {
-    perch::twin::ChildProcess control({perch, "control", "--ns", kNs, "--domain", domain, "--goal-offset", "0,0,1"});
-    perch::twin::ChildProcess twin(
-        {perch, "twin", "--ns", kNs, "--domain", domain, "--episodes", "1", "--time-limit", "10", "--no-stream"});
+    perch::twin::ChildProcess control_process(control);
+    perch::twin::ChildProcess twin(twin_args);
     const auto rc = twin.wait_for(std::chrono::seconds(120));
     const std::string log = twin.drain_output();
     if (!rc || *rc != 0) {
@@ -308,10 +336,17 @@ void BM_DdsLockstepStep(benchmark::State& bench) {
     bench.counters["steps_per_s"] = field(log, "steps_per_s");
     bench.counters["rtt_p50_us"] = field(log, "rtt_p50_us");
     bench.counters["rtt_p99_us"] = field(log, "rtt_p99_us");
-    g_lockstep_rate = field(log, "steps_per_s");
+    (secure ? g_secure_lockstep_rate : g_lockstep_rate) = field(log, "steps_per_s");
+    (secure ? g_secure_lockstep_rtt_p50 : g_lockstep_rtt_p50) = field(log, "rtt_p50_us");
   }
 }
-BENCHMARK(BM_DdsLockstepStep)->Unit(benchmark::kMillisecond)->Iterations(1)->UseManualTime();
+BENCHMARK(BM_DdsLockstepStep)
+    ->ArgName("secure")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseManualTime();
 
 }  // namespace
 
@@ -327,5 +362,9 @@ int main(int argc, char** argv) {
   if (g_futex_rate > 0) std::printf("ping-pong / futex floor = %.3f\n", g_pingpong_rate / g_futex_rate);
   if (g_pingpong_rate > 0) std::printf("lockstep / ping-pong = %.2f\n", g_lockstep_rate / g_pingpong_rate);
   if (g_inprocess_rate > 0) std::printf("lockstep / in-process = %.3f\n", g_lockstep_rate / g_inprocess_rate);
+  if (g_lockstep_rate > 0 && g_lockstep_rtt_p50 > 0) {
+    std::printf("DDS Security: lockstep secure / plain = %.3f (steps/s), RTT p50 secure / plain = %.2f\n",
+                g_secure_lockstep_rate / g_lockstep_rate, g_secure_lockstep_rtt_p50 / g_lockstep_rtt_p50);
+  }
   return 0;
 }

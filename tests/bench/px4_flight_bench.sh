@@ -9,6 +9,8 @@
 #   tests/bench/px4_flight_bench.sh [WEIGHTS] [FLIGHTS] [ANGLES] [SEED] [PX4_VERSION]
 #   defaults: policy/models/landing_px4_residual_mlp_seed12.pnw, 20, 0.3927,0.7854, 1, 1.15
 # Real time: about 10 s per flight (20 flights x 2 angles: ~7 minutes).
+# PX4_BENCH_SECURITY=DIR: all three with DDS Security (`perch security init DIR`, issue 17), so
+# the setpoint age on vs off is the cost of security on the bridge's hop.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 PERCH=${PERCH:-$ROOT/build/perch}
@@ -21,19 +23,21 @@ DOMAIN=$((150 + $$ % 80))
 OUT=$(mktemp -d)
 KEEP=${PX4_BENCH_LOGS:-/tmp/px4_flight_bench_logs.$$}
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
+SEC=()
+[ -n "${PX4_BENCH_SECURITY:-}" ] && SEC=(--security "$PX4_BENCH_SECURITY")
 TILT=$(awk 'BEGIN { print 1.2 * 180 / 3.141592653589793 }')  # the policy's MPC_TILTMAX_AIR (task.max_tilt_rad)
 
-printf "px4 flight benchmark: %s, %s flights per angle, seed %s, PX4 v%s interface, domain %s\n" \
-  "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$VERSION" "$DOMAIN"
+printf "px4 flight benchmark: %s, %s flights per angle, seed %s, PX4 v%s interface, domain %s, DDS Security %s\n" \
+  "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$VERSION" "$DOMAIN" "${PX4_BENCH_SECURITY:-off}"
 printf "%-10s %8s %8s %12s %14s %14s %14s\n" angle flights success td_speed sp_age_p50 sp_age_p99 hb_p99
 for angle in ${ANGLES//,/ }; do
   DOMAIN=$((DOMAIN + 1))  # a fresh domain per angle: nothing of the last angle's processes is matched
-  "$PERCH" px4-bridge --domain $DOMAIN --ns bench --px4-version $VERSION --scene-goal --plate-angle $angle \
+  "$PERCH" px4-bridge "${SEC[@]}" --domain $DOMAIN --ns bench --px4-version $VERSION --scene-goal --plate-angle $angle \
     > "$OUT/bridge_$angle.log" 2>&1 &
   bridge=$!
-  "$PERCH" policy --domain $DOMAIN --ns bench --clock realtime --weights "$WEIGHTS" > "$OUT/policy_$angle.log" 2>&1 &
+  "$PERCH" policy "${SEC[@]}" --domain $DOMAIN --ns bench --clock realtime --weights "$WEIGHTS" > "$OUT/policy_$angle.log" 2>&1 &
   policy=$!
-  "$PERCH" px4-sim --domain $DOMAIN --px4-version $VERSION --plate-angle $angle --flights $FLIGHTS --seed $SEED \
+  "$PERCH" px4-sim "${SEC[@]}" --domain $DOMAIN --px4-version $VERSION --plate-angle $angle --flights $FLIGHTS --seed $SEED \
     --param MPC_TILTMAX_AIR=$TILT --results "$OUT/flights_$angle.jsonl" > "$OUT/sim_$angle.log" 2>&1
   for pid in $bridge $policy; do
     if ! kill -0 $pid 2>/dev/null; then  # a participant died during the flights: keep the evidence

@@ -22,6 +22,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
+#include "px4_msgs/TrajectorySetpointPubSubTypes.h"
 #include "tests/temp_path.h"
 #include "tests/twin/dds/dds_test_support.h"
 #include "twin/app/child_process.h"
@@ -132,13 +133,19 @@ TEST_F(DdsSecurity, AParticipantWithoutSecurityMatchesNothing) {
   EXPECT_EQ(injector.matched_readers(), 1);
 }
 
-TEST_F(DdsSecurity, AViewerMayReadTheSetpointsButNotWriteThem) {
+TEST_F(DdsSecurity, OnlyPermittedRolesMayWriteTheCommandTopics) {
   DdsParticipant viewer(options("test_viewer", "viewer", dir()));
   EXPECT_THROW(SetpointWriter(viewer, topic(), "flight_writer"), std::runtime_error);
   EXPECT_NO_THROW(SetpointReader(viewer, topic(), "flight_reader"));
   DdsParticipant control(options("test_control", "control", dir()));
   EXPECT_THROW(SetpointWriter(control, topic(), "flight_writer"), std::runtime_error)
       << "the controller may not command itself";
+  // Only the bridge may command PX4: the policy's certificate cannot write its trajectory setpoint.
+  DdsParticipant policy(options("test_policy", "policy", dir()));
+  using Px4Setpoint = DdsWriter<px4_msgs::msg::dds_::TrajectorySetpoint_PubSubType>;
+  EXPECT_THROW(Px4Setpoint(policy, "rt/fmu/in/trajectory_setpoint", "telemetry_writer"), std::runtime_error);
+  DdsParticipant bridge(options("test_bridge", "bridge", dir()));
+  EXPECT_NO_THROW(Px4Setpoint(bridge, "rt/fmu/in/trajectory_setpoint", "telemetry_writer"));
 }
 
 // Given a valid identity (the viewer's certificate, e.g. taken from a ground station) with
