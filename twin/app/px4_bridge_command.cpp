@@ -17,6 +17,14 @@ CommandRun px4_bridge_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (PX4's UXRCE_DDS_DOM_ID)")->capture_default_str();
   add_security_option(sub);
+  sub.add_option_function<int>(
+      "--px4-domain", [o](int d) { o->px4_domain_id = d; },
+      "PX4's topics in this DDS domain, on a participant of their own (default: --domain)");
+  sub.add_flag("--px4-no-security", o->px4_no_security,
+               "PX4's side without DDS Security even with --security: for a uXRCE-DDS agent not configured for "
+               "the secure domain; keep that hop on the companion computer (docs/security.md)");
+  sub.add_option("--px4-profile", o->px4_profile,
+                 "Fast DDS participant profile of PX4's side (e.g. perch_participant_companion; default: as perch's)");
   sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
                  "Stop the offboard heartbeat when the newest position setpoint is older than this, s, (0, 5]")
       ->capture_default_str();

@@ -42,7 +42,7 @@ void load_profiles_once(const std::filesystem::path& file) {
 
 // DDS Security's plugins and the role's files (security_store.h checks each one first).
 bool add_security(const DdsParticipantOptions& o, dds::DomainParticipantQos& qos) {
-  const std::filesystem::path dir = o.security_dir.empty() ? security::security_dir_from_env() : o.security_dir;
+  const std::filesystem::path dir = o.security_dir ? *o.security_dir : security::security_dir_from_env();
   if (dir.empty()) return false;
   if (o.role.empty()) {
     throw std::runtime_error("DDS: participant '" + o.name + "' has no security role, but security is on (" +

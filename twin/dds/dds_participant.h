@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -34,8 +35,9 @@ struct DdsParticipantOptions {
   /// (shared memory + UDP loopback). kUdpOnlyProfile: UDP loopback only.
   std::string profile = "";
   /// DDS Security (issue 17, docs/security.md): the security directory (`perch security init`);
-  /// "" means $PERCH_SECURITY, and with both empty the participant runs without security.
-  std::filesystem::path security_dir = "";
+  /// unset means $PERCH_SECURITY (unset or empty: no security); "" means no security whatever
+  /// the environment (e.g. the bridge's PX4 side, --px4-no-security).
+  std::optional<std::filesystem::path> security_dir = std::nullopt;
 };
 
 /// The QoS file's UDP-loopback-only participant profile (no shared memory), for domains where a

@@ -38,6 +38,7 @@ void Px4BridgeOptions::validate() const {
   validate_namespace(ns);
   if (!px4_ns.empty()) validate_namespace(px4_ns);
   validate_domain_id(domain_id);
+  if (px4_domain_id) validate_domain_id(*px4_domain_id);
   if (!(setpoint_timeout_s > 0.0 && setpoint_timeout_s <= 5.0)) {
     bad("--setpoint-timeout must be in (0, 5] s, got " + std::to_string(setpoint_timeout_s));
   }
@@ -90,23 +91,25 @@ class BridgeRunner {
         session_(session_options(o, task_)),
         period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.heartbeat_rate_hz))),
         dds_({o.domain_id, "perch_px4_bridge_" + o.ns, "bridge"}),
-        odometry_(dds_, px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
-        land_(dds_, px4_topic(o.px4_ns, "out", "vehicle_land_detected"), "px4_reader"),
+        px4_dds_(px4_participant(o)),
+        odometry_(px4_side(), px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
+        land_(px4_side(), px4_topic(o.px4_ns, "out", "vehicle_land_detected"), "px4_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "flight_writer"),
         // A real drone's estimate is what its policy observes: the same sample on observed_state.
         observed_(dds_, set_topic(o.ns, kObservedStateTopic), "flight_writer"),
-        trajectory_(dds_, px4_topic(o.px4_ns, "in", "trajectory_setpoint"), "telemetry_writer"),
-        offboard_(dds_, px4_topic(o.px4_ns, "in", "offboard_control_mode"), "telemetry_writer"),
-        commands_(dds_, px4_topic(o.px4_ns, "in", "vehicle_command"), "telemetry_writer"),
+        trajectory_(px4_side(), px4_topic(o.px4_ns, "in", "trajectory_setpoint"), "telemetry_writer"),
+        offboard_(px4_side(), px4_topic(o.px4_ns, "in", "offboard_control_mode"), "telemetry_writer"),
+        commands_(px4_side(), px4_topic(o.px4_ns, "in", "vehicle_command"), "telemetry_writer"),
         odometry_rejects_("px4-bridge " + o.ns + " odometry"),
         setpoint_rejects_("px4-bridge " + o.ns + " setpoint") {
     const std::string status_topic = px4_topic(o.px4_ns, "out", px4::vehicle_status_topic_name(o.px4_version));
     if (o.px4_version == px4::Px4Version::k1_15) {
-      status_v15_ = std::make_unique<DdsReader<px4msg::VehicleStatus_PubSubType>>(dds_, status_topic, "px4_reader");
+      status_v15_ =
+          std::make_unique<DdsReader<px4msg::VehicleStatus_PubSubType>>(px4_side(), status_topic, "px4_reader");
       waiter_.attach(status_v15_->data_condition());
     } else {
-      status_v16_ = std::make_unique<DdsReader<px4::VehicleStatusV1PubSubType>>(dds_, status_topic, "px4_reader");
+      status_v16_ = std::make_unique<DdsReader<px4::VehicleStatusV1PubSubType>>(px4_side(), status_topic, "px4_reader");
       waiter_.attach(status_v16_->data_condition());
     }
     if (o.goal_p_W) {
@@ -425,7 +428,21 @@ class BridgeRunner {
   training::TaskConfig task_;
   px4::OffboardSession session_;
   Clock::duration period_;
+  // PX4's side on a participant of its own when asked (another domain, profile or no security).
+  static std::unique_ptr<DdsParticipant> px4_participant(const Px4BridgeOptions& o) {
+    if (!o.px4_domain_id && !o.px4_no_security && o.px4_profile.empty()) return nullptr;
+    DdsParticipantOptions p;
+    p.domain_id = o.px4_domain_id.value_or(o.domain_id);
+    p.name = "perch_px4_bridge_" + o.ns + "_px4";
+    p.role = "bridge";
+    p.profile = o.px4_profile;
+    if (o.px4_no_security) p.security_dir = "";
+    return std::make_unique<DdsParticipant>(p);
+  }
+  DdsParticipant& px4_side() { return px4_dds_ ? *px4_dds_ : dds_; }
+
   DdsParticipant dds_;
+  std::unique_ptr<DdsParticipant> px4_dds_;  // null: PX4's topics on dds_
   DdsReader<px4msg::VehicleOdometry_PubSubType> odometry_;
   DdsReader<px4msg::VehicleLandDetected_PubSubType> land_;
   std::unique_ptr<DdsReader<px4msg::VehicleStatus_PubSubType>> status_v15_;

@@ -38,9 +38,16 @@ namespace perch::twin {
 class ShutdownSignal;
 
 struct Px4BridgeOptions {
-  std::string ns = "real0";         ///< perch namespace of the drone's set (rt/<ns>/perch/...)
-  std::string px4_ns;               ///< PX4's uxrce_dds_client namespace (-n), "" for none (rt/fmu/...)
-  int domain_id = 0;                ///< DDS domain, 0..232 (PX4's UXRCE_DDS_DOM_ID, default 0)
+  std::string ns = "real0";  ///< perch namespace of the drone's set (rt/<ns>/perch/...)
+  std::string px4_ns;        ///< PX4's uxrce_dds_client namespace (-n), "" for none (rt/fmu/...)
+  int domain_id = 0;         ///< DDS domain, 0..232 (PX4's UXRCE_DDS_DOM_ID, default 0)
+  /// PX4's topics on a participant of their own, in this domain (default: `domain_id`, on the same
+  /// participant as perch's topics unless px4_no_security or px4_profile asks for another).
+  std::optional<int> px4_domain_id;
+  /// PX4's side without DDS Security even when perch's side has it (--security): for a
+  /// uXRCE-DDS agent that is not configured for the secure domain (docs/security.md, "PX4's side").
+  bool px4_no_security = false;
+  std::string px4_profile;          ///< Fast DDS participant profile of PX4's side ("": as perch's side)
   double setpoint_timeout_s = 0.5;  ///< older setpoints stop the heartbeat, s, (0, 5]
   double odometry_timeout_s = 0.5;  ///< older odometry stops the heartbeat, s, (0, 5]
   double heartbeat_rate_hz = 20.0;  ///< OffboardControlMode_ rate while fresh, Hz, [10, 200]

@@ -51,7 +51,7 @@ class DdsSecurity : public ::testing::Test {
   static void TearDownTestSuite() { fs::remove_all(dir()); }
   static fs::path dir() { return perch::test::temp_path("dds_security"); }
 
-  // A participant of `role` with the security directory `d` ("" = no security).
+  // A participant of `role` with the security directory `d` ("" = no security, whatever the environment).
   static DdsParticipantOptions options(const std::string& name, const std::string& role, const fs::path& d,
                                        const std::string& profile = "") {
     DdsParticipantOptions o;

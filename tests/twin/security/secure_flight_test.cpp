@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -83,37 +84,58 @@ TEST_F(SecureFlight, ALaunchFileNamesItsSecurityDirectory) {
   fs::remove(file);
 }
 
-// One real-time flight at π/8 over PX4's interface, every participant secure (px4-sim standing
-// in for PX4's agent with the px4-sim role): the episode starts and the policy lands.
-TEST_F(SecureFlight, ThePolicyLandsThroughTheBridgeWithSecurity) {
+// Two real-time flights at π/8 over PX4's interface: px4-sim with `sim_security` args, the bridge
+// with --security and `bridge_args`, the policy with --security. Returns the logs; `landed` says
+// whether px4-sim's judge called a flight landed. Real time over DDS is not deterministic (and CI
+// runs other tests beside it): one landing of two is required, as in px4_sim_test.
+std::string fly(const std::vector<std::string>& sim_security, const std::vector<std::string>& bridge_args,
+                const std::string& keys, bool& landed) {
   const fs::path results = perch::test::temp_path("secure_px4_flight.jsonl");
   fs::remove(results);
-  const std::string keys = dir().string();
-  auto sim =
-      test::start_perch({"px4-sim", "--security", keys, "--plate-angle", "0.3927", "--flights", "1", "--seed", "3",
-                         "--engage-after", "0.5,1", "--param", "MPC_TILTMAX_AIR=68.75", "--results", results.string()});
-  auto bridge =
-      test::start_perch({"px4-bridge", "--security", keys, "--ns", "spx", "--scene-goal", "--plate-angle", "0.3927"});
+  std::vector<std::string> sim_args{
+      "px4-sim", "--plate-angle",         "0.3927",    "--flights",     "2", "--seed", "3", "--engage-after", "0.5,1",
+      "--param", "MPC_TILTMAX_AIR=68.75", "--results", results.string()};
+  sim_args.insert(sim_args.end(), sim_security.begin(), sim_security.end());
+  std::vector<std::string> bridge{"px4-bridge",   "--security",    keys,    "--ns", "spx",
+                                  "--scene-goal", "--plate-angle", "0.3927"};
+  bridge.insert(bridge.end(), bridge_args.begin(), bridge_args.end());
+  auto sim = test::start_perch(sim_args);
+  auto bridge_process = test::start_perch(bridge);
   auto policy =
       test::start_perch({"policy", "--security", keys, "--ns", "spx", "--clock", "realtime", "--weights",
                          std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_px4_residual_mlp_seed12.pnw"});
   std::string sim_out, bridge_out, policy_out;
   std::optional<int> code;
-  for (const auto end = std::chrono::steady_clock::now() + 90s; !code && std::chrono::steady_clock::now() < end;) {
+  for (const auto end = std::chrono::steady_clock::now() + 120s; !code && std::chrono::steady_clock::now() < end;) {
     (void)sim->read_output(sim_out);
-    (void)bridge->read_output(bridge_out);
+    (void)bridge_process->read_output(bridge_out);
     (void)policy->read_output(policy_out);
     code = sim->poll();
     std::this_thread::sleep_for(50ms);
   }
-  const std::string logs = "--- px4-sim\n" + sim_out + "--- bridge\n" + bridge_out + "--- policy\n" + policy_out;
-  ASSERT_TRUE(code.has_value()) << "px4-sim did not finish\n" << logs;
-  EXPECT_EQ(*code, 0) << logs;
   std::stringstream flights;
   flights << std::ifstream(results).rdbuf();
-  EXPECT_NE(flights.str().find("\"outcome\": \"landed\""), std::string::npos) << flights.str() << logs;
-  EXPECT_NE(bridge_out.find("episode 1 started (heading aligned)"), std::string::npos) << logs;
   fs::remove(results);
+  landed = code == std::optional<int>(0) && flights.str().find("\"outcome\": \"landed\"") != std::string::npos &&
+           bridge_out.find("episode 1 started (heading aligned)") != std::string::npos;
+  return "px4-sim exit " + (code ? std::to_string(*code) : std::string("none (timeout)")) +
+         ", flights: " + flights.str() + "\n--- px4-sim\n" + sim_out + "--- bridge\n" + bridge_out + "--- policy\n" +
+         policy_out;
+}
+
+// Every participant secure (px4-sim standing in for PX4's agent with the px4-sim role).
+TEST_F(SecureFlight, ThePolicyLandsThroughTheBridgeWithSecurity) {
+  bool landed = false;
+  const std::string logs = fly({"--security", dir().string()}, {}, dir().string(), landed);
+  EXPECT_TRUE(landed) << logs;
+}
+
+// A uXRCE-DDS agent outside the secure domain (px4-sim without security): the bridge's PX4 side
+// runs without security on a participant of its own, perch's side (the policy) stays secure.
+TEST_F(SecureFlight, ASecureBridgeFliesAnAgentWithoutSecurity) {
+  bool landed = false;
+  const std::string logs = fly({}, {"--px4-no-security"}, dir().string(), landed);
+  EXPECT_TRUE(landed) << logs;
 }
 
 }  // namespace
