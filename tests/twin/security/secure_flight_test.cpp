@@ -34,7 +34,7 @@ class SecureFlight : public ::testing::Test {
   static fs::path dir() { return perch::test::temp_path("secure_flight_keys"); }
 };
 
-TEST_F(SecureFlight, CheckVerifiesEveryRoleAndNamesATamperedFile) {
+TEST_F(SecureFlight, CheckVerifiesEveryRoleRenewReissuesOneAndATamperedFileIsNamed) {
   std::string out;
   ASSERT_EQ(testing::run_command(test::perch_binary() + " security check " + dir().string(), out), 0) << out;
   EXPECT_NE(out.find("role bridge: CN=perch bridge,O=perch"), std::string::npos) << out;
@@ -42,6 +42,10 @@ TEST_F(SecureFlight, CheckVerifiesEveryRoleAndNamesATamperedFile) {
   const fs::path copy = perch::test::temp_path("secure_flight_tampered");
   fs::remove_all(copy);
   fs::copy(dir(), copy, fs::copy_options::recursive);
+  ASSERT_EQ(testing::run_command(test::perch_binary() + " security renew " + copy.string() + " policy --days 2", out),
+            0)
+      << out;
+  EXPECT_NE(out.find("role policy: CN=perch policy,O=perch, certificate valid to"), std::string::npos) << out;
   const fs::path permissions = security::role_files(copy, "control").permissions;
   std::stringstream doc;
   doc << std::ifstream(permissions).rdbuf();
