@@ -1,8 +1,8 @@
 # The `perch` executable: main, the command table and every subcommand (`*_command.cpp`), plus
-# perch_app (child processes), which the launch tests and the DDS benchmark use too.
-add_library(perch_app STATIC child_process.cpp)
+# perch_app (child processes, launch files: launch_spec.h), which the launch tests and the DDS benchmark use too.
+add_library(perch_app STATIC child_process.cpp launch_spec.cpp)
 target_include_directories(perch_app PUBLIC ${PERCH_SOURCE_DIR})
-target_link_libraries(perch_app PUBLIC perch_dds)
+target_link_libraries(perch_app PUBLIC perch_dds PRIVATE tomlplusplus::tomlplusplus)
 
 file(GLOB PERCH_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
 add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
