@@ -14,6 +14,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(PERCH_NATIVE "Compile for this machine's CPU (-march=native): AVX2/AVX-512 for the networks" ON)
 option(PERCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PERCH_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
+# libFuzzer targets (tests/fuzz): clang only, with -fsanitize=...,fuzzer-no-link on everything
+# (.ci/fuzz configures it).
+option(PERCH_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
 set(PERCH_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplies every test's timeout (sanitizer builds: .ci/sanitize)")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
@@ -39,6 +42,9 @@ add_subdirectory(twin)
 if(PERCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PERCH_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # `cmake --install build --prefix DIR`: DIR/bin/perch and its data files under DIR/share/perch (the

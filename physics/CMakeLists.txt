@@ -18,4 +18,4 @@ target_compile_definitions(perch_physics PUBLIC PERCH_SOURCE_DIR="${PERCH_SOURCE
 target_link_libraries(perch_physics PUBLIC Eigen3::Eigen PkgConfig::BULLET PRIVATE tomlplusplus::tomlplusplus)
 # GCC 12 warns "__Y may be used uninitialized" inside avx512fintrin.h for Eigen code compiled
 # with -march=native: a false positive (GCC bug 105593), silenced here only.
-target_compile_options(perch_physics PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(perch_physics PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -25,4 +25,4 @@ endif()
 # PUBLIC so every translation unit that instantiates these products agrees.
 target_compile_definitions(perch_policy PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=4194304)
 # GCC 12 warns inside its own AVX-512 intrinsics under Eigen (GCC bug 105593, a false positive).
-target_compile_options(perch_policy PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(perch_policy PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

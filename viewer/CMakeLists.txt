@@ -17,4 +17,4 @@ add_library(perch_viewer STATIC
 target_include_directories(perch_viewer PUBLIC ${PERCH_SOURCE_DIR})
 target_link_libraries(perch_viewer PUBLIC perch_physics PRIVATE PkgConfig::OSMESA PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 kernels (-march=native).
-target_compile_options(perch_viewer PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(perch_viewer PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

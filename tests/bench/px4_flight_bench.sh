@@ -9,8 +9,9 @@
 #   tests/bench/px4_flight_bench.sh [WEIGHTS] [FLIGHTS] [ANGLES] [SEED] [PX4_VERSION]
 #   defaults: policy/models/landing_px4_residual_mlp_seed12.pnw, 20, 0.3927,0.7854, 1, 1.15
 # Real time: about 10 s per flight (20 flights x 2 angles: ~7 minutes).
-# PX4_BENCH_SECURITY=DIR: all three with DDS Security (`perch security init DIR`, issue 17), so
-# the setpoint age on vs off is the cost of security on the bridge's hop.
+# PX4_BENCH_SECURITY=DIR: every angle is flown twice in the same run, without and then with DDS
+# Security on all three participants (`perch security init DIR`, issue 17), and the setpoint age
+# with security on / off is printed (the cost of security on the bridge's hop).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 PERCH=${PERCH:-$ROOT/build/perch}
@@ -23,13 +24,16 @@ DOMAIN=$((150 + $$ % 80))
 OUT=$(mktemp -d)
 KEEP=${PX4_BENCH_LOGS:-/tmp/px4_flight_bench_logs.$$}
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
-SEC=()
-[ -n "${PX4_BENCH_SECURITY:-}" ] && SEC=(--security "$PX4_BENCH_SECURITY")
+MODES=(off)
+[ -n "${PX4_BENCH_SECURITY:-}" ] && MODES=(off on)
 TILT=$(awk 'BEGIN { print 1.2 * 180 / 3.141592653589793 }')  # the policy's MPC_TILTMAX_AIR (task.max_tilt_rad)
 
 printf "px4 flight benchmark: %s, %s flights per angle, seed %s, PX4 v%s interface, domain %s, DDS Security %s\n" \
   "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$VERSION" "$DOMAIN" "${PX4_BENCH_SECURITY:-off}"
-printf "%-10s %8s %8s %12s %14s %14s %14s\n" angle flights success td_speed sp_age_p50 sp_age_p99 hb_p99
+printf "%-8s %-10s %8s %8s %12s %14s %14s %14s\n" security angle flights success td_speed sp_age_p50 sp_age_p99 hb_p99
+for mode in "${MODES[@]}"; do
+SEC=()
+[ "$mode" = on ] && SEC=(--security "$PX4_BENCH_SECURITY")
 for angle in ${ANGLES//,/ }; do
   DOMAIN=$((DOMAIN + 1))  # a fresh domain per angle: nothing of the last angle's processes is matched
   "$PERCH" px4-bridge "${SEC[@]}" --domain $DOMAIN --ns bench --px4-version $VERSION --scene-goal --plate-angle $angle \
@@ -49,7 +53,7 @@ for angle in ${ANGLES//,/ }; do
   done
   kill -INT $bridge $policy 2>/dev/null || true
   wait $bridge $policy 2>/dev/null || true
-  python3 - "$OUT/flights_$angle.jsonl" "$OUT/sim_$angle.log" "$angle" <<'PY'
+  python3 - "$OUT/flights_$angle.jsonl" "$OUT/sim_$angle.log" "$angle" "$mode" "$OUT/ages" <<'PY'
 import json, re, statistics, sys
 flights = [json.loads(l) for l in open(sys.argv[1])]
 log = open(sys.argv[2]).read()
@@ -59,8 +63,22 @@ m = re.search(r"age at arrival p50 ([\d.na]+) ms, p99 ([\d.na]+) ms; heartbeat i
 p50, p99, hb50, hb99 = m.groups() if m else ("?", "?", "?", "?")
 outcomes = {}
 for f in flights: outcomes[f["outcome"]] = outcomes.get(f["outcome"], 0) + 1
-print("%-10s %8d %7.1f%% %9.2f m/s %11s ms %11s ms %11s ms   %s" % (
-    sys.argv[3] + " rad", len(flights), 100.0 * len(landed) / max(1, len(flights)),
+open(sys.argv[5], "a").write("%s %s %s %s\n" % (sys.argv[4], sys.argv[3], p50, p99))
+print("%-8s %-10s %8d %7.1f%% %9.2f m/s %11s ms %11s ms %11s ms   %s" % (
+    sys.argv[4], sys.argv[3] + " rad", len(flights), 100.0 * len(landed) / max(1, len(flights)),
     statistics.mean(td) if td else -1.0, p50, p99, hb99, " ".join("%s %d" % kv for kv in sorted(outcomes.items()))))
 PY
 done
+done
+if [ "${#MODES[@]}" -eq 2 ]; then
+  python3 - "$OUT/ages" <<'PY'
+import sys
+rows = [l.split() for l in open(sys.argv[1])]
+age = {(m, a): (float(p50), float(p99)) for m, a, p50, p99 in rows if p50 not in ("?", "nan")}
+for a in sorted({a for _, a, _, _ in rows}):
+    if ("off", a) in age and ("on", a) in age:
+        (p50_off, p99_off), (p50_on, p99_on) = age[("off", a)], age[("on", a)]
+        print("DDS Security at %s rad: setpoint age secure / plain = %.2f (p50), %.2f (p99)" %
+              (a, p50_on / p50_off, p99_on / p99_off))
+PY
+fi

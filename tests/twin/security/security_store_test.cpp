@@ -140,8 +140,8 @@ TEST_F(SecurityStore, AHostWithOnlyItsOwnRolesChecksOut) {
   // A companion computer gets the CA certificate, the governance and its roles, not the CA key.
   const fs::path host = dir_ / "companion";
   fs::create_directories(host);
-  for (const fs::path f : {ca_certificate_file(dir_), governance_file(dir_)}) fs::copy_file(f, host / f.filename());
-  for (const std::string r : {"bridge", "policy"}) fs::copy(dir_ / r, host / r);
+  for (const fs::path& f : {ca_certificate_file(dir_), governance_file(dir_)}) fs::copy_file(f, host / f.filename());
+  for (const char* r : {"bridge", "policy"}) fs::copy(dir_ / r, host / r);
   const CheckResult c = check_store(host, now_);
   EXPECT_TRUE(c.ok) << c.report;
   EXPECT_NE(c.report.find("role twin: not in this directory"), std::string::npos) << c.report;
