@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -252,10 +253,14 @@ struct Reader {
         if (!v) fail("must be a number");
         ref = *v;
       } else {
-        auto v = node->value<std::int64_t>();
+        // An integer node only: toml++ would convert a float (1.1e22) to an integer with undefined
+        // behaviour when out of range (found by tests/fuzz/fuzz_training_config).
+        const auto v = node->is_integer() ? node->value<std::int64_t>() : std::nullopt;
         if (!v) fail("must be an integer");
         if constexpr (std::is_same_v<T, std::uint64_t>) {
           if (*v < 0) fail("must be >= 0, got " + std::to_string(*v));
+        } else if (*v < std::numeric_limits<T>::min() || *v > std::numeric_limits<T>::max()) {
+          fail("is out of range, got " + std::to_string(*v));
         }
         ref = static_cast<T>(*v);
       }

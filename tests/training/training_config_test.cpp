@@ -58,6 +58,18 @@ TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
             std::string::npos);
 }
 
+// Found by tests/fuzz/fuzz_training_config: a float for an integer field made toml++ convert
+// 1.1e22 to an integer (undefined behaviour); a value beyond int's range wrapped silently.
+TEST(TrainingConfigTest, AFloatOrOutOfRangeValueForAnIntegerFieldIsRefused) {
+  EXPECT_NE(error_of("[schedule]\neval_episodes = 11111111111111111111110.6\n")
+                .find("schedule.eval_episodes must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of("[schedule]\neval_episodes = 20.0\n").find("must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("[schedule]\neval_episodes = 4294967316\n").find("schedule.eval_episodes is out of range"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[schedule]\neval_episodes = 7\n"), "");
+}
+
 TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   const TrainingConfig c = parse_training_config(
       "[td3]\nn_step = 5\nclip_targets = false\n[demos]\nn_step = 10\nq_filter_margin = 0.02\n"

@@ -35,6 +35,10 @@ CommandRun control_command(CLI::App& sub) {
                  "setpoint)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
+  sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
+                 "Real time, --setpoint policy: no new setpoint for this long (the policy died or stalled) -> hold "
+                 "the position reached, at rest, until a fresh one, s")
+      ->capture_default_str();
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
       ->capture_default_str();
   auto max_tilt = std::make_shared<double>(0.0);

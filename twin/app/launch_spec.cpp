@@ -1,6 +1,8 @@
 #include "twin/app/launch_spec.h"
 
 #include <algorithm>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <toml++/toml.h>
@@ -24,6 +26,28 @@ std::vector<std::string> string_array(toml::node_view<const toml::node> node, co
   return out;
 }
 
+// `key` of the file, an integer in [lo, hi], or `fallback` if absent. Only an integer node: toml++
+// converts a float (1e22) to an integer with undefined behaviour when out of range, and any other
+// type silently gave the default before.
+std::int64_t integer(toml::node_view<const toml::node> node, std::int64_t fallback, std::int64_t lo, std::int64_t hi,
+                     const std::string& where) {
+  if (!node) return fallback;
+  const auto v = node.is_integer() ? node.value<std::int64_t>() : std::nullopt;
+  if (!v) throw std::invalid_argument(where + " must be an integer");
+  if (*v < lo || *v > hi) {
+    throw std::invalid_argument(where + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                                std::to_string(*v));
+  }
+  return *v;
+}
+
+std::string text(toml::node_view<const toml::node> node, const std::string& fallback, const std::string& where) {
+  if (!node) return fallback;
+  const auto v = node.value_exact<std::string>();
+  if (!v) throw std::invalid_argument(where + " must be a string");
+  return *v;
+}
+
 }  // namespace
 
 LaunchSpec load_launch_file(const std::filesystem::path& file) {
@@ -33,29 +57,32 @@ LaunchSpec load_launch_file(const std::filesystem::path& file) {
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument("launch file " + file.string() + ": " + std::string(e.description()));
   }
+  const toml::table& root = t;
   LaunchSpec spec;
-  spec.domain_id = t["domain"].value_or(0);
-  if (const auto dir = t["security"].value<std::string>()) {
+  const std::string in_file = "launch file " + file.string() + ": ";
+  spec.domain_id = static_cast<int>(integer(root["domain"], 0, 0, 232, in_file + "domain"));
+  if (const std::string dir = text(root["security"], "", in_file + "security"); !dir.empty()) {
     const std::filesystem::path p =
-        std::filesystem::path(*dir).is_absolute() ? std::filesystem::path(*dir) : file.parent_path() / *dir;
+        std::filesystem::path(dir).is_absolute() ? std::filesystem::path(dir) : file.parent_path() / dir;
     if (!std::filesystem::is_directory(p)) {
       throw std::invalid_argument("launch file " + file.string() + ": security directory '" + p.string() +
                                   "' does not exist (perch security init)");
     }
     spec.security = std::filesystem::absolute(p).string();
   }
-  const toml::array* sets = t["set"].as_array();
+  const toml::array* sets = root["set"].as_array();
   if (sets == nullptr || sets->empty()) throw std::invalid_argument("launch file " + file.string() + ": no [[set]]");
   for (std::size_t i = 0; i < sets->size(); ++i) {
     const toml::table* s = (*sets)[i].as_table();
     const std::string where = "launch file " + file.string() + ": set " + std::to_string(i);
     if (s == nullptr) throw std::invalid_argument(where + " is not a table");
     SetSpec set;
-    set.ns = (*s)["ns"].value_or("twin" + std::to_string(i));
-    set.episodes = (*s)["episodes"].value_or(1);
-    set.seed = (*s)["seed"].value_or<std::int64_t>(1 + 1000 * static_cast<std::int64_t>(i));
-    set.clock = (*s)["clock"].value_or(std::string("lockstep"));
-    set.policy = (*s)["policy"].value_or(std::string());
+    set.ns = text((*s)["ns"], "twin" + std::to_string(i), where + ".ns");
+    set.episodes = static_cast<int>(integer((*s)["episodes"], 1, 1, 1000000, where + ".episodes"));
+    set.seed = static_cast<std::uint64_t>(integer((*s)["seed"], 1 + 1000 * static_cast<std::int64_t>(i), 0,
+                                                  std::numeric_limits<std::int64_t>::max(), where + ".seed"));
+    set.clock = text((*s)["clock"], "lockstep", where + ".clock");
+    set.policy = text((*s)["policy"], "", where + ".policy");
     set.twin_args = string_array((*s)["twin_args"], where + ".twin_args");
     set.control_args = string_array((*s)["control_args"], where + ".control_args");
     set.policy_args = string_array((*s)["policy_args"], where + ".policy_args");

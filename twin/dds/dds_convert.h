@@ -88,6 +88,7 @@ void to_msg(const control::PositionSetpoint& sp, PositionSetpointMsg& out);
 class RejectLog {
  public:
   explicit RejectLog(std::string who) : who_(std::move(who)) {}
+  [[nodiscard]] const std::string& who() const { return who_; }
   void reject(const std::string& reason);
   [[nodiscard]] std::uint64_t count() const { return count_; }
 

@@ -34,6 +34,7 @@ void ControlParticipantOptions::validate() const {
   if (!(dt_s > 0)) bad("dt must be > 0 s, got " + std::to_string(dt_s));
   if (!goal_offset_W.allFinite()) bad("goal offset must be finite");
   if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
+  if (!(setpoint_timeout_s > 0)) bad("setpoint timeout must be > 0 s, got " + std::to_string(setpoint_timeout_s));
   if (max_tilt_rad && !(*max_tilt_rad > 0 && *max_tilt_rad < M_PI / 2))
     bad("max tilt must be in (0, pi/2) rad, got " + std::to_string(*max_tilt_rad));
 }
@@ -131,14 +132,19 @@ class ControlRunner {
 
   int answer(const DroneStateMsg& s) {
     const std::uint64_t k = s.step();
-    const EpisodeChange change = follow_episode(s.episode_id(), episode_id_, reject_log_);
+    const EpisodeChange change = follow_episode(s, followed_, o_.lockstep, reject_log_);
+    episode_id_ = followed_.id;
     if (change == EpisodeChange::kOld) return 0;
     if (change == EpisodeChange::kNew) {
-      // A new episode: fresh controller state, its goal, no setpoint held yet.
+      // A new episode (or a restarted twin's new run of it): fresh controller state, its goal, no
+      // setpoint held yet; setpoints of older episodes, and a previous run's beyond this step, go.
       controller_.reset();
       has_setpoint_ = false;
+      holding_ = false;
       next_tick_ = 0;
       setpoints_by_step_.erase(setpoints_by_step_.begin(), setpoints_by_step_.lower_bound({episode_id_, 0}));
+      setpoints_by_step_.erase(setpoints_by_step_.upper_bound({episode_id_, k}),
+                               setpoints_by_step_.lower_bound({episode_id_ + 1, 0}));
     }
     if (o_.source == SetpointSource::kGoal) {
       const bool ok = wait_until([&] { return goal_ && goal_->episode_id() == episode_id_; }, "landing goal", k);
@@ -165,6 +171,7 @@ class ControlRunner {
         setpoints_by_step_.erase(setpoints_by_step_.begin(), std::next(it));
       }
     }
+    if (!o_.lockstep && o_.source == SetpointSource::kPolicy && has_setpoint_) hold_if_stale(s, k);
     RotorCommandMsg& c = command_msg_;
     c.episode_id(episode_id_);
     c.step(k);
@@ -183,11 +190,33 @@ class ControlRunner {
     c.setpoint_step(setpoint_step_);
     c.p_des_W({setpoint_.p_des_W.x(), setpoint_.p_des_W.y(), setpoint_.p_des_W.z()});
     c.v_des_W({setpoint_.v_des_W.x(), setpoint_.v_des_W.y(), setpoint_.v_des_W.z()});
-    const bool policy = o_.source == SetpointSource::kPolicy && has_setpoint_;
+    const bool policy = o_.source == SetpointSource::kPolicy && has_setpoint_ && !holding_;
     c.has_action(policy);
     c.action(policy ? setpoint_msg_.action() : std::array<double, 2>{0.0, 0.0});
     if (!commands_.write(c)) spdlog::warn("control {}: rotor_command of step {} not published", o_.ns, k);
     return 0;
+  }
+
+  // Real time: a setpoint is meant for one policy tick. When none newer has come for
+  // setpoint_timeout_s of state time, hold the position the drone is at then (at rest, the last
+  // heading) until one does: a dead policy's last setpoint, flown on, can be on or under the plate.
+  void hold_if_stale(const DroneStateMsg& s, std::uint64_t k) {
+    const bool stale = k > setpoint_step_ && static_cast<double>(k - setpoint_step_) * o_.dt_s > o_.setpoint_timeout_s;
+    if (stale && !holding_) {
+      holding_ = true;
+      hold_ = setpoint_;
+      hold_.p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
+      hold_.v_des_W.setZero();
+      hold_.a_des_W.setZero();
+      spdlog::warn(
+          "control {}: no policy setpoint for {:.0f} ms (last for step {}): holding position ({:.2f}, {:.2f}, "
+          "{:.2f}) until a fresh one",
+          o_.ns, o_.setpoint_timeout_s * 1e3, setpoint_step_, hold_.p_des_W.x(), hold_.p_des_W.y(), hold_.p_des_W.z());
+    } else if (!stale && holding_) {
+      holding_ = false;
+      spdlog::info("control {}: policy setpoints again (step {}): following them", o_.ns, setpoint_step_);
+    }
+    if (holding_) setpoint_ = hold_;
   }
 
   // The twin re-sent the state answered last (its handshake): the same command once more.
@@ -219,12 +248,15 @@ class ControlRunner {
   std::deque<DroneStateMsg> pending_;
   std::optional<msg::LandingGoal_> goal_;
   std::map<std::pair<std::uint64_t, std::uint64_t>, PositionSetpointMsg> setpoints_by_step_;
+  FollowedEpisode followed_;  // the episode (and its newest step) the states belong to
   std::uint64_t episode_id_ = 0;
   std::uint64_t next_tick_ = 0;
   bool has_setpoint_ = false;
   control::PositionSetpoint setpoint_;
   PositionSetpointMsg setpoint_msg_;
   std::uint64_t setpoint_step_ = 0;
+  bool holding_ = false;  // real time: the policy went silent, hold_ is flown
+  control::PositionSetpoint hold_;
   RotorCommandMsg command_msg_;
 };
 

@@ -172,7 +172,8 @@ class PolicyRunner {
 
   int answer(const DroneStateMsg& s) {
     const std::uint64_t k = s.step();
-    const EpisodeChange change = follow_episode(s.episode_id(), episode_id_, reject_log_);
+    const EpisodeChange change = follow_episode(s, followed_, o_.lockstep, reject_log_);
+    episode_id_ = followed_.id;
     if (change == EpisodeChange::kOld) return 0;
     if (change == EpisodeChange::kNew) {
       // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window.
@@ -255,6 +256,7 @@ class PolicyRunner {
 
   std::deque<DroneStateMsg> pending_;
   std::map<std::uint64_t, msg::LandingGoal_> goals_by_episode_;
+  FollowedEpisode followed_;  // the episode (and its newest step) the states belong to
   std::uint64_t episode_id_ = 0;
   std::optional<std::uint64_t> last_tick_;
   Eigen::Vector2d a_prev_ = Eigen::Vector2d::Zero();

@@ -5,6 +5,8 @@
 #include <string>
 #include <utility>
 
+#include <spdlog/spdlog.h>
+
 namespace perch::twin {
 
 int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lockstep, ShutdownSignal& shutdown,
@@ -22,11 +24,12 @@ int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lo
       const DroneStateMsg& s = pending.front();
       const std::pair<std::uint64_t, std::uint64_t> key{s.episode_id(), s.step()};
       int rc = 0;
-      if (lockstep && newest && key.first == newest->first && key.second <= newest->second) {
+      const bool restart = newest && key.first == newest->first && key.second == 0 && newest->second > 0;
+      if (lockstep && newest && key.first == newest->first && key.second <= newest->second && !restart) {
         resend(s);
       } else {
         rc = answer(s);
-        if (!newest || key > *newest) newest = key;
+        if (!newest || key > *newest || restart) newest = key;
       }
       pending.pop_front();
       if (rc != 0) return rc;
@@ -35,13 +38,22 @@ int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lo
   return shutdown.signal_number() == 0 ? 0 : 128 + shutdown.signal_number();
 }
 
-EpisodeChange follow_episode(std::uint64_t state_episode, std::uint64_t& running, RejectLog& log) {
-  if (state_episode == running) return EpisodeChange::kSame;
-  if (state_episode < running) {
-    log.reject("drone_state of old episode " + std::to_string(state_episode));
+EpisodeChange follow_episode(const DroneStateMsg& s, FollowedEpisode& followed, bool lockstep, RejectLog& log) {
+  const std::uint64_t episode = s.episode_id(), step = s.step();
+  if (episode == followed.id) {
+    const bool restarted = step < followed.step && (!lockstep || step == 0);
+    if (restarted) {
+      spdlog::info("{}: episode {} again from step {} (after step {}): a restarted twin; starting it afresh", log.who(),
+                   episode, step, followed.step);
+    }
+    if (restarted || step > followed.step) followed.step = step;
+    return restarted ? EpisodeChange::kNew : EpisodeChange::kSame;
+  }
+  if (episode < followed.id) {
+    log.reject("drone_state of old episode " + std::to_string(episode));
     return EpisodeChange::kOld;
   }
-  running = state_episode;
+  followed = {episode, step};
   return EpisodeChange::kNew;
 }
 

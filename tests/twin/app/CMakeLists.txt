@@ -1,4 +1,5 @@
 # twin/app: the `perch` executable's commands end to end.
+perch_add_test(launch_spec_test SOURCES launch_spec_test.cpp LIBS perch_app TIMEOUT 30)
 perch_add_test(launch_command_test SOURCES launch_command_test.cpp LIBS perch_participants perch_app TIMEOUT 90)
 add_dependencies(launch_command_test perch)
 perch_add_test(train_eval_cli_test SOURCES train_eval_cli_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 120)
@@ -46,7 +47,7 @@ set_tests_properties(perch_install_smoke PROPERTIES TIMEOUT 60
 # `perch --help` lists every subcommand of the command table, in its order.
 add_test(NAME perch_help_lists_every_command COMMAND perch --help)
 set_tests_properties(perch_help_lists_every_command PROPERTIES TIMEOUT 10 PASS_REGULAR_EXPRESSION
-  "demo.*train.*eval.*plot.*bench-rl.*view.*drop.*step-response.*launch.*twin.*control.*policy.*publish-weights.*px4-bridge")
+  "demo.*train.*eval.*plot.*bench-rl.*view.*drop.*step-response.*launch.*twin.*control.*policy.*publish-weights.*px4-bridge.*px4-sim.*security")
 # Commands return their exit codes: the demo's failed landing (5π/16, slid off) is 3, not 0 or 1.
 add_test(NAME perch_demo_failed_landing_exit_code
          COMMAND sh -c "'$<TARGET_FILE:perch>' demo --in-process --angle 0.9817 --no-render --out demo_fail; test $? -eq 3")

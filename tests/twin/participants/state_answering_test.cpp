@@ -78,3 +78,37 @@ TEST(AnswerStates, RealTimeAnswersTheNewestStateEveryTimeAndResendsNothing) {
 
 }  // namespace
 }  // namespace perch::twin
+
+namespace perch::twin {
+namespace {
+
+// A twin killed and started again beside its control and policy numbers its episodes from 1
+// again (found by the kill campaign, tests/bench/kill_campaign.py: the restarted twin's state 0
+// was taken for a handshake repeat and never answered; the twin aborted after its timeout).
+TEST(AnswerStates, LockstepAnswersARestartedTwinsStepZero) {
+  const Calls c = run(true, {{{1, 0}, {1, 1}, {1, 2}}, {{1, 0}}, {{1, 1}, {1, 3}}}, {1, 3});
+  EXPECT_EQ(c.answered, (std::vector<Key>{{1, 0}, {1, 1}, {1, 2}, {1, 0}, {1, 1}, {1, 3}}));
+  EXPECT_TRUE(c.resent.empty());
+}
+
+TEST(FollowEpisode, AnEarlierStepOfTheSameEpisodeIsARestartedTwin) {
+  RejectLog log("test");
+  FollowedEpisode f;
+  EXPECT_EQ(follow_episode(state(1, 0), f, true, log), EpisodeChange::kNew);
+  EXPECT_EQ(follow_episode(state(1, 1500), f, true, log), EpisodeChange::kSame);
+  EXPECT_EQ(follow_episode(state(1, 700), f, true, log), EpisodeChange::kSame) << "lockstep: only step 0 restarts";
+  EXPECT_EQ(f.step, 1500u);
+  EXPECT_EQ(follow_episode(state(1, 0), f, true, log), EpisodeChange::kNew);
+  EXPECT_EQ(f.step, 0u);
+  EXPECT_EQ(follow_episode(state(2, 5), f, true, log), EpisodeChange::kNew);
+  EXPECT_EQ(follow_episode(state(1, 9), f, true, log), EpisodeChange::kOld);
+  // Real time: the first state seen of a new run may be a later one.
+  FollowedEpisode r;
+  EXPECT_EQ(follow_episode(state(1, 0), r, false, log), EpisodeChange::kNew);
+  EXPECT_EQ(follow_episode(state(1, 1500), r, false, log), EpisodeChange::kSame);
+  EXPECT_EQ(follow_episode(state(1, 12), r, false, log), EpisodeChange::kNew);
+  EXPECT_EQ(follow_episode(state(1, 13), r, false, log), EpisodeChange::kSame);
+}
+
+}  // namespace
+}  // namespace perch::twin

@@ -1,0 +1,268 @@
+#!/usr/bin/env python3
+"""Random-kill campaign (issue 19, docs/reliability.md "Random kills").
+
+Each seeded trial starts one twin set (twin + control + policy as three processes, UDP loopback,
+a domain of its own), waits for the episode to start, then at a random instant SIGKILLs or
+SIGSTOPs one participant (SIGSTOP: for a random time, then SIGCONT), in lockstep or in real
+time, and checks the stated contract (docs/dds.md):
+
+  lockstep, control or policy killed   the twin aborts the episode with "no rotor_command for
+                                       step k within T s: aborting" and exits 2
+  lockstep, stopped shorter than T     the episode completes as if nothing happened (lockstep
+                                       is time-free: the same outcome as the unstopped episode)
+  lockstep, stopped longer than T      the same abort as a kill
+  real time, control killed/stopped    the twin enters its safe state within the command timeout
+  (longer than the command timeout)    + 150 ms, and its descent touches down softly (speed below
+                                       the judge's 1 m/s limit) or is still descending at the end
+  real time, policy killed             the controller holds the last setpoint: no crash
+  twin killed (either clock)           control and policy survive; a restarted twin (same set)
+                                       flies a full episode with them: picked up
+  every trial                          no surviving participant dies by a signal or exits with a
+                                       code other than its documented ones (0, 2, 130)
+
+The trainer and the bridge are not in this campaign (their kill tests: dds_train_test,
+Px4Sim.KillingThePolicyMidFlightTriggersPx4sFailsafe).
+
+    tests/bench/kill_campaign.py [--trials 200] [--seed 1] [--perch build/perch]
+Prints one line per trial and a table of outcomes; exit 1 if any trial broke the contract.
+"""
+import argparse
+import datetime
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+WEIGHTS = os.path.join(ROOT, "policy/models/landing_mlp_seed1.pnw")
+LOCKSTEP_TIMEOUT_S = 2.0
+COMMAND_TIMEOUT_S = 0.1
+TRIP_BOUND_S = COMMAND_TIMEOUT_S + 0.15
+STAMP = re.compile(r"\[(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3})\]")
+
+
+def stamp_of(line):
+    m = STAMP.search(line)
+    return datetime.datetime.strptime(m.group(1), "%Y-%m-%d %H:%M:%S.%f").timestamp() if m else None
+
+
+class Set:
+    """Twin + control + policy of one trial, each writing its log to a file."""
+
+    def __init__(self, perch, clock, domain, seed, workdir):
+        self.perch, self.clock, self.domain, self.seed, self.dir = perch, clock, str(domain), seed, workdir
+        self.procs, self.logs = {}, {}
+
+    def start(self, role, tag=""):
+        common = ["--ns", "kc", "--domain", self.domain, "--clock", self.clock]
+        if role == "control":
+            args = ["control", *common, "--setpoint", "policy", "--task-of-weights", WEIGHTS]
+        elif role == "policy":
+            args = ["policy", *common, "--weights", WEIGHTS]
+        else:
+            args = ["twin", *common, "--episodes", "1", "--seed", str(self.seed), "--expect-readers", "2",
+                    "--task-of-weights", WEIGHTS, "--plate-angle", "0.3927",
+                    "--lockstep-timeout", str(LOCKSTEP_TIMEOUT_S), "--command-timeout", str(COMMAND_TIMEOUT_S)]
+        name = role + tag
+        self.logs[name] = os.path.join(self.dir, name + ".log")
+        env = dict(os.environ, PERCH_DDS_PROFILE="perch_participant_udp")
+        self.procs[name] = subprocess.Popen([self.perch, *args], stdout=open(self.logs[name], "w"),
+                                            stderr=subprocess.STDOUT, env=env)
+        return self.procs[name]
+
+    def log(self, name):
+        with open(self.logs[name]) as f:
+            return f.read()
+
+    def wait_line(self, name, pattern, timeout_s):
+        end = time.time() + timeout_s
+        while time.time() < end:
+            m = re.search(pattern, self.log(name))
+            if m:
+                return m
+            if self.procs[name].poll() is not None:
+                return re.search(pattern, self.log(name))
+            time.sleep(0.01)
+        return None
+
+    def stop_all(self):
+        """SIGINT every process still running; returns {name: exit code} (negative: killed by that signal)."""
+        codes = {}
+        for name, p in self.procs.items():
+            if p.poll() is None:
+                p.send_signal(signal.SIGCONT)
+                p.send_signal(signal.SIGINT)
+        for name, p in self.procs.items():
+            try:
+                codes[name] = p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                codes[name] = "hung"
+        return codes
+
+
+def run_trial(i, rng, perch, domain, reference):
+    clock = rng.choice(["lockstep", "realtime"])
+    victim = rng.choice(["twin", "control", "policy"])
+    sig = rng.choice(["KILL", "STOP"])
+    # The instant: lockstep episodes fly ~1,500 steps in about a second, real-time ones 3 s.
+    delay = rng.uniform(0.05, 0.9) if clock == "lockstep" else rng.uniform(0.1, 2.8)
+    stop_s = rng.uniform(0.3, 4.0) if sig == "STOP" else 0.0
+    seed = 800000 + i
+    problems = []
+    with tempfile.TemporaryDirectory() as workdir:
+        s = Set(perch, clock, domain, seed, workdir)
+        s.start("control")
+        s.start("policy")
+        s.start("twin")
+        if not s.wait_line("twin", r"episode 1 started", 30):
+            s.stop_all()
+            return clock, victim, sig, delay, stop_s, "setup", ["the episode never started:\n" + s.log("twin")[-500:]]
+        time.sleep(delay)
+        target = s.procs[victim]
+        if target.poll() is not None:  # the episode ended before the instant: nothing to kill
+            codes = s.stop_all()
+            return clock, victim, sig, delay, stop_s, "ended first", check_exits(codes, set())
+        t_kill = time.time()
+        target.send_signal(signal.SIGKILL if sig == "KILL" else signal.SIGSTOP)
+        if sig == "STOP":
+            time.sleep(stop_s)
+            target.send_signal(signal.SIGCONT)
+        dead = {victim} if sig == "KILL" else set()
+        outcome = check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, problems)
+        if victim == "twin" and sig == "KILL":  # a restarted twin is picked up
+            s.start("twin", "_restarted")
+            if not s.wait_line("twin_restarted", r"episode 1 finished after \d+ steps", 40):
+                problems.append("the restarted twin's episode did not finish:\n" + s.log("twin_restarted")[-400:])
+            elif s.wait_line("twin_restarted", r"finished after 0 steps", 0.1):
+                problems.append("the restarted twin flew no step")
+            outcome += ", restart picked up" if not problems else ""
+        codes = s.stop_all()
+        problems += check_exits(codes, dead)
+        return clock, victim, sig, delay, stop_s, outcome, problems
+
+
+def check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, problems):
+    if victim == "twin":
+        time.sleep(1.0 if sig == "KILL" else 0.5)  # the others must live on without it
+        for other in ("control", "policy"):
+            if s.procs[other].poll() is not None:
+                problems.append(f"{other} ended when the twin was {'killed' if sig == 'KILL' else 'stopped'}")
+        if sig == "STOP":
+            return finished_outcome(s, problems, 40 if clock == "lockstep" else 20)
+        return "survivors alive"
+    interrupted = sig == "KILL" or (clock == "lockstep" and stop_s > LOCKSTEP_TIMEOUT_S) or (
+        clock == "realtime" and victim == "control" and stop_s > COMMAND_TIMEOUT_S)
+    if clock == "lockstep":
+        if interrupted:
+            m = s.wait_line("twin", r"no rotor_command for step \d+ within [\d.]+ s: aborting", LOCKSTEP_TIMEOUT_S + 8)
+            if not m:
+                problems.append("lockstep: no clear abort after the " + ("kill" if sig == "KILL" else "stop"))
+            code = s.procs["twin"].wait(timeout=10) if m else None
+            if m and code != 2:
+                problems.append(f"lockstep abort: twin exit {code}, expected 2")
+            return "aborted cleanly" if m else "no abort"
+        outcome = finished_outcome(s, problems, 40)
+        if reference.get(seed) and outcome != reference[seed]:
+            problems.append(f"lockstep stop of {stop_s:.1f} s changed the outcome: {outcome} vs {reference[seed]}")
+        return outcome
+    # Real time.
+    if victim == "control" and interrupted:
+        m = s.wait_line("twin", r".*→ safe state.*", 5)
+        if not m:
+            problems.append("real time: no safe state after the controller stopped")
+            return "no safe state"
+        trip = stamp_of(m.group(0)) - t_kill
+        if trip > TRIP_BOUND_S + 0.01:  # the log stamp has ms resolution
+            problems.append(f"real time: safe state after {trip:.3f} s (> {TRIP_BOUND_S:.2f} s)")
+        outcome = finished_outcome(s, problems, 30)
+        td = s.wait_line("twin", r"touchdown ([-\d.]+) m/s", 0.1)
+        speed = float(td.group(1)) if td else -1.0
+        if speed > 1.0:
+            problems.append(f"real time: the safe state touched down at {speed:.2f} m/s (> 1 m/s)")
+        return f"safe state in {trip * 1e3:.0f} ms, {outcome}, touchdown {speed:.2f} m/s"
+    outcome = finished_outcome(s, problems, 30)
+    if outcome in ("crashed", "tipped_over"):
+        td = s.wait_line("twin", r"touchdown ([-\d.]+) m/s", 0.1)
+        if td and float(td.group(1)) > 1.0:
+            problems.append(f"real time: {outcome} at {float(td.group(1)):.2f} m/s after the {victim} was hit")
+    return outcome
+
+
+def finished_outcome(s, problems, timeout_s):
+    m = s.wait_line("twin", r"episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", timeout_s)
+    if not m:
+        problems.append("the episode did not finish")
+        return "unfinished"
+    return m.group(1)
+
+
+def check_exits(codes, dead):
+    problems = []
+    for name, code in codes.items():
+        if name in dead:
+            continue
+        if code == "hung":
+            problems.append(f"{name} did not exit on SIGINT")
+        elif code not in (0, 2, 130):
+            problems.append(f"{name} exited {code}" + (f" (signal {-code})" if isinstance(code, int) and code < 0 else ""))
+    return problems
+
+
+def lockstep_reference(perch, seeds, domain):
+    """The undisturbed lockstep outcome of each seed (for the STOP trials)."""
+    out = {}
+    for seed in seeds:
+        with tempfile.TemporaryDirectory() as workdir:
+            s = Set(perch, "lockstep", domain, seed, workdir)
+            s.start("control")
+            s.start("policy")
+            s.start("twin")
+            m = s.wait_line("twin", r"episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", 60)
+            out[seed] = m.group(1) if m else None
+            s.stop_all()
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--perch", default=os.path.join(ROOT, "build/perch"))
+    a = ap.parse_args()
+    plan = [random.Random(a.seed * 1000003 + i) for i in range(a.trials)]
+    domain = 150 + os.getpid() % 80
+    # Reference outcomes for the lockstep STOP trials, drawn from the same plan.
+    stop_seeds = []
+    for i in range(a.trials):
+        c = random.Random(a.seed * 1000003 + i)
+        if c.choice(["lockstep", "realtime"]) == "lockstep" and c.choice(["twin", "control", "policy"]) != "twin" \
+                and c.choice(["KILL", "STOP"]) == "STOP":
+            stop_seeds.append(800000 + i)
+    reference = lockstep_reference(a.perch, stop_seeds, domain)
+    print(f"kill campaign: {a.trials} trials, seed {a.seed}, {len(reference)} lockstep references", flush=True)
+    table, failures = {}, 0
+    for i in range(a.trials):
+        clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, domain + 1 + i % 50,
+                                                                        reference)
+        key = (clock, victim, sig)
+        row = table.setdefault(key, [0, 0])
+        row[0] += 1
+        row[1] += 1 if problems else 0
+        failures += 1 if problems else 0
+        what = f"{sig} at {delay:.2f} s" + (f" for {stop_s:.1f} s" if sig == "STOP" else "")
+        print(f"trial {i:3d} {clock:8s} {victim:7s} {what:24s} {outcome}" +
+              ("" if not problems else "  CONTRACT BROKEN: " + "; ".join(problems)), flush=True)
+    print("\n| clock | victim | signal | trials | contract broken |\n|---|---|---|---|---|")
+    for (clock, victim, sig), (n, bad) in sorted(table.items()):
+        print(f"| {clock} | {victim} | {sig} | {n} | {bad} |")
+    print(f"\n{a.trials} trials, {failures} broke the contract")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
