@@ -71,7 +71,7 @@ double g_secure_lockstep_rate = 0, g_lockstep_rtt_p50 = 0, g_secure_lockstep_rtt
 // The echo peer: answers every DroneState_ of step k with a RotorCommand_ of step k, until a
 // state with step == UINT64_MAX arrives.
 int run_echo(int domain) {
-  DdsParticipant participant({domain, "perch_bench_echo", perch::twin::default_qos_file(), ""});
+  DdsParticipant participant({domain, "perch_bench_echo"});
   DdsReader<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "flight_reader");
   DdsWriter<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "flight_writer");
   DdsWaiter waiter;
@@ -121,7 +121,7 @@ void BM_DdsPingPong(benchmark::State& bench) {
   const pid_t echo = spawn_self({"--echo", std::to_string(domain)});
   std::vector<double> rtt_us;
   {
-    DdsParticipant participant({domain, "perch_bench_ping", perch::twin::default_qos_file(), ""});
+    DdsParticipant participant({domain, "perch_bench_ping"});
     DdsWriter<StatePST> states(participant, perch::twin::set_topic(kNs, "drone_state"), "flight_writer");
     DdsReader<CommandPST> commands(participant, perch::twin::set_topic(kNs, "rotor_command"), "flight_reader");
     // Discovery on its own WaitSet: the events condition stays triggered after the last match
@@ -294,17 +294,20 @@ std::string perch_binary() {
   return self.substr(0, self.rfind("/tests/bench/")) + "/perch";
 }
 
-// A security directory for the secure run, made once (removed at exit).
+// A security directory for the secure run, made once and removed when the program ends (its
+// CA key must not stay behind in /tmp).
 std::string security_dir() {
-  static const std::string dir = [] {
-    const std::filesystem::path d =
+  struct Directory {
+    std::filesystem::path path =
         std::filesystem::temp_directory_path() / ("perch_bench_security_" + std::to_string(getpid()));
-    std::filesystem::remove_all(d);
-    perch::twin::security::init_store(d);
-    std::atexit([] { std::filesystem::remove_all(security_dir()); });
-    return d.string();
-  }();
-  return dir;
+    Directory() {
+      std::filesystem::remove_all(path);
+      perch::twin::security::init_store(path);
+    }
+    ~Directory() { std::filesystem::remove_all(path); }
+  };
+  static const Directory dir;
+  return dir.path.string();
 }
 
 // One lockstep episode of 10 s simulated time (5,000 steps), the control participant holding a

@@ -14,7 +14,8 @@ time, and checks the stated contract (docs/dds.md):
   real time, control killed/stopped    the twin enters its safe state within the command timeout
   (longer than the command timeout)    + 150 ms, and its descent touches down softly (speed below
                                        the judge's 1 m/s limit) or is still descending at the end
-  real time, policy killed             the controller holds the last setpoint: no crash
+  real time, policy killed             the controller holds the position reached
+                                       (--setpoint-timeout): no touchdown faster than 1 m/s
   twin killed (either clock)           control and policy survive; a restarted twin (same set)
                                        flies a full episode with them: picked up
   every trial                          no surviving participant dies by a signal or exits with a
@@ -31,6 +32,7 @@ import datetime
 import os
 import random
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -99,13 +101,13 @@ class Set:
         for name, p in self.procs.items():
             try:
                 codes[name] = p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
+            except subprocess.TimeoutExpired:  # noqa: PERF203
                 p.kill()
                 codes[name] = "hung"
         return codes
 
 
-def run_trial(i, rng, perch, domain, reference):
+def run_trial(i, rng, perch, domain, reference, keep):
     clock = rng.choice(["lockstep", "realtime"])
     victim = rng.choice(["twin", "control", "policy"])
     sig = rng.choice(["KILL", "STOP"])
@@ -143,6 +145,10 @@ def run_trial(i, rng, perch, domain, reference):
             outcome += ", restart picked up" if not problems else ""
         codes = s.stop_all()
         problems += check_exits(codes, dead)
+        if problems:
+            os.makedirs(os.path.join(keep, f"trial_{i}"), exist_ok=True)
+            for name, path in s.logs.items():
+                shutil.copy(path, os.path.join(keep, f"trial_{i}", name + ".log"))
         return clock, victim, sig, delay, stop_s, outcome, problems
 
 
@@ -158,11 +164,17 @@ def check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, probl
     interrupted = sig == "KILL" or (clock == "lockstep" and stop_s > LOCKSTEP_TIMEOUT_S) or (
         clock == "realtime" and victim == "control" and stop_s > COMMAND_TIMEOUT_S)
     if clock == "lockstep":
+        done = re.search(r".*episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", s.log("twin"))
+        if done and done.group(1) != "aborted" and (stamp_of(done.group(0)) or 0) <= t_kill + 0.005:
+            return "ended first"
         if interrupted:
             m = s.wait_line("twin", r"no rotor_command for step \d+ within [\d.]+ s: aborting", LOCKSTEP_TIMEOUT_S + 8)
             if not m:
                 problems.append("lockstep: no clear abort after the " + ("kill" if sig == "KILL" else "stop"))
-            code = s.procs["twin"].wait(timeout=10) if m else None
+            try:
+                code = s.procs["twin"].wait(timeout=10) if m else None
+            except subprocess.TimeoutExpired:
+                code = "hung"
             if m and code != 2:
                 problems.append(f"lockstep abort: twin exit {code}, expected 2")
             return "aborted cleanly" if m else "no abort"
@@ -233,9 +245,10 @@ def main():
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--perch", default=os.path.join(ROOT, "build/perch"))
+    ap.add_argument("--keep", default="/tmp/kill_campaign_failures", help="logs of trials that broke the contract")
     a = ap.parse_args()
     plan = [random.Random(a.seed * 1000003 + i) for i in range(a.trials)]
-    domain = 150 + os.getpid() % 80
+    base = os.getpid() % 100
     # Reference outcomes for the lockstep STOP trials, drawn from the same plan.
     stop_seeds = []
     for i in range(a.trials):
@@ -243,12 +256,12 @@ def main():
         if c.choice(["lockstep", "realtime"]) == "lockstep" and c.choice(["twin", "control", "policy"]) != "twin" \
                 and c.choice(["KILL", "STOP"]) == "STOP":
             stop_seeds.append(800000 + i)
-    reference = lockstep_reference(a.perch, stop_seeds, domain)
+    reference = lockstep_reference(a.perch, stop_seeds, 1 + (base + 231) % 232)
     print(f"kill campaign: {a.trials} trials, seed {a.seed}, {len(reference)} lockstep references", flush=True)
     table, failures = {}, 0
     for i in range(a.trials):
-        clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, domain + 1 + i % 50,
-                                                                        reference)
+        clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, 1 + (base + i) % 232,
+                                                                        reference, a.keep)
         key = (clock, victim, sig)
         row = table.setdefault(key, [0, 0])
         row[0] += 1

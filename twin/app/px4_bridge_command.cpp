@@ -24,7 +24,8 @@ CommandRun px4_bridge_command(CLI::App& sub) {
                "PX4's side without DDS Security even with --security: for a uXRCE-DDS agent not configured for "
                "the secure domain; keep that hop on the companion computer (docs/security.md)");
   sub.add_option("--px4-profile", o->px4_profile,
-                 "Fast DDS participant profile of PX4's side (e.g. perch_participant_companion; default: as perch's)");
+                 "Fast DDS participant profile of PX4's side (default: as perch's; perch_participant_companion reaches "
+                 "the network: never with --px4-no-security)");
   sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
                  "Stop the offboard heartbeat when the newest position setpoint is older than this, s, (0, 5]")
       ->capture_default_str();

@@ -24,7 +24,8 @@ int answer_states(DdsWaiter& waiter, std::deque<DroneStateMsg>& pending, bool lo
       const DroneStateMsg& s = pending.front();
       const std::pair<std::uint64_t, std::uint64_t> key{s.episode_id(), s.step()};
       int rc = 0;
-      const bool restart = newest && key.first == newest->first && key.second == 0 && newest->second > 0;
+      const bool restart = newest && key.second == 0 &&
+                           ((key.first == newest->first && newest->second > 0) || key.first < newest->first);
       if (lockstep && newest && key.first == newest->first && key.second <= newest->second && !restart) {
         resend(s);
       } else {
@@ -49,7 +50,11 @@ EpisodeChange follow_episode(const DroneStateMsg& s, FollowedEpisode& followed, 
     if (restarted || step > followed.step) followed.step = step;
     return restarted ? EpisodeChange::kNew : EpisodeChange::kSame;
   }
-  if (episode < followed.id) {
+  if (episode < followed.id && step == 0) {
+    // A twin restarted during a later episode: its episode 1 (or any earlier id) starts at 0.
+    spdlog::info("{}: episode {} from step 0 after episode {}: a restarted twin; following it", log.who(), episode,
+                 followed.id);
+  } else if (episode < followed.id) {
     log.reject("drone_state of old episode " + std::to_string(episode));
     return EpisodeChange::kOld;
   }

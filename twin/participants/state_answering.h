@@ -42,7 +42,10 @@ struct FollowedEpisode {
 /// 1 again, so a state of the followed episode *earlier* than its newest step is a new run of it,
 /// also kNew: in lockstep only step 0 (a twin starts there; the step-0 handshake's copies of state
 /// 0 arrive before any later step), in real time any earlier step (states only move forward, and
-/// the first one seen of a new run may be a later one).
+/// the first one seen of a new run may be a later one); and step 0 of an *older* episode id (a
+/// twin restarted during a later episode). Limits: a real-time twin restarted during episode N ≥ 2
+/// whose step 0 is not the first state seen, and a restart whose ids exceed the old run's, are
+/// followed only from its next episode (an id beyond the followed one is always kNew).
 [[nodiscard]] EpisodeChange follow_episode(const DroneStateMsg& s, FollowedEpisode& followed, bool lockstep,
                                            RejectLog& log);
 

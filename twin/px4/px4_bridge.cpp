@@ -436,7 +436,16 @@ class BridgeRunner {
     p.name = "perch_px4_bridge_" + o.ns + "_px4";
     p.role = "bridge";
     p.profile = o.px4_profile;
-    if (o.px4_no_security) p.security_dir = "";
+    if (o.px4_no_security) {
+      p.security_dir = "";
+      if (!o.px4_profile.empty() && o.px4_profile != "perch_participant" && o.px4_profile != kUdpOnlyProfile) {
+        spdlog::warn(
+            "px4-bridge {}: PX4's side without DDS Security on profile {}: if that profile reaches the "
+            "network, anyone there can command the vehicle (fmu/in/*); keep it on loopback "
+            "(docs/security.md, \"PX4's side\")",
+            o.ns, o.px4_profile);
+      }
+    }
     return std::make_unique<DdsParticipant>(p);
   }
   DdsParticipant& px4_side() { return px4_dds_ ? *px4_dds_ : dds_; }

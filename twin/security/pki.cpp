@@ -1,8 +1,12 @@
 #include "twin/security/pki.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include <openssl/bio.h>
@@ -25,7 +29,8 @@ struct BioDeleter {
 };
 using Bio = std::unique_ptr<BIO, BioDeleter>;
 
-// OpenSSL's queued reasons, oldest first, emptied.
+// OpenSSL's queued reasons, oldest first, emptied. (Each public function starts with an empty
+// queue, so nothing left by another caller, e.g. Fast DDS, is reported as perch's reason.)
 std::string openssl_reason() {
   std::string out;
   for (unsigned long e = ERR_get_error(); e != 0; e = ERR_get_error()) {
@@ -99,6 +104,7 @@ Certificate new_certificate(const std::string& common_name, const PrivateKey& ke
 }  // namespace
 
 PrivateKey generate_key() {
+  ERR_clear_error();
   PrivateKey key(EVP_EC_gen("P-256"));
   if (!key) fail("generating an EC P-256 key");
   return key;
@@ -120,6 +126,12 @@ Certificate issue(const std::string& common_name, const PrivateKey& subject_key,
   check(X509_set_issuer_name(cert.get(), X509_get_subject_name(ca.get())), "X509_set_issuer_name");
   add_extension(cert.get(), ca.get(), NID_basic_constraints, "critical,CA:FALSE");
   add_extension(cert.get(), ca.get(), NID_key_usage, "critical,digitalSignature,keyAgreement");
+  // TLS-client use only: without an extended key usage OpenSSL would accept this certificate as an
+  // S/MIME signer, so any role's key could sign permissions granting itself anything (the CA is
+  // both identity and permissions CA). With it, PKCS7_verify's S/MIME purpose refuses it, in
+  // perch's checks and in Fast DDS's own (PKI-DH's chain check sets no purpose: it still
+  // authenticates).
+  add_extension(cert.get(), ca.get(), NID_ext_key_usage, "clientAuth");
   add_extension(cert.get(), ca.get(), NID_authority_key_identifier, "keyid:always");
   if (X509_sign(cert.get(), ca_key.get(), EVP_sha256()) <= 0) fail("signing the certificate of " + common_name);
   return cert;
@@ -132,16 +144,23 @@ void write_certificate(const std::filesystem::path& file, const Certificate& cer
 }
 
 void write_key(const std::filesystem::path& file, const PrivateKey& key) {
-  // Created with mode 0600 before anything is written to it.
-  std::FILE* f = std::fopen(file.c_str(), "w");
-  if (f == nullptr) throw std::runtime_error("cannot write key file '" + file.string() + "'");
-  ::chmod(file.c_str(), S_IRUSR | S_IWUSR);
+  ERR_clear_error();
+  // Created 0600 (never readable by others, not even for a moment), not through a planted
+  // symlink; a key already there (renew) is removed first.
+  std::filesystem::remove(file);
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, S_IRUSR | S_IWUSR);
+  if (fd < 0) throw std::runtime_error("cannot create key file '" + file.string() + "': " + std::strerror(errno));
+  std::FILE* f = ::fdopen(fd, "w");
+  if (f == nullptr) {
+    ::close(fd);
+    throw std::runtime_error("cannot write key file '" + file.string() + "'");
+  }
   const int ok = PEM_write_PrivateKey(f, key.get(), nullptr, nullptr, 0, nullptr, nullptr);
-  std::fclose(f);
-  check(ok, ("writing '" + file.string() + "'").c_str());
+  if (std::fclose(f) != 0 || ok != 1) fail("writing '" + file.string() + "'");
 }
 
 Certificate read_certificate(const std::filesystem::path& file) {
+  ERR_clear_error();
   Bio in = read_file_bio(file, "certificate");
   Certificate cert(PEM_read_bio_X509(in.get(), nullptr, nullptr, nullptr));
   if (!cert) fail("'" + file.string() + "' is not a PEM certificate");
@@ -149,6 +168,7 @@ Certificate read_certificate(const std::filesystem::path& file) {
 }
 
 PrivateKey read_key(const std::filesystem::path& file) {
+  ERR_clear_error();
   Bio in = read_file_bio(file, "private key");
   PrivateKey key(PEM_read_bio_PrivateKey(in.get(), nullptr, nullptr, nullptr));
   if (!key) fail("'" + file.string() + "' is not a PEM private key");
@@ -180,6 +200,7 @@ bool key_matches(const Certificate& cert, const PrivateKey& key) {
 }
 
 void verify_certificate(const Certificate& cert, const Certificate& ca, std::time_t at, const std::string& what) {
+  ERR_clear_error();
   std::unique_ptr<X509_STORE, decltype(&X509_STORE_free)> store(X509_STORE_new(), &X509_STORE_free);
   std::unique_ptr<X509_STORE_CTX, decltype(&X509_STORE_CTX_free)> ctx(X509_STORE_CTX_new(), &X509_STORE_CTX_free);
   if (!store || !ctx) fail("X509_STORE_new");
@@ -195,6 +216,7 @@ void verify_certificate(const Certificate& cert, const Certificate& ca, std::tim
 }
 
 std::string smime_sign(const std::string& text, const Certificate& signer, const PrivateKey& key) {
+  ERR_clear_error();
   const int flags = PKCS7_DETACHED | PKCS7_TEXT | PKCS7_STREAM;
   Bio in(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
   if (!in) fail("BIO_new_mem_buf");
@@ -207,6 +229,7 @@ std::string smime_sign(const std::string& text, const Certificate& signer, const
 }
 
 std::string smime_verify(const std::filesystem::path& file, const Certificate& ca) {
+  ERR_clear_error();
   Bio in = read_file_bio(file, "signed document");
   BIO* content_raw = nullptr;
   std::unique_ptr<PKCS7, decltype(&PKCS7_free)> p7(SMIME_read_PKCS7(in.get(), &content_raw), &PKCS7_free);
@@ -218,9 +241,14 @@ std::string smime_verify(const std::filesystem::path& file, const Certificate& c
   Bio out = memory_bio();
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content.get(), out.get(), PKCS7_TEXT) != 1) {
     fail("the signature of '" + file.string() +
-         "' does not verify against the permissions CA (altered, or signed by "
-         "another CA)");
+         "' does not verify against the CA (altered, signed by another CA, or by a role's key)");
   }
+  // And the signer is the CA itself, not merely a certificate the CA issued.
+  STACK_OF(X509)* signers = PKCS7_get0_signers(p7.get(), nullptr, 0);
+  const bool by_ca =
+      signers != nullptr && sk_X509_num(signers) == 1 && X509_cmp(sk_X509_value(signers, 0), ca.get()) == 0;
+  sk_X509_free(signers);
+  if (!by_ca) throw std::runtime_error("'" + file.string() + "' is not signed by the CA itself");
   return bio_text(out.get());
 }
 

@@ -122,9 +122,16 @@ void init_store(const fs::path& dir, const InitOptions& o) {
     throw std::invalid_argument("security init: need 0 < valid days (" + std::to_string(o.valid_days) +
                                 ") <= CA valid days (" + std::to_string(o.ca_valid_days) + ")");
   }
-  if (fs::exists(ca_key_file(dir))) {
-    throw std::runtime_error("security init: '" + ca_key_file(dir).string() +
-                             "' exists; refusing to overwrite a CA (use another directory)");
+  // A deployed host's directory has no CA key but its certificate, governance and roles: none of
+  // it is overwritten either.
+  std::vector<fs::path> existing{ca_key_file(dir), ca_certificate_file(dir), governance_file(dir)};
+  for (const Role& r : roles()) existing.push_back(dir / r.name);
+  for (const fs::path& p : existing) {
+    if (fs::exists(p)) {
+      throw std::runtime_error("security init: '" + p.string() +
+                               "' exists; refusing to overwrite keys or certificates (use another directory, or "
+                               "`perch security renew` for one role)");
+    }
   }
   fs::create_directories(dir);
   const pki::PrivateKey ca_key = pki::generate_key();

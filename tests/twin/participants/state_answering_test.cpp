@@ -102,6 +102,9 @@ TEST(FollowEpisode, AnEarlierStepOfTheSameEpisodeIsARestartedTwin) {
   EXPECT_EQ(f.step, 0u);
   EXPECT_EQ(follow_episode(state(2, 5), f, true, log), EpisodeChange::kNew);
   EXPECT_EQ(follow_episode(state(1, 9), f, true, log), EpisodeChange::kOld);
+  // A twin restarted during episode 2 starts its episode 1 at step 0.
+  EXPECT_EQ(follow_episode(state(1, 0), f, true, log), EpisodeChange::kNew);
+  EXPECT_EQ(f.id, 1u);
   // Real time: the first state seen of a new run may be a later one.
   FollowedEpisode r;
   EXPECT_EQ(follow_episode(state(1, 0), r, false, log), EpisodeChange::kNew);

@@ -217,6 +217,40 @@ TEST_F(DdsSecurity, PermissionsSignedByAnotherCaCannotMoveTheVehicle) {
   fs::remove_all(rogue);
 }
 
+// Given the viewer's certificate and key (taken from a ground station), when its holder signs a
+// grant of the setpoints for it with that key (it chains to perch's CA, which is the permissions
+// CA too), then Fast DDS itself — perch's own checks bypassed — refuses those permissions: a role
+// certificate is no S/MIME signer (extendedKeyUsage clientAuth, twin/security/pki.cpp). Without it
+// any role's key could have granted itself every topic (found by a review, 2026-12-20).
+TEST_F(DdsSecurity, PermissionsSignedWithARoleKeyAreRefusedByFastDdsItself) {
+  const fs::path copy = perch::test::temp_path("dds_security_self_signed");
+  fs::remove_all(copy);
+  fs::copy(dir(), copy, fs::copy_options::recursive);
+  const auto viewer = security::role_files(copy, "viewer");
+  {
+    std::string xml = security::pki::smime_verify(viewer.permissions,
+                                                  security::pki::read_certificate(security::ca_certificate_file(copy)));
+    xml.insert(xml.find("<subscribe>"), "<publish><topics><topic>*</topic></topics></publish>\n");
+    std::ofstream(viewer.permissions, std::ios::trunc) << security::pki::smime_sign(
+        xml, security::pki::read_certificate(viewer.certificate), security::pki::read_key(viewer.key));
+  }
+  EXPECT_THROW(DdsParticipant(options("test_viewer", "viewer", copy)), std::runtime_error) << "perch's own check";
+  (void)DdsParticipant(options("test_profiles", "", ""));  // loads perch's XML profiles
+  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
+  ASSERT_EQ(dds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("perch_participant", qos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  for (auto& [k, v] : security::participant_properties(dir(), "viewer")) {
+    // The real files, but the permissions the viewer signed itself.
+    qos.properties().properties().emplace_back(
+        k, k == "dds.sec.access.builtin.Access-Permissions.permissions" ? "file://" + viewer.permissions.string() : v);
+  }
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipant* forged = factory->create_participant(test::test_domain_id(), qos);
+  EXPECT_EQ(forged, nullptr) << "Fast DDS accepted permissions signed by a role's key";
+  if (forged != nullptr) factory->delete_participant(forged);
+  fs::remove_all(copy);
+}
+
 TEST_F(DdsSecurity, ATamperedOrExpiredFileIsRefusedWithAMessageNamingIt) {
   const fs::path copy = perch::test::temp_path("dds_security_bad");
   fs::remove_all(copy);

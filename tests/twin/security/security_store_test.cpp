@@ -101,7 +101,19 @@ TEST_F(SecurityStore, PermissionsSignedByAnotherCaAreRefused) {
   fs::copy_file(role_files(other, "policy").permissions, role_files(dir_, "viewer").permissions,
                 fs::copy_options::overwrite_existing);
   const std::string e = error_of([&] { (void)participant_properties(dir_, "viewer", now_); });
-  EXPECT_NE(e.find("does not verify against the permissions CA"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not verify against the CA"), std::string::npos) << e;
+}
+
+// A role's own key chains to the CA but is no S/MIME signer (extendedKeyUsage clientAuth): a
+// grant it signed for itself is refused (Fast DDS refuses it too: dds_security_test).
+TEST_F(SecurityStore, PermissionsSignedWithARoleKeyAreRefused) {
+  const RoleFiles f = role_files(dir_, "viewer");
+  std::string xml = pki::smime_verify(f.permissions, pki::read_certificate(ca_certificate_file(dir_)));
+  xml.insert(xml.find("<subscribe>"), "<publish><topics><topic>*</topic></topics></publish>\n");
+  write(f.permissions, pki::smime_sign(xml, pki::read_certificate(f.certificate), pki::read_key(f.key)));
+  const std::string e = error_of([&] { (void)participant_properties(dir_, "viewer", now_); });
+  EXPECT_NE(e.find(f.permissions.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("does not verify"), std::string::npos) << e;
 }
 
 TEST_F(SecurityStore, AnExpiredCertificateIsRefusedNamingIt) {
