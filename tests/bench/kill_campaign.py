@@ -245,6 +245,7 @@ def main():
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--perch", default=os.path.join(ROOT, "build/perch"))
+    ap.add_argument("--only", default="", help="run only the planned trials of CLOCK:VICTIM (e.g. realtime:policy)")
     ap.add_argument("--keep", default="/tmp/kill_campaign_failures", help="logs of trials that broke the contract")
     a = ap.parse_args()
     plan = [random.Random(a.seed * 1000003 + i) for i in range(a.trials)]
@@ -256,10 +257,16 @@ def main():
         if c.choice(["lockstep", "realtime"]) == "lockstep" and c.choice(["twin", "control", "policy"]) != "twin" \
                 and c.choice(["KILL", "STOP"]) == "STOP":
             stop_seeds.append(800000 + i)
+    if a.only and not a.only.startswith("lockstep"):
+        stop_seeds = []
     reference = lockstep_reference(a.perch, stop_seeds, 1 + (base + 231) % 232)
     print(f"kill campaign: {a.trials} trials, seed {a.seed}, {len(reference)} lockstep references", flush=True)
     table, failures = {}, 0
     for i in range(a.trials):
+        if a.only:
+            c = random.Random(a.seed * 1000003 + i)
+            if f"{c.choice(['lockstep', 'realtime'])}:{c.choice(['twin', 'control', 'policy'])}" != a.only:
+                continue
         clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, 1 + (base + i) % 232,
                                                                         reference, a.keep)
         key = (clock, victim, sig)
@@ -273,7 +280,7 @@ def main():
     print("\n| clock | victim | signal | trials | contract broken |\n|---|---|---|---|---|")
     for (clock, victim, sig), (n, bad) in sorted(table.items()):
         print(f"| {clock} | {victim} | {sig} | {n} | {bad} |")
-    print(f"\n{a.trials} trials, {failures} broke the contract")
+    print(f"\n{sum(n for n, _ in table.values())} trials, {failures} broke the contract")
     return 1 if failures else 0
 
 

@@ -12,6 +12,8 @@
 #
 #   tests/bench/realtime_starved_bench.sh [WEIGHTS] [EPISODES] [ANGLES] [SEED]
 #   defaults: policy/models/landing_mlp_seed1.pnw, 20, 0.3927,0.7854, 700000
+#   PERCH_RT_PRIORITY=N: the three participants run under SCHED_FIFO at N (--rt-priority; root),
+#   the burners stay ordinary processes: what a companion computer's flight stack would do.
 # About 3.5 s per episode (20 episodes x 2 angles x 3 conditions: ~7 minutes).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -36,8 +38,8 @@ burn() {  # burn CPU [CPU...]: one busy loop per CPU given
 }
 export PERCH_DDS_PROFILE=perch_participant_udp  # real time: as `perch launch` does
 
-printf "realtime starved-CPU benchmark: %s, %s episodes per angle, seed %s, %s CPUs\n" "$(basename "$WEIGHTS")" \
-  "$EPISODES" "$SEED" "$(nproc)"
+printf "realtime starved-CPU benchmark: %s, %s episodes per angle, seed %s, %s CPUs, participants %s\n" \
+  "$(basename "$WEIGHTS")" "$EPISODES" "$SEED" "$(nproc)" "${PERCH_RT_PRIORITY:+SCHED_FIFO }${PERCH_RT_PRIORITY:-ordinary}"
 printf "%-9s %-10s %8s %8s %12s %8s %8s\n" condition angle episodes success td_speed trips holds
 for condition in idle burners control; do
   for angle in ${ANGLES//,/ }; do
@@ -48,6 +50,7 @@ for condition in idle burners control; do
       control) burn 0 0; PIN=(taskset -c 0) ;;
     esac
     common=(--ns starved --domain $DOMAIN --clock realtime)
+    [ -n "${PERCH_RT_PRIORITY:-}" ] && common+=(--rt-priority "$PERCH_RT_PRIORITY")
     "${PIN[@]}" "$PERCH" control "${common[@]}" --setpoint policy --task-of-weights "$WEIGHTS" > "$OUT/control.log" 2>&1 &
     control=$!
     "$PERCH" policy "${common[@]}" --weights "$WEIGHTS" > "$OUT/policy.log" 2>&1 &

@@ -5,7 +5,7 @@ target_include_directories(perch_app PUBLIC ${PERCH_SOURCE_DIR})
 target_link_libraries(perch_app PUBLIC perch_dds PRIVATE tomlplusplus::tomlplusplus)
 
 file(GLOB PERCH_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
-add_executable(perch perch_main.cpp ${PERCH_COMMAND_SOURCES})
+add_executable(perch perch_main.cpp participant_options.cpp ${PERCH_COMMAND_SOURCES})
 # build/perch, beside nothing else: the README's and CI's commands run it from there.
 set_target_properties(perch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(perch PRIVATE ${PERCH_SOURCE_DIR})

@@ -33,7 +33,9 @@ CommandRun px4_bridge_command(CLI::App& sub);
 CommandRun px4_sim_command(CLI::App& sub);
 CommandRun security_command(CLI::App& sub);
 
-/// `--security DIR` for a subcommand whose participants talk DDS (security_command.cpp).
+/// `--security DIR` for a subcommand whose participants talk DDS (participant_options.cpp).
 void add_security_option(CLI::App& sub);
+/// `--rt-priority N`: the participant's process under SCHED_FIFO (participant_options.cpp).
+void add_realtime_priority_option(CLI::App& sub);
 
 }  // namespace perch::twin

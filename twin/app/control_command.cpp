@@ -20,6 +20,7 @@ CommandRun control_command(CLI::App& sub) {
   sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
   add_security_option(sub);
+  add_realtime_priority_option(sub);
   sub.add_option("--airframe", o->airframe, "Airframe and gains (control/gains/<name>.toml)")->capture_default_str();
   sub.add_option("--setpoint", *source, "goal (fly to the landing goal) or policy (PositionSetpoint_ topic)")
       ->check(CLI::IsMember({"goal", "policy"}))
@@ -37,7 +38,7 @@ CommandRun control_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
                  "Real time, --setpoint policy: no new setpoint for this long (the policy died or stalled) -> hold "
-                 "the position reached, at rest, until a fresh one, s")
+                 "the position reached, at rest, for the rest of the episode, s")
       ->capture_default_str();
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
       ->capture_default_str();

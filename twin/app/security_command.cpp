@@ -1,8 +1,7 @@
 // `perch security init DIR`, `renew DIR ROLE` and `check DIR` (issue 17, docs/security.md):
 // create, renew and check the keys, certificates and signed documents DDS Security needs, one
-// role per kind of participant; and `--security DIR`, which every DDS subcommand takes (add_security_option).
+// role per kind of participant (`--security DIR` on the participants: participant_options.cpp).
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -14,18 +13,6 @@
 #include "twin/security/security_store.h"
 
 namespace perch::twin {
-
-void add_security_option(CLI::App& sub) {
-  sub.add_option_function<std::string>(
-         "--security",
-         [](const std::string& dir) {
-           // Through the environment, so this process's participants and every child it starts
-           // (perch launch, perch demo) load the same directory (twin/security/security_store.h).
-           ::setenv(security::kSecurityEnv, std::filesystem::absolute(dir).c_str(), 1);
-         },
-         "DDS Security: the directory of `perch security init` (default $PERCH_SECURITY; unset: no security)")
-      ->check(CLI::ExistingDirectory);
-}
 
 CommandRun security_command(CLI::App& sub) {
   sub.require_subcommand(1);

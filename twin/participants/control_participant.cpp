@@ -199,7 +199,8 @@ class ControlRunner {
 
   // Real time: a setpoint is meant for one policy tick. When none newer has come for
   // setpoint_timeout_s of state time, hold the position the drone is at then (at rest, the last
-  // heading) until one does: a dead policy's last setpoint, flown on, can be on or under the plate.
+  // heading) for the rest of the episode: a dead policy's last setpoint, flown on, can be on or
+  // under the plate.
   void hold_if_stale(const DroneStateMsg& s, std::uint64_t k) {
     const bool stale = k > setpoint_step_ && static_cast<double>(k - setpoint_step_) * o_.dt_s > o_.setpoint_timeout_s;
     if (stale && !holding_) {
@@ -210,12 +211,13 @@ class ControlRunner {
       hold_.a_des_W.setZero();
       spdlog::warn(
           "control {}: no policy setpoint for {:.0f} ms (last for step {}): holding position ({:.2f}, {:.2f}, "
-          "{:.2f}) until a fresh one",
+          "{:.2f}) for the rest of the episode",
           o_.ns, o_.setpoint_timeout_s * 1e3, setpoint_step_, hold_.p_des_W.x(), hold_.p_des_W.y(), hold_.p_des_W.z());
-    } else if (!stale && holding_) {
-      holding_ = false;
-      spdlog::info("control {}: policy setpoints again (step {}): following them", o_.ns, setpoint_step_);
     }
+    // Latched for the rest of the episode: a policy that went silent mid-flight and speaks again
+    // acts on a stale history from wherever the hold left the drone; in the kill campaign half of
+    // such resumptions flew out of bounds (docs/reliability.md). The bridge latches the same way
+    // (px4_offboard_session.h). The next episode follows the policy again.
     if (holding_) setpoint_ = hold_;
   }
 

@@ -34,9 +34,10 @@ struct ControlParticipantOptions {
   Eigen::Vector3d goal_offset_W = Eigen::Vector3d::Zero();  ///< goal source: p_des = goal + this, m
   double wait_timeout_s = 10.0;  ///< lockstep: give up waiting for a goal or setpoint, s (exit 2)
   /// Real time, policy setpoints: after this much state time without a new setpoint (the policy
-  /// killed, stopped or cut off), hold the position the drone is at then, at rest, until a fresh
-  /// setpoint arrives, instead of flying the last one open-endedly (issue 19's kill campaign: a
-  /// policy killed on the final approach crashed the drone into the plate). s, > 0.
+  /// killed, stopped or cut off), hold the position the drone is at then, at rest, for the rest of
+  /// the episode, instead of flying the last one open-endedly (issue 19's kill campaign: a policy
+  /// killed on the final approach crashed the drone into the plate; one that resumed after a stall
+  /// flew it out of bounds). s, > 0.
   double setpoint_timeout_s = 0.25;
   /// Overrides the gains' tilt limit, rad, (0, π/2): the landing task sets its own
   /// (TaskConfig::max_tilt_rad, see LandingTask's constructor).

@@ -431,20 +431,14 @@ class BridgeRunner {
   // PX4's side on a participant of its own when asked (another domain, profile or no security).
   static std::unique_ptr<DdsParticipant> px4_participant(const Px4BridgeOptions& o) {
     if (!o.px4_domain_id && !o.px4_no_security && o.px4_profile.empty()) return nullptr;
-    DdsParticipantOptions p;
-    p.domain_id = o.px4_domain_id.value_or(o.domain_id);
-    p.name = "perch_px4_bridge_" + o.ns + "_px4";
-    p.role = "bridge";
+    DdsParticipantOptions p{o.px4_domain_id.value_or(o.domain_id), "perch_px4_bridge_" + o.ns + "_px4", "bridge"};
     p.profile = o.px4_profile;
-    if (o.px4_no_security) {
-      p.security_dir = "";
-      if (!o.px4_profile.empty() && o.px4_profile != "perch_participant" && o.px4_profile != kUdpOnlyProfile) {
-        spdlog::warn(
-            "px4-bridge {}: PX4's side without DDS Security on profile {}: if that profile reaches the "
-            "network, anyone there can command the vehicle (fmu/in/*); keep it on loopback "
-            "(docs/security.md, \"PX4's side\")",
-            o.ns, o.px4_profile);
-      }
+    if (o.px4_no_security) p.security_dir = "";
+    if (o.px4_no_security && !p.profile.empty() && p.profile != "perch_participant" && p.profile != kUdpOnlyProfile) {
+      spdlog::warn(
+          "px4-bridge {}: PX4's side without DDS Security on profile {}: if it reaches the network, anyone "
+          "there can command the vehicle (fmu/in/*); keep it on loopback (docs/security.md)",
+          o.ns, p.profile);
     }
     return std::make_unique<DdsParticipant>(p);
   }
