@@ -1,0 +1,87 @@
+// The control participant across processes, the cases the kill campaign found
+// (tests/bench/kill_campaign.py, docs/reliability.md): in real time a policy that dies mid-flight
+// leaves the drone held where it was, not flown on its last setpoint; and a twin started again
+// beside a running control and policy (episode ids from 1 again) is flown by them.
+#include <cstdlib>
+#include <regex>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "tests/twin/participants/participant_test_support.h"
+#include "twin/dds/dds_participant.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw";
+
+std::unique_ptr<ChildProcess> twin(const std::string& clock, const std::string& seed) {
+  return test::start_perch({"twin", "--ns", "cpt", "--clock", clock, "--episodes", "1", "--seed", seed,
+                            "--expect-readers", "2", "--task-of-weights", kWeights, "--plate-angle", "0.3927"});
+}
+
+// Reads `p`'s output into `out` until `pattern` shows or `timeout` passes.
+bool wait_for(ChildProcess& p, std::string& out, const std::string& pattern, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    (void)p.read_output(out);
+    if (out.find(pattern) != std::string::npos) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+// Given a real-time benchmark flight at π/8, when the policy is killed one second in, then the
+// control participant holds the position reached (after --setpoint-timeout) for the rest of the
+// episode — the twin never needs its safe state (control still commands), and the drone does not
+// fly the dead policy's last setpoint into the plate: no touchdown faster than the judge's 1 m/s.
+TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
+  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is killed: UDP only
+  auto control = test::start_perch(
+      {"control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights});
+  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
+  auto t = twin("realtime", "900001");
+  std::string twin_out, control_out;
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
+  std::this_thread::sleep_for(1s);
+  policy->kill_now();
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 30s)) << twin_out;
+  EXPECT_TRUE(wait_for(*control, control_out, "for the rest of the episode", 2s)) << control_out;
+  EXPECT_NE(control_out.find("holding position"), std::string::npos) << control_out;
+  EXPECT_EQ(twin_out.find("safe state"), std::string::npos) << twin_out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(twin_out, m,
+                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
+      << twin_out;
+  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
+  unsetenv("PERCH_DDS_PROFILE");
+}
+
+// Given a lockstep control and policy that flew a twin's episode 1 to its end, when a twin is
+// started again (the same seed: its episode 1 from step 0), then they fly it too and it lands as
+// the first did. Before, the new state 0 was taken for the first twin's handshake repeat and never
+// answered: the twin aborted after its lockstep timeout.
+TEST(ControlParticipant, ARestartedTwinIsFlownByTheSameControlAndPolicy) {
+  auto control = test::start_perch({"control", "--ns", "cpt", "--setpoint", "policy", "--task-of-weights", kWeights});
+  auto policy = test::start_perch({"policy", "--ns", "cpt", "--weights", kWeights});
+  std::string first, second;
+  for (std::string* out : {&first, &second}) {
+    auto t = twin("lockstep", "900002");
+    const auto rc = t->wait_for(60s);
+    *out = t->drain_output();
+    ASSERT_EQ(rc, std::optional<int>(0)) << *out;
+  }
+  std::smatch a, b;
+  const std::regex done(R"(episode 1 finished after (\d+) steps \([\d.]+ s\): (\w+))");
+  ASSERT_TRUE(std::regex_search(first, a, done)) << first;
+  ASSERT_TRUE(std::regex_search(second, b, done)) << second;
+  EXPECT_EQ(a[1].str(), b[1].str()) << "the same seed flew a different episode";
+  EXPECT_EQ(a[2].str(), b[2].str());
+  EXPECT_GT(std::stoi(b[1].str()), 0) << second;
+}
+
+}  // namespace
+}  // namespace perch::twin
