@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "control/geometric_controller.h"
+#include "control/step_response.h"
 #include "perch_msgs/DroneStatePubSubTypes.h"
 #include "perch_msgs/LandingGoalPubSubTypes.h"
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
@@ -141,6 +142,7 @@ class ControlRunner {
       controller_.reset();
       has_setpoint_ = false;
       holding_ = false;
+      start_hold_.reset();
       next_tick_ = 0;
       setpoints_by_step_.erase(setpoints_by_step_.begin(), setpoints_by_step_.lower_bound({episode_id_, 0}));
       setpoints_by_step_.erase(setpoints_by_step_.upper_bound({episode_id_, k}),
@@ -182,10 +184,18 @@ class ControlRunner {
       c.controller_ok(out.status == control::ControllerStatus::kOk ||
                       out.status == control::ControllerStatus::kSaturated);
     } else {
-      // Real time with a policy that has not spoken yet: hover thrust, no feedback.
-      const auto& hover = controller_.hover_rotor_speed_radps();
-      c.rotor_speed_radps().assign(hover.data(), hover.data() + hover.size());
-      c.controller_ok(false);
+      // Real time with a policy that has not spoken yet: hold the position of the episode's first
+      // state seen, closed loop. (Open-loop hover thrust, as before, drifted: a policy stalled
+      // before its first setpoint let the drone fly out of bounds in the kill campaign.)
+      if (!start_hold_) {
+        start_hold_ = control::PositionSetpoint{};
+        start_hold_->p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
+        start_hold_->yaw_des = control::yaw_of(body_state(s).q_WB);
+      }
+      const control::ControlOutput out = controller_.update(body_state(s), *start_hold_, o_.dt_s);
+      c.rotor_speed_radps().assign(out.rotor_speed_radps.data(),
+                                   out.rotor_speed_radps.data() + out.rotor_speed_radps.size());
+      c.controller_ok(false);  // not the policy's command
     }
     c.setpoint_step(setpoint_step_);
     c.p_des_W({setpoint_.p_des_W.x(), setpoint_.p_des_W.y(), setpoint_.p_des_W.z()});
@@ -257,7 +267,8 @@ class ControlRunner {
   control::PositionSetpoint setpoint_;
   PositionSetpointMsg setpoint_msg_;
   std::uint64_t setpoint_step_ = 0;
-  bool holding_ = false;  // real time: the policy went silent, hold_ is flown
+  bool holding_ = false;                                 // real time: the policy went silent, hold_ is flown
+  std::optional<control::PositionSetpoint> start_hold_;  // real time: before the policy's first setpoint
   control::PositionSetpoint hold_;
   RotorCommandMsg command_msg_;
 };
