@@ -3,8 +3,8 @@
 // sample) and then through the reading participant's validation: the sample checks of
 // twin/dds/dds_convert.h, the policy's weight acceptance, the twin's RESET rules and the bridge's
 // odometry conversion. The first byte picks the type; the rest is the serialized payload
-// (encapsulation header first). Seed corpus: tests/fuzz/corpus/dds/ (one valid sample of each
-// type, tests/fuzz/make_dds_corpus.cpp).
+// (encapsulation header first). Seed corpus: one valid sample of each type, written by
+// tests/fuzz/make_fuzz_corpus.cpp (.ci/fuzz runs it).
 #include <cstring>
 
 #include <fastdds/rtps/common/SerializedPayload.h>

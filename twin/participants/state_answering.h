@@ -16,7 +16,7 @@ namespace perch::twin {
 /// (which queues states into `pending`), then answers the queued states (in real time only the
 /// newest one). Returns the first non-zero answer, or 0 / 128 + signal on shutdown.
 ///
-/// In lockstep a state of the newest episode answered, at its newest step answered, is a repeat
+/// In lockstep a state of the newest episode answered, at or before its newest step answered, is a repeat
 /// (the twin's handshake re-sends state 0: twin_participant.cpp, wait_command): it is not answered
 /// again (an answer moves the controller and the policy's recurrent window, so the episode would
 /// no longer be the in-process one) but passed to `resend`, which writes the answer given to that
