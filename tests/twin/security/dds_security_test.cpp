@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
 #include <thread>
 
@@ -41,6 +42,37 @@ using namespace std::chrono_literals;
 using SetpointWriter = DdsWriter<msg::PositionSetpoint_PubSubType>;
 using SetpointReader = DdsReader<msg::PositionSetpoint_PubSubType>;
 
+// A participant of `role` on this run's domain with the security directory `d` ("" = no
+// security, whatever the environment).
+DdsParticipantOptions options(const std::string& name, const std::string& role, const fs::path& d,
+                              const std::string& profile = "") {
+  DdsParticipantOptions o;
+  o.domain_id = test::test_domain_id();
+  o.name = name;
+  o.role = role;
+  o.profile = profile;
+  o.security_dir = d;
+  return o;
+}
+
+const std::string kAccess = "dds.sec.access.builtin.Access-Permissions.";
+
+// The Fast DDS QoS an attacker's own code would build, perch's checks bypassed: perch's default
+// profile and the security properties of `dir`'s viewer role (its real identity), with
+// `overrides` (property name → file) in place of some.
+dds::DomainParticipantQos raw_viewer_qos(const fs::path& dir, const std::map<std::string, fs::path>& overrides) {
+  (void)DdsParticipant(options("test_profiles", "", ""));  // loads perch's XML profiles
+  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
+  EXPECT_EQ(dds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("perch_participant", qos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  for (const auto& [k, v] : security::participant_properties(dir, "viewer")) {
+    const auto o = overrides.find(k);
+    qos.properties().properties().emplace_back(k,
+                                               o == overrides.end() ? v : "file://" + fs::absolute(o->second).string());
+  }
+  return qos;
+}
+
 class DdsSecurity : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -51,17 +83,6 @@ class DdsSecurity : public ::testing::Test {
   static void TearDownTestSuite() { fs::remove_all(dir()); }
   static fs::path dir() { return perch::test::temp_path("dds_security"); }
 
-  // A participant of `role` with the security directory `d` ("" = no security, whatever the environment).
-  static DdsParticipantOptions options(const std::string& name, const std::string& role, const fs::path& d,
-                                       const std::string& profile = "") {
-    DdsParticipantOptions o;
-    o.domain_id = test::test_domain_id();
-    o.name = name;
-    o.role = role;
-    o.profile = profile;
-    o.security_dir = d;
-    return o;
-  }
   static std::string topic() { return set_topic("sec0", kPositionSetpointTopic); }
 };
 
@@ -157,25 +178,10 @@ TEST_F(DdsSecurity, PermissionsSignedByAnotherCaCannotMoveTheVehicle) {
   const fs::path rogue = perch::test::temp_path("dds_security_rogue");
   fs::remove_all(rogue);
   security::init_store(rogue);
-  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
-  (void)DdsParticipant(options("test_profiles", "", ""));  // loads perch's XML profiles
-  ASSERT_EQ(dds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("perch_participant", qos),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  const auto real = security::role_files(dir(), "viewer");
-  const auto file = [](const fs::path& p) { return "file://" + fs::absolute(p).string(); };
-  const std::string a = "dds.sec.auth.builtin.PKI-DH.", c = "dds.sec.access.builtin.Access-Permissions.";
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"dds.sec.auth.plugin", "builtin.PKI-DH"},
-           {a + "identity_ca", file(security::ca_certificate_file(dir()))},
-           {a + "identity_certificate", file(real.certificate)},
-           {a + "private_key", file(real.key)},
-           {"dds.sec.access.plugin", "builtin.Access-Permissions"},
-           {c + "permissions_ca", file(security::ca_certificate_file(rogue))},
-           {c + "governance", file(security::governance_file(rogue))},
-           {c + "permissions", file(security::role_files(rogue, "policy").permissions)},
-           {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}}) {
-    qos.properties().properties().emplace_back(k, v);
-  }
+  const dds::DomainParticipantQos qos =
+      raw_viewer_qos(dir(), {{kAccess + "permissions_ca", security::ca_certificate_file(rogue)},
+                             {kAccess + "governance", security::governance_file(rogue)},
+                             {kAccess + "permissions", security::role_files(rogue, "policy").permissions}});
   // The rogue's policy grant names "CN=perch policy": rewrite it for the viewer's subject and
   // sign it with the rogue CA, as an attacker holding that CA would.
   {
@@ -235,15 +241,8 @@ TEST_F(DdsSecurity, PermissionsSignedWithARoleKeyAreRefusedByFastDdsItself) {
         xml, security::pki::read_certificate(viewer.certificate), security::pki::read_key(viewer.key));
   }
   EXPECT_THROW(DdsParticipant(options("test_viewer", "viewer", copy)), std::runtime_error) << "perch's own check";
-  (void)DdsParticipant(options("test_profiles", "", ""));  // loads perch's XML profiles
-  dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
-  ASSERT_EQ(dds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("perch_participant", qos),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  for (auto& [k, v] : security::participant_properties(dir(), "viewer")) {
-    // The real files, but the permissions the viewer signed itself.
-    qos.properties().properties().emplace_back(
-        k, k == "dds.sec.access.builtin.Access-Permissions.permissions" ? "file://" + viewer.permissions.string() : v);
-  }
+  // The real files, but the permissions the viewer signed itself.
+  const dds::DomainParticipantQos qos = raw_viewer_qos(dir(), {{kAccess + "permissions", viewer.permissions}});
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipant* forged = factory->create_participant(test::test_domain_id(), qos);
   EXPECT_EQ(forged, nullptr) << "Fast DDS accepted permissions signed by a role's key";
@@ -340,16 +339,6 @@ class LoopbackCapture {
   std::atomic<long> packets_{0};
 };
 
-DdsParticipantOptions udp_options(const std::string& name, const std::string& role, const fs::path& security_dir) {
-  DdsParticipantOptions o;
-  o.domain_id = test::test_domain_id();
-  o.name = name;
-  o.role = role;
-  o.profile = kUdpOnlyProfile;
-  o.security_dir = security_dir;
-  return o;
-}
-
 // The writer side of the capture test, run in a child process (this test binary again, with
 // PERCH_TEST_MARKER set) so the sample really crosses the loopback interface: Fast DDS delivers
 // between participants of one process without any transport. Skipped unless so started.
@@ -357,7 +346,7 @@ TEST(DdsSecurityChild, WritesTheMarkerSetpoint) {
   const char* marker = std::getenv("PERCH_TEST_MARKER");
   if (marker == nullptr) GTEST_SKIP() << "the capture test's child (PERCH_TEST_MARKER unset)";
   const char* dir = std::getenv("PERCH_TEST_MARKER_SECURITY");
-  DdsParticipantOptions o = udp_options("test_policy", "policy", dir == nullptr ? "" : dir);
+  DdsParticipantOptions o = options("test_policy", "policy", dir == nullptr ? "" : dir, kUdpOnlyProfile);
   o.domain_id = std::stoi(std::getenv("PERCH_TEST_MARKER_DOMAIN"));  // the parent's
   DdsParticipant policy(o);
   SetpointWriter writer(policy, set_topic("sec1", kPositionSetpointTopic), "flight_writer");
@@ -371,7 +360,7 @@ TEST(DdsSecurityChild, WritesTheMarkerSetpoint) {
 bool marker_on_the_wire(const fs::path& security_dir, double marker, bool& delivered) {
   LoopbackCapture capture;
   capture.start(marker);
-  DdsParticipant control(udp_options("test_control", "control", security_dir));
+  DdsParticipant control(options("test_control", "control", security_dir, kUdpOnlyProfile));
   SetpointReader reader(control, set_topic("sec1", kPositionSetpointTopic), "flight_reader");
   char text[64];
   std::snprintf(text, sizeof text, "%.17g", marker);
