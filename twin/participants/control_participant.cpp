@@ -188,9 +188,7 @@ class ControlRunner {
       // state seen, closed loop. (Open-loop hover thrust, as before, drifted: a policy stalled
       // before its first setpoint let the drone fly out of bounds in the kill campaign.)
       if (!start_hold_) {
-        start_hold_ = control::PositionSetpoint{};
-        start_hold_->p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
-        start_hold_->yaw_des = control::yaw_of(body_state(s).q_WB);
+        start_hold_ = hold_at(s, control::yaw_of(body_state(s).q_WB));
       }
       const control::ControlOutput out = controller_.update(body_state(s), *start_hold_, o_.dt_s);
       c.rotor_speed_radps().assign(out.rotor_speed_radps.data(),
@@ -215,10 +213,7 @@ class ControlRunner {
     const bool stale = k > setpoint_step_ && static_cast<double>(k - setpoint_step_) * o_.dt_s > o_.setpoint_timeout_s;
     if (stale && !holding_) {
       holding_ = true;
-      hold_ = setpoint_;
-      hold_.p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
-      hold_.v_des_W.setZero();
-      hold_.a_des_W.setZero();
+      hold_ = hold_at(s, setpoint_.yaw_des);
       spdlog::warn(
           "control {}: no policy setpoint for {:.0f} ms (last for step {}): holding position ({:.2f}, {:.2f}, "
           "{:.2f}) for the rest of the episode",
@@ -229,6 +224,14 @@ class ControlRunner {
     // such resumptions flew out of bounds (docs/reliability.md). The bridge latches the same way
     // (px4_offboard_session.h). The next episode follows the policy again.
     if (holding_) setpoint_ = hold_;
+  }
+
+  // At rest where state `s` is, heading `yaw`: what both holds fly.
+  static control::PositionSetpoint hold_at(const DroneStateMsg& s, double yaw) {
+    control::PositionSetpoint hold;
+    hold.p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
+    hold.yaw_des = yaw;
+    return hold;
   }
 
   // The twin re-sent the state answered last (its handshake): the same command once more.
