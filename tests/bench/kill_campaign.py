@@ -107,10 +107,17 @@ class Set:
         return codes
 
 
+def draw_kind(rng):
+    """A trial's clock, victim and signal: its generator's first three draws."""
+    return rng.choice(["lockstep", "realtime"]), rng.choice(["twin", "control", "policy"]), rng.choice(["KILL", "STOP"])
+
+
+def trial_rng(seed, i):
+    return random.Random(seed * 1000003 + i)
+
+
 def run_trial(i, rng, perch, domain, reference, keep):
-    clock = rng.choice(["lockstep", "realtime"])
-    victim = rng.choice(["twin", "control", "policy"])
-    sig = rng.choice(["KILL", "STOP"])
+    clock, victim, sig = draw_kind(rng)
     # The instant: lockstep episodes fly ~1,500 steps in about a second, real-time ones 3 s.
     delay = rng.uniform(0.05, 0.9) if clock == "lockstep" else rng.uniform(0.1, 2.8)
     stop_s = rng.uniform(0.3, 4.0) if sig == "STOP" else 0.0
@@ -248,14 +255,14 @@ def main():
     ap.add_argument("--only", default="", help="run only the planned trials of CLOCK:VICTIM (e.g. realtime:policy)")
     ap.add_argument("--keep", default="/tmp/kill_campaign_failures", help="logs of trials that broke the contract")
     a = ap.parse_args()
-    plan = [random.Random(a.seed * 1000003 + i) for i in range(a.trials)]
+    plan = [trial_rng(a.seed, i) for i in range(a.trials)]
+    kinds = [draw_kind(trial_rng(a.seed, i)) for i in range(a.trials)]  # what each trial will draw
     base = os.getpid() % 100
     # Reference outcomes for the lockstep STOP trials, drawn from the same plan.
     stop_seeds = []
     for i in range(a.trials):
-        c = random.Random(a.seed * 1000003 + i)
-        if c.choice(["lockstep", "realtime"]) == "lockstep" and c.choice(["twin", "control", "policy"]) != "twin" \
-                and c.choice(["KILL", "STOP"]) == "STOP":
+        clock, victim, sig = kinds[i]
+        if clock == "lockstep" and victim != "twin" and sig == "STOP":
             stop_seeds.append(800000 + i)
     if a.only and not a.only.startswith("lockstep"):
         stop_seeds = []
@@ -264,8 +271,7 @@ def main():
     table, failures = {}, 0
     for i in range(a.trials):
         if a.only:
-            c = random.Random(a.seed * 1000003 + i)
-            if f"{c.choice(['lockstep', 'realtime'])}:{c.choice(['twin', 'control', 'policy'])}" != a.only:
+            if f"{kinds[i][0]}:{kinds[i][1]}" != a.only:
                 continue
         clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, 1 + (base + i) % 232,
                                                                         reference, a.keep)
