@@ -24,6 +24,7 @@
 #include "twin/dds/policy_weights_message.h"
 #include "twin/participants/episode_spec.h"
 #include "twin/px4/px4_frames.h"
+#include "twin/px4/px4_odometry_message.h"
 #include "twin/px4/px4_status_v1_type.h"
 
 namespace {
@@ -107,15 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     case 7:
       fuzz<px4msg::VehicleOdometry_PubSubType>(data, size, [](const auto& m) {
-        tw::px4::Px4Odometry od;  // as the bridge fills it (twin/px4/px4_bridge.cpp, drain_odometry)
-        od.pose_frame = m.pose_frame();
-        od.velocity_frame = m.velocity_frame();
-        for (int i = 0; i < 3; ++i) {
-          od.position[i] = m.position()[i];
-          od.velocity[i] = m.velocity()[i];
-          od.angular_velocity[i] = m.angular_velocity()[i];
-        }
-        for (int i = 0; i < 4; ++i) od.q_wxyz[i] = m.q()[i];
+        const tw::px4::Px4Odometry od = tw::px4::odometry_of(m);  // the bridge's own conversion
         perch::physics::RigidBodyState s;
         (void)tw::px4::odometry_to_world(od, tw::px4::WorldAlignment{}, s);
       });

@@ -12,7 +12,7 @@ target_link_libraries(perch_px4_vehicle PUBLIC perch_control perch_physics)
 add_library(perch_px4_session STATIC px4_offboard_session.cpp px4_message_versions.cpp)
 target_include_directories(perch_px4_session PUBLIC ${PERCH_SOURCE_DIR})
 target_link_libraries(perch_px4_session PUBLIC perch_px4_frames perch_training perch_control)
-add_library(perch_px4_bridge STATIC px4_bridge.cpp)
+add_library(perch_px4_bridge STATIC px4_bridge.cpp px4_odometry_message.cpp)
 target_link_libraries(perch_px4_bridge PUBLIC perch_dds perch_px4_session perch_training)
 # `perch px4-sim`: the DDS side of the PX4-interface vehicle.
 add_library(perch_px4_sim STATIC px4_sim.cpp)

@@ -25,6 +25,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/px4/px4_offboard_session.h"
+#include "twin/px4/px4_odometry_message.h"
 #include "twin/px4/px4_status_v1_type.h"
 
 namespace perch::twin {
@@ -69,13 +70,6 @@ std::string px4_topic(const std::string& px4_ns, const std::string& direction, c
 }
 
 namespace {
-
-template <std::size_t N>
-Eigen::Matrix<double, static_cast<int>(N), 1> widen(const std::array<float, N>& a) {
-  Eigen::Matrix<double, static_cast<int>(N), 1> v;
-  for (std::size_t i = 0; i < N; ++i) v[static_cast<int>(i)] = a[i];
-  return v;
-}
 
 std::array<float, 3> to_array(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -253,14 +247,7 @@ class BridgeRunner {
   void drain_odometry() {
     px4msg::VehicleOdometry_ m;
     while (odometry_.take(m) == TakeResult::kSample) {
-      px4::Px4Odometry od;
-      od.timestamp_sample_us = m.timestamp_sample() != 0 ? m.timestamp_sample() : m.timestamp();
-      od.pose_frame = m.pose_frame();
-      od.position = widen(m.position());
-      od.q_wxyz = widen(m.q());
-      od.velocity_frame = m.velocity_frame();
-      od.velocity = widen(m.velocity());
-      od.angular_velocity = widen(m.angular_velocity());
+      const px4::Px4Odometry od = px4::odometry_of(m);
       physics::RigidBodyState s;
       if (const std::string why = px4::odometry_to_world(od, o_.alignment, s); !why.empty()) {
         odometry_rejects_.reject("vehicle_odometry at " + std::to_string(od.timestamp_sample_us) + " us: " + why);
