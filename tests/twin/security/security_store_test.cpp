@@ -135,6 +135,17 @@ TEST_F(SecurityStore, ACertificateNotYetValidOrAGrantOutOfDateIsRefused) {
             std::string::npos);
 }
 
+TEST_F(SecurityStore, AnExpiredGrantUnderAValidCertificateIsRefused) {
+  const RoleFiles f = role_files(dir_, "twin");
+  const std::string xml = permissions_xml(role("twin"), pki::subject_rfc2253(pki::read_certificate(f.certificate)),
+                                          {pki::iso8601_utc(now_ - 10 * kDay), pki::iso8601_utc(now_ - kDay)});
+  write(f.permissions,
+        pki::smime_sign(xml, pki::read_certificate(ca_certificate_file(dir_)), pki::read_key(ca_key_file(dir_))));
+  const std::string e = error_of([&] { (void)participant_properties(dir_, "twin", now_); });
+  EXPECT_NE(e.find("the grant for CN=perch twin,O=perch is valid from"), std::string::npos) << e;
+  EXPECT_NE(e.find("not now"), std::string::npos) << e;
+}
+
 TEST_F(SecurityStore, AKeyOfAnotherRoleOrAMissingFileIsRefusedNamingIt) {
   fs::copy_file(role_files(dir_, "twin").key, role_files(dir_, "control").key, fs::copy_options::overwrite_existing);
   const std::string e = error_of([&] { (void)participant_properties(dir_, "control", now_); });
