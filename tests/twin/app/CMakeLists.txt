@@ -52,3 +52,7 @@ set_tests_properties(perch_help_lists_every_command PROPERTIES TIMEOUT 10 PASS_R
 add_test(NAME perch_demo_failed_landing_exit_code
          COMMAND sh -c "'$<TARGET_FILE:perch>' demo --in-process --angle 0.9817 --no-render --out demo_fail; test $? -eq 3")
 set_tests_properties(perch_demo_failed_landing_exit_code PROPERTIES TIMEOUT 60)
+# --rt-priority (SCHED_FIFO for the participants) refuses a priority outside 1..99, naming it.
+add_test(NAME perch_twin_bad_rt_priority COMMAND perch twin --rt-priority 200)
+set_tests_properties(perch_twin_bad_rt_priority PROPERTIES TIMEOUT 10
+                     PASS_REGULAR_EXPRESSION "--rt-priority: Value 200 not in range 1 to 99")
