@@ -168,6 +168,9 @@ class ControlRunner {
         setpoint_msg_ = it->second;
         setpoint_ = setpoint(it->second);
         setpoint_step_ = it->second.step();
+        if (!has_setpoint_ && !o_.lockstep) {
+          spdlog::info("control {}: episode {}: flying the policy's setpoints from step {}", o_.ns, episode_id_, k);
+        }
         has_setpoint_ = true;
         next_tick_ = it->second.step() + 1;  // lockstep: k + 1
         setpoints_by_step_.erase(setpoints_by_step_.begin(), std::next(it));

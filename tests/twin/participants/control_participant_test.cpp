@@ -34,11 +34,11 @@ bool wait_for(ChildProcess& p, std::string& out, const std::string& pattern, std
   return false;
 }
 
-// Given a real-time benchmark flight at π/8, when the policy is killed one second in, then the
-// control participant holds the position reached (after --setpoint-timeout) for the rest of the
-// episode, and the drone does not fly the dead policy's last setpoint into the plate: no touchdown
-// faster than the judge's 1 m/s. (Whether the twin's watchdog also trips once is load-dependent —
-// a control answer late by 100 ms on a busy CI machine — and not asserted.)
+// Given a real-time benchmark flight at π/8, when the policy is killed one second after the control
+// flies its first setpoint, then the control participant holds the position reached (after
+// --setpoint-timeout) for the rest of the episode, and the drone does not fly the dead policy's last
+// setpoint into the plate: no touchdown faster than the judge's 1 m/s. (Whether the twin's watchdog also trips once is
+// load-dependent — a control answer late by 100 ms on a busy CI machine — and not asserted.)
 TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
   ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is killed: UDP only
   auto control = test::start_perch(
@@ -47,6 +47,9 @@ TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
   auto t = twin("realtime", "900001");
   std::string twin_out, control_out;
   ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
+  // Killed once it flies: a policy that never spoke leaves the start hold, a case of its own
+  // (under ASan the policy's first setpoint can come later than a second in).
+  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
   std::this_thread::sleep_for(1s);
   policy->kill_now();
   ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 30s)) << twin_out;
