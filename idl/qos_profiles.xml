@@ -405,6 +405,10 @@
       a twin's writer a moment after the twin matched it would skip what was written in between
       (the first steps of the first episode). A trainer more than 32768 samples behind loses the
       oldest; the collector detects that as a gap and drops the episode (counted, logged).
+      Data sharing OFF, as for the flight data (above): EpisodeStep_ is bounded and keyless, so
+      AUTO would put a trainer's reader inside each twin's shared-memory pool, where a twin set
+      killed with SIGKILL mid-write leaves the pool's interprocess lock taken and the trainer's
+      next access throws from a Fast DDS thread (issue 18: no process may die because another did).
     -->
     <data_writer profile_name="stream_writer">
       <topic>
@@ -419,6 +423,9 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>
@@ -451,6 +458,9 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
         <reliability>
           <kind>RELIABLE</kind>
         </reliability>

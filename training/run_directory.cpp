@@ -35,7 +35,27 @@ void write_state(const fs::path& file, const CheckpointState& st) {
                    {"env_steps", st.env_steps},
                    {"parameter_noise_sigma", st.parameter_noise_sigma},
                    {"wall_s", st.wall_s}};
+  if (st.weights_version != 0) j["weights_version"] = st.weights_version;
+  if (!st.source_cursors.empty()) j["source_cursors"] = st.source_cursors;
   write_text(file, j.dump(2) + "\n");
+}
+
+CheckpointState read_state(const fs::path& file) {
+  CheckpointState state;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_text(file));
+    state.updates = j.at("updates").get<std::int64_t>();
+    state.env_steps = j.at("env_steps").get<std::int64_t>();
+    state.parameter_noise_sigma = j.at("parameter_noise_sigma").get<double>();
+    state.wall_s = j.value("wall_s", 0.0);
+    state.weights_version = j.value("weights_version", std::uint64_t{0});
+    if (j.contains("source_cursors")) {
+      state.source_cursors = j.at("source_cursors").get<std::map<std::string, std::uint64_t>>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error("run directory: " + file.string() + ": " + e.what());
+  }
+  return state;
 }
 
 }  // namespace
@@ -112,11 +132,14 @@ bool RunDirectory::latest_checkpoint(fs::path& dir, CheckpointState& state) cons
   std::string name = read_text(latest);
   while (!name.empty() && (name.back() == '\n' || name.back() == '\r')) name.pop_back();
   dir = dir_ / "checkpoints" / name;
-  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "state.json"));
-  state.updates = j.at("updates").get<std::int64_t>();
-  state.env_steps = j.at("env_steps").get<std::int64_t>();
-  state.parameter_noise_sigma = j.at("parameter_noise_sigma").get<double>();
-  state.wall_s = j.value("wall_s", 0.0);
+  state = read_state(dir / "state.json");
+  return true;
+}
+
+bool RunDirectory::final_state(CheckpointState& state) const {
+  const fs::path file = dir_ / "final" / "state.json";
+  if (!fs::exists(file)) return false;
+  state = read_state(file);
   return true;
 }
 

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,12 @@ struct CheckpointState {
   std::int64_t env_steps = 0;
   double parameter_noise_sigma = 0.0;
   double wall_s = 0.0;  ///< training wall time so far, s
+  /// A trainer fed over DDS (twin/trainer/dds_train.h): the version of the last weights it
+  /// published (a resumed trainer goes on from there: policies take only newer versions) and,
+  /// per external episode source, the newest episode it consumed (not learned from twice).
+  /// Written to state.json only when set.
+  std::uint64_t weights_version = 0;
+  std::map<std::string, std::uint64_t> source_cursors;
 };
 
 class RunDirectory {
@@ -52,6 +59,8 @@ class RunDirectory {
   [[nodiscard]] bool latest_checkpoint(std::filesystem::path& dir, CheckpointState& state) const;
   /// Writes final/ (all nets; final/actor.pnw is the policy to ship).
   void save_final(const Td3& td3, const CheckpointState& state);
+  /// final/'s state; false when there is none.
+  [[nodiscard]] bool final_state(CheckpointState& state) const;
 
  private:
   RunDirectory(std::filesystem::path dir, TrainingConfig config);

@@ -194,6 +194,16 @@ void print_reference_progress(const TrainerStatus& s, const ReturnStats& r, cons
   std::fflush(stdout);
 }
 
+// The counters an in-process run checkpoints (no DDS fields).
+CheckpointState checkpoint_of(const TrainerStatus& s, double wall_s) {
+  CheckpointState c;
+  c.updates = s.updates;
+  c.env_steps = s.env_steps;
+  c.parameter_noise_sigma = s.parameter_noise_sigma;
+  c.wall_s = wall_s;
+  return c;
+}
+
 int run_train(const TrainOptions& o) {
   TrainingConfig config;
   const std::unique_ptr<RunDirectory> run = open_run(o, config);
@@ -235,7 +245,7 @@ int run_train(const TrainOptions& o) {
     if (!o.quiet && reference_env) print_reference_progress(s, eval.returns, config, ups);
     if (!o.quiet && !reference_env) print_progress(s, config.schedule.updates, eval.landing, ups);
     if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
-      run->save_checkpoint(trainer.td3(), {s.updates, s.env_steps, s.parameter_noise_sigma, elapsed});
+      run->save_checkpoint(trainer.td3(), checkpoint_of(s, elapsed));
       last_ckpt = s.updates;
     }
   };
@@ -243,7 +253,7 @@ int run_train(const TrainOptions& o) {
   std::signal(SIGINT, SIG_DFL);
 
   const TrainerStatus& s = trainer.status();
-  const CheckpointState final_state{s.updates, s.env_steps, s.parameter_noise_sigma, wall()};
+  const CheckpointState final_state = checkpoint_of(s, wall());
   run->save_checkpoint(trainer.td3(), final_state);
   run->save_final(trainer.td3(), final_state);
   std::printf("%s after %lld updates in %.1f s (%.1f updates/s); weights: %s\n", g_stop ? "interrupted" : "done",
@@ -322,7 +332,8 @@ int run_ppo_train(const TrainOptions& o) {
 // `--source dds`: the trainer fed by twin sets over DDS (twin/trainer/dds_train.h).
 int run_dds(const TrainOptions& o) {
   perch::twin::DdsTrainOptions d = o.dds;
-  d.config = load_training_config(o.config);
+  d.resume = o.resume;
+  d.config = load_training_config(o.resume.empty() ? fs::path(o.config) : fs::path(o.resume) / "config.toml");
   if (d.config.algo != "td3") throw std::runtime_error("perch train --source dds: TD3 only, " + o.config + " is PPO");
   if (o.updates >= 0) d.config.schedule.updates = o.updates;
   if (o.seed >= 0) d.config.seed = static_cast<std::uint64_t>(o.seed);
@@ -332,7 +343,9 @@ int run_dds(const TrainOptions& o) {
   }
   d.out = o.out;
   d.quiet = o.quiet;
-  d.command = "perch train --source dds --config " + o.config + (o.out.empty() ? "" : " --out " + o.out);
+  d.command =
+      "perch train --source dds " +
+      (o.resume.empty() ? "--config " + o.config + (o.out.empty() ? "" : " --out " + o.out) : "--resume " + o.resume);
   d.validate();
   perch::twin::ShutdownSignal shutdown;
   return perch::twin::run_dds_trainer(d, shutdown);
@@ -358,9 +371,11 @@ CommandRun train_command(CLI::App& sub) {
                  "twin/trainer/dds_train.h; the actor is published on rt/perch/policy_weights)")
       ->check(CLI::IsMember({"local", "dds"}))
       ->capture_default_str();
-  CLI::Option_group* local = sub.add_option_group("--source local");
-  local->add_option("--resume", o->resume, "resume the run in this directory from its latest checkpoint")
+  sub.add_option("--resume", o->resume,
+                 "resume the run in this directory from its latest checkpoint (--source dds: also the weights "
+                 "version and the episodes already learned from)")
       ->check(CLI::ExistingDirectory);
+  CLI::Option_group* local = sub.add_option_group("--source local");
   local->add_option("--threads", o->threads, "1: sequential, reproducible; 2: rollouts overlapped with updates")
       ->check(CLI::Range(1, 2));
   CLI::Option_group* dds = sub.add_option_group("--source dds");

@@ -2,13 +2,18 @@
 // Typed, RAII DDS writers and readers over a DdsParticipant (style.md §9). QoS comes from a named
 // profile of idl/qos_profiles.xml. Readers expose a StatusCondition (data available) for a
 // WaitSet (dds_waiter.h): participants never busy-wait and never do work in a listener except
-// bookkeeping, which is kept in atomics. Every taken sample's info.valid_data is checked.
+// bookkeeping, which is kept in atomics (and one short mutex-guarded list of unmatched writers). Every taken sample's
+// info.valid_data is checked.
 
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <fastrtps/types/TypesBase.h>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
@@ -115,17 +120,27 @@ class DdsReader {
   DdsReader& operator=(const DdsReader&) = delete;
 
   /// Takes the next valid sample (samples without valid data, e.g. a writer's disposal, are
-  /// skipped and counted in skipped_invalid()).
-  [[nodiscard]] TakeResult take(Sample& out) {
+  /// skipped and counted in skipped_invalid()); `info` (if given) receives its SampleInfo (the
+  /// writer's GUID: sample_identity.writer_guid()).
+  [[nodiscard]] TakeResult take(Sample& out, eprosima::fastdds::dds::SampleInfo* info = nullptr) {
     namespace dds = eprosima::fastdds::dds;
-    dds::SampleInfo info;
+    dds::SampleInfo local;
+    dds::SampleInfo& i = info != nullptr ? *info : local;
     for (;;) {
-      const auto rc = reader_->take_next_sample(&out, &info);
+      const auto rc = reader_->take_next_sample(&out, &i);
       if (rc == eprosima::fastrtps::types::ReturnCode_t::RETCODE_NO_DATA) return TakeResult::kEmpty;
       if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return TakeResult::kError;
-      if (info.valid_data) return TakeResult::kSample;
+      if (i.valid_data) return TakeResult::kSample;
       ++skipped_invalid_;
     }
+  }
+
+  /// The participants (GUID prefixes) of the writers that unmatched since the last call: a peer
+  /// that left, was killed (its lease expired) or deleted the writer. Samples it wrote before
+  /// may still be waiting in the reader.
+  [[nodiscard]] std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> take_unmatched_writers() {
+    std::lock_guard<std::mutex> lock(listener_.unmatched_mutex);
+    return std::exchange(listener_.unmatched, {});
   }
 
   /// Triggers while samples are waiting (attach it to a WaitSet).
@@ -141,8 +156,16 @@ class DdsReader {
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
     EndpointEvents* events = nullptr;
+    std::mutex unmatched_mutex;                                     // guards `unmatched` (listener vs loop)
+    std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> unmatched;  // since the last take_unmatched_writers()
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+      if (s.current_count_change < 0) {
+        eprosima::fastrtps::rtps::GUID_t guid;
+        eprosima::fastrtps::rtps::iHandle2GUID(guid, s.last_publication_handle);
+        std::lock_guard<std::mutex> lock(unmatched_mutex);
+        unmatched.push_back(guid.guidPrefix);
+      }
       events->matched.store(s.current_count);
       events->changed.set_trigger_value(true);
     }

@@ -78,13 +78,27 @@ bool EpisodeStreamWriter::wait_delivered(std::chrono::milliseconds timeout) {
          events_.raw().wait_for_acknowledgments(remaining()) == ReturnCode_t::RETCODE_OK;
 }
 
-EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces)
+std::string source_id(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (const auto b : prefix.value) {
+    out += kHex[(b >> 4) & 0xF];
+    out += kHex[b & 0xF];
+  }
+  return out;
+}
+
+EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces,
+                                   StreamCursors resume)
     : allowed_(std::move(allowed_namespaces)),
       steps_(participant, shared_topic(kEpisodeStepTopic), "stream_reader"),
-      events_(participant, shared_topic(kEpisodeEventTopic), "stream_reader") {
+      events_(participant, shared_topic(kEpisodeEventTopic), "stream_reader"),
+      cursors_(resume),
+      resume_(std::move(resume)) {
   for (const auto& ns : allowed_) validate_namespace(ns);
   waiter_.attach(steps_.data_condition());
   waiter_.attach(events_.data_condition());
+  waiter_.attach(steps_.events_condition());  // a set's writer unmatched: its partial episode goes
 }
 
 bool EpisodeCollector::namespace_ok(const std::string& ns, const char* what) {
@@ -103,19 +117,33 @@ bool EpisodeCollector::namespace_ok(const std::string& ns, const char* what) {
   return true;
 }
 
-void EpisodeCollector::on_step(EpisodeStepMsg& step) {
+bool EpisodeCollector::already_trained(const Key& key) {
+  const auto it = resume_.find(key.source_key());
+  if (it == resume_.end() || key.episode_id > it->second) return false;
+  ++stats_.already_trained;
+  if (resume_logged_.insert(key.source_key()).second) {
+    spdlog::info(
+        "episode collector: {} (source {}): skipping its re-delivered episodes up to {}, learned from before the "
+        "resume",
+        key.ns, key.source, it->second);
+  }
+  return true;
+}
+
+void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) {
   const std::string ns = step.twin_ns().to_string();
   if (!namespace_ok(ns, "step")) return;
-  const Key key{ns, step.episode_id()};
+  const Key key{ns, source, step.episode_id()};
+  if (already_trained(key)) return;
   if (done_.count(key) != 0) {
     ++stats_.duplicate_steps;
-    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out", key.first,
-                 key.second, step.step());
+    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out", key.ns,
+                 key.episode_id, step.step());
     return;
   }
   if (const std::string why = check(step); !why.empty()) {
     ++stats_.malformed;
-    spdlog::warn("episode collector: rejected {} episode {} step {}: {}", key.first, key.second, step.step(), why);
+    spdlog::warn("episode collector: rejected {} episode {} step {}: {}", key.ns, key.episode_id, step.step(), why);
     return;
   }
   Pending& p = pending_[key];
@@ -123,14 +151,14 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
   const std::uint64_t expected = p.steps.size();
   if (step.step() < expected) {
     ++stats_.duplicate_steps;
-    spdlog::warn("episode collector: {} episode {}: duplicate step {} (next expected {})", key.first, key.second,
+    spdlog::warn("episode collector: {} episode {}: duplicate step {} (next expected {})", key.ns, key.episode_id,
                  step.step(), expected);
     return;
   }
   if (step.step() > expected) {
     stats_.missing_steps += step.step() - expected;
     p.corrupt = true;
-    spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.first, key.second, expected,
+    spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.ns, key.episode_id, expected,
                  step.step() - 1);
     // Reconsider it now: its FINISHED event may have come in an earlier poll (events and steps are
     // separate topics), and no later step touches a corrupt episode, so it would stay pending.
@@ -142,14 +170,24 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step) {
   touched_.push_back(key);
 }
 
-void EpisodeCollector::on_event(const EpisodeEventMsg& event) {
+void EpisodeCollector::on_event(const EpisodeEventMsg& event, const std::string& source) {
   const std::string ns = event.twin_ns().to_string();
   if (!namespace_ok(ns, "episode event")) return;
-  const Key key{ns, event.episode_id()};
+  const Key key{ns, source, event.episode_id()};
+  if (already_trained(key)) return;
   if (done_.count(key) != 0) {
     ++stats_.malformed;
-    spdlog::warn("episode collector: {} episode {}: event after the episode was handed out", key.first, key.second);
+    spdlog::warn("episode collector: {} episode {}: event after the episode was handed out", key.ns, key.episode_id);
     return;
+  }
+  if (event.kind() == msg::EPISODE_STARTED) {
+    // A new participant flying under this namespace: the set restarted, and what its old
+    // participant left unfinished will never finish.
+    auto [it, fresh] = source_of_ns_.try_emplace(ns, source);
+    if (!fresh && it->second != source) {
+      drop_partial(ns, "", source, "the set restarted (a new participant started an episode)");
+      it->second = source;
+    }
   }
   Pending& p = pending_[key];
   if (event.kind() == msg::EPISODE_STARTED && !p.started) {
@@ -158,11 +196,38 @@ void EpisodeCollector::on_event(const EpisodeEventMsg& event) {
     p.finished = event;
   } else {
     ++stats_.malformed;
-    spdlog::warn("episode collector: {} episode {}: unexpected or repeated event kind {}", key.first, key.second,
+    spdlog::warn("episode collector: {} episode {}: unexpected or repeated event kind {}", key.ns, key.episode_id,
                  static_cast<int>(event.kind()));
     return;
   }
   touched_.push_back(key);
+}
+
+void EpisodeCollector::finish(const Key& key) {
+  done_.insert(key);
+  std::uint64_t& cursor = cursors_[key.source_key()];
+  cursor = std::max(cursor, key.episode_id);
+  pending_.erase(key);
+}
+
+void EpisodeCollector::drop_partial(const std::string& ns, const std::string& gone, const std::string& newer,
+                                    const char* why) {
+  std::vector<Key> dropped;
+  for (const auto& [key, p] : pending_) {
+    // A restart: an old episode whose end is here still completes (or not) on its own steps. A
+    // source that left sends nothing more: whatever it left pending is incomplete for good.
+    if (p.finished && gone.empty()) continue;
+    if (!ns.empty() && key.ns != ns) continue;
+    if (!gone.empty() && key.source != gone) continue;
+    if (!newer.empty() && key.source == newer) continue;
+    dropped.push_back(key);
+  }
+  for (const Key& key : dropped) {
+    ++stats_.partial_episodes;
+    spdlog::warn("episode collector: {} episode {} (source {}) dropped after {} steps: {}", key.ns, key.episode_id,
+                 key.source, pending_[key].steps.size(), why);
+    finish(key);
+  }
 }
 
 void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode>& out) {
@@ -173,31 +238,43 @@ void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode
   if (!p.corrupt && p.steps.size() < n) return;  // the last steps are still on their way
   if (p.corrupt || p.steps.size() != n) {
     ++stats_.incomplete_episodes;
-    spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.first, key.second,
+    spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.ns, key.episode_id,
                  p.steps.size(), n, p.corrupt ? ", with gaps" : "");
   } else {
     CollectedEpisode e;
-    e.twin_ns = key.first;
-    e.episode_id = key.second;
+    e.twin_ns = key.ns;
+    e.source = key.source;
+    e.episode_id = key.episode_id;
     e.started = std::move(*p.started);
     e.finished = std::move(*p.finished);
     e.steps = std::move(p.steps);
     out.push_back(std::move(e));
     ++stats_.episodes_completed;
   }
-  done_.insert(key);
-  pending_.erase(it);
+  finish(key);
 }
 
 std::vector<CollectedEpisode> EpisodeCollector::poll(std::chrono::nanoseconds timeout) {
   std::vector<CollectedEpisode> out;
   (void)waiter_.wait(timeout);
+  steps_.events_condition().set_trigger_value(false);
+  // Taken before the samples: a writer that left before this poll wrote everything it will
+  // write, and that is all in the reader now.
+  const auto gone = steps_.take_unmatched_writers();
   touched_.clear();
+  eprosima::fastdds::dds::SampleInfo info;
   EpisodeStepMsg step;
-  while (steps_.take(step) == TakeResult::kSample) on_step(step);
+  while (steps_.take(step, &info) == TakeResult::kSample) {
+    on_step(step, source_id(info.sample_identity.writer_guid().guidPrefix));
+  }
   EpisodeEventMsg event;
-  while (events_.take(event) == TakeResult::kSample) on_event(event);
+  while (events_.take(event, &info) == TakeResult::kSample) {
+    on_event(event, source_id(info.sample_identity.writer_guid().guidPrefix));
+  }
   for (const auto& key : touched_) try_complete(key, out);
+  for (const auto& prefix : gone) {
+    drop_partial("", source_id(prefix), "", "its participant left (killed, or its DDS lease expired)");
+  }
   return out;
 }
 

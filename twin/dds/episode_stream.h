@@ -4,10 +4,14 @@
 // EpisodeEvent_ at each episode's start (seed, μ) and end (outcome, step count) on
 // rt/perch/episode_event. A trainer's EpisodeCollector gathers them from any number of twin sets
 // and hands out each finished episode exactly once, with its steps 0..n-1 each exactly once and
-// in order; duplicates, gaps and malformed samples are rejected, logged and counted.
+// in order; duplicates, gaps and malformed samples are rejected, logged and counted. Episodes are
+// told apart by (namespace, source participant, id): a set killed mid-episode leaves a partial
+// episode, dropped (logged, counted) when its participant leaves or the set starts again, and the
+// restarted set is collected as before (issue 18, docs/dds.md "Faults").
 
 #include <algorithm>
 #include <chrono>
+#include <compare>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -57,6 +61,9 @@ class EpisodeStreamWriter {
 /// One finished episode as a trainer receives it.
 struct CollectedEpisode {
   std::string twin_ns;
+  /// The twin set's participant that flew it (its GUID prefix, 24 hex digits): a set restarted
+  /// under the same namespace numbers its episodes from 1 again under a new source.
+  std::string source;
   std::uint64_t episode_id = 0;
   EpisodeEventMsg started;            ///< seed and μ
   EpisodeEventMsg finished;           ///< outcome, step count, touchdown figures
@@ -72,13 +79,25 @@ struct CollectorStats {
   std::uint64_t malformed = 0;            ///< non-finite values, bad namespace, events out of protocol
   std::uint64_t unknown_namespace = 0;    ///< not in the allow-list (when one is given)
   std::uint64_t incomplete_episodes = 0;  ///< FINISHED with fewer or more steps than announced
+  /// Episodes cut off without FINISHED because their set's participant left (killed: its lease
+  /// expired) or the set restarted under the same namespace (a new source started an episode).
+  std::uint64_t partial_episodes = 0;
+  std::uint64_t already_trained = 0;  ///< samples of episodes at or below a resume cursor, skipped
 };
+
+/// Per source ("<ns>/<source>"), the newest episode id the collector is done with (handed out or
+/// dropped). A trainer saves these with its checkpoint; a resumed trainer passes them back so
+/// that episodes it learned from before, re-delivered from the sets' transient-local history,
+/// are skipped: no episode is counted twice.
+using StreamCursors = std::map<std::string, std::uint64_t>;
 
 /// Trainer side: collects episodes from every twin set on the domain.
 class EpisodeCollector {
  public:
-  /// `allowed_namespaces` empty: accept every valid namespace; otherwise only these.
-  explicit EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces = {});
+  /// `allowed_namespaces` empty: accept every valid namespace; otherwise only these. `resume`:
+  /// cursors of an earlier run (cursors()); episodes at or below them are skipped.
+  explicit EpisodeCollector(DdsParticipant& participant, std::set<std::string> allowed_namespaces = {},
+                            StreamCursors resume = {});
 
   /// Waits up to `timeout` for samples (WaitSet, no busy wait) and returns the episodes that
   /// completed, each once. Returns early when `stop` (if given) triggers.
@@ -86,6 +105,8 @@ class EpisodeCollector {
   /// Attach this to stop a poll() from another thread (e.g. ShutdownSignal's condition).
   void attach_stop(eprosima::fastdds::dds::Condition& stop) { waiter_.attach(stop); }
   [[nodiscard]] const CollectorStats& stats() const { return stats_; }
+  /// Where each source stands now (save with a checkpoint, pass to a resumed collector).
+  [[nodiscard]] const StreamCursors& cursors() const { return cursors_; }
 
  private:
   struct Pending {
@@ -94,12 +115,24 @@ class EpisodeCollector {
     std::vector<EpisodeStepMsg> steps;
     bool corrupt = false;
   };
-  using Key = std::pair<std::string, std::uint64_t>;  // (twin_ns, episode_id)
+  struct Key {
+    std::string ns, source;
+    std::uint64_t episode_id = 0;
+    [[nodiscard]] std::string source_key() const { return ns + "/" + source; }
+    auto operator<=>(const Key&) const = default;
+  };
 
   [[nodiscard]] bool namespace_ok(const std::string& ns, const char* what);
-  void on_step(EpisodeStepMsg& step);
-  void on_event(const EpisodeEventMsg& event);
+  // Whether the sample belongs to an episode a resume cursor says was trained on (counted once).
+  [[nodiscard]] bool already_trained(const Key& key);
+  void on_step(EpisodeStepMsg& step, const std::string& source);
+  void on_event(const EpisodeEventMsg& event, const std::string& source);
   void try_complete(const Key& key, std::vector<CollectedEpisode>& out);
+  // Drops the pending episodes that will never complete: every one of `gone` (a source that
+  // left), or the unfinished ones of namespace `ns` from every source but `newer` (a set
+  // restarted under that namespace).
+  void drop_partial(const std::string& ns, const std::string& gone, const std::string& newer, const char* why);
+  void finish(const Key& key);
 
   std::set<std::string> allowed_;
   DdsReader<perch_msgs::msg::dds_::EpisodeStep_PubSubType> steps_;
@@ -108,8 +141,15 @@ class EpisodeCollector {
   std::map<Key, Pending> pending_;
   std::set<Key> done_;
   std::vector<Key> touched_;
+  StreamCursors cursors_;
+  StreamCursors resume_;
+  std::set<std::string> resume_logged_;              // sources whose skipped history was logged
+  std::map<std::string, std::string> source_of_ns_;  // the newest source seen per namespace
   CollectorStats stats_;
 };
+
+/// A participant's GUID prefix as 24 hex digits (a CollectedEpisode's source).
+[[nodiscard]] std::string source_id(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix);
 
 /// The seed of an episode's observation noise (physics::ObservationChannel) from the seed its
 /// STARTED event carries: the twin draws observed_state with it, and a trainer rebuilds what the

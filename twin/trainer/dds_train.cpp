@@ -32,6 +32,7 @@ void DdsTrainOptions::validate() const {
   if (max_episodes < 0) bad("episodes must be >= 0, got " + std::to_string(max_episodes));
   if (!(idle_timeout_s >= 0)) bad("idle timeout must be >= 0 s, got " + std::to_string(idle_timeout_s));
   if (config.schedule.updates < 0) bad("updates must be >= 0, got " + std::to_string(config.schedule.updates));
+  if (!resume.empty() && !out.empty()) bad("--resume " + resume.string() + " and --out " + out.string() + ": give one");
 }
 
 namespace {
@@ -39,35 +40,66 @@ namespace {
 // Updates per chunk between polls: a few ms of work, so the stream readers are drained often.
 constexpr std::int64_t kUpdateChunk = 25;
 
+// Where a resumed run goes on from: its newest checkpoint, and the last weights version it
+// published (final/ is written at every publication, the checkpoint less often).
+struct ResumePoint {
+  bool have = false;
+  std::filesystem::path checkpoint;
+  training::CheckpointState state;
+  std::uint64_t weights_version = 0;
+};
+
+ResumePoint resume_point(const DdsTrainOptions& o, const std::optional<training::RunDirectory>& run) {
+  ResumePoint p;
+  if (o.resume.empty()) return p;
+  p.have = run->latest_checkpoint(p.checkpoint, p.state);
+  p.weights_version = p.state.weights_version;
+  training::CheckpointState final_state;
+  if (run->final_state(final_state)) p.weights_version = std::max(p.weights_version, final_state.weights_version);
+  return p;
+}
+
 class DdsTrainerRunner {
  public:
   DdsTrainerRunner(const DdsTrainOptions& o, ShutdownSignal& shutdown)
       : o_(o),
         shutdown_(shutdown),
+        run_(open_run(o)),
+        resume_(resume_point(o, run_)),
         trainer_(o.config,
                  [task = o.config.task] {
                    return std::make_unique<training::LandingTask>(task, training::LandingTask::Mode::kLearning);
                  }),
         source_(o.config.task),
         dds_({o.domain_id, "perch_trainer", "trainer"}),
-        collector_(dds_, o.ns_allow),
+        collector_(dds_, o.ns_allow, resume_.state.source_cursors),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
     collector_.attach_stop(shutdown_.condition());
-    if (!o_.out.empty()) {
-      run_.emplace(training::RunDirectory::create(o_.out, o_.config, metric_columns(), o_.command));
-    }
     t0_ = Clock::now();
   }
 
   int run(DdsTrainReport& r) {
     const training::ScheduleConfig& sch = o_.config.schedule;
     const std::int64_t demo = trainer_.collect_demonstrations();
+    if (resume_.have) {
+      trainer_.td3().load(resume_.checkpoint);
+      trainer_.restore(resume_.state.updates, resume_.state.env_steps, resume_.state.parameter_noise_sigma);
+      r.updates = resume_.state.updates;
+      last_checkpoint_ = r.updates;
+      wall0_ = resume_.state.wall_s;
+      spdlog::info(
+          "train --source dds: resumed {} at {} updates ({} policy steps), weights version {} on, {} set(s) with "
+          "episodes learned from before",
+          resume_.checkpoint.string(), r.updates, resume_.state.env_steps, resume_.weights_version,
+          resume_.state.source_cursors.size());
+    }
+    r.last_version = resume_.weights_version;
     spdlog::info(
         "train --source dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
         "policy tick every {} physics steps",
         o_.domain_id, o_.ns_allow.empty() ? std::string("every twin set") : "sets " + join(o_.ns_allow), sch.updates,
         o_.publish_every_updates, shared_topic(kPolicyWeightsTopic), demo, source_.period_steps());
-    std::int64_t next_publish = o_.publish_every_updates;
+    std::int64_t next_publish = (r.updates / o_.publish_every_updates + 1) * o_.publish_every_updates;
     auto last_episode = Clock::now();
     bool episodes_done = false;
     for (;;) {
@@ -110,6 +142,14 @@ class DdsTrainerRunner {
   }
 
  private:
+  // The run directory: --resume's (opened: its command file gets this command line), a new one
+  // at --out, or none.
+  static std::optional<training::RunDirectory> open_run(const DdsTrainOptions& o) {
+    if (!o.resume.empty()) return training::RunDirectory::open(o.resume, o.command);
+    if (!o.out.empty()) return training::RunDirectory::create(o.out, o.config, metric_columns(), o.command);
+    return std::nullopt;
+  }
+
   static std::string join(const std::set<std::string>& s) {
     std::string out;
     for (const auto& x : s) out += (out.empty() ? "" : ",") + x;
@@ -171,7 +211,14 @@ class DdsTrainerRunner {
 
   training::CheckpointState checkpoint_state(const DdsTrainReport& r) const {
     const training::TrainerStatus& s = trainer_.status();
-    return {r.updates, s.env_steps, s.parameter_noise_sigma, std::chrono::duration<double>(Clock::now() - t0_).count()};
+    training::CheckpointState c;
+    c.updates = r.updates;
+    c.env_steps = s.env_steps;
+    c.parameter_noise_sigma = s.parameter_noise_sigma;
+    c.wall_s = wall0_ + std::chrono::duration<double>(Clock::now() - t0_).count();
+    c.weights_version = r.last_version;
+    c.source_cursors = collector_.cursors();
+    return c;
   }
 
   void save_checkpoint(const DdsTrainReport& r) {
@@ -194,7 +241,9 @@ class DdsTrainerRunner {
   DdsTrainOptions o_;
   ShutdownSignal& shutdown_;
   std::optional<training::RunDirectory> run_;
+  ResumePoint resume_;
   Clock::time_point t0_;
+  double wall0_ = 0.0;                // training wall time before this process (a resumed run), s
   std::int64_t last_checkpoint_ = 0;  // updates at the newest checkpoint
   training::Trainer trainer_;
   DdsEpisodeSource source_;
@@ -219,10 +268,10 @@ int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, Dd
   spdlog::info(
       "train --source dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
       "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
-      "malformed {}, unknown namespace {}, incomplete episodes {}",
+      "malformed {}, unknown namespace {}, incomplete episodes {}, partial episodes {}, already trained {}",
       rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received, r.steps_used,
       r.transitions, r.updates, r.weights_published, r.last_version, c.steps_accepted, c.duplicate_steps,
-      c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes);
+      c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes, c.partial_episodes, c.already_trained);
   if (report != nullptr) *report = r;
   return rc;
 }

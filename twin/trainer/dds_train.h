@@ -13,6 +13,11 @@
 // The run ends at schedule.updates (or --updates), after --episodes accepted episodes (the
 // updates their data allows are still run), after --idle-timeout without a new episode, or on
 // SIGINT/SIGTERM; each ends with a final weights publication.
+//
+// Faults (issue 18, docs/dds.md "Faults"): a set killed mid-episode costs that partial episode
+// (the collector drops it when the set's participant leaves or the set starts again, logged) and
+// nothing else; a trainer killed and resumed (`resume`) goes on from its checkpoint without
+// learning from an episode twice.
 
 #include <cstdint>
 #include <filesystem>
@@ -39,6 +44,12 @@ struct DdsTrainOptions {
   /// command, git_revision, metrics.csv): a metrics row and final/ at each publication, a checkpoint
   /// every schedule.checkpoint_every_updates and at the end.
   std::filesystem::path out;
+  /// If set: resume this run directory (written by an earlier `perch train --source dds --out`)
+  /// from its latest checkpoint: its config (`config` must be it), TD3's weights and counters, the
+  /// weights version (policies take only newer ones) and the stream cursors (episodes learned
+  /// from before, re-delivered by the sets' transient-local history, are skipped). R starts
+  /// empty, as an in-process resume's (training/run_directory.h). Excludes `out`.
+  std::filesystem::path resume;
   std::string command = "perch train --source dds";  ///< the command line, for the run directory
   bool quiet = false;                                ///< no per-publication progress lines
 

@@ -186,4 +186,105 @@ TEST(EpisodeStream, AGapAfterTheEndEventStillDropsTheEpisode) {
 }
 
 }  // namespace
+// Publishes episode `id` up to step `steps` − 1 and stops there: what a set killed mid-episode
+// leaves behind (no FINISHED).
+void publish_partial(EpisodeStreamWriter& w, std::uint64_t id, int steps) {
+  ASSERT_TRUE(w.publish_start(id, 1000 + id, {"mass_scale"}, {1.0}));
+  for (int k = 0; k < steps; ++k) {
+    auto s = make_step(id, static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(w.publish_step(s));
+  }
+}
+
+// Given a set that left mid-episode (its participant deleted: what the lease expiry of a killed
+// one does, sooner), when the collector notices its writers unmatched, then that partial
+// episode is dropped and counted, the finished one before it was handed out, and nothing stays
+// pending.
+TEST(EpisodeStream, APartialEpisodeOfASetThatLeftIsDroppedAndCounted) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  EpisodeCollector collector(trainer, {"twin0"});
+  {
+    DdsParticipant set0({test::test_domain_id(), "twin0"});
+    EpisodeStreamWriter w(set0, "twin0");
+    ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+    publish_episodes(w, 1, 1, 100);
+    publish_partial(w, 2, 40);
+    ASSERT_TRUE(w.wait_delivered(5000ms));
+  }
+  const auto episodes = collect(collector, 1, 10s);
+  ASSERT_EQ(episodes.size(), 1u);
+  EXPECT_EQ(episodes[0].episode_id, 1u);
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        (void)collector.poll(50ms);
+        return collector.stats().partial_episodes == 1;
+      },
+      10s));
+  EXPECT_EQ(collector.stats().incomplete_episodes, 0u);
+  EXPECT_EQ(collector.stats().steps_accepted, 140u);
+  EXPECT_EQ(collector.cursors().begin()->second, 2u);  // done with both (one handed out, one dropped)
+}
+
+// Given a set killed mid-episode 2 and started again under the same namespace (a new
+// participant, episodes numbered from 1 again) while the old one's lease has not expired yet,
+// then the old partial episode is dropped at the new set's first STARTED, and the new set's
+// episodes 1 and 2 are handed out (not taken for repeats of the old ones).
+TEST(EpisodeStream, ARestartedSetIsCollectedAgainUnderItsNamespace) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  EpisodeCollector collector(trainer, {"twin0"});
+  DdsParticipant old_set({test::test_domain_id(), "twin0_old"});
+  EpisodeStreamWriter old_w(old_set, "twin0");
+  ASSERT_TRUE(test::eventually([&] { return old_w.matched_trainers() == 1; }, 5s));
+  publish_episodes(old_w, 1, 1, 100);
+  publish_partial(old_w, 2, 30);
+  ASSERT_TRUE(old_w.wait_delivered(5000ms));
+  ASSERT_EQ(collect(collector, 1, 10s).size(), 1u);
+
+  DdsParticipant new_set({test::test_domain_id(), "twin0_new"});
+  EpisodeStreamWriter new_w(new_set, "twin0");
+  ASSERT_TRUE(test::eventually([&] { return new_w.matched_trainers() == 1; }, 5s));
+  publish_episodes(new_w, 1, 2, 80);
+  const auto again = collect(collector, 2, 10s);
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[0].episode_id, 1u);
+  EXPECT_EQ(again[1].episode_id, 2u);
+  EXPECT_EQ(again[0].steps.size(), 80u);
+  EXPECT_EQ(again[1].steps.size(), 80u);  // not the old set's 30 steps of its episode 2
+  EXPECT_NE(again[0].source, "");
+  EXPECT_EQ(collector.stats().partial_episodes, 1u);
+  EXPECT_EQ(collector.stats().duplicate_steps, 0u);
+  EXPECT_EQ(collector.stats().malformed, 0u);
+  EXPECT_EQ(collector.cursors().size(), 2u);  // two sources under twin0
+}
+
+// Given a trainer that learned from episodes 1..3 of a set and was restarted with its cursors
+// (a resumed run), when the set's transient-local history delivers 1..3 again and the set then
+// flies episode 4, then only episode 4 is handed out.
+TEST(EpisodeStream, AResumedCollectorSkipsTheEpisodesOfItsCursors) {
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  EpisodeStreamWriter w(set0, "twin0");
+  StreamCursors cursors;
+  {
+    DdsParticipant trainer({test::test_domain_id(), "trainer"});
+    EpisodeCollector first(trainer, {"twin0"});
+    ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+    publish_episodes(w, 1, 3, 50);
+    ASSERT_EQ(collect(first, 3, 10s).size(), 3u);
+    cursors = first.cursors();
+  }
+  ASSERT_EQ(cursors.size(), 1u);
+  EXPECT_EQ(cursors.begin()->second, 3u);
+  DdsParticipant trainer({test::test_domain_id(), "trainer_resumed"});
+  EpisodeCollector resumed(trainer, {"twin0"}, cursors);
+  ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+  publish_episodes(w, 4, 1, 50);
+  const auto episodes = collect(resumed, 1, 10s);
+  ASSERT_EQ(episodes.size(), 1u);
+  EXPECT_EQ(episodes[0].episode_id, 4u);
+  EXPECT_TRUE(resumed.poll(300ms).empty());
+  EXPECT_EQ(resumed.stats().already_trained, 3u * (50 + 2));  // 1..3 re-delivered: steps and events
+  EXPECT_EQ(resumed.stats().duplicate_steps, 0u);
+  EXPECT_EQ(resumed.cursors().begin()->second, 4u);
+}
+
 }  // namespace perch::twin
