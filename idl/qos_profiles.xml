@@ -28,6 +28,11 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <transport_descriptor>
+        <!-- Every interface: for hosts that talk over a network (perch_participant_network). -->
+        <transport_id>perch_udp_network</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="perch_participant" is_default_profile="true">
@@ -108,6 +113,43 @@
               </udpv4>
             </locator>
           </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!--
+      Several hosts (issue 18, docs/dds.md "Discovery", twin/dds/dds_discovery.h): UDP on every
+      interface, no shared memory (a set killed on one host holds no lock another process needs),
+      the standard SPDP multicast discovery, and the lease of the other profiles. With
+      $PERCH_DISCOVERY_SERVERS set (perch launch's [discovery] mode = "server", or
+      --discovery-server) a participant takes this profile by default and becomes a client of
+      those Fast DDS discovery servers instead of multicasting. It reaches the machine's network:
+      tests use it only inside network namespaces they make (tests/cluster/).
+    -->
+    <participant profile_name="perch_participant_network">
+      <rtps>
+        <name>perch</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>perch_udp_network</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration>
+              <sec>3</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+            <initialAnnouncements>
+              <count>10</count>
+              <period>
+                <sec>0</sec>
+                <nanosec>50000000</nanosec>
+              </period>
+            </initialAnnouncements>
+          </discovery_config>
         </builtin>
       </rtps>
     </participant>
@@ -409,6 +451,10 @@
       AUTO would put a trainer's reader inside each twin's shared-memory pool, where a twin set
       killed with SIGKILL mid-write leaves the pool's interprocess lock taken and the trainer's
       next access throws from a Fast DDS thread (issue 18: no process may die because another did).
+      Heartbeat every 100 ms (10 ms before): the trainer is not latency-bound, and each periodic
+      heartbeat of this deep history takes the writer's lock for a walk over it (seen: a twin whose
+      trainer had been killed and resumed spun at 100 % CPU in StatefulWriter::
+      add_gaps_for_holes_in_history_ every 10 ms, so its own thread hardly got the lock).
     -->
     <data_writer profile_name="stream_writer">
       <topic>
@@ -439,7 +485,7 @@
       <times>
         <heartbeatPeriod>
           <sec>0</sec>
-          <nanosec>10000000</nanosec>
+          <nanosec>100000000</nanosec>
         </heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

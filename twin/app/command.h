@@ -32,9 +32,11 @@ CommandRun publish_weights_command(CLI::App& sub);
 CommandRun px4_bridge_command(CLI::App& sub);
 CommandRun px4_sim_command(CLI::App& sub);
 CommandRun security_command(CLI::App& sub);
+CommandRun discovery_server_command(CLI::App& sub);
 
-/// `--security DIR` for a subcommand whose participants talk DDS (participant_options.cpp).
-void add_security_option(CLI::App& sub);
+/// For a subcommand whose participants talk DDS (participant_options.cpp): `--security DIR` and
+/// `--discovery-server LIST`.
+void add_dds_options(CLI::App& sub);
 /// `--rt-priority N`: the participant's process under SCHED_FIFO (participant_options.cpp).
 void add_realtime_priority_option(CLI::App& sub);
 

@@ -19,7 +19,7 @@ CommandRun control_command(CLI::App& sub) {
   auto task_weights = std::make_shared<std::string>();
   sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   add_realtime_priority_option(sub);
   sub.add_option("--airframe", o->airframe, "Airframe and gains (control/gains/<name>.toml)")->capture_default_str();
   sub.add_option("--setpoint", *source, "goal (fly to the landing goal) or policy (PositionSetpoint_ topic)")

@@ -324,7 +324,7 @@ CommandRun demo_command(CLI::App& sub) {
   sub.add_flag("--in-process", o->in_process,
                "fly twin, controller and policy in this process (the libraries) instead of three DDS participants");
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (default: drawn at random)");
-  add_security_option(sub);
+  add_dds_options(sub);
   sub.add_option("--timeout", o->timeout_s, "DDS: give up on the episode after this, s")->capture_default_str();
   sub.footer("Exit code 0 when the landing succeeded (goal reached and judged landed), 3 otherwise.");
   return [o] { return o->in_process ? run_in_process(*o) : run_over_dds(*o); };

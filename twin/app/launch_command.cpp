@@ -7,6 +7,10 @@
 // With a policy (weights file) a set is: control --setpoint policy, policy --weights, and a twin
 // that waits for both readers (--expect-readers 2); all three fly the task that trained the
 // weights (--task-of-weights: airframe, dt, policy rate, tilt limit, benchmark starts).
+// Across hosts (issue 18, docs/dds.md "Several hosts"): one launch file names each part's host;
+// `perch launch --config F --host H` on each host runs H's sets and, if they are H's, the trainer
+// (`perch train --source dds`; every twin then waits for it) and the discovery servers ([discovery]).
+// A host is done when its twins and trainer are; its discovery servers are stopped then.
 #include <poll.h>
 #include <signal.h>
 #include <unistd.h>
@@ -25,6 +29,7 @@
 #include "twin/app/child_process.h"
 #include "twin/app/command.h"
 #include "twin/app/launch_spec.h"
+#include "twin/dds/dds_discovery.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_participant.h"
 #include "twin/dds/dds_waiter.h"
@@ -34,9 +39,9 @@ namespace perch::twin {
 namespace {
 
 struct Proc {
-  std::string label;  // "<ns>/<role>"
-  std::size_t set = 0;
-  bool is_twin = false;
+  std::string label;     // "<ns>/<role>"
+  std::size_t set = 0;   // its group: set i, then the trainer, then the discovery servers
+  bool is_twin = false;  // its group's finisher: a set's twin, or the trainer
   std::unique_ptr<ChildProcess> child;
   std::string partial;  // output after the last newline
   bool stopping = false;
@@ -72,8 +77,48 @@ void choose_participant_profile(const LaunchSpec& spec) {
   }
 }
 
-// The processes of set i: control, the policy (if the set has one), then the twin.
-void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const std::string& domain,
+// Discovery for every child (they inherit the environment): multicast takes the network profile;
+// server mode lists the servers, which makes every participant their client on that profile
+// (twin/dds/dds_discovery.h). A PERCH_DDS_PROFILE the user set still wins.
+void choose_discovery(const DiscoverySpec& d) {
+  if (d.mode == "multicast") {
+    if (const char* env = std::getenv("PERCH_DDS_PROFILE"); env == nullptr || *env == '\0') {
+      ::setenv("PERCH_DDS_PROFILE", kNetworkProfile, 1);
+    }
+    std::printf("launch: discovery by multicast on every interface (profile %s)\n", kNetworkProfile);
+  } else if (d.mode == "server") {
+    std::string list;
+    for (const auto& s : d.servers) list += (list.empty() ? "" : ",") + s;
+    ::setenv(kDiscoveryServersEnv, to_string(parse_discovery_servers(list)).c_str(), 1);
+    std::printf("launch: discovery through the server(s) %s\n", list.c_str());
+  }
+}
+
+// The discovery servers this host runs (server_hosts, or all of them on a single host) and the
+// trainer, if it is this host's: groups after the sets.
+void start_services(const LaunchSpec& spec, const std::string& host, const std::string& perch,
+                    const std::string& domain, std::vector<Proc>& procs) {
+  const std::size_t trainer_group = spec.sets.size(), server_group = trainer_group + 1;
+  if (spec.discovery.mode == "server") {
+    for (std::size_t id = 0; id < spec.discovery.servers.size(); ++id) {
+      if (!host.empty() && !spec.discovery.server_hosts.empty() && spec.discovery.server_hosts[id] != host) continue;
+      procs.push_back({"discovery/" + std::to_string(id), server_group, false, nullptr});
+      procs.back().child = std::make_unique<ChildProcess>(
+          std::vector<std::string>{perch, "discovery-server", "--id", std::to_string(id), "--domain", domain});
+    }
+  }
+  if (spec.trainer) {
+    std::vector<std::string> train{perch,      "train", "--source", "dds", "--config", spec.trainer->config,
+                                   "--domain", domain};
+    train.insert(train.end(), spec.trainer->args.begin(), spec.trainer->args.end());
+    procs.push_back({"trainer", trainer_group, true, nullptr});
+    procs.back().child = std::make_unique<ChildProcess>(train);
+  }
+}
+
+// The processes of set i: control, the policy (if the set has one), then the twin (which waits for
+// the launch's trainer, wherever it runs, when there is one).
+void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const std::string& domain, bool trained,
                std::vector<Proc>& procs) {
   const bool with_policy = !s.policy.empty();
   std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain, "--clock", s.clock};
@@ -103,6 +148,7 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
                                 "--expect-readers",
                                 with_policy ? "2" : "1"};
   if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
+  if (trained) twin.insert(twin.end(), {"--expect-trainers", "1"});
   twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
   procs.push_back({s.ns + "/twin", i, true, nullptr});
   procs.back().child = std::make_unique<ChildProcess>(twin);
@@ -112,8 +158,12 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
 // set's other processes are stopped); any other ending stops every set; a signal stops them all.
 class LaunchSupervisor {
  public:
-  LaunchSupervisor(std::vector<Proc>& procs, std::size_t sets, ShutdownSignal& shutdown)
-      : procs_(procs), set_done_(sets, false), shutdown_(shutdown) {}
+  LaunchSupervisor(std::vector<Proc>& procs, std::size_t groups, ShutdownSignal& shutdown)
+      : procs_(procs), set_done_(groups, true), shutdown_(shutdown) {
+    for (const Proc& p : procs_) {
+      if (p.is_twin) set_done_[p.set] = false;  // a group with a finisher is done when it ends with 0
+    }
+  }
 
   int run() {
     for (;;) {
@@ -144,7 +194,8 @@ class LaunchSupervisor {
     if (failed_ >= 0) return 10 + failed_;
     if (shutdown_.requested()) return 130;
     if (std::find(set_done_.begin(), set_done_.end(), false) != set_done_.end()) return 1;
-    std::printf("launch: every set finished\n");
+    const bool trainer = std::any_of(procs_.begin(), procs_.end(), [](const Proc& p) { return p.label == "trainer"; });
+    std::printf("launch: every set finished%s\n", trainer ? ", and the trainer" : "");
     return 0;
   }
 
@@ -162,6 +213,8 @@ class LaunchSupervisor {
     if (p.is_twin && code == 0) {
       set_done_[p.set] = true;
       stop_set(p.set);
+      // Everything with an end has ended: stop what serves it (discovery servers).
+      if (std::find(set_done_.begin(), set_done_.end(), false) == set_done_.end()) stop_all();
     } else if (failed_ < 0) {
       failed_ = static_cast<int>(i);
       std::printf("launch: process #%d %s failed (code %d): stopping every set\n", failed_, p.label.c_str(), code);
@@ -187,24 +240,33 @@ class LaunchSupervisor {
   bool signalled_ = false;
 };
 
-int run_launch(const LaunchSpec& spec) {
-  validate(spec);
+int run_launch(const LaunchSpec& whole, const std::string& host) {
+  validate(whole);
+  const LaunchSpec spec = for_host(whole, host);
   ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
   const std::string perch = self_executable();
   const std::string domain = std::to_string(spec.domain_id);
+  if (!host.empty()) {
+    std::printf("launch: host %s: %zu of %zu set(s)%s\n", host.c_str(), spec.sets.size(), whole.sets.size(),
+                spec.trainer ? " and the trainer" : "");
+  }
   choose_participant_profile(spec);
+  choose_discovery(spec.discovery);
   // Children inherit the environment: every participant loads its role from this directory.
   if (!spec.security.empty()) ::setenv(security::kSecurityEnv, spec.security.c_str(), 1);
   if (const auto dir = security::security_dir_from_env(); !dir.empty()) {
     std::printf("launch: DDS Security for every process, from %s\n", dir.c_str());
   }
   std::vector<Proc> procs;
-  for (std::size_t i = 0; i < spec.sets.size(); ++i) start_set(spec.sets[i], i, perch, domain, procs);
+  start_services(spec, host, perch, domain, procs);
+  for (std::size_t i = 0; i < spec.sets.size(); ++i) {
+    start_set(spec.sets[i], i, perch, domain, whole.trainer.has_value(), procs);
+  }
   for (std::size_t i = 0; i < procs.size(); ++i) {
     std::printf("launch: process #%zu %s (pid %d)\n", i, procs[i].label.c_str(), procs[i].child->pid());
   }
   std::fflush(stdout);
-  return LaunchSupervisor(procs, spec.sets.size(), shutdown).run();
+  return LaunchSupervisor(procs, spec.sets.size() + 2, shutdown).run();
 }
 
 }  // namespace
@@ -219,7 +281,11 @@ CommandRun launch_command(CLI::App& sub) {
                  "overrides the flags below")
       ->check(CLI::ExistingFile);
   sub.add_option("--domain", spec->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(sub);
+  auto host = std::make_shared<std::string>();
+  sub.add_option("--host", *host,
+                 "Run only this host's part of the launch file (its sets, and the trainer and discovery servers "
+                 "if they are its); default: every part, here");
+  add_dds_options(sub);
   sub.add_option("--ns", *namespaces, "Namespaces, one set each (comma separated)")
       ->delimiter(',')
       ->capture_default_str();
@@ -233,7 +299,7 @@ CommandRun launch_command(CLI::App& sub) {
                  "three fly the task that trained them)");
   sub.add_option("--twin-args", set->twin_args, "Extra arguments for every `perch twin` (e.g. \"--time-limit=2\")")
       ->delimiter(' ');
-  return [spec, file, namespaces, set] {
+  return [spec, file, namespaces, set, host] {
     LaunchSpec s = *spec;
     if (!file->empty()) {
       s = load_launch_file(*file);
@@ -245,7 +311,8 @@ CommandRun launch_command(CLI::App& sub) {
         s.sets.push_back(one);
       }
     }
-    return run_launch(s);
+    if (!host->empty() && file->empty()) throw std::invalid_argument("launch: --host needs a launch file (--config)");
+    return run_launch(s, *host);
   };
 }
 

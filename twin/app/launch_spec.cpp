@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <limits>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 #include <toml++/toml.h>
 
+#include "twin/dds/dds_discovery.h"
 #include "twin/dds/dds_names.h"
 
 namespace perch::twin {
@@ -86,7 +88,27 @@ LaunchSpec load_launch_file(const std::filesystem::path& file) {
     set.twin_args = string_array((*s)["twin_args"], where + ".twin_args");
     set.control_args = string_array((*s)["control_args"], where + ".control_args");
     set.policy_args = string_array((*s)["policy_args"], where + ".policy_args");
+    set.host = text((*s)["host"], "", where + ".host");
     spec.sets.push_back(set);
+  }
+  if (const toml::table* d = root["discovery"].as_table()) {
+    const std::string where = in_file + "discovery.";
+    spec.discovery.mode = text((*d)["mode"], "loopback", where + "mode");
+    spec.discovery.servers = string_array((*d)["servers"], where + "servers");
+    spec.discovery.server_hosts = string_array((*d)["server_hosts"], where + "server_hosts");
+  } else if (root["discovery"]) {
+    throw std::invalid_argument(in_file + "discovery must be a table");
+  }
+  if (const toml::table* tr = root["trainer"].as_table()) {
+    const std::string where = in_file + "trainer.";
+    TrainerSpec trainer;
+    trainer.host = text((*tr)["host"], "", where + "host");
+    trainer.config = text((*tr)["config"], "", where + "config");
+    if (trainer.config.empty()) throw std::invalid_argument(where + "config is missing (a training config TOML)");
+    trainer.args = string_array((*tr)["args"], where + "args");
+    spec.trainer = trainer;
+  } else if (root["trainer"]) {
+    throw std::invalid_argument(in_file + "trainer must be a table");
   }
   return spec;
 }
@@ -110,6 +132,64 @@ void validate(const LaunchSpec& spec) {
       throw std::invalid_argument("launch: set " + s.ns + ": policy weights file '" + s.policy + "' does not exist");
     }
   }
+  const DiscoverySpec& d = spec.discovery;
+  if (d.mode != "loopback" && d.mode != "multicast" && d.mode != "server") {
+    throw std::invalid_argument("launch: discovery mode must be loopback, multicast or server, got '" + d.mode + "'");
+  }
+  if (d.mode == "server") {
+    if (d.servers.empty())
+      throw std::invalid_argument("launch: discovery mode server needs servers = [\"IP[:PORT]\", …]");
+    std::string list;
+    for (const auto& s : d.servers) list += (list.empty() ? "" : ",") + s;
+    (void)parse_discovery_servers(list);  // names a bad entry
+    if (!d.server_hosts.empty() && d.server_hosts.size() != d.servers.size()) {
+      throw std::invalid_argument("launch: discovery server_hosts names " + std::to_string(d.server_hosts.size()) +
+                                  " hosts for " + std::to_string(d.servers.size()) + " servers");
+    }
+  } else if (!d.servers.empty() || !d.server_hosts.empty()) {
+    throw std::invalid_argument("launch: discovery servers are for mode server, not '" + d.mode + "'");
+  }
+  if (spec.trainer && !std::filesystem::is_regular_file(spec.trainer->config)) {
+    throw std::invalid_argument("launch: trainer config '" + spec.trainer->config + "' does not exist");
+  }
+  // Hosts: all parts name one, or none does (a part without a host would run on every host).
+  std::size_t parts = spec.sets.size(), with_host = 0;
+  for (const auto& s : spec.sets) with_host += !s.host.empty();
+  if (spec.trainer) {
+    ++parts;
+    with_host += !spec.trainer->host.empty();
+  }
+  for (const auto& h : d.server_hosts) {
+    ++parts;
+    with_host += !h.empty();
+  }
+  if (with_host != 0 && with_host != parts) {
+    throw std::invalid_argument(
+        "launch: " + std::to_string(with_host) + " of " + std::to_string(parts) +
+        " parts (sets, trainer, discovery servers) name a host: name one for every part, or none");
+  }
+}
+
+LaunchSpec for_host(const LaunchSpec& spec, const std::string& host) {
+  if (host.empty()) return spec;
+  LaunchSpec mine = spec;
+  mine.sets.clear();
+  std::set<std::string> hosts;
+  for (const auto& s : spec.sets) {
+    hosts.insert(s.host);
+    if (s.host == host) mine.sets.push_back(s);
+  }
+  if (spec.trainer) {
+    hosts.insert(spec.trainer->host);
+    if (spec.trainer->host != host) mine.trainer.reset();
+  }
+  for (const auto& h : spec.discovery.server_hosts) hosts.insert(h);
+  if (hosts.count(host) == 0) {
+    std::string names;
+    for (const auto& h : hosts) names += (names.empty() ? "" : ", ") + (h.empty() ? std::string("(none)") : h);
+    throw std::invalid_argument("launch: no part of the launch file is for host '" + host + "' (hosts: " + names + ")");
+  }
+  return mine;
 }
 
 }  // namespace perch::twin

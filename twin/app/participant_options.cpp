@@ -1,6 +1,7 @@
-// Options every DDS participant subcommand shares beyond its own: `--security DIR` (issue 17) and
-// `--rt-priority N` (issue 19, starved CPUs). Both act when the command line is parsed, before
-// any DDS entity or thread exists, so every thread the participant starts inherits them.
+// Options every DDS participant subcommand shares beyond its own: `--security DIR` (issue 17),
+// `--discovery-server LIST` (issue 18) and `--rt-priority N` (issue 19, starved CPUs). Each acts
+// when the command line is parsed, before any DDS entity or thread exists, so every participant
+// and thread the process starts (and, through the environment, every child) inherits it.
 #include <sched.h>
 
 #include <cerrno>
@@ -13,11 +14,20 @@
 #include <CLI/CLI.hpp>
 
 #include "twin/app/command.h"
+#include "twin/dds/dds_discovery.h"
 #include "twin/security/security_store.h"
 
 namespace perch::twin {
 
-void add_security_option(CLI::App& sub) {
+void add_dds_options(CLI::App& sub) {
+  sub.add_option_function<std::string>(
+      "--discovery-server",
+      [](const std::string& list) {
+        // Checked now (naming the bad entry), passed on through the environment like --security.
+        ::setenv(kDiscoveryServersEnv, to_string(parse_discovery_servers(list)).c_str(), 1);
+      },
+      "Find the other participants through these Fast DDS discovery servers, IP[:PORT],… (entry i: `perch "
+      "discovery-server --id i`; default $PERCH_DISCOVERY_SERVERS; unset: the profile's discovery, docs/dds.md)");
   sub.add_option_function<std::string>(
          "--security",
          [](const std::string& dir) {

@@ -46,6 +46,8 @@ const CommandEntry kCommands[] = {
      &perch::twin::px4_sim_command},
     {"security", "DDS Security: create (init) and check the keys, certificates and permissions of every role",
      &perch::twin::security_command},
+    {"discovery-server", "A Fast DDS discovery server for participants on several hosts (docs/dds.md)",
+     &perch::twin::discovery_server_command},
 };
 
 }  // namespace

@@ -12,7 +12,7 @@ CommandRun policy_command(CLI::App& sub) {
   auto clock = std::make_shared<std::string>("lockstep");
   sub.add_option("--ns", o->ns, "Namespace of the twin set")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   add_realtime_priority_option(sub);
   sub.add_option("--weights", o->weights, "Actor weights file (docs/networks.md) to fly")->required();
   sub.add_option(

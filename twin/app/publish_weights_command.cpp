@@ -13,7 +13,7 @@ CommandRun publish_weights_command(CLI::App& sub) {
   auto o = std::make_shared<WeightsPublishOptions>();
   sub.add_option("weights", o->weights, "Actor weights file to publish")->required()->check(CLI::ExistingFile);
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   sub.add_option("--version", o->version, "Version to publish it as, >= 1")->capture_default_str();
   sub.add_option("--expect-readers", o->expected_readers, "Policy participants to wait for")->capture_default_str();
   sub.add_option("--timeout", o->timeout_s, "Give up after this, s (exit 3)")->capture_default_str();

@@ -16,7 +16,7 @@ CommandRun px4_bridge_command(CLI::App& sub) {
                  "PX4's uxrce_dds_client namespace (-n), e.g. uav_1 for rt/uav_1/fmu/...; empty for rt/fmu/...")
       ->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (PX4's UXRCE_DDS_DOM_ID)")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   add_realtime_priority_option(sub);
   sub.add_option_function<int>(
       "--px4-domain", [o](int d) { o->px4_domain_id = d; },

@@ -19,7 +19,7 @@ CommandRun px4_sim_command(CLI::App& sub) {
   sub.add_option("--px4-ns", o->px4_ns, "uxrce_dds_client namespace, e.g. uav_1 for rt/uav_1/fmu/...; empty: rt/fmu/")
       ->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232 (PX4's UXRCE_DDS_DOM_ID)")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   sub.add_option("--task-config", o->task_config,
                  "training config TOML whose task gives the airframe and the start states (default: the defaults)");
   sub.add_option("--plate-angle", o->plate_angle_rad, "incline of the camera's plate, rad, [0, pi/2)")

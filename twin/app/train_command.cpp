@@ -380,7 +380,7 @@ CommandRun train_command(CLI::App& sub) {
       ->check(CLI::Range(1, 2));
   CLI::Option_group* dds = sub.add_option_group("--source dds");
   dds->add_option("--domain", o->dds.domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(*dds);
+  add_dds_options(*dds);
   dds->add_option("--ns-allow", o->ns_allow, "comma-separated twin-set namespaces to accept (default: every set)");
   dds->add_option("--publish-every", o->dds.publish_every_updates, "publish the actor every K updates")
       ->capture_default_str();

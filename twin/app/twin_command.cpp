@@ -19,7 +19,7 @@ CommandRun twin_command(CLI::App& sub) {
   auto task_weights = std::make_shared<std::string>();
   sub.add_option("--ns", o->ns, "Namespace of this twin set: topics rt/<ns>/perch/...")->capture_default_str();
   sub.add_option("--domain", o->domain_id, "DDS domain id, 0..232")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   add_realtime_priority_option(sub);
   sub.add_option("--airframe", o->airframe, "Airframe name (physics/airframes/<name>.toml)")->capture_default_str();
   sub.add_option("--plate-angle", o->plate_angle_rad, "Incline of the camera's top plate, rad")->capture_default_str();

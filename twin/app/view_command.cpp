@@ -307,7 +307,7 @@ CommandRun view_command(CLI::App& sub) {
                "OUT/live_<ns>_episode<id>_touchdown.png");
   sub.add_option("--ns", o->ns, "--live: namespace of the twin set (topics rt/<ns>/perch/...)")->capture_default_str();
   sub.add_option("--domain", o->domain, "--live: DDS domain id")->capture_default_str();
-  add_security_option(sub);
+  add_dds_options(sub);
   sub.add_option("--count", o->count, "--live: stop after this many touchdown snapshots")->capture_default_str();
   sub.add_option("--timeout", o->timeout_s, "--live: give up (exit 1) after this many seconds; 0 = wait forever")
       ->capture_default_str();

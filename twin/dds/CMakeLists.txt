@@ -2,6 +2,7 @@
 # shutdown, message <-> struct conversions and checks, episode streaming, weight messages.
 add_library(perch_dds STATIC
   dds_convert.cpp
+  dds_discovery.cpp
   dds_names.cpp
   dds_participant.cpp
   dds_waiter.cpp

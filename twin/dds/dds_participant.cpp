@@ -4,11 +4,13 @@
 #include <mutex>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 #include <fastrtps/types/TypesBase.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "physics/data_dir.h"
+#include "twin/dds/dds_discovery.h"
 #include "twin/dds/dds_names.h"
 #include "twin/security/security_store.h"
 
@@ -67,16 +69,39 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
   auto* factory = dds::DomainParticipantFactory::get_instance();
   // The participant from the XML default profile (transports, discovery), renamed.
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  std::vector<DiscoveryServerAddress> servers;
+  try {
+    servers = discovery_servers_from_env();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("DDS: ") + e.what());
+  }
   std::string profile = options.profile;
   if (const char* env = std::getenv("PERCH_DDS_PROFILE"); profile.empty() && env != nullptr) profile = env;
+  if (profile.empty() && !servers.empty()) profile = kNetworkProfile;  // servers are on other hosts
   if (!profile.empty() &&
       factory->get_participant_qos_from_profile(profile, qos) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS: no participant profile '" + profile + "' in " + options.qos_file.string() +
                              " (PERCH_DDS_PROFILE or the participant's options)");
   }
   qos.name(options.name);
+  if (options.discovery_server_id >= 0) {
+    if (servers.empty()) {
+      throw std::runtime_error("DDS: participant '" + options.name + "' is discovery server " +
+                               std::to_string(options.discovery_server_id) + ", but $" + kDiscoveryServersEnv +
+                               " lists no servers");
+    }
+    try {
+      make_discovery_server(qos, servers, options.discovery_server_id);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("DDS: ") + e.what());
+    }
+  } else if (!servers.empty()) {
+    make_discovery_client(qos, servers);
+  }
   secure_ = add_security(options, qos);
-  participant_ = factory->create_participant(options.domain_id, qos);
+  participant_ = options.listener == nullptr
+                     ? factory->create_participant(options.domain_id, qos)
+                     : factory->create_participant(options.domain_id, qos, options.listener, dds::StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error("DDS: cannot create participant '" + options.name + "' in domain " +
                              std::to_string(options.domain_id) +

@@ -12,6 +12,7 @@
 #include <string>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
@@ -32,12 +33,19 @@ struct DdsParticipantOptions {
   std::string role = "";
   std::filesystem::path qos_file = default_qos_file();  ///< Fast DDS XML profiles (idl/qos_profiles.xml)
   /// Participant profile of that file: "" means $PERCH_DDS_PROFILE if set, else the default one
-  /// (shared memory + UDP loopback). kUdpOnlyProfile: UDP loopback only.
+  /// (shared memory + UDP loopback), or kNetworkProfile when $PERCH_DISCOVERY_SERVERS is set
+  /// (dds_discovery.h). kUdpOnlyProfile: UDP loopback only.
   std::string profile = "";
   /// DDS Security (issue 17, docs/security.md): the security directory (`perch security init`);
   /// unset means $PERCH_SECURITY (unset or empty: no security); "" means no security whatever
   /// the environment (e.g. the bridge's PX4 side, --px4-no-security).
   std::optional<std::filesystem::path> security_dir = std::nullopt;
+  /// ≥ 0: this participant is discovery server `id` of $PERCH_DISCOVERY_SERVERS (dds_discovery.h,
+  /// `perch discovery-server`); −1: an ordinary participant (a client of those servers, if set).
+  int discovery_server_id = -1;
+  /// Told of every remote participant found and lost (non-owning, must outlive the participant;
+  /// only participant discovery is unmasked). Null: none.
+  eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
 };
 
 /// The QoS file's UDP-loopback-only participant profile (no shared memory), for domains where a
