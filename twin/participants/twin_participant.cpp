@@ -116,10 +116,8 @@ class TwinRunner {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(o_.discovery_timeout_s));
     const auto trainers = [&] { return stream_ ? stream_->matched_trainers() : 0; };
-    if (episode_id_ > 0 && trainers() < o_.expected_trainers) {  // gone (killed, or resuming): wait
-      spdlog::info("twin {}: waiting for {} trainer(s) before episode {}", o_.ns, o_.expected_trainers,
-                   episode_id_ + 1);
-    }
+    if (episode_id_ > 0 && trainers() < o_.expected_trainers)  // gone (killed, or resuming): wait
+      spdlog::info("twin {}: waiting for a trainer before episode {}", o_.ns, episode_id_ + 1);
     while (states_.matched_readers() < o_.expected_readers || commands_.matched_writers() < 1 ||
            trainers() < o_.expected_trainers) {
       if (shutdown_.requested()) return false;
