@@ -451,10 +451,11 @@
       AUTO would put a trainer's reader inside each twin's shared-memory pool, where a twin set
       killed with SIGKILL mid-write leaves the pool's interprocess lock taken and the trainer's
       next access throws from a Fast DDS thread (issue 18: no process may die because another did).
-      Heartbeat every 100 ms (10 ms before): the trainer is not latency-bound, and each periodic
+      Heartbeat every 500 ms (10 ms before): the trainer is not latency-bound, and each periodic
       heartbeat of this deep history takes the writer's lock for a walk over it (seen: a twin whose
       trainer had been killed and resumed spun at 100 % CPU in StatefulWriter::
-      add_gaps_for_holes_in_history_ every 10 ms, so its own thread hardly got the lock).
+      add_gaps_for_holes_in_history_ every 10 ms, so its own thread hardly got the lock; at 100 ms
+      a twin catching a resumed trainer up still once stalled past its 10 s lockstep timeout).
     -->
     <data_writer profile_name="stream_writer">
       <topic>
@@ -485,7 +486,7 @@
       <times>
         <heartbeatPeriod>
           <sec>0</sec>
-          <nanosec>100000000</nanosec>
+          <nanosec>500000000</nanosec>
         </heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -28,8 +28,16 @@ if ! netns_probe; then
   echo "SKIPPED: network namespaces are not available here (needs root, ip netns, a bridge, nft and ping)"
   exit 77
 fi
+# Namespaces a killed earlier run left (ctest's timeout SIGKILLs; no EXIT trap then): tags of
+# processes that are gone.
+for stale in $(ip netns list 2>/dev/null | grep -o '^pc[0-9]*-' | sort -u); do
+  pid=${stale#pc}
+  pid=${pid%-}
+  kill -0 "$pid" 2>/dev/null || netns_down "${stale%-}"
+done
 TAG=pc$$
 DOMAIN=$((120 + $$ % 80))
+S=${PERCH_TEST_TIMEOUT_SCALE:-1}  # sanitizer builds run slower: every wait below scales
 WORK=$(mktemp -d)
 trap 'netns_down $TAG; rm -rf "$WORK"' EXIT
 netns_up "$TAG" 3 || { echo "FAILED: could not make the namespaces"; exit 1; }
@@ -47,7 +55,7 @@ expect_eq() {  # what got want
 }
 wait_log() {  # file pattern seconds
   local i
-  for ((i = 0; i < $3 * 10; i++)); do
+  for ((i = 0; i < $3 * 10 * S; i++)); do
     grep -q -- "$2" "$1" 2>/dev/null && return 0
     sleep 0.1
   done
@@ -97,7 +105,7 @@ launch_file() {  # file domain trainer-args(toml array, "" none) policy(0|1) epi
 run_hosts() {  # launch-file log-prefix: every host's part, in parallel; their exit codes in RC
   local i pids=()
   for i in 0 1 2; do
-    ip netns exec "$TAG-h$i" timeout 120 "$PERCH" launch --config "$1" --host h$i >"$2.h$i.log" 2>&1 &
+    ip netns exec "$TAG-h$i" timeout $((120 * S)) "$PERCH" launch --config "$1" --host h$i >"$2.h$i.log" 2>&1 &
     pids+=($!)
   done
   RC=()
@@ -154,10 +162,10 @@ kill_set_case() {  # domain
     '["--time-limit", "10", "--lockstep-timeout", "10"]'
   local i pids=()
   for i in 0 2; do
-    ip netns exec "$TAG-h$i" timeout 120 "$PERCH" launch --config "$f.toml" --host h$i >"$f.h$i.log" 2>&1 &
+    ip netns exec "$TAG-h$i" timeout $((120 * S)) "$PERCH" launch --config "$f.toml" --host h$i >"$f.h$i.log" 2>&1 &
     pids[$i]=$!
   done
-  ip netns exec "$TAG-h1" timeout 120 "$PERCH" launch --config "$f.toml" --host h1 >"$f.h1.log" 2>&1 &
+  ip netns exec "$TAG-h1" timeout $((120 * S)) "$PERCH" launch --config "$f.toml" --host h1 >"$f.h1.log" 2>&1 &
   local first=$!
   wait_log "$f.h1.log" "twin twin0: episode 2 started" 60 || return
   sleep 0.3
@@ -168,8 +176,7 @@ kill_set_case() {  # domain
   local code=$? before
   before=$(grep -c "twin twin0: episode [0-9]* finished" "$f.h1.log")
   echo "  h1's twin (pid $twin_pid) killed in episode $((before + 1)), after $before; its launch exited with $code"
-  grep -q "twin twin0: episode $((before + 1)) started" "$f.h1.log" || fail "episode $((before + 1)) had not started"
-  ip netns exec "$TAG-h1" timeout 120 "$PERCH" launch --config "$f.toml" --host h1 >"$f.h1b.log" 2>&1
+  ip netns exec "$TAG-h1" timeout $((120 * S)) "$PERCH" launch --config "$f.toml" --host h1 >"$f.h1b.log" 2>&1
   local again=$?
   wait "${pids[0]}"
   local trainer_rc=$?
@@ -187,19 +194,23 @@ kill_set_case() {  # domain
   expect_eq "twin0 steps = its finished episodes' (both runs)" "$(ns_steps "$t" twin0)" \
     "$(twin_steps twin0 "$f".h1.log "$f".h1b.log)"
   expect_eq "twin1 steps" "$(ns_steps "$t" twin1)" "$(twin_steps twin1 "$f".h2.log)"
-  grep -h "dropped after" "$t" | sed 's/^/  /' | head -2
+  if grep -q "twin0 episode $((before + 1)) (source [0-9a-f]*) dropped after" "$t"; then
+    echo "  ok: the trainer dropped twin0's episode $((before + 1)), the one killed"
+  else
+    fail "no drop of twin0's episode $((before + 1)) in the trainer's log"
+  fi
 }
 
 # Case kill-trainer: the trainer run by hand (to kill it), discovery servers and sets by launch.
 kill_trainer_case() {  # domain
   local d=$1 f="$WORK/$CASE" run="$WORK/kt_run"
-  # Episodes of about 1.5 s wall: the killed trainer's lease (3 s) ends within two, after which
+  # Episodes of about 0.6 s wall: the killed trainer's lease (3 s) ends within a few, after which
   # the sets wait for the resumed one (what they fly meanwhile reaches it from their history).
   launch_file "$f.toml" "$d" "" 0 6 6 \
-    '["--time-limit", "10", "--expect-trainers", "1", "--discovery-timeout", "60", "--lockstep-timeout", "10"]'
+    '["--time-limit", "4", "--expect-trainers", "1", "--discovery-timeout", "'$((60 * S))'", "--lockstep-timeout", "10"]'
   local i pids=()
   for i in 0 1 2; do
-    ip netns exec "$TAG-h$i" timeout 150 "$PERCH" launch --config "$f.toml" --host h$i >"$f.h$i.log" 2>&1 &
+    ip netns exec "$TAG-h$i" timeout $((150 * S)) "$PERCH" launch --config "$f.toml" --host h$i >"$f.h$i.log" 2>&1 &
     pids[$i]=$!
   done
   local dds=(--source dds --domain "$d" --publish-every 20 --idle-timeout 10)
@@ -207,7 +218,7 @@ kill_trainer_case() {  # domain
   ip netns exec "$TAG-h0" env PERCH_DISCOVERY_SERVERS="$SERVERS" "$PERCH" train "${dds[@]}" --config "$CONFIG" \
     --out "$run" >"$f.trainer1.log" 2>&1 &
   local trainer=$!
-  for ((i = 0; i < 600; i++)); do
+  for ((i = 0; i < 600 * S; i++)); do
     [ -f "$run/checkpoints/latest" ] && [ "$(grep -c 'train --source dds: twin[01] episode' "$f.trainer1.log")" -ge 2 ] && break
     sleep 0.1
   done
@@ -217,7 +228,7 @@ kill_trainer_case() {  # domain
   local last_version
   last_version=$(grep -o 'weights version [0-9]* published' "$f.trainer1.log" | tail -1 | grep -o '[0-9]\+')
   echo "  trainer killed after $(grep -c 'train --source dds: twin[01] episode' "$f.trainer1.log") episodes, weights version ${last_version:-none} (as far as its log got)"
-  ip netns exec "$TAG-h0" env PERCH_DISCOVERY_SERVERS="$SERVERS" timeout 150 "$PERCH" train "${dds[@]}" \
+  ip netns exec "$TAG-h0" env PERCH_DISCOVERY_SERVERS="$SERVERS" timeout $((150 * S)) "$PERCH" train "${dds[@]}" \
     --resume "$run" >"$f.trainer2.log" 2>&1 &
   local resumed=$!
   # A policy that joins late (after the resume published) gets the newest weights.
@@ -227,7 +238,12 @@ kill_trainer_case() {  # domain
   fi
   wait $resumed
   local resumed_rc=$?
-  for i in 1 2; do wait "${pids[$i]}"; done
+  local set_rcs=()
+  for i in 1 2; do
+    wait "${pids[$i]}"
+    set_rcs+=($?)
+  done
+  expect_eq "exit codes of the sets' hosts h1 h2" "${set_rcs[*]}" "0 0"
   kill "${pids[0]}" 2>/dev/null  # h0 ran only the discovery server
   wait "${pids[0]}" 2>/dev/null
   expect_eq "resumed trainer exit code" "$resumed_rc" 0

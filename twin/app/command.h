@@ -34,9 +34,9 @@ CommandRun px4_sim_command(CLI::App& sub);
 CommandRun security_command(CLI::App& sub);
 CommandRun discovery_server_command(CLI::App& sub);
 
-/// For a subcommand whose participants talk DDS (participant_options.cpp): `--security DIR` and
-/// `--discovery-server LIST`.
-void add_dds_options(CLI::App& sub);
+/// For a subcommand whose participants talk DDS (participant_options.cpp): `--discovery-server
+/// LIST` and, with `security`, `--security DIR`.
+void add_dds_options(CLI::App& sub, bool security = true);
 /// `--rt-priority N`: the participant's process under SCHED_FIFO (participant_options.cpp).
 void add_realtime_priority_option(CLI::App& sub);
 

@@ -53,7 +53,7 @@ CommandRun discovery_server_command(CLI::App& sub) {
   auto domain = std::make_shared<int>(0);
   sub.add_option("--id", *id, "Which server of the list this is (its entry, from 0)")->capture_default_str();
   sub.add_option("--domain", *domain, "DDS domain id, 0..232")->capture_default_str();
-  add_dds_options(sub);
+  add_dds_options(sub, /*security=*/false);  // a server has no security role (docs/security.md)
   sub.footer(
       "Example, two servers (live backups of each other) and every participant their client:\n"
       "  host A: perch discovery-server --id 0 --discovery-server 10.0.0.1,10.0.0.2\n"

@@ -48,6 +48,17 @@ struct Proc {
   bool ended = false;
 };
 
+// Starts `argv` as process `label` of group `group` (its finisher: a twin or the trainer).
+void add_proc(std::vector<Proc>& procs, std::string label, std::size_t group, bool finisher,
+              std::vector<std::string> argv) {
+  Proc p;
+  p.label = std::move(label);
+  p.set = group;
+  p.is_twin = finisher;
+  p.child = std::make_unique<ChildProcess>(std::move(argv));
+  procs.push_back(std::move(p));
+}
+
 void emit_lines(Proc& p, bool flush) {
   std::size_t start = 0;
   for (std::size_t nl; (nl = p.partial.find('\n', start)) != std::string::npos; start = nl + 1) {
@@ -67,6 +78,7 @@ void emit_lines(Proc& p, bool flush) {
 // same profile, so it goes to every child (they inherit the environment); a PERCH_DDS_PROFILE the
 // user set wins.
 void choose_participant_profile(const LaunchSpec& spec) {
+  if (spec.discovery.mode != "loopback") return;  // choose_discovery: the network profile, no shared memory either
   const bool any_realtime =
       std::any_of(spec.sets.begin(), spec.sets.end(), [](const SetSpec& s) { return s.clock == "realtime"; });
   if (const char* env = std::getenv("PERCH_DDS_PROFILE"); env != nullptr && *env != '\0') {
@@ -82,10 +94,9 @@ void choose_participant_profile(const LaunchSpec& spec) {
 // (twin/dds/dds_discovery.h). A PERCH_DDS_PROFILE the user set still wins.
 void choose_discovery(const DiscoverySpec& d) {
   if (d.mode == "multicast") {
-    if (const char* env = std::getenv("PERCH_DDS_PROFILE"); env == nullptr || *env == '\0') {
-      ::setenv("PERCH_DDS_PROFILE", kNetworkProfile, 1);
-    }
-    std::printf("launch: discovery by multicast on every interface (profile %s)\n", kNetworkProfile);
+    const char* env = std::getenv("PERCH_DDS_PROFILE");
+    if (env == nullptr || *env == '\0') ::setenv("PERCH_DDS_PROFILE", kNetworkProfile, 1);
+    std::printf("launch: discovery by multicast (profile %s)\n", std::getenv("PERCH_DDS_PROFILE"));
   } else if (d.mode == "server") {
     std::string list;
     for (const auto& s : d.servers) list += (list.empty() ? "" : ",") + s;
@@ -102,17 +113,15 @@ void start_services(const LaunchSpec& spec, const std::string& host, const std::
   if (spec.discovery.mode == "server") {
     for (std::size_t id = 0; id < spec.discovery.servers.size(); ++id) {
       if (!host.empty() && !spec.discovery.server_hosts.empty() && spec.discovery.server_hosts[id] != host) continue;
-      procs.push_back({"discovery/" + std::to_string(id), server_group, false, nullptr});
-      procs.back().child = std::make_unique<ChildProcess>(
-          std::vector<std::string>{perch, "discovery-server", "--id", std::to_string(id), "--domain", domain});
+      add_proc(procs, "discovery/" + std::to_string(id), server_group, false,
+               std::vector<std::string>{perch, "discovery-server", "--id", std::to_string(id), "--domain", domain});
     }
   }
   if (spec.trainer) {
     std::vector<std::string> train{perch,      "train", "--source", "dds", "--config", spec.trainer->config,
                                    "--domain", domain};
     train.insert(train.end(), spec.trainer->args.begin(), spec.trainer->args.end());
-    procs.push_back({"trainer", trainer_group, true, nullptr});
-    procs.back().child = std::make_unique<ChildProcess>(train);
+    add_proc(procs, "trainer", trainer_group, true, train);
   }
 }
 
@@ -124,14 +133,12 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
   std::vector<std::string> control{perch, "control", "--ns", s.ns, "--domain", domain, "--clock", s.clock};
   if (with_policy) control.insert(control.end(), {"--setpoint", "policy", "--task-of-weights", s.policy});
   control.insert(control.end(), s.control_args.begin(), s.control_args.end());
-  procs.push_back({s.ns + "/control", i, false, nullptr});
-  procs.back().child = std::make_unique<ChildProcess>(control);
+  add_proc(procs, s.ns + "/control", i, false, control);
   if (with_policy) {
     std::vector<std::string> policy{perch,  "policy",    "--ns",   s.ns,      "--domain",
                                     domain, "--weights", s.policy, "--clock", s.clock};
     policy.insert(policy.end(), s.policy_args.begin(), s.policy_args.end());
-    procs.push_back({s.ns + "/policy", i, false, nullptr});
-    procs.back().child = std::make_unique<ChildProcess>(policy);
+    add_proc(procs, s.ns + "/policy", i, false, policy);
   }
   std::vector<std::string> twin{perch,
                                 "twin",
@@ -150,8 +157,7 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
   if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
   if (trained) twin.insert(twin.end(), {"--expect-trainers", "1"});
   twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
-  procs.push_back({s.ns + "/twin", i, true, nullptr});
-  procs.back().child = std::make_unique<ChildProcess>(twin);
+  add_proc(procs, s.ns + "/twin", i, true, twin);
 }
 
 // Watches the children until every pipe closed: a twin that ends with 0 finishes its set (the
@@ -241,8 +247,9 @@ class LaunchSupervisor {
 };
 
 int run_launch(const LaunchSpec& whole, const std::string& host) {
-  validate(whole);
+  validate(whole, /*check_files=*/false);
   const LaunchSpec spec = for_host(whole, host);
+  validate(spec);           // this host's files
   ShutdownSignal shutdown;  // before any child: they inherit nothing of it (exec unblocks)
   const std::string perch = self_executable();
   const std::string domain = std::to_string(spec.domain_id);

@@ -113,7 +113,7 @@ LaunchSpec load_launch_file(const std::filesystem::path& file) {
   return spec;
 }
 
-void validate(const LaunchSpec& spec) {
+void validate(const LaunchSpec& spec, bool check_files) {
   validate_domain_id(spec.domain_id);
   std::vector<std::string> seen;
   for (const auto& s : spec.sets) {
@@ -128,7 +128,7 @@ void validate(const LaunchSpec& spec) {
       throw std::invalid_argument("launch: set " + s.ns + ": clock must be lockstep or realtime, got '" + s.clock +
                                   "'");
     }
-    if (!s.policy.empty() && !std::filesystem::is_regular_file(s.policy)) {
+    if (check_files && !s.policy.empty() && !std::filesystem::is_regular_file(s.policy)) {
       throw std::invalid_argument("launch: set " + s.ns + ": policy weights file '" + s.policy + "' does not exist");
     }
   }
@@ -149,7 +149,11 @@ void validate(const LaunchSpec& spec) {
   } else if (!d.servers.empty() || !d.server_hosts.empty()) {
     throw std::invalid_argument("launch: discovery servers are for mode server, not '" + d.mode + "'");
   }
-  if (spec.trainer && !std::filesystem::is_regular_file(spec.trainer->config)) {
+  if (d.mode == "server" && !spec.security.empty()) {
+    throw std::invalid_argument("launch: discovery mode server with DDS Security (" + spec.security +
+                                "): not supported (a discovery server has no security role; docs/dds.md)");
+  }
+  if (check_files && spec.trainer && !std::filesystem::is_regular_file(spec.trainer->config)) {
     throw std::invalid_argument("launch: trainer config '" + spec.trainer->config + "' does not exist");
   }
   // Hosts: all parts name one, or none does (a part without a host would run on every host).
@@ -167,6 +171,15 @@ void validate(const LaunchSpec& spec) {
     throw std::invalid_argument(
         "launch: " + std::to_string(with_host) + " of " + std::to_string(parts) +
         " parts (sets, trainer, discovery servers) name a host: name one for every part, or none");
+  }
+  if (with_host != 0 && d.mode == "loopback") {
+    throw std::invalid_argument(
+        "launch: parts on hosts need [discovery] mode = \"multicast\" or \"server\" "
+        "(loopback reaches no other host)");
+  }
+  if (with_host != 0 && d.mode == "server" && d.server_hosts.empty()) {
+    throw std::invalid_argument(
+        "launch: parts on hosts need [discovery] server_hosts = [...], the host of each server");
   }
 }
 

@@ -60,9 +60,11 @@ struct LaunchSpec {
 [[nodiscard]] LaunchSpec load_launch_file(const std::filesystem::path& file);
 
 /// Throws std::invalid_argument naming the bad value: a domain out of range, a bad or repeated
-/// namespace, episodes < 1, an unknown clock, a missing policy file, an unknown discovery mode, a
-/// bad server address, hosts given for some parts and not others.
-void validate(const LaunchSpec& spec);
+/// namespace, episodes < 1, an unknown clock, an unknown discovery mode, a bad server address,
+/// hosts given for some parts and not others (or with loopback discovery, or servers without
+/// server_hosts), discovery servers with DDS Security, and with `check_files` a missing policy or
+/// trainer config file (a host checks only its own parts' files).
+void validate(const LaunchSpec& spec, bool check_files = true);
 
 /// The part of `spec` that host `host` runs: its sets, the trainer and discovery servers if they
 /// are its (namespaces stay unique across hosts: they are the launch file's). "" is every part.

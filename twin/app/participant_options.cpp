@@ -19,7 +19,7 @@
 
 namespace perch::twin {
 
-void add_dds_options(CLI::App& sub) {
+void add_dds_options(CLI::App& sub, bool security) {
   sub.add_option_function<std::string>(
       "--discovery-server",
       [](const std::string& list) {
@@ -28,6 +28,7 @@ void add_dds_options(CLI::App& sub) {
       },
       "Find the other participants through these Fast DDS discovery servers, IP[:PORT],… (entry i: `perch "
       "discovery-server --id i`; default $PERCH_DISCOVERY_SERVERS; unset: the profile's discovery, docs/dds.md)");
+  if (!security) return;
   sub.add_option_function<std::string>(
          "--security",
          [](const std::string& dir) {

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -106,6 +107,13 @@ std::string command_line(const TrainOptions& o) {
 std::unique_ptr<RunDirectory> open_run(const TrainOptions& o, TrainingConfig& config) {
   std::unique_ptr<RunDirectory> run;
   if (!o.resume.empty()) {
+    std::string header;
+    std::ifstream metrics(fs::path(o.resume) / "metrics.csv");
+    std::getline(metrics, header);
+    if (header.find("weights_version") != std::string::npos) {  // the DDS trainer's columns
+      throw std::runtime_error("perch train: --resume " + o.resume +
+                               " is a run of the DDS trainer: resume it with --source dds");
+    }
     run = std::make_unique<RunDirectory>(RunDirectory::open(o.resume, command_line(o)));
     config = run->config();
   } else {
@@ -333,8 +341,11 @@ int run_ppo_train(const TrainOptions& o) {
 int run_dds(const TrainOptions& o) {
   perch::twin::DdsTrainOptions d = o.dds;
   d.resume = o.resume;
-  d.config = load_training_config(o.resume.empty() ? fs::path(o.config) : fs::path(o.resume) / "config.toml");
-  if (d.config.algo != "td3") throw std::runtime_error("perch train --source dds: TD3 only, " + o.config + " is PPO");
+  const fs::path config_file = o.resume.empty() ? fs::path(o.config) : fs::path(o.resume) / "config.toml";
+  d.config = load_training_config(config_file);
+  if (d.config.algo != "td3") {
+    throw std::runtime_error("perch train --source dds: TD3 only, " + config_file.string() + " is PPO");
+  }
   if (o.updates >= 0) d.config.schedule.updates = o.updates;
   if (o.seed >= 0) d.config.seed = static_cast<std::uint64_t>(o.seed);
   std::stringstream ss(o.ns_allow);

@@ -100,7 +100,7 @@ void make_discovery_server(eprosima::fastdds::dds::DomainParticipantQos& qos,
                            const std::vector<DiscoveryServerAddress>& servers, int id) {
   if (id < 0 || id >= static_cast<int>(servers.size())) {
     throw std::invalid_argument("discovery server id " + std::to_string(id) + " is not in the list '" +
-                                to_string(servers) + "' (ids 0.." + std::to_string(servers.size()) + "-1)");
+                                to_string(servers) + "' (ids 0.." + std::to_string(servers.size() - 1) + ")");
   }
   auto& w = qos.wire_protocol();
   w.builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::SERVER;

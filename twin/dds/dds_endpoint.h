@@ -135,6 +135,9 @@ class DdsReader {
     }
   }
 
+  /// From now on, remember the writers that unmatch (take_unmatched_writers()); off by default so
+  /// that readers nobody asks keep no list.
+  void track_unmatched_writers() { listener_.track_unmatched.store(true); }
   /// The participants (GUID prefixes) of the writers that unmatched since the last call: a peer
   /// that left, was killed (its lease expired) or deleted the writer. Samples it wrote before
   /// may still be waiting in the reader.
@@ -156,11 +159,12 @@ class DdsReader {
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
     EndpointEvents* events = nullptr;
+    std::atomic<bool> track_unmatched{false};
     std::mutex unmatched_mutex;                                     // guards `unmatched` (listener vs loop)
     std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> unmatched;  // since the last take_unmatched_writers()
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
-      if (s.current_count_change < 0) {
+      if (s.current_count_change < 0 && track_unmatched.load()) {
         eprosima::fastrtps::rtps::GUID_t guid;
         eprosima::fastrtps::rtps::iHandle2GUID(guid, s.last_publication_handle);
         std::lock_guard<std::mutex> lock(unmatched_mutex);

@@ -71,7 +71,7 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
   std::vector<DiscoveryServerAddress> servers;
   try {
-    servers = discovery_servers_from_env();
+    if (options.use_discovery_servers) servers = discovery_servers_from_env();
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("DDS: ") + e.what());
   }

@@ -43,6 +43,9 @@ struct DdsParticipantOptions {
   /// ≥ 0: this participant is discovery server `id` of $PERCH_DISCOVERY_SERVERS (dds_discovery.h,
   /// `perch discovery-server`); −1: an ordinary participant (a client of those servers, if set).
   int discovery_server_id = -1;
+  /// false: ignore $PERCH_DISCOVERY_SERVERS (the PX4 bridge's PX4 side: a uXRCE-DDS agent or
+  /// another vendor's peer is found by standard discovery, never through perch's servers).
+  bool use_discovery_servers = true;
   /// Told of every remote participant found and lost (non-owning, must outlive the participant;
   /// only participant discovery is unmasked). Null: none.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;

@@ -98,6 +98,7 @@ EpisodeCollector::EpisodeCollector(DdsParticipant& participant, std::set<std::st
   for (const auto& ns : allowed_) validate_namespace(ns);
   waiter_.attach(steps_.data_condition());
   waiter_.attach(events_.data_condition());
+  steps_.track_unmatched_writers();
   waiter_.attach(steps_.events_condition());  // a set's writer unmatched: its partial episode goes
 }
 
@@ -137,8 +138,12 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) 
   if (already_trained(key)) return;
   if (done_.count(key) != 0) {
     ++stats_.duplicate_steps;
-    spdlog::warn("episode collector: {} episode {} step {} arrived after the episode was handed out", key.ns,
-                 key.episode_id, step.step());
+    if (late_logged_.insert(key.source_key()).second) {
+      spdlog::warn(
+          "episode collector: {} episode {} step {} arrived after the episode was done with (a set re-matched after "
+          "an outage re-sends its history; further ones from source {} counted, not logged)",
+          key.ns, key.episode_id, step.step(), key.source);
+    }
     return;
   }
   if (const std::string why = check(step); !why.empty()) {
@@ -176,8 +181,11 @@ void EpisodeCollector::on_event(const EpisodeEventMsg& event, const std::string&
   const Key key{ns, source, event.episode_id()};
   if (already_trained(key)) return;
   if (done_.count(key) != 0) {
-    ++stats_.malformed;
-    spdlog::warn("episode collector: {} episode {}: event after the episode was handed out", key.ns, key.episode_id);
+    ++stats_.duplicate_steps;  // a repeat, as a step after the end is
+    if (late_logged_.insert(key.source_key()).second) {
+      spdlog::warn("episode collector: {} episode {}: event after the episode was done with (source {})", key.ns,
+                   key.episode_id, key.source);
+    }
     return;
   }
   if (event.kind() == msg::EPISODE_STARTED) {

@@ -74,7 +74,9 @@ struct CollectedEpisode {
 struct CollectorStats {
   std::uint64_t steps_accepted = 0;
   std::uint64_t episodes_completed = 0;
-  std::uint64_t duplicate_steps = 0;      ///< a (ns, episode, step) seen before
+  /// A step seen before, or a sample of an episode already done with (e.g. a set re-matched after
+  /// an outage longer than its lease re-sends its history).
+  std::uint64_t duplicate_steps = 0;
   std::uint64_t missing_steps = 0;        ///< steps skipped over (a gap), summed
   std::uint64_t malformed = 0;            ///< non-finite values, bad namespace, events out of protocol
   std::uint64_t unknown_namespace = 0;    ///< not in the allow-list (when one is given)
@@ -144,6 +146,7 @@ class EpisodeCollector {
   StreamCursors cursors_;
   StreamCursors resume_;
   std::set<std::string> resume_logged_;              // sources whose skipped history was logged
+  std::set<std::string> late_logged_;                // sources whose samples after an episode's end were logged
   std::map<std::string, std::string> source_of_ns_;  // the newest source seen per namespace
   CollectorStats stats_;
 };

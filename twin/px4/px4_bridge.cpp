@@ -21,11 +21,12 @@
 #include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "training/training_config.h"
 #include "twin/dds/dds_convert.h"
+#include "twin/dds/dds_discovery.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
-#include "twin/px4/px4_offboard_session.h"
 #include "twin/px4/px4_odometry_message.h"
+#include "twin/px4/px4_offboard_session.h"
 #include "twin/px4/px4_status_v1_type.h"
 
 namespace perch::twin {
@@ -417,9 +418,13 @@ class BridgeRunner {
   Clock::duration period_;
   // PX4's side on a participant of its own when asked (another domain, profile or no security).
   static std::unique_ptr<DdsParticipant> px4_participant(const Px4BridgeOptions& o) {
-    if (!o.px4_domain_id && !o.px4_no_security && o.px4_profile.empty()) return nullptr;
+    // perch's discovery servers (PERCH_DISCOVERY_SERVERS) are for perch's participants: PX4's
+    // agent is found by standard discovery, so PX4's side gets a participant of its own then too.
+    const bool servers = !discovery_servers_from_env().empty();
+    if (!o.px4_domain_id && !o.px4_no_security && o.px4_profile.empty() && !servers) return nullptr;
     DdsParticipantOptions p{o.px4_domain_id.value_or(o.domain_id), "perch_px4_bridge_" + o.ns + "_px4", "bridge"};
     p.profile = o.px4_profile;
+    p.use_discovery_servers = false;
     if (o.px4_no_security) p.security_dir = "";
     if (o.px4_no_security && !p.profile.empty() && p.profile != "perch_participant" && p.profile != kUdpOnlyProfile) {
       spdlog::warn(

@@ -12,6 +12,7 @@
 #include "policy/weight_file.h"
 #include "training/landing_task.h"
 #include "training/trainer.h"
+#include "twin/dds/dds_discovery.h"
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
@@ -33,6 +34,7 @@ void DdsTrainOptions::validate() const {
   if (!(idle_timeout_s >= 0)) bad("idle timeout must be >= 0 s, got " + std::to_string(idle_timeout_s));
   if (config.schedule.updates < 0) bad("updates must be >= 0, got " + std::to_string(config.schedule.updates));
   if (!resume.empty() && !out.empty()) bad("--resume " + resume.string() + " and --out " + out.string() + ": give one");
+  (void)discovery_servers_from_env();  // a bad $PERCH_DISCOVERY_SERVERS, named before a run directory is made
 }
 
 namespace {
@@ -53,10 +55,31 @@ ResumePoint resume_point(const DdsTrainOptions& o, const std::optional<training:
   ResumePoint p;
   if (o.resume.empty()) return p;
   p.have = run->latest_checkpoint(p.checkpoint, p.state);
+  if (!p.have) {
+    throw std::runtime_error("train --source dds: --resume " + o.resume.string() +
+                             ": the run has no checkpoint yet (checkpoints/latest), nothing to resume; start it "
+                             "again with --out");
+  }
   p.weights_version = p.state.weights_version;
   training::CheckpointState final_state;
   if (run->final_state(final_state)) p.weights_version = std::max(p.weights_version, final_state.weights_version);
+  // One number skipped: a trainer killed between publishing version V and recording it left V
+  // with policies, which would take no other weights under that number.
+  if (p.weights_version > 0) ++p.weights_version;
   return p;
+}
+
+// A DDS trainer's run directory, not an in-process one (their metrics columns differ).
+void check_dds_run(const std::filesystem::path& dir, const std::vector<std::string>& columns) {
+  std::ifstream metrics(dir / "metrics.csv");
+  std::string header, want;
+  std::getline(metrics, header);
+  for (const auto& c : columns) want += (want.empty() ? "" : ",") + c;
+  if (header != want) {
+    throw std::runtime_error("train --source dds: --resume " + dir.string() +
+                             " is not a run of the DDS trainer (metrics.csv columns '" + header +
+                             "'): resume it with --source local");
+  }
 }
 
 class DdsTrainerRunner {
@@ -145,7 +168,10 @@ class DdsTrainerRunner {
   // The run directory: --resume's (opened: its command file gets this command line), a new one
   // at --out, or none.
   static std::optional<training::RunDirectory> open_run(const DdsTrainOptions& o) {
-    if (!o.resume.empty()) return training::RunDirectory::open(o.resume, o.command);
+    if (!o.resume.empty()) {
+      check_dds_run(o.resume, metric_columns());
+      return training::RunDirectory::open(o.resume, o.command);
+    }
     if (!o.out.empty()) return training::RunDirectory::create(o.out, o.config, metric_columns(), o.command);
     return std::nullopt;
   }

@@ -66,5 +66,66 @@ TEST_F(LaunchSpecTest, BadEntriesAreRefusedNamingThem) {
   EXPECT_NE(error_of("[[set]\n").find(file_.string()), std::string::npos) << "a TOML syntax error names the file";
 }
 
+// A cluster in one file: [discovery], [trainer] and a host per part; for_host picks a host's part.
+TEST_F(LaunchSpecTest, AClusterFileGivesEachHostItsPart) {
+  const LaunchSpec spec = load(
+      "[discovery]\nmode = \"server\"\nservers = [\"10.0.0.1\", \"10.0.0.2:11812\"]\nserver_hosts = [\"g\", \"r\"]\n"
+      "[trainer]\nhost = \"g\"\nconfig = \"" +
+      std::string(PERCH_SOURCE_DIR) +
+      "/training/configs/default.toml\"\nargs = [\"--out\", \"x\"]\n"
+      "[[set]]\nns = \"a\"\nhost = \"r\"\n[[set]]\nns = \"b\"\nhost = \"s\"\n");
+  EXPECT_NO_THROW(validate(spec));
+  EXPECT_EQ(spec.discovery.mode, "server");
+  ASSERT_TRUE(spec.trainer.has_value());
+  EXPECT_EQ(spec.trainer->args, (std::vector<std::string>{"--out", "x"}));
+  const LaunchSpec g = for_host(spec, "g"), r = for_host(spec, "r"), s = for_host(spec, "s");
+  EXPECT_TRUE(g.trainer.has_value());
+  EXPECT_TRUE(g.sets.empty());
+  EXPECT_FALSE(r.trainer.has_value());
+  ASSERT_EQ(r.sets.size(), 1u);
+  EXPECT_EQ(r.sets[0].ns, "a");
+  ASSERT_EQ(s.sets.size(), 1u);
+  EXPECT_EQ(s.sets[0].ns, "b");
+  try {
+    (void)for_host(spec, "nope");
+    ADD_FAILURE() << "an unknown host was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no part of the launch file is for host 'nope' (hosts: g, r, s)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(LaunchSpecTest, ClusterMistakesAreRefusedNamingThem) {
+  const std::string servers = "[discovery]\nmode = \"server\"\nservers = [\"10.0.0.1\"]\n";
+  EXPECT_NE(error_of("[discovery]\nmode = \"radio\"\n[[set]]\n").find("mode must be loopback, multicast or server"),
+            std::string::npos);
+  EXPECT_NE(error_of("[discovery]\nmode = \"server\"\nservers = [\"10.0.0.300\"]\n[[set]]\n")
+                .find("entry 0 '10.0.0.300' is not an IPv4 address"),
+            std::string::npos);
+  EXPECT_NE(error_of("[discovery]\nmode = \"multicast\"\nservers = [\"10.0.0.1\"]\n[[set]]\n")
+                .find("servers are for mode server"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[set]]\nhost = \"a\"\n[[set]]\n").find("1 of 2 parts"), std::string::npos);
+  EXPECT_NE(error_of("[[set]]\nhost = \"a\"\n").find("need [discovery] mode = \"multicast\" or \"server\""),
+            std::string::npos);
+  // Hosts named, but not the servers': every host would run every server.
+  EXPECT_NE(error_of(servers + "[[set]]\nhost = \"a\"\n").find("need [discovery] server_hosts"), std::string::npos);
+  EXPECT_NE(error_of(servers + "server_hosts = [\"a\", \"b\"]\n[[set]]\nhost = \"a\"\n")
+                .find("server_hosts names 2 hosts for 1 servers"),
+            std::string::npos);
+  fs::create_directories(file_.parent_path() / "launch_spec_keys");
+  EXPECT_NE(error_of("security = \"launch_spec_keys\"\n" + servers + "[[set]]\n").find("with DDS Security"),
+            std::string::npos);
+  EXPECT_NE(error_of("[trainer]\n[[set]]\n").find("trainer.config is missing"), std::string::npos);
+  EXPECT_NE(error_of("[trainer]\nconfig = \"nowhere.toml\"\n[[set]]\n").find("trainer config 'nowhere.toml' does not"),
+            std::string::npos);
+  // A host checks only its own parts' files: another host's policy need not exist here.
+  const LaunchSpec other =
+      load("[discovery]\nmode = \"multicast\"\n[[set]]\nhost = \"a\"\npolicy = \"elsewhere.pnw\"\n");
+  EXPECT_NO_THROW(validate(other, /*check_files=*/false));
+  EXPECT_THROW(validate(other), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace perch::twin

@@ -185,7 +185,6 @@ TEST(EpisodeStream, AGapAfterTheEndEventStillDropsTheEpisode) {
   EXPECT_EQ(collector.stats().missing_steps, 1u);
 }
 
-}  // namespace
 // Publishes episode `id` up to step `steps` − 1 and stops there: what a set killed mid-episode
 // leaves behind (no FINISHED).
 void publish_partial(EpisodeStreamWriter& w, std::uint64_t id, int steps) {
@@ -287,4 +286,5 @@ TEST(EpisodeStream, AResumedCollectorSkipsTheEpisodesOfItsCursors) {
   EXPECT_EQ(resumed.cursors().begin()->second, 4u);
 }
 
+}  // namespace
 }  // namespace perch::twin

@@ -456,5 +456,30 @@ TEST(TrainCommand, UnknownSourceIsRefusedNamingIt) {
   EXPECT_NE(out.find("--source: x not in {local,dds}"), std::string::npos) << out;
 }
 
+// --resume across sources is refused naming the run, and so is a DDS run with nothing to resume
+// (before, it silently started afresh and published untrained weights under a newer version).
+TEST(TrainCommand, ResumingTheWrongKindOfRunIsRefusedNamingIt) {
+  const fs::path root = fs::path(testing::TempDir()) / ("resume_kinds_" + std::to_string(test::test_domain_id()));
+  fs::remove_all(root);
+  const std::string config = std::string(PERCH_SOURCE_DIR) + "/tests/cluster/cluster_train.toml";
+  const auto [rc, out] = run_perch({"train", "--config", config, "--updates", "0", "--out", (root / "local").string()});
+  ASSERT_EQ(rc, 0) << out;
+  const auto [rc1, out1] = run_perch({"train", "--source", "dds", "--resume", (root / "local").string()});
+  EXPECT_NE(rc1, 0) << out1;
+  EXPECT_NE(out1.find("is not a run of the DDS trainer"), std::string::npos) << out1;
+  // A DDS run directory as the DDS trainer starts it: config and metrics header, no checkpoint.
+  fs::create_directories(root / "dds" / "checkpoints");
+  fs::copy_file(root / "local" / "config.toml", root / "dds" / "config.toml");
+  std::ofstream(root / "dds" / "metrics.csv")
+      << "q_updates,env_steps,episodes,wall_s,critic_loss,q_mean,weights_version\n";
+  const auto [rc2, out2] = run_perch({"train", "--source", "dds", "--resume", (root / "dds").string()});
+  EXPECT_NE(rc2, 0) << out2;
+  EXPECT_NE(out2.find("has no checkpoint yet"), std::string::npos) << out2;
+  const auto [rc3, out3] = run_perch({"train", "--resume", (root / "dds").string()});
+  EXPECT_NE(rc3, 0) << out3;
+  EXPECT_NE(out3.find("is a run of the DDS trainer: resume it with --source dds"), std::string::npos) << out3;
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace perch::twin
