@@ -27,6 +27,13 @@ CommandRun policy_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for an episode's goal, s")
       ->capture_default_str();
+  sub.add_option("--action-noise", o->exploration.action_noise,
+                 "Training sets: σ of the Gaussian noise on each action (as the config's exploration.action_noise)")
+      ->capture_default_str();
+  sub.add_option("--parameter-noise", o->exploration.parameter_noise_sigma,
+                 "Training sets: σ of a perturbed actor drawn each episode (fixed; 0: none)")
+      ->capture_default_str();
+  sub.add_option("--explore-seed", o->exploration_seed, "Seed of the exploration draws")->capture_default_str();
   sub.footer("Exit codes: 0 done, 2 lockstep wait timed out, 128+N on signal N.");
   return [o, clock] {
     o->lockstep = *clock == "lockstep";

@@ -45,6 +45,11 @@ void PolicyParticipantOptions::validate() const {
   if (!task_config.empty() && !std::filesystem::is_regular_file(task_config))
     bad("task config '" + task_config + "' does not exist");
   if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
+  if (!(exploration.action_noise >= 0))
+    bad("action noise must be >= 0, got " + std::to_string(exploration.action_noise));
+  if (!(exploration.parameter_noise_sigma >= 0)) {
+    bad("parameter noise must be >= 0, got " + std::to_string(exploration.parameter_noise_sigma));
+  }
 }
 
 void WeightsPublishOptions::validate() const {
@@ -87,7 +92,8 @@ class PolicyRunner {
                                std::to_string(goal_dim) + " + " + std::to_string(obs_dim) + " → " +
                                std::to_string(action_dim) + " (late input 0)");
     }
-    runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
+    rng_.seed(o.exploration_seed);
+    runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
     version_ = o.weights_version;
     period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
     action_params_ = training::task_action_params(task_config_);
@@ -150,7 +156,7 @@ class PolicyRunner {
         continue;
       }
       actor_.params = std::move(decoded.params);
-      runner_ = std::make_unique<training::ActorRunner>(actor_, training::ExplorationNoise{}, rng_);
+      runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
       version_ = decoded.version;
       ++weights_accepted_;
       spdlog::info("policy {}: weights version {} accepted ({} parameters)", o_.ns, version_, actor_.params.size());
@@ -176,7 +182,11 @@ class PolicyRunner {
     episode_id_ = followed_.id;
     if (change == EpisodeChange::kOld) return 0;
     if (change == EpisodeChange::kNew) {
-      // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window.
+      // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window (and a fresh
+      // perturbed actor under parameter noise, as in-process).
+      if (o_.exploration.parameter_noise_sigma > 0) {
+        runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
+      }
       runner_->reset();
       a_prev_.setZero();
       last_tick_.reset();
@@ -249,7 +259,7 @@ class PolicyRunner {
 
   training::ActorSnapshot actor_;
   std::unique_ptr<training::ActorRunner> runner_;
-  std::mt19937_64 rng_{0};  // the deterministic actor draws nothing from it
+  std::mt19937_64 rng_{0};  // exploration draws (the deterministic actor draws nothing from it)
   std::uint64_t version_ = 0;
   std::uint64_t period_steps_ = 1;
   control::PolicyActionParams action_params_;

@@ -24,6 +24,8 @@
 #include <cstdint>
 #include <string>
 
+#include "training/rollout.h"
+
 namespace perch::twin {
 
 class ShutdownSignal;
@@ -37,6 +39,12 @@ struct PolicyParticipantOptions {
   std::uint64_t weights_version = 1;  ///< version of the file's weights (DDS weights must be newer)
   bool lockstep = true;               ///< answer every tick in order (false: real time, newest state)
   double wait_timeout_s = 10.0;       ///< lockstep: give up waiting for an episode's goal, s (exit 2)
+  /// A set that feeds a trainer explores as in-process rollouts do (training/rollout.h): Gaussian
+  /// noise on each action and, with parameter_noise_sigma > 0, a perturbed actor drawn afresh each
+  /// episode (at a fixed σ: the in-process trainer's adaptation of σ is not sent over DDS).
+  /// Default: none, the deterministic actor.
+  training::ExplorationNoise exploration;
+  std::uint64_t exploration_seed = 0;  ///< seed of the exploration draws
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
