@@ -116,7 +116,9 @@ class DdsTrainerRunner {
           resume_.checkpoint.string(), r.updates, resume_.state.env_steps, resume_.weights_version,
           resume_.state.source_cursors.size());
     }
-    r.last_version = resume_.weights_version;
+    // Versions from 2 on: a policy participant's weights file is version 1 (perch policy
+    // --weights-version), and only newer weights replace it (perch publish-weights starts at 2 too).
+    r.last_version = std::max<std::uint64_t>(resume_.weights_version, 1);
     spdlog::info(
         "train --source dds: domain {}, {}, {} Q updates, weights every {} updates on {}, {} demo transitions, "
         "policy tick every {} physics steps",
