@@ -193,9 +193,18 @@ void EpisodeCollector::on_event(const EpisodeEventMsg& event, const std::string&
     // participant left unfinished will never finish.
     auto [it, fresh] = source_of_ns_.try_emplace(ns, source);
     if (!fresh && it->second != source) {
+      // Back to a source seen before: two live participants fly under one namespace (a set's
+      // participant never comes back after a restart). Each start then drops the other's.
+      if (!sources_of_ns_[ns].insert(source).second && shared_ns_logged_.insert(ns).second) {
+        spdlog::error(
+            "episode collector: two live twin sets use namespace '{}' (sources {} and {}): give each its own; "
+            "their unfinished episodes drop each other's",
+            ns, it->second, source);
+      }
       drop_partial(ns, "", source, "the set restarted (a new participant started an episode)");
       it->second = source;
     }
+    sources_of_ns_[ns].insert(source);
   }
   Pending& p = pending_[key];
   if (event.kind() == msg::EPISODE_STARTED && !p.started) {

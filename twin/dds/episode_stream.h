@@ -148,6 +148,8 @@ class EpisodeCollector {
   std::set<std::string> resume_logged_;              // sources whose skipped history was logged
   std::set<std::string> late_logged_;                // sources whose samples after an episode's end were logged
   std::map<std::string, std::string> source_of_ns_;  // the newest source seen per namespace
+  std::map<std::string, std::set<std::string>> sources_of_ns_;  // every source seen per namespace
+  std::set<std::string> shared_ns_logged_;                      // namespaces found shared, logged once
   CollectorStats stats_;
 };
 
