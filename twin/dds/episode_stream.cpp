@@ -152,7 +152,11 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) 
     return;
   }
   Pending& p = pending_[key];
-  if (p.corrupt) return;  // dropped at its first gap, counted there once
+  if (p.corrupt) {  // to be dropped (counted at its first gap) once its last step is here
+    p.seen_to = std::max(p.seen_to, step.step() + 1);
+    touched_.push_back(key);
+    return;
+  }
   const std::uint64_t expected = p.steps.size();
   if (step.step() < expected) {
     ++stats_.duplicate_steps;
@@ -163,6 +167,7 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) 
   if (step.step() > expected) {
     stats_.missing_steps += step.step() - expected;
     p.corrupt = true;
+    p.seen_to = step.step() + 1;
     spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.ns, key.episode_id, expected,
                  step.step() - 1);
     // Reconsider it now: its FINISHED event may have come in an earlier poll (events and steps are
@@ -253,6 +258,9 @@ void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode
   Pending& p = it->second;
   const std::uint64_t n = p.finished->step_count();
   if (!p.corrupt && p.steps.size() < n) return;  // the last steps are still on their way
+  // With a gap: dropped once its last step is here too (steps arrive in order, so none of it comes
+  // later to be taken for a repeat); one whose last steps never come goes when its source leaves.
+  if (p.corrupt && p.seen_to < n) return;
   if (p.corrupt || p.steps.size() != n) {
     ++stats_.incomplete_episodes;
     spdlog::warn("episode collector: {} episode {} dropped: {} steps received, {} announced{}", key.ns, key.episode_id,

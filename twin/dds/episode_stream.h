@@ -116,6 +116,7 @@ class EpisodeCollector {
     std::optional<EpisodeEventMsg> finished;
     std::vector<EpisodeStepMsg> steps;
     bool corrupt = false;
+    std::uint64_t seen_to = 0;  // corrupt: one past the highest step seen
   };
   struct Key {
     std::string ns, source;

@@ -56,3 +56,16 @@ set_tests_properties(perch_demo_failed_landing_exit_code PROPERTIES TIMEOUT 60)
 add_test(NAME perch_twin_bad_rt_priority COMMAND perch twin --rt-priority 200)
 set_tests_properties(perch_twin_bad_rt_priority PROPERTIES TIMEOUT 10
                      PASS_REGULAR_EXPRESSION "--rt-priority: Value 200 not in range 1 to 99")
+# Training sets' exploration (perch policy) refuses a negative noise, naming it.
+add_test(NAME perch_policy_bad_action_noise
+         COMMAND perch policy --weights ${PERCH_SOURCE_DIR}/policy/models/landing_mlp_seed1.pnw --action-noise -0.5)
+set_tests_properties(perch_policy_bad_action_noise PROPERTIES TIMEOUT 10
+                     PASS_REGULAR_EXPRESSION "action noise must be >= 0, got -0.5")
+# A bad discovery-server list (flag or environment) is refused naming the entry, before any DDS entity.
+add_test(NAME perch_twin_bad_discovery_servers COMMAND env PERCH_DISCOVERY_SERVERS=10.0.0.1,drone.local
+                                                      $<TARGET_FILE:perch> twin --episodes 1)
+set_tests_properties(perch_twin_bad_discovery_servers PROPERTIES TIMEOUT 10
+                     PASS_REGULAR_EXPRESSION "entry 1 'drone.local' is not an IPv4 address")
+add_test(NAME perch_control_bad_discovery_server_flag COMMAND perch control --discovery-server 10.0.0.1:99999)
+set_tests_properties(perch_control_bad_discovery_server_flag PROPERTIES TIMEOUT 10
+                     PASS_REGULAR_EXPRESSION "'10.0.0.1:99999' has a port outside 1..65535")
