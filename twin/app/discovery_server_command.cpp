@@ -66,10 +66,6 @@ CommandRun discovery_server_command(CLI::App& sub) {
       throw std::invalid_argument("discovery-server: no server list (--discovery-server IP[:PORT],… or $" +
                                   std::string(kDiscoveryServersEnv) + ")");
     }
-    if (*id < 0 || *id >= static_cast<int>(servers.size())) {
-      throw std::invalid_argument("discovery-server: --id " + std::to_string(*id) + " is not an entry of " +
-                                  to_string(servers) + " (0.." + std::to_string(servers.size() - 1) + ")");
-    }
     ShutdownSignal shutdown;  // before the participant: its threads inherit the blocked signals
     DiscoveryLog log(*id);
     DdsParticipantOptions o;
@@ -77,7 +73,7 @@ CommandRun discovery_server_command(CLI::App& sub) {
     o.name = "perch_discovery_server_" + std::to_string(*id);
     o.discovery_server_id = *id;
     o.listener = &log;
-    DdsParticipant participant(o);
+    DdsParticipant participant(o);  // refuses an --id outside the list, naming it (make_discovery_server)
     const DiscoveryServerAddress& me = servers[static_cast<std::size_t>(*id)];
     spdlog::info("discovery-server {}: listening on {}:{}, domain {}, {} other server(s){}", *id, me.ip, me.port,
                  *domain, servers.size() - 1, servers.size() > 1 ? " (" + to_string(servers) + ")" : "");

@@ -98,9 +98,8 @@ void choose_discovery(const DiscoverySpec& d) {
     if (env == nullptr || *env == '\0') ::setenv("PERCH_DDS_PROFILE", kNetworkProfile, 1);
     std::printf("launch: discovery by multicast (profile %s)\n", std::getenv("PERCH_DDS_PROFILE"));
   } else if (d.mode == "server") {
-    std::string list;
-    for (const auto& s : d.servers) list += (list.empty() ? "" : ",") + s;
-    ::setenv(kDiscoveryServersEnv, to_string(parse_discovery_servers(list)).c_str(), 1);
+    const std::string list = to_string(parse_discovery_servers(d.servers, "launch: [discovery] servers"));
+    ::setenv(kDiscoveryServersEnv, list.c_str(), 1);
     std::printf("launch: discovery through the server(s) %s\n", list.c_str());
   }
 }
@@ -164,9 +163,9 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
 // set's other processes are stopped); any other ending stops every set; a signal stops them all.
 class LaunchSupervisor {
  public:
-  LaunchSupervisor(std::vector<Proc>& procs, std::size_t groups, ShutdownSignal& shutdown)
-      : procs_(procs), set_done_(groups, true), shutdown_(shutdown) {
+  LaunchSupervisor(std::vector<Proc>& procs, ShutdownSignal& shutdown) : procs_(procs), shutdown_(shutdown) {
     for (const Proc& p : procs_) {
+      if (p.set >= set_done_.size()) set_done_.resize(p.set + 1, true);
       if (p.is_twin) set_done_[p.set] = false;  // a group with a finisher is done when it ends with 0
     }
   }
@@ -273,7 +272,7 @@ int run_launch(const LaunchSpec& whole, const std::string& host) {
     std::printf("launch: process #%zu %s (pid %d)\n", i, procs[i].label.c_str(), procs[i].child->pid());
   }
   std::fflush(stdout);
-  return LaunchSupervisor(procs, spec.sets.size() + 2, shutdown).run();
+  return LaunchSupervisor(procs, shutdown).run();
 }
 
 }  // namespace

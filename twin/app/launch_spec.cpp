@@ -139,9 +139,7 @@ void validate(const LaunchSpec& spec, bool check_files) {
   if (d.mode == "server") {
     if (d.servers.empty())
       throw std::invalid_argument("launch: discovery mode server needs servers = [\"IP[:PORT]\", …]");
-    std::string list;
-    for (const auto& s : d.servers) list += (list.empty() ? "" : ",") + s;
-    (void)parse_discovery_servers(list);  // names a bad entry
+    (void)parse_discovery_servers(d.servers, "launch: [discovery] servers");  // names a bad entry
     if (!d.server_hosts.empty() && d.server_hosts.size() != d.servers.size()) {
       throw std::invalid_argument("launch: discovery server_hosts names " + std::to_string(d.server_hosts.size()) +
                                   " hosts for " + std::to_string(d.servers.size()) + " servers");

@@ -5,7 +5,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -107,10 +106,7 @@ std::string command_line(const TrainOptions& o) {
 std::unique_ptr<RunDirectory> open_run(const TrainOptions& o, TrainingConfig& config) {
   std::unique_ptr<RunDirectory> run;
   if (!o.resume.empty()) {
-    std::string header;
-    std::ifstream metrics(fs::path(o.resume) / "metrics.csv");
-    std::getline(metrics, header);
-    if (header.find("weights_version") != std::string::npos) {  // the DDS trainer's columns
+    if (perch::twin::is_dds_run_directory(o.resume)) {
       throw std::runtime_error("perch train: --resume " + o.resume +
                                " is a run of the DDS trainer: resume it with --source dds");
     }

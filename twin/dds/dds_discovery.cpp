@@ -45,11 +45,16 @@ std::vector<DiscoveryServerAddress> parse_discovery_servers(const std::string& l
     start = end + 1;
   }
   if (entries.size() > 1 && entries.back().empty()) entries.pop_back();  // a trailing separator
+  return parse_discovery_servers(entries, "discovery servers '" + list + "'");
+}
+
+std::vector<DiscoveryServerAddress> parse_discovery_servers(const std::vector<std::string>& entries,
+                                                            const std::string& where) {
   std::vector<DiscoveryServerAddress> out;
   for (const std::string& entry : entries) {
     const auto bad = [&](const std::string& why) {
-      throw std::invalid_argument("discovery servers '" + list + "': entry " + std::to_string(out.size()) + " '" +
-                                  entry + "' " + why + " (expected IPv4[:PORT], entries separated by ',' or ';')");
+      throw std::invalid_argument(where + ": entry " + std::to_string(out.size()) + " '" + entry + "' " + why +
+                                  " (expected IPv4[:PORT], entries separated by ',' or ';')");
     };
     if (static_cast<int>(out.size()) == kMaxServers) bad("is past the " + std::to_string(kMaxServers) + "th");
     DiscoveryServerAddress s;

@@ -42,6 +42,10 @@ struct DiscoveryServerAddress {
 /// is server id i. Throws std::invalid_argument naming the bad entry (not an IPv4 address, a port
 /// out of 1..65535, an empty list, more than 256 servers).
 [[nodiscard]] std::vector<DiscoveryServerAddress> parse_discovery_servers(const std::string& list);
+/// The same for entries already apart (a launch file's `servers = [...]`); `where` begins the
+/// error messages (e.g. "launch: [discovery] servers").
+[[nodiscard]] std::vector<DiscoveryServerAddress> parse_discovery_servers(const std::vector<std::string>& entries,
+                                                                          const std::string& where);
 
 /// $PERCH_DISCOVERY_SERVERS parsed; empty when unset or empty.
 [[nodiscard]] std::vector<DiscoveryServerAddress> discovery_servers_from_env();

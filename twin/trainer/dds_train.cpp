@@ -69,17 +69,9 @@ ResumePoint resume_point(const DdsTrainOptions& o, const std::optional<training:
   return p;
 }
 
-// A DDS trainer's run directory, not an in-process one (their metrics columns differ).
-void check_dds_run(const std::filesystem::path& dir, const std::vector<std::string>& columns) {
-  std::ifstream metrics(dir / "metrics.csv");
-  std::string header, want;
-  std::getline(metrics, header);
-  for (const auto& c : columns) want += (want.empty() ? "" : ",") + c;
-  if (header != want) {
-    throw std::runtime_error("train --source dds: --resume " + dir.string() +
-                             " is not a run of the DDS trainer (metrics.csv columns '" + header +
-                             "'): resume it with --source local");
-  }
+// The DDS trainer's metrics.csv columns: what tells its run directories from in-process ones.
+std::vector<std::string> metric_columns() {
+  return {"q_updates", "env_steps", "episodes", "wall_s", "critic_loss", "q_mean", "weights_version"};
 }
 
 class DdsTrainerRunner {
@@ -171,7 +163,11 @@ class DdsTrainerRunner {
   // at --out, or none.
   static std::optional<training::RunDirectory> open_run(const DdsTrainOptions& o) {
     if (!o.resume.empty()) {
-      check_dds_run(o.resume, metric_columns());
+      if (!is_dds_run_directory(o.resume)) {
+        throw std::runtime_error("train --source dds: --resume " + o.resume.string() +
+                                 " is not a run of the DDS trainer (its metrics.csv columns differ): resume it "
+                                 "with --source local");
+      }
       return training::RunDirectory::open(o.resume, o.command);
     }
     if (!o.out.empty()) return training::RunDirectory::create(o.out, o.config, metric_columns(), o.command);
@@ -233,10 +229,6 @@ class DdsTrainerRunner {
     }
   }
 
-  static std::vector<std::string> metric_columns() {
-    return {"q_updates", "env_steps", "episodes", "wall_s", "critic_loss", "q_mean", "weights_version"};
-  }
-
   training::CheckpointState checkpoint_state(const DdsTrainReport& r) const {
     const training::TrainerStatus& s = trainer_.status();
     training::CheckpointState c;
@@ -281,6 +273,14 @@ class DdsTrainerRunner {
 };
 
 }  // namespace
+
+bool is_dds_run_directory(const std::filesystem::path& dir) {
+  std::ifstream metrics(dir / "metrics.csv");
+  std::string header, want;
+  std::getline(metrics, header);
+  for (const auto& c : metric_columns()) want += (want.empty() ? "" : ",") + c;
+  return header == want;
+}
 
 int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, DdsTrainReport* report) {
   options.validate();

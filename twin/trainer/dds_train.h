@@ -73,6 +73,10 @@ struct DdsTrainReport {
   CollectorStats collector;                             ///< the collector's own rejects and counts
 };
 
+/// Whether `dir` is a run directory the DDS trainer wrote (its metrics.csv header), as opposed to
+/// an in-process `perch train` run: each resumes only its own kind.
+[[nodiscard]] bool is_dds_run_directory(const std::filesystem::path& dir);
+
 /// Runs the DDS trainer until one of the end conditions above. Returns the process exit code:
 /// 0 done, 130 interrupted by a signal (weights still published). `report` (if given) is filled.
 [[nodiscard]] int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown,
