@@ -171,7 +171,7 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) 
     spdlog::warn("episode collector: {} episode {}: steps {}..{} missing", key.ns, key.episode_id, expected,
                  step.step() - 1);
     // Reconsider it now: its FINISHED event may have come in an earlier poll (events and steps are
-    // separate topics), and no later step touches a corrupt episode, so it would stay pending.
+    // separate topics), and this step may be its last.
     touched_.push_back(key);
     return;
   }
