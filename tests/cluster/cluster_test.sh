@@ -298,7 +298,16 @@ done
 if ((${#failures[@]})); then
   echo "cluster: ${#failures[@]} check(s) FAILED:"
   printf '  %s\n' "${failures[@]}"
-  for f in "$WORK"/*.log; do echo "---- $f (last 15 lines)"; tail -n 15 "$f" | cut -c1-300; done
+  # The failed cases' logs: what went wrong in them (errors, warnings, exits), then their ends.
+  for c in $(printf '%s\n' "${failures[@]}" | sed 's/:.*//' | sort -u); do
+    for f in "$WORK/$c".*.log; do
+      [ -f "$f" ] || continue
+      echo "---- $f: errors, warnings and exits (first 40)"
+      grep -E "\[(error|warning|critical)\]|exited with|failed|timeout" "$f" | head -n 40 | cut -c1-300
+      echo "---- $f (last 15 lines)"
+      tail -n 15 "$f" | cut -c1-300
+    done
+  done
   exit 1
 fi
 echo "cluster: every case passed (${CASES[*]})"

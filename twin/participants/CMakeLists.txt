@@ -2,6 +2,7 @@
 add_library(perch_participants STATIC
   control_participant.cpp
   episode_spec.cpp
+  twin_episode_stream.cpp
   twin_log.cpp
   policy_participant.cpp
   safe_state_watchdog.cpp

@@ -16,8 +16,9 @@ void log_lockstep_timing(const std::string& ns, const std::vector<float>& rtt_us
   };
   const double seconds = std::chrono::duration<double>(wall).count();
   spdlog::info(
-      "twin {}: lockstep timing: steps={} wall_s={:.4f} steps_per_s={:.1f} rtt_p50_us={:.2f} rtt_p99_us={:.2f}", ns,
-      rtt_us.size(), seconds, static_cast<double>(rtt_us.size()) / seconds, pct(0.50), pct(0.99));
+      "twin {}: lockstep timing: steps={} wall_s={:.4f} steps_per_s={:.1f} rtt_p50_us={:.2f} rtt_p99_us={:.2f} "
+      "rtt_max_us={:.0f}",
+      ns, rtt_us.size(), seconds, static_cast<double>(rtt_us.size()) / seconds, pct(0.50), pct(0.99), sorted.back());
 }
 
 void log_episode_end(const std::string& ns, std::uint64_t episode_id, const physics::Twin& twin,

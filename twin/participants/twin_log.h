@@ -13,8 +13,8 @@
 
 namespace perch::twin {
 
-/// Logs "twin NS: lockstep timing: steps=… wall_s=… steps_per_s=… rtt_p50_us=… rtt_p99_us=…";
-/// nothing when `rtt_us` is empty.
+/// Logs "twin NS: lockstep timing: steps=… wall_s=… steps_per_s=… rtt_p50_us=… rtt_p99_us=…
+/// rtt_max_us=…"; nothing when `rtt_us` is empty.
 void log_lockstep_timing(const std::string& ns, const std::vector<float>& rtt_us,
                          std::chrono::steady_clock::duration wall);
 

@@ -19,9 +19,9 @@
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
-#include "twin/dds/episode_stream.h"
 #include "twin/participants/episode_spec.h"
 #include "twin/participants/safe_state_watchdog.h"
+#include "twin/participants/twin_episode_stream.h"
 #include "twin/participants/twin_log.h"
 #include "twin/participants/twin_state_publisher.h"
 
@@ -49,7 +49,7 @@ class TwinRunner {
         commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_reader"),
         control_(dds_, set_topic(o.ns, kTwinControlTopic), "latched_reader"),
         reject_log_("twin " + o.ns) {
-    if (o.stream_episodes) stream_.emplace(dds_, o.ns);
+    if (o.stream_episodes) stream_.emplace(o.domain_id, o.ns);
     waiter_.attach(commands_.data_condition());
     waiter_.attach(control_.data_condition());
     waiter_.attach(shutdown_.condition());
@@ -60,9 +60,7 @@ class TwinRunner {
 
   // Before the participant is destroyed: let trainers receive (and repair) the whole stream.
   void flush_stream() {
-    if (stream_ && stream_->matched_trainers() > 0 && !stream_->wait_delivered(std::chrono::milliseconds(5000))) {
-      spdlog::warn("twin {}: episode stream not acknowledged by every trainer within 5 s", o_.ns);
-    }
+    if (stream_) stream_->flush();
   }
 
   int run(std::vector<TwinEpisodeSummary>* summaries) {
@@ -154,10 +152,7 @@ class TwinRunner {
     if (!goal_writer_.write(goal))
       spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
-    if (stream_ &&
-        !stream_->publish_start(episode_id_, spec.seed, physics::DynamicsParams::names(), mu.to_vector(), &goal)) {
-      spdlog::warn("twin {}: episode {} start event not published", o_.ns, episode_id_);
-    }
+    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal);
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
                  mu.to_vector() == physics::DynamicsParams{}.to_vector() ? "nominal dynamics" : "randomized dynamics",
                  twin_.scene().plate_angle_rad);
@@ -175,11 +170,7 @@ class TwinRunner {
 
   // The step record for trainers: state k (as published) with the command applied from k to k+1.
   void record_step(const RotorCommandMsg* cmd) {
-    if (!stream_) return;
-    to_step_msg(*state_msg_, command_, cmd, step_msg_);
-    if (!stream_->publish_step(step_msg_)) {
-      spdlog::warn("twin {}: episode {} step {} not streamed", o_.ns, episode_id_, step_msg_.step());
-    }
+    if (stream_) stream_->step(*state_msg_, command_, cmd);
   }
 
   void finish(const std::string& outcome) {
@@ -188,11 +179,7 @@ class TwinRunner {
     summary_.outcome = outcome;
     summary_.touchdown_speed_mps = j.touchdown_speed_mps;
     summary_.tilt_error_rad = j.tilt_error_rad;
-    if (stream_) {
-      EpisodeEventMsg e = end_event(twin_.step_index(), outcome, j);
-      e.episode_id(episode_id_);
-      if (!stream_->publish_end(e)) spdlog::warn("twin {}: episode {} end event not published", o_.ns, episode_id_);
-    }
+    if (stream_) stream_->end(episode_id_, twin_.step_index(), outcome, j);
     log_episode_end(o_.ns, episode_id_, twin_, outcome);
     if (summary_.holds > 0)
       spdlog::info("twin {}: episode {}: {} holds on late commands", o_.ns, episode_id_, summary_.holds);
@@ -467,7 +454,7 @@ class TwinRunner {
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;
   DdsReader<msg::RotorCommand_PubSubType> commands_;
   DdsReader<msg::TwinControl_PubSubType> control_;
-  std::optional<EpisodeStreamWriter> stream_;
+  std::optional<TwinEpisodeStream> stream_;  // on a DDS participant of its own (see its header)
   DdsWaiter waiter_;
   RejectLog reject_log_;
 
@@ -478,7 +465,6 @@ class TwinRunner {
   std::optional<EpisodeSpec> pending_reset_;
   Eigen::VectorXd command_;
   const DroneStateMsg* state_msg_ = nullptr;  // the last drone_state published
-  EpisodeStepMsg step_msg_;
   TwinEpisodeSummary summary_;
   std::vector<float> rtt_us_;   // lockstep: state k out → command k in, µs, per step
   msg::LandingGoal_ goal_msg_;  // the running episode's goal, as published (re-sent in the handshake)

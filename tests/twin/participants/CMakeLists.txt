@@ -13,3 +13,4 @@ set_tests_properties(realtime_watchdog_test control_participant_test PROPERTIES 
 # one; weights over DDS checked by version, architecture and checksum.
 perch_add_test(policy_participant_test SOURCES policy_participant_test.cpp LIBS perch_participants perch_app TIMEOUT 120)
 add_dependencies(policy_participant_test perch)
+perch_add_test(twin_episode_stream_test SOURCES twin_episode_stream_test.cpp LIBS perch_participants TIMEOUT 60)
