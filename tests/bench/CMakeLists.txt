@@ -6,7 +6,7 @@ endif()
 # TD3 update of perch's networks vs Eigen's GEMM.
 perch_add_benchmark(nn_bench SOURCES nn_bench.cpp LIBS perch_training)
 if(TARGET nn_bench)
-  target_compile_options(nn_bench PRIVATE -Wno-maybe-uninitialized)  # GCC bug 105593
+  target_compile_options(nn_bench PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)  # GCC bug 105593
 endif()
 # Physics twin step vs a bare Bullet step of the same world.
 perch_add_benchmark(physics_bench SOURCES physics_bench.cpp LIBS perch_physics)

@@ -10,5 +10,5 @@ perch_add_test(rotor_model_test SOURCES rotor_model_test.cpp LIBS perch_physics 
 perch_add_test(scene_test SOURCES scene_test.cpp LIBS perch_physics TIMEOUT 60)
 perch_add_test(twin_test SOURCES twin_test.cpp LIBS perch_physics TIMEOUT 60)
 # GCC bug 105593 (false "may be used uninitialized" in avx512fintrin.h under -march=native).
-target_compile_options(rotor_model_test PRIVATE -Wno-maybe-uninitialized)
-target_compile_options(twin_test PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(rotor_model_test PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+target_compile_options(twin_test PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -9,7 +9,12 @@
 
 #include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)  // clang's spelling of GCC's __SANITIZE_ADDRESS__
+#define PERCH_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(PERCH_ASAN)
 #define PERCH_COUNTS_ALLOCATIONS 0
 #else
 #define PERCH_COUNTS_ALLOCATIONS 1
