@@ -214,7 +214,7 @@ EpisodeRecord episode_from_json(std::string_view text, const std::string& source
   Json j;
   try {
     j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number past a double (1E444)
     r.fail("(document)", std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) r.fail("(document)", "expected a JSON object");

@@ -97,6 +97,9 @@ TEST(EpisodeFile, ErrorsNameTheBadField) {
   EXPECT_NE(with([](auto& j) { j["steps"] = nlohmann::json::array(); }).find("steps: no steps"), std::string::npos);
   EXPECT_NE(with([](auto& j) { j["format"] = "csv"; }).find("format: expected \"perch-episode\""), std::string::npos);
   EXPECT_NE(load_error("{not json").find("ep.json: (document): not valid JSON"), std::string::npos);
+  // A number past a double's range: nlohmann::json throws out_of_range, not parse_error (found by
+  // fuzz_episode_json: it escaped as an unknown exception).
+  EXPECT_NE(load_error("{\"version\": 1E444}").find("ep.json: (document): not valid JSON"), std::string::npos);
 }
 
 TEST(EpisodeFile, MissingFileNamesThePath) {
