@@ -21,10 +21,20 @@ time, and checks the stated contract (docs/dds.md):
   every trial                          no surviving participant dies by a signal or exits with a
                                        code other than its documented ones (0, 2, 130)
 
-The trainer and the bridge are not in this campaign (their kill tests: dds_train_test,
-Px4Sim.KillingThePolicyMidFlightTriggersPx4sFailsafe).
+With --with-trainer every set also streams its episode to a trainer (`perch train --source dds`,
+publishing no weights during the trial) and the trainer is a fourth victim:
 
-    tests/bench/kill_campaign.py [--trials 200] [--seed 1] [--perch build/perch]
+  trainer killed                       the set flies on as if nothing happened (lockstep: the
+                                       undisturbed outcome; real time: no safe state), and a
+                                       trainer started after the kill receives the whole episode
+                                       from the twin's stream history: every step the twin flew,
+                                       no duplicate, none missing
+  trainer stopped                      the same, and the stopped trainer itself, continued,
+                                       receives the whole episode
+
+The bridge is not in this campaign (its kill test: Px4Sim.KillingThePolicyMidFlightTriggersPx4sFailsafe).
+
+    tests/bench/kill_campaign.py [--trials 200] [--seed 1] [--perch build/perch] [--with-trainer]
 Prints one line per trial and a table of outcomes; exit 1 if any trial broke the contract.
 """
 import argparse
@@ -41,6 +51,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 WEIGHTS = os.path.join(ROOT, "policy/models/landing_mlp_seed1.pnw")
+TRAIN_CONFIG = os.path.join(ROOT, "tests/cluster/cluster_train.toml")  # small and fast: the DDS path is tested
 LOCKSTEP_TIMEOUT_S = 2.0
 COMMAND_TIMEOUT_S = 0.1
 TRIP_BOUND_S = COMMAND_TIMEOUT_S + 0.15
@@ -55,13 +66,17 @@ def stamp_of(line):
 class Set:
     """Twin + control + policy of one trial, each writing its log to a file."""
 
-    def __init__(self, perch, clock, domain, seed, workdir):
+    def __init__(self, perch, clock, domain, seed, workdir, trainer=False):
         self.perch, self.clock, self.domain, self.seed, self.dir = perch, clock, str(domain), seed, workdir
+        self.trainer = trainer
         self.procs, self.logs = {}, {}
 
     def start(self, role, tag=""):
         common = ["--ns", "kc", "--domain", self.domain, "--clock", self.clock]
-        if role == "control":
+        if role == "trainer":
+            args = ["train", "--source", "dds", "--domain", self.domain, "--config", TRAIN_CONFIG,
+                    "--out", os.path.join(self.dir, "run" + tag), "--publish-every", "1000000", "--idle-timeout", "6"]
+        elif role == "control":
             args = ["control", *common, "--setpoint", "policy", "--task-of-weights", WEIGHTS]
         elif role == "policy":
             args = ["policy", *common, "--weights", WEIGHTS]
@@ -69,6 +84,8 @@ class Set:
             args = ["twin", *common, "--episodes", "1", "--seed", str(self.seed), "--expect-readers", "2",
                     "--task-of-weights", WEIGHTS, "--plate-angle", "0.3927",
                     "--lockstep-timeout", str(LOCKSTEP_TIMEOUT_S), "--command-timeout", str(COMMAND_TIMEOUT_S)]
+            if self.trainer:
+                args += ["--expect-trainers", "1"]
         name = role + tag
         self.logs[name] = os.path.join(self.dir, name + ".log")
         env = dict(os.environ, PERCH_DDS_PROFILE="perch_participant_udp")
@@ -107,24 +124,27 @@ class Set:
         return codes
 
 
-def draw_kind(rng):
+def draw_kind(rng, trainer=False):
     """A trial's clock, victim and signal: its generator's first three draws."""
-    return rng.choice(["lockstep", "realtime"]), rng.choice(["twin", "control", "policy"]), rng.choice(["KILL", "STOP"])
+    victims = ["twin", "control", "policy"] + (["trainer"] if trainer else [])
+    return rng.choice(["lockstep", "realtime"]), rng.choice(victims), rng.choice(["KILL", "STOP"])
 
 
 def trial_rng(seed, i):
     return random.Random(seed * 1000003 + i)
 
 
-def run_trial(i, rng, perch, domain, reference, keep):
-    clock, victim, sig = draw_kind(rng)
+def run_trial(i, rng, perch, domain, reference, keep, trainer=False):
+    clock, victim, sig = draw_kind(rng, trainer)
     # The instant: lockstep episodes fly ~1,500 steps in about a second, real-time ones 3 s.
     delay = rng.uniform(0.05, 0.9) if clock == "lockstep" else rng.uniform(0.1, 2.8)
     stop_s = rng.uniform(0.3, 4.0) if sig == "STOP" else 0.0
     seed = 800000 + i
     problems = []
     with tempfile.TemporaryDirectory() as workdir:
-        s = Set(perch, clock, domain, seed, workdir)
+        s = Set(perch, clock, domain, seed, workdir, trainer)
+        if trainer:
+            s.start("trainer")
         s.start("control")
         s.start("policy")
         s.start("twin")
@@ -142,7 +162,10 @@ def run_trial(i, rng, perch, domain, reference, keep):
             time.sleep(stop_s)
             target.send_signal(signal.SIGCONT)
         dead = {victim} if sig == "KILL" else set()
-        outcome = check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, problems)
+        if victim == "trainer":
+            outcome = check_trainer_contract(s, clock, sig, t_kill, seed, reference, problems)
+        else:
+            outcome = check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, problems)
         if victim == "twin" and sig == "KILL":  # a restarted twin is picked up
             s.start("twin", "_restarted")
             if not s.wait_line("twin_restarted", r"episode 1 finished after \d+ steps", 40):
@@ -212,6 +235,38 @@ def check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, probl
     return outcome
 
 
+def check_trainer_contract(s, clock, sig, t_kill, seed, reference, problems):
+    """The set flies on undisturbed; a trainer (restarted after a kill, or the stopped one) gets the
+    whole episode."""
+    receiver = "trainer"
+    if sig == "KILL":
+        receiver = "trainer_restarted"
+        s.start("trainer", "_restarted")
+    done = s.wait_line("twin", r".*episode 1 finished after (\d+) steps \([\d.]+ s\): (\w+)", 40)
+    if not done:
+        problems.append("the episode did not finish")
+        return "unfinished"
+    steps, outcome = int(done.group(1)), done.group(2)
+    if (stamp_of(done.group(0)) or 0) <= t_kill + 0.005:
+        return "ended first"
+    if clock == "lockstep" and reference.get(seed) and outcome != reference[seed]:
+        problems.append(f"the trainer's {sig} changed the outcome: {outcome} vs {reference[seed]}")
+    if clock == "realtime" and re.search(r"→ safe state", s.log("twin")):
+        problems.append("real time: the trainer's " + sig + " tripped the safe state")
+    got = s.wait_line(receiver, r"train --source dds: kc episode 1: (\d+) steps", 20)
+    if not got:
+        problems.append(f"{receiver} never received the episode")
+        return f"{outcome}, episode not received"
+    if int(got.group(1)) != steps:
+        problems.append(f"{receiver} received {got.group(1)} steps of {steps}")
+    report = s.wait_line(receiver, r"collector: steps \d+, duplicates (\d+), missing (\d+)", 20)
+    if not report:
+        problems.append(f"{receiver} printed no report")
+    elif report.group(1) != "0" or report.group(2) != "0":
+        problems.append(f"{receiver}: {report.group(1)} duplicate and {report.group(2)} missing steps")
+    return f"{outcome}, all {steps} steps at the {'restarted' if sig == 'KILL' else 'continued'} trainer"
+
+
 def finished_outcome(s, problems, timeout_s):
     m = s.wait_line("twin", r"episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", timeout_s)
     if not m:
@@ -233,7 +288,7 @@ def check_exits(codes, dead):
 
 
 def lockstep_reference(perch, seeds, domain):
-    """The undisturbed lockstep outcome of each seed (for the STOP trials)."""
+    """The undisturbed lockstep outcome of each seed (for the STOP trials and the trainer's)."""
     out = {}
     for seed in seeds:
         with tempfile.TemporaryDirectory() as workdir:
@@ -254,15 +309,17 @@ def main():
     ap.add_argument("--perch", default=os.path.join(ROOT, "build/perch"))
     ap.add_argument("--only", default="", help="run only the planned trials of CLOCK:VICTIM (e.g. realtime:policy)")
     ap.add_argument("--keep", default="/tmp/kill_campaign_failures", help="logs of trials that broke the contract")
+    ap.add_argument("--with-trainer", action="store_true",
+                    help="every set streams to a trainer, the trainer is a victim too (another plan)")
     a = ap.parse_args()
     plan = [trial_rng(a.seed, i) for i in range(a.trials)]
-    kinds = [draw_kind(trial_rng(a.seed, i)) for i in range(a.trials)]  # what each trial will draw
+    kinds = [draw_kind(trial_rng(a.seed, i), a.with_trainer) for i in range(a.trials)]  # what each trial will draw
     base = os.getpid() % 100
     # Reference outcomes for the lockstep STOP trials, drawn from the same plan.
     stop_seeds = []
     for i in range(a.trials):
         clock, victim, sig = kinds[i]
-        if clock == "lockstep" and victim != "twin" and sig == "STOP":
+        if clock == "lockstep" and (victim == "trainer" or (victim != "twin" and sig == "STOP")):
             stop_seeds.append(800000 + i)
     if a.only and not a.only.startswith("lockstep"):
         stop_seeds = []
@@ -274,7 +331,7 @@ def main():
             if f"{kinds[i][0]}:{kinds[i][1]}" != a.only:
                 continue
         clock, victim, sig, delay, stop_s, outcome, problems = run_trial(i, plan[i], a.perch, 1 + (base + i) % 232,
-                                                                        reference, a.keep)
+                                                                        reference, a.keep, a.with_trainer)
         key = (clock, victim, sig)
         row = table.setdefault(key, [0, 0])
         row[0] += 1

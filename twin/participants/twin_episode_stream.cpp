@@ -1,6 +1,8 @@
 #include "twin/participants/twin_episode_stream.h"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -31,10 +33,28 @@ void TwinEpisodeStream::end(std::uint64_t episode_id, std::uint64_t step_count, 
   if (!writer_.publish_end(e)) spdlog::warn("twin {}: episode {} end event not published", ns_, episode_id);
 }
 
-void TwinEpisodeStream::flush() {
-  if (writer_.matched_trainers() > 0 && !writer_.wait_delivered(std::chrono::milliseconds(5000))) {
-    spdlog::warn("twin {}: episode stream not acknowledged by every trainer within 5 s", ns_);
+void TwinEpisodeStream::flush(int expected_trainers) {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::seconds(5);
+  // A trainer the set expects but that is away at the end (stopped or restarting past its lease,
+  // so unmatched) gets the time too: matched again, it is sent the history. And delivery counts
+  // only while the trainers are still matched: one whose lease expires during the wait leaves
+  // nothing to wait for, which is not delivery.
+  const int want = std::max(expected_trainers, writer_.matched_trainers() > 0 ? 1 : 0);
+  if (want == 0) return;
+  while (Clock::now() < deadline) {
+    if (writer_.matched_trainers() < want) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    const auto slice = std::min<Clock::duration>(std::chrono::milliseconds(200), deadline - Clock::now());
+    if (writer_.wait_delivered(std::chrono::duration_cast<std::chrono::milliseconds>(slice)) &&
+        writer_.matched_trainers() >= want) {
+      return;
+    }
   }
+  spdlog::warn("twin {}: episode stream not acknowledged by {} trainer(s) within 5 s ({} matched at the end)", ns_,
+               want, writer_.matched_trainers());
 }
 
 }  // namespace perch::twin

@@ -37,9 +37,10 @@ class TwinEpisodeStream {
   /// EPISODE_FINISHED after `step_count` steps. Warns when it was not written.
   void end(std::uint64_t episode_id, std::uint64_t step_count, const std::string& outcome,
            const physics::JudgeReport& judge);
-  /// Before the participant goes away: lets matched trainers receive (and repair) everything, for
-  /// at most 5 s; warns when they did not.
-  void flush();
+  /// Before the participant goes away: waits until `expected_trainers` trainers are matched (one
+  /// that was away past its lease matches again) and every matched one acknowledged everything,
+  /// for at most 5 s in all; warns when they did not.
+  void flush(int expected_trainers);
 
  private:
   std::string ns_;

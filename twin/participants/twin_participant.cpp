@@ -60,7 +60,7 @@ class TwinRunner {
 
   // Before the participant is destroyed: let trainers receive (and repair) the whole stream.
   void flush_stream() {
-    if (stream_) stream_->flush();
+    if (stream_) stream_->flush(o_.expected_trainers);
   }
 
   int run(std::vector<TwinEpisodeSummary>* summaries) {

@@ -42,7 +42,7 @@ TEST(TwinEpisodeStream, AnEpisodeReachesTheTrainerWholeFromItsOwnParticipant) {
   physics::JudgeReport judge;
   judge.touchdown_speed_mps = 0.4;
   stream.end(7, kSteps, "landed", judge);
-  stream.flush();
+  stream.flush(1);
 
   std::vector<CollectedEpisode> got;
   for (int i = 0; i < 50 && got.empty(); ++i) got = collector.poll(100ms);
