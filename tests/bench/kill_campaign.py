@@ -22,7 +22,7 @@ time, and checks the stated contract (docs/dds.md):
                                        code other than its documented ones (0, 2, 130)
 
 With --with-trainer every set also streams its episode to a trainer (`perch train --source dds`,
-publishing no weights during the trial) and the trainer is a fourth victim:
+publishing no weights until SIGINT ends it) and the trainer is a fourth victim:
 
   trainer killed                       the set flies on as if nothing happened (lockstep: the
                                        undisturbed outcome; real time: no safe state), and a
@@ -75,7 +75,7 @@ class Set:
         common = ["--ns", "kc", "--domain", self.domain, "--clock", self.clock]
         if role == "trainer":
             args = ["train", "--source", "dds", "--domain", self.domain, "--config", TRAIN_CONFIG,
-                    "--out", os.path.join(self.dir, "run" + tag), "--publish-every", "1000000", "--idle-timeout", "6"]
+                    "--out", os.path.join(self.dir, "run" + tag), "--publish-every", "1000000"]
         elif role == "control":
             args = ["control", *common, "--setpoint", "policy", "--task-of-weights", WEIGHTS]
         elif role == "policy":
@@ -238,11 +238,17 @@ def check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, probl
 def check_trainer_contract(s, clock, sig, t_kill, seed, reference, problems):
     """The set flies on undisturbed; a trainer (restarted after a kill, or the stopped one) gets the
     whole episode."""
+    finished = r".*episode 1 finished after (\d+) steps \([\d.]+ s\): (\w+)"
+    early = re.search(finished, s.log("twin"))
+    if early and (stamp_of(early.group(0)) or 0) <= t_kill + 0.005:
+        return "ended first"
     receiver = "trainer"
     if sig == "KILL":
         receiver = "trainer_restarted"
         s.start("trainer", "_restarted")
-    done = s.wait_line("twin", r".*episode 1 finished after (\d+) steps \([\d.]+ s\): (\w+)", 40)
+        # Up before anything may SIGINT it (its handler is installed by then).
+        s.wait_line(receiver, r"train --source dds: domain", 20)
+    done = s.wait_line("twin", finished, 40)
     if not done:
         problems.append("the episode did not finish")
         return "unfinished"
@@ -259,6 +265,8 @@ def check_trainer_contract(s, clock, sig, t_kill, seed, reference, problems):
         return f"{outcome}, episode not received"
     if int(got.group(1)) != steps:
         problems.append(f"{receiver} received {got.group(1)} steps of {steps}")
+    # Its report, on SIGINT (it would train on; no weights reach the set: --publish-every).
+    s.procs[receiver].send_signal(signal.SIGINT)
     report = s.wait_line(receiver, r"collector: steps \d+, duplicates (\d+), missing (\d+)", 20)
     if not report:
         problems.append(f"{receiver} printed no report")

@@ -136,6 +136,7 @@ void EpisodeCollector::on_step(EpisodeStepMsg& step, const std::string& source) 
   if (!namespace_ok(ns, "step")) return;
   const Key key{ns, source, step.episode_id()};
   if (already_trained(key)) return;
+  take_back(key, step.step(), false);
   if (done_.count(key) != 0) {
     ++stats_.duplicate_steps;
     if (late_logged_.insert(key.source_key()).second) {
@@ -185,6 +186,7 @@ void EpisodeCollector::on_event(const EpisodeEventMsg& event, const std::string&
   if (!namespace_ok(ns, "episode event")) return;
   const Key key{ns, source, event.episode_id()};
   if (already_trained(key)) return;
+  take_back(key, 0, event.kind() == msg::EPISODE_FINISHED);
   if (done_.count(key) != 0) {
     ++stats_.duplicate_steps;  // a repeat, as a step after the end is
     if (late_logged_.insert(key.source_key()).second) {
@@ -207,6 +209,7 @@ void EpisodeCollector::on_event(const EpisodeEventMsg& event, const std::string&
             ns, it->second, source);
       }
       drop_partial(ns, "", source, "the set restarted (a new participant started an episode)");
+      std::erase_if(left_, [&](const auto& kv) { return kv.first.ns == ns && kv.first.source != source; });
       it->second = source;
     }
     sources_of_ns_[ns].insert(source);
@@ -248,8 +251,24 @@ void EpisodeCollector::drop_partial(const std::string& ns, const std::string& go
     ++stats_.partial_episodes;
     spdlog::warn("episode collector: {} episode {} (source {}) dropped after {} steps: {}", key.ns, key.episode_id,
                  key.source, pending_[key].steps.size(), why);
+    if (!gone.empty()) left_[key] = std::move(pending_[key]);
     finish(key);
   }
+}
+
+void EpisodeCollector::take_back(const Key& key, std::uint64_t step, bool finished_event) {
+  auto it = left_.find(key);
+  if (it == left_.end() || it->second.corrupt) return;
+  if (!finished_event && step != it->second.steps.size()) return;  // only its next step, or its end
+  spdlog::info(
+      "episode collector: {} episode {} (source {}) taken back after {} steps: its participant was not gone, only "
+      "silent past its lease",
+      key.ns, key.episode_id, key.source, it->second.steps.size());
+  done_.erase(key);
+  pending_[key] = std::move(it->second);
+  left_.erase(it);
+  --stats_.partial_episodes;
+  ++stats_.partial_episodes_taken_back;
 }
 
 void EpisodeCollector::try_complete(const Key& key, std::vector<CollectedEpisode>& out) {

@@ -84,6 +84,9 @@ struct CollectorStats {
   /// Episodes cut off without FINISHED because their set's participant left (killed: its lease
   /// expired) or the set restarted under the same namespace (a new source started an episode).
   std::uint64_t partial_episodes = 0;
+  /// Of those dropped because their participant left: taken back because it was not gone (this
+  /// trainer, or the link, stalled past the lease) and the episode's next step came after all.
+  std::uint64_t partial_episodes_taken_back = 0;
   std::uint64_t already_trained = 0;  ///< samples of episodes at or below a resume cursor, skipped
 };
 
@@ -135,6 +138,9 @@ class EpisodeCollector {
   // left), or the unfinished ones of namespace `ns` from every source but `newer` (a set
   // restarted under that namespace).
   void drop_partial(const std::string& ns, const std::string& gone, const std::string& newer, const char* why);
+  // A sample of an episode dropped because its source left: its next step (`step`) or its
+  // FINISHED event takes the episode back (pending again, no longer counted as partial).
+  void take_back(const Key& key, std::uint64_t step, bool finished_event);
   void finish(const Key& key);
 
   std::set<std::string> allowed_;
@@ -143,6 +149,9 @@ class EpisodeCollector {
   DdsWaiter waiter_;
   std::map<Key, Pending> pending_;
   std::set<Key> done_;
+  // Episodes dropped because their source left, kept to be taken back if the episode's next step
+  // still comes (a stall past the lease, not a death); cleared when the set restarts.
+  std::map<Key, Pending> left_;
   std::vector<Key> touched_;
   StreamCursors cursors_;
   StreamCursors resume_;

@@ -296,10 +296,12 @@ int run_dds_trainer(const DdsTrainOptions& options, ShutdownSignal& shutdown, Dd
   spdlog::info(
       "train --source dds: {}: episodes accepted {} ({}), rejected {}; steps received {}, used {}; transitions {}; "
       "updates {}; weights published {} (last version {}); collector: steps {}, duplicates {}, missing {}, "
-      "malformed {}, unknown namespace {}, incomplete episodes {}, partial episodes {}, already trained {}",
+      "malformed {}, unknown namespace {}, incomplete episodes {}, partial episodes {} (taken back {}), already "
+      "trained {}",
       rc == 0 ? "done" : "interrupted", r.episodes_accepted, by_ns, r.episodes_rejected, r.steps_received, r.steps_used,
       r.transitions, r.updates, r.weights_published, r.last_version, c.steps_accepted, c.duplicate_steps,
-      c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes, c.partial_episodes, c.already_trained);
+      c.missing_steps, c.malformed, c.unknown_namespace, c.incomplete_episodes, c.partial_episodes,
+      c.partial_episodes_taken_back, c.already_trained);
   if (report != nullptr) *report = r;
   return rc;
 }

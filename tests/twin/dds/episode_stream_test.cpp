@@ -224,6 +224,44 @@ TEST(EpisodeStream, APartialEpisodeOfASetThatLeftIsDroppedAndCounted) {
   EXPECT_EQ(collector.cursors().begin()->second, 2u);  // done with both (one handed out, one dropped)
 }
 
+// Given a set whose writers unmatched mid-episode but whose participant was not gone (what a
+// trainer or link stalled past the 3 s lease looks like: the kill campaign's trainer stops), when
+// the same source's next step and the episode's end arrive after the drop, then the episode is
+// taken back and handed out whole, and no longer counted as partial.
+TEST(EpisodeStream, AnEpisodeDroppedForALeftSourceIsTakenBackWhenItsNextStepComes) {
+  DdsParticipant trainer({test::test_domain_id(), "trainer"});
+  EpisodeCollector collector(trainer, {"twin0"});
+  DdsParticipant set0({test::test_domain_id(), "twin0"});
+  {
+    EpisodeStreamWriter w(set0, "twin0");
+    ASSERT_TRUE(test::eventually([&] { return w.matched_trainers() == 1; }, 5s));
+    publish_partial(w, 1, 40);
+    ASSERT_TRUE(w.wait_delivered(5000ms));
+  }  // its writers gone: the collector drops episode 1
+  ASSERT_TRUE(test::eventually(
+      [&] {
+        (void)collector.poll(50ms);
+        return collector.stats().partial_episodes == 1;
+      },
+      10s));
+  EpisodeStreamWriter again(set0, "twin0");  // the same participant: the same source
+  ASSERT_TRUE(test::eventually([&] { return again.matched_trainers() == 1; }, 5s));
+  for (int k = 40; k < 100; ++k) {
+    auto step = make_step(1, static_cast<std::uint64_t>(k));
+    ASSERT_TRUE(again.publish_step(step));
+  }
+  auto end = make_end(1, 100);
+  ASSERT_TRUE(again.publish_end(end));
+  const auto episodes = collect(collector, 1, 10s);
+  ASSERT_EQ(episodes.size(), 1u);
+  EXPECT_EQ(episodes[0].episode_id, 1u);
+  ASSERT_EQ(episodes[0].steps.size(), 100u);
+  for (std::size_t k = 0; k < 100; ++k) ASSERT_EQ(episodes[0].steps[k].step(), k);
+  EXPECT_EQ(collector.stats().partial_episodes, 0u);
+  EXPECT_EQ(collector.stats().partial_episodes_taken_back, 1u);
+  EXPECT_EQ(collector.stats().duplicate_steps, 0u);
+}
+
 // Given a set killed mid-episode 2 and started again under the same namespace (a new
 // participant, episodes numbered from 1 again) while the old one's lease has not expired yet,
 // then the old partial episode is dropped at the new set's first STARTED, and the new set's
