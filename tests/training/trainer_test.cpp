@@ -48,15 +48,15 @@ double success_rate(Trainer& trainer, int episodes) {
 
 // Learning is chaotic in the numerics: at a fixed 3000 updates seeds 1, 5 and 6 of 1–8 had not
 // learned (0.03–0.38), and a clang build of seed 3 had not either (0.17). Budget 10,000 updates,
-// stopping as soon as 100 evaluation episodes succeed 95 % of the time: seeds 1–10 (gcc Release)
-// stopped after 1500–7500 updates and scored 0.945–1.000 on the 200 episodes after.
+// stopping as soon as the 200 evaluation episodes succeed 95 % of the time; the test fails if
+// that never happens. Seeds 1–10 (gcc Release) stopped after 1500–7500 updates at 0.955–1.000.
 TEST(TrainerTest, Td3WithHerSolvesThePointMass) {
   const auto t0 = std::chrono::steady_clock::now();
   Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });
   const double before = success_rate(trainer, 200);
   std::atomic<bool> learned{false};
   trainer.run(10000, &learned, 500, [&](const TrainerStatus& st) {
-    const double success = success_rate(trainer, 100);
+    const double success = success_rate(trainer, 200);
     std::printf("  %lld updates: success %.3f, train goal rate %.2f, critic loss %.4f, Q %.3f\n",
                 static_cast<long long>(st.updates), success, st.recent_goal_rate, st.mean_critic_loss, st.mean_q);
     if (success >= 0.95) learned = true;
@@ -66,7 +66,7 @@ TEST(TrainerTest, Td3WithHerSolvesThePointMass) {
   std::printf("point mass: success %.3f → %.3f after %lld updates in %.1f s, %lld env steps\n", before, after,
               static_cast<long long>(trainer.status().updates), seconds,
               static_cast<long long>(trainer.status().env_steps));
-  EXPECT_GE(after, 0.9);  // the time is printed, not asserted: speed belongs to the benchmarks
+  EXPECT_GE(after, 0.95);  // the time is printed, not asserted: speed belongs to the benchmarks
 }
 
 TEST(TrainerTest, DemonstrationsFillAnUnoverwrittenBufferAndOverlappedRunsCount) {

@@ -185,6 +185,16 @@ TEST(EpisodeStream, AGapAfterTheEndEventStillDropsTheEpisode) {
   EXPECT_EQ(collector.stats().missing_steps, 1u);
 }
 
+// Polls `collector` until it counts `n` partial episodes (10 s at most).
+bool polled_until_partial(EpisodeCollector& collector, std::uint64_t n) {
+  return test::eventually(
+      [&] {
+        (void)collector.poll(50ms);
+        return collector.stats().partial_episodes == n;
+      },
+      10s);
+}
+
 // Publishes episode `id` up to step `steps` − 1 and stops there: what a set killed mid-episode
 // leaves behind (no FINISHED).
 void publish_partial(EpisodeStreamWriter& w, std::uint64_t id, int steps) {
@@ -213,12 +223,7 @@ TEST(EpisodeStream, APartialEpisodeOfASetThatLeftIsDroppedAndCounted) {
   const auto episodes = collect(collector, 1, 10s);
   ASSERT_EQ(episodes.size(), 1u);
   EXPECT_EQ(episodes[0].episode_id, 1u);
-  ASSERT_TRUE(test::eventually(
-      [&] {
-        (void)collector.poll(50ms);
-        return collector.stats().partial_episodes == 1;
-      },
-      10s));
+  ASSERT_TRUE(polled_until_partial(collector, 1));
   EXPECT_EQ(collector.stats().incomplete_episodes, 0u);
   EXPECT_EQ(collector.stats().steps_accepted, 140u);
   EXPECT_EQ(collector.cursors().begin()->second, 2u);  // done with both (one handed out, one dropped)
@@ -238,12 +243,7 @@ TEST(EpisodeStream, AnEpisodeDroppedForALeftSourceIsTakenBackWhenItsNextStepCome
     publish_partial(w, 1, 40);
     ASSERT_TRUE(w.wait_delivered(5000ms));
   }  // its writers gone: the collector drops episode 1
-  ASSERT_TRUE(test::eventually(
-      [&] {
-        (void)collector.poll(50ms);
-        return collector.stats().partial_episodes == 1;
-      },
-      10s));
+  ASSERT_TRUE(polled_until_partial(collector, 1));
   EpisodeStreamWriter again(set0, "twin0");  // the same participant: the same source
   ASSERT_TRUE(test::eventually([&] { return again.matched_trainers() == 1; }, 5s));
   for (int k = 40; k < 100; ++k) {
