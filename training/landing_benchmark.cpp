@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "training/landing_rules.h"
 #include "training/landing_task.h"
 
 namespace perch::training {
@@ -110,6 +111,7 @@ std::vector<AngleResult> run_benchmark(const TaskConfig& task, const ActorSnapsh
         tilt += e.report.tilt_error_rad;
       }
     }
+    a.per_episode = episodes;
     const double n = std::max(1, options.episodes);
     a.goal_reached_rate = reached / n;
     a.landed_rate = landed / n;
@@ -172,6 +174,35 @@ std::string to_json(const std::vector<AngleResult>& results) {
                       {"outcomes", outcomes}});
   }
   return nlohmann::json{{"angles", angles}}.dump(2);
+}
+
+std::string episodes_csv(const TaskConfig& task, const std::vector<AngleResult>& results, std::uint64_t seed) {
+  std::ostringstream os;
+  os << "angle_rad,seed,goal_reached,outcome,detail,touchdown_speed_mps,touchdown_normal_speed_mps,tilt_error_rad,"
+        "touchdown_x_P,touchdown_y_P,closest_position,closest_velocity,closest_z_axis,closest_angular_velocity";
+  for (const std::string& name : physics::DynamicsParams::names()) os << ',' << name;
+  os << '\n';
+  char line[512];
+  for (std::size_t j = 0; j < results.size(); ++j) {
+    const AngleResult& a = results[j];
+    for (std::size_t i = 0; i < a.per_episode.size(); ++i) {
+      const BenchmarkEpisode& e = a.per_episode[i];
+      const std::uint64_t s = seed + 1000 * j + i;
+      const physics::JudgeReport& r = e.report;
+      std::snprintf(line, sizeof line, "%.6f,%llu,%d,%s,\"%s\",%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", a.angle_rad,
+                    static_cast<unsigned long long>(s), e.goal_reached ? 1 : 0, physics::to_string(r.outcome), r.detail,
+                    r.touchdown_speed_mps, r.touchdown_normal_speed_mps, r.tilt_error_rad, r.touchdown_p_PB_P.x(),
+                    r.touchdown_p_PB_P.y(), e.closest_parts[0], e.closest_parts[1], e.closest_parts[2],
+                    e.closest_parts[3]);
+      os << line;
+      for (double v : benchmark_episode_start(task, a.angle_rad, s).mu.to_vector()) {
+        std::snprintf(line, sizeof line, ",%.6g", v);
+        os << line;
+      }
+      os << '\n';
+    }
+  }
+  return os.str();
 }
 
 }  // namespace perch::training

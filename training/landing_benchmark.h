@@ -18,6 +18,17 @@
 
 namespace perch::training {
 
+/// One benchmark episode: how close it came to the goal and what the judge said.
+struct BenchmarkEpisode {
+  bool goal_reached = false;    ///< sparse goal hit at some step before the first contact
+  physics::JudgeReport report;  ///< the twin's landing judge at the end
+  /// goal_part_ratios (position, velocity, z-axis, ω) at the step closest to the goal, the one
+  /// with the smallest largest ratio.
+  Eigen::Vector4d closest_parts = Eigen::Vector4d::Zero();
+  /// min over steps of max_k |k_g − k|/ε_k (< 1: the goal was reached).
+  [[nodiscard]] double min_ratio() const { return closest_parts.maxCoeff(); }
+};
+
 struct AngleResult {
   double angle_rad = 0.0;
   int episodes = 0;
@@ -32,6 +43,8 @@ struct AngleResult {
   /// closest approach: which tolerance the misses miss.
   Eigen::Vector4d closest_approach = Eigen::Vector4d::Zero();
   std::vector<int> outcome_counts;  ///< per physics::Outcome value
+  /// Every episode, in seed order (episode i: seed + 1000 j + i), for per-episode reports.
+  std::vector<BenchmarkEpisode> per_episode;
 };
 
 struct BenchmarkOptions {
@@ -39,17 +52,6 @@ struct BenchmarkOptions {
   int episodes = 100;
   std::uint64_t seed = 20260101;  ///< episode i of angle j uses seed + 1000·j + i
   int threads = 2;                ///< episodes split over this many threads (1 or 2)
-};
-
-/// One benchmark episode: how close it came to the goal and what the judge said.
-struct BenchmarkEpisode {
-  bool goal_reached = false;    ///< sparse goal hit at some step before the first contact
-  physics::JudgeReport report;  ///< the twin's landing judge at the end
-  /// goal_part_ratios (position, velocity, z-axis, ω) at the step closest to the goal, the one
-  /// with the smallest largest ratio.
-  Eigen::Vector4d closest_parts = Eigen::Vector4d::Zero();
-  /// min over steps of max_k |k_g − k|/ε_k (< 1: the goal was reached).
-  [[nodiscard]] double min_ratio() const { return closest_parts.maxCoeff(); }
 };
 
 /// Called after the reset and after every policy step (e.g. to record the episode for the viewer).
@@ -82,5 +84,10 @@ using BenchmarkObserver = std::function<void(const LandingTask& task)>;
 [[nodiscard]] std::string format_table(const std::vector<AngleResult>& results);
 /// `{"angles": [{"angle_rad", "episodes", "goal_reached_rate", "landed_rate", ...}, ...]}`.
 [[nodiscard]] std::string to_json(const std::vector<AngleResult>& results);
+/// One CSV row per episode (header first): angle, seed, goal reached, the judge's outcome and
+/// detail, touchdown speed / normal speed / tilt / offset, the closest approach's goal-part
+/// ratios, then μ's values (physics::DynamicsParams::names()) as the episode drew them.
+[[nodiscard]] std::string episodes_csv(const TaskConfig& task, const std::vector<AngleResult>& results,
+                                       std::uint64_t seed);
 
 }  // namespace perch::training

@@ -4,6 +4,7 @@
 // (docs/rl-reference.md).
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -31,6 +32,7 @@ struct EvalOptions {
   bool randomize = false;
   bool nominal = false;
   int threads = 2;
+  std::string episodes_csv;
 };
 
 std::vector<double> parse_angles(const std::string& text) {
@@ -56,8 +58,8 @@ std::vector<double> parse_angles(const std::string& text) {
 
 // A reference-suite env: the return of `episodes` episodes from seeds seed, seed + 1, …
 void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, const ActorSnapshot* actor) {
-  if (!o.angles.empty() || o.randomize || o.nominal) {
-    throw std::runtime_error("perch eval: --angles, --randomize and --nominal are the landing task's; env \"" +
+  if (!o.angles.empty() || o.randomize || o.nominal || !o.episodes_csv.empty()) {
+    throw std::runtime_error("perch eval: --angles, --randomize, --nominal and --episodes-csv are the landing task's; env \"" +
                              config.env + "\" has none");
   }
   const ReturnStats r = evaluate_returns(perch::training::reference::env_factory(config), actor, o.episodes,
@@ -105,6 +107,11 @@ void run_eval(const EvalOptions& o) {
   bo.seed = static_cast<std::uint64_t>(o.seed);
   bo.threads = o.threads;
   const std::vector<AngleResult> results = run_benchmark(task, o.demonstrator ? nullptr : &actor, bo);
+  if (!o.episodes_csv.empty()) {
+    std::ofstream out(o.episodes_csv);
+    out << episodes_csv(task, results, bo.seed);
+    if (!out) throw std::runtime_error("perch eval: cannot write --episodes-csv " + o.episodes_csv);
+  }
   if (o.json) {
     std::printf("%s\n", to_json(results).c_str());
   } else {
@@ -140,6 +147,9 @@ CommandRun eval_command(CLI::App& sub) {
   sub.add_flag("--nominal", o->nominal, "nominal μ, even where the task config randomizes (default: the config's)")
       ->excludes(randomize);
   sub.add_option("--threads", o->threads, "threads over episodes")->check(CLI::Range(1, 2));
+  sub.add_option("--episodes-csv", o->episodes_csv,
+                 "also write one CSV row per episode to this file (seed, goal, outcome, touchdown, closest approach, "
+                 "μ): the landing task's");
   return [o] {
     run_eval(*o);
     return 0;
