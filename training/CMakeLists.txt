@@ -2,6 +2,7 @@
 # training loop and the landing benchmark. Plain library: no DDS (design.md §1).
 add_library(perch_training STATIC
   batch_assembly.cpp
+  checkpoint_selection.cpp
   hindsight_relabel.cpp
   landing_benchmark.cpp
   landing_goal.cpp

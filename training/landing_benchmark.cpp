@@ -189,11 +189,11 @@ std::string episodes_csv(const TaskConfig& task, const std::vector<AngleResult>&
       const BenchmarkEpisode& e = a.per_episode[i];
       const std::uint64_t s = seed + 1000 * j + i;
       const physics::JudgeReport& r = e.report;
-      std::snprintf(line, sizeof line, "%.6f,%llu,%d,%s,\"%s\",%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", a.angle_rad,
-                    static_cast<unsigned long long>(s), e.goal_reached ? 1 : 0, physics::to_string(r.outcome), r.detail,
-                    r.touchdown_speed_mps, r.touchdown_normal_speed_mps, r.tilt_error_rad, r.touchdown_p_PB_P.x(),
-                    r.touchdown_p_PB_P.y(), e.closest_parts[0], e.closest_parts[1], e.closest_parts[2],
-                    e.closest_parts[3]);
+      std::snprintf(line, sizeof line, "%.6f,%llu,%d,%s,\"%s\",%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f",
+                    a.angle_rad, static_cast<unsigned long long>(s), e.goal_reached ? 1 : 0,
+                    physics::to_string(r.outcome), r.detail, r.touchdown_speed_mps, r.touchdown_normal_speed_mps,
+                    r.tilt_error_rad, r.touchdown_p_PB_P.x(), r.touchdown_p_PB_P.y(), e.closest_parts[0],
+                    e.closest_parts[1], e.closest_parts[2], e.closest_parts[3]);
       os << line;
       for (double v : benchmark_episode_start(task, a.angle_rad, s).mu.to_vector()) {
         std::snprintf(line, sizeof line, ",%.6g", v);

@@ -9,6 +9,7 @@ perch_add_test(batch_assembly_test SOURCES batch_assembly_test.cpp LIBS perch_tr
 perch_add_test(rollout_test SOURCES rollout_test.cpp LIBS perch_training TIMEOUT 30)
 perch_add_test(td3_test SOURCES td3_test.cpp LIBS perch_training TIMEOUT 120 LABELS training)
 target_compile_options(td3_test PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)  # GCC bug 105593
+perch_add_test(checkpoint_selection_test SOURCES checkpoint_selection_test.cpp LIBS perch_training TIMEOUT 30)
 perch_add_test(landing_rules_test SOURCES landing_rules_test.cpp LIBS perch_training TIMEOUT 30)
 perch_add_test(return_evaluation_test SOURCES return_evaluation_test.cpp LIBS perch_training TIMEOUT 30)
 add_subdirectory(reference)

@@ -5,6 +5,8 @@
 // others). perch_main.cpp holds the table of commands, in the order `perch --help` shows them.
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +18,7 @@ using CommandSetup = CommandRun (*)(CLI::App& sub);
 // Learning and evaluation
 CommandRun train_command(CLI::App& sub);
 CommandRun eval_command(CLI::App& sub);
+CommandRun select_command(CLI::App& sub);
 CommandRun plot_command(CLI::App& sub);
 CommandRun bench_rl_command(CLI::App& sub);
 // Seeing it
@@ -33,6 +36,10 @@ CommandRun px4_bridge_command(CLI::App& sub);
 CommandRun px4_sim_command(CLI::App& sub);
 CommandRun security_command(CLI::App& sub);
 CommandRun discovery_server_command(CLI::App& sub);
+
+/// `--angles`' comma-separated incline list, each in [0, π/2) rad (eval_command.cpp); throws
+/// std::runtime_error naming a bad entry.
+[[nodiscard]] std::vector<double> parse_angles(const std::string& text);
 
 /// For a subcommand whose participants talk DDS (participant_options.cpp): `--discovery-server
 /// LIST` and, with `security`, `--security DIR`.

@@ -35,32 +35,12 @@ struct EvalOptions {
   std::string episodes_csv;
 };
 
-std::vector<double> parse_angles(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || v < 0.0 || v >= M_PI / 2) {
-      throw std::runtime_error("--angles: \"" + item + "\" is not an angle in [0, pi/2) rad (comma-separated list)");
-    }
-    out.push_back(v);
-  }
-  if (out.empty()) throw std::runtime_error("--angles: empty list");
-  return out;
-}
-
 // A reference-suite env: the return of `episodes` episodes from seeds seed, seed + 1, …
 void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, const ActorSnapshot* actor) {
   if (!o.angles.empty() || o.randomize || o.nominal || !o.episodes_csv.empty()) {
-    throw std::runtime_error("perch eval: --angles, --randomize, --nominal and --episodes-csv are the landing task's; env \"" +
-                             config.env + "\" has none");
+    throw std::runtime_error(
+        "perch eval: --angles, --randomize, --nominal and --episodes-csv are the landing task's; env \"" + config.env +
+        "\" has none");
   }
   const ReturnStats r = evaluate_returns(perch::training::reference::env_factory(config), actor, o.episodes,
                                          static_cast<std::uint64_t>(o.seed), o.threads);
@@ -102,7 +82,7 @@ void run_eval(const EvalOptions& o) {
   if (o.randomize) task.randomize_dynamics = true;
   if (o.nominal) task.randomize_dynamics = false;
   BenchmarkOptions bo;
-  if (!o.angles.empty()) bo.angles_rad = parse_angles(o.angles);
+  if (!o.angles.empty()) bo.angles_rad = perch::twin::parse_angles(o.angles);
   bo.episodes = o.episodes;
   bo.seed = static_cast<std::uint64_t>(o.seed);
   bo.threads = o.threads;
@@ -125,6 +105,27 @@ void run_eval(const EvalOptions& o) {
 }  // namespace
 
 namespace perch::twin {
+
+std::vector<double> parse_angles(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || v < 0.0 || v >= M_PI / 2) {
+      throw std::runtime_error("--angles: \"" + item + "\" is not an angle in [0, pi/2) rad (comma-separated list)");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::runtime_error("--angles: empty list");
+  return out;
+}
 
 CommandRun eval_command(CLI::App& sub) {
   auto o = std::make_shared<EvalOptions>();

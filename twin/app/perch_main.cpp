@@ -24,6 +24,8 @@ const CommandEntry kCommands[] = {
      "twin sets over DDS",
      &perch::twin::train_command},
     {"eval", "Landing benchmark of a trained policy or the demonstrator (design.md §8)", &perch::twin::eval_command},
+    {"select", "Choose a run's policy among its checkpoints on validation episodes (never the benchmark's seeds)",
+     &perch::twin::select_command},
     {"plot", "Plot training curves (success vs Q-function updates) as PNG", &perch::twin::plot_command},
     {"bench-rl", "RL reference suite: train a reference config on several seeds, table of returns",
      &perch::twin::bench_rl_command},

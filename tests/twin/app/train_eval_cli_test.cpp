@@ -59,6 +59,39 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   }
   EXPECT_NEAR(j["angles"][1]["angle_rad"].get<double>(), 0.7853981634, 1e-9);
 
+  // --episodes-csv: one row per episode, seeds in order, μ's columns last.
+  const fs::path csv = dir / "episodes.csv";
+  ASSERT_EQ(run_command(perch + " eval --weights " + (out / "final/actor.pnw").string() +
+                            " --episodes 2 --angles 0,0.7853981634 --randomize --episodes-csv " + csv.string(),
+                        text),
+            0)
+      << text;
+  std::ifstream csv_file(csv);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv_file, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0].rfind("angle_rad,seed,goal_reached,outcome,", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find(",mass_scale,"), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[0].substr(lines[0].size() - 15), ",friction_scale") << lines[0];
+  EXPECT_NE(lines[2].find(",20260102,"), std::string::npos) << lines[2];
+  EXPECT_NE(lines[3].find(",20261101,"), std::string::npos) << lines[3];  // angle 1, episode 0
+
+  // perch select: the run's candidates on validation episodes, the best copied to best/.
+  ASSERT_EQ(run_command(perch + " select --run " + out.string() + " --episodes 1 --angles 0,0.3927", text), 0) << text;
+  EXPECT_NE(text.find("u20/actor_target"), std::string::npos) << text;
+  EXPECT_NE(text.find("<- best"), std::string::npos) << text;
+  ASSERT_TRUE(fs::exists(out / "best/actor.pnw"));
+  std::ifstream selection_file(out / "best/selection.json");
+  const nlohmann::json selection = nlohmann::json::parse(selection_file);
+  EXPECT_EQ(selection.at("candidates").size(), 4u) << selection.dump();  // u20, u40: actor and target each
+  EXPECT_EQ(selection.at("seed").get<long long>(), 90000000);
+  ASSERT_EQ(
+      run_command(perch + " eval --weights " + (out / "best/actor.pnw").string() + " --episodes 1 --angles 0", text),
+      0)
+      << text;  // its config is found (the run's config.toml, above best/)
+  EXPECT_NE(run_command(perch + " select --run " + out.string() + " --seed 20260101 --episodes 1", text), 0);
+  EXPECT_NE(text.find("for reporting only"), std::string::npos) << text;
+
   ASSERT_EQ(run_command(perch + " train --resume " + out.string() + " --updates 60", text), 0) << text;
   EXPECT_NE(text.find("resumed"), std::string::npos) << text;
   EXPECT_NE(text.find("after 60 updates"), std::string::npos) << text;
