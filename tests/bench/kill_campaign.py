@@ -32,7 +32,7 @@ publishing no weights until SIGINT ends it) and the trainer is a fourth victim:
   trainer stopped                      the same, and the stopped trainer itself, continued,
                                        receives the whole episode
 
-The bridge is not in this campaign (its kill test: Px4Sim.KillingThePolicyMidFlightTriggersPx4sFailsafe).
+The bridge has its own campaign: tests/bench/kill_campaign_bridge.py (px4-sim + px4-bridge + policy).
 
     tests/bench/kill_campaign.py [--trials 200] [--seed 1] [--perch build/perch] [--with-trainer]
 Prints one line per trial and a table of outcomes; exit 1 if any trial broke the contract.
