@@ -37,7 +37,7 @@ std::vector<SelectionCandidate> selection_candidates(const fs::path& run) {
   if (fs::is_directory(dir)) {
     for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
       const std::string name = e.path().filename().string();
-      if (!e.is_directory() || name.size() < 2 || name[0] != 'u') continue;
+      if (!e.is_directory() || name.size() < 2 || name.size() > 19 || name[0] != 'u') continue;  // u + ≤ 18 digits
       if (!std::all_of(name.begin() + 1, name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
       checkpoints.emplace_back(std::stoll(name.substr(1)), e.path());
     }
