@@ -75,6 +75,14 @@ struct GoalTaskSpec {
   /// Reaching the goal ends the episode: a transition with reward 1 is terminal (not
   /// bootstrapped). The value then reads as the discounted probability of reaching the goal.
   bool goal_is_terminal = true;
+  /// Optional: whether a state ends the episode under a goal whatever its reward (a failed
+  /// terminal where the reward is 0), judged for relabelled goals as for the episode's own. The
+  /// landing task's commit_drop_speed_mps: the benchmark's perch commit fires in the contract's
+  /// goal box, so a state there whose drop would be too hard is a failure, not a waypoint. Empty:
+  /// only a reward of 1 ends an episode this way.
+  std::function<bool(const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                     const Eigen::Ref<const Eigen::VectorXd>& desired)>
+      ends;
 };
 
 }  // namespace perch::training

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/rotor_model.h"
+
 namespace perch::training {
 
 double GoalTolerance::of_component(int i) const {
@@ -42,6 +44,15 @@ double sparse_reward(const Eigen::Ref<const Eigen::VectorXd>& achieved,
     if (!(std::abs(desired[i] - achieved[i]) < tolerance.of_component(i))) return 0.0;
   }
   return 1.0;
+}
+
+double commit_drop_speed(const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                         const Eigen::Ref<const Eigen::VectorXd>& desired) {
+  const Eigen::Vector3d dp = achieved.segment<3>(GoalLayout::kPosition) - desired.segment<3>(GoalLayout::kPosition);
+  const Eigen::Vector3d n = desired.segment<3>(GoalLayout::kZAxis);
+  const double gap_n = std::max(0.0, dp.dot(n));
+  const double fall_m = gap_n / std::max(n.z(), 0.3);
+  return std::sqrt(achieved.segment<3>(GoalLayout::kVelocity).squaredNorm() + 2.0 * physics::kGravityMps2 * fall_m);
 }
 
 }  // namespace perch::training

@@ -52,4 +52,16 @@ struct GoalTolerance {
                                          const Eigen::Ref<const Eigen::VectorXd>& desired,
                                          const GoalTolerance& tolerance);
 
+/// The speed at which the perch commit's idle drop would meet the plate from `achieved`, towards
+/// `desired` (a learning criterion, TaskConfig::commit_drop_speed_mps): free fall from the achieved
+/// velocity v through the vertical gap between the body and its landing point,
+///   v_td = sqrt(|v|² + 2 g d_n / n_z)  (g = physics::kGravityMps2),   d_n = max(0, (p − p_g) · z_g),   n_z =
+///   max(z_g,z, 0.3),
+/// where z_g is the goal's z-axis (the plate normal) and d_n the normal gap, which a vertical fall
+/// closes after d_n / n_z. An upper bound, and a close one: the thrust decaying through the motor
+/// lag pushes away from the plate, so the twin's touchdown is 5-20 % slower
+/// (LandingTaskTest.CommitDropSpeedBoundsTheCommitsTouchdown). Inputs of any 12-vector expression.
+[[nodiscard]] double commit_drop_speed(const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                       const Eigen::Ref<const Eigen::VectorXd>& desired);
+
 }  // namespace perch::training

@@ -206,6 +206,25 @@ TaskEpisodeStart benchmark_episode_start(const TaskConfig& task, double angle_ra
   return out;
 }
 
+GoalTolerance learning_goal_tolerance(const TaskConfig& task, double tolerance_scale) {
+  GoalTolerance t = task.tolerance;
+  t.position_m *= tolerance_scale;
+  t.velocity_mps *= tolerance_scale;
+  return t;
+}
+
+double learning_reward(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                       const Eigen::Ref<const Eigen::VectorXd>& desired, double tolerance_scale) {
+  if (sparse_reward(achieved, desired, learning_goal_tolerance(task, tolerance_scale)) < 0.5) return 0.0;
+  const double limit = task.commit_drop_speed_mps;
+  return limit <= 0.0 || commit_drop_speed(achieved, desired) <= limit ? 1.0 : 0.0;
+}
+
+bool learning_goal_ends(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                        const Eigen::Ref<const Eigen::VectorXd>& desired) {
+  return task.commit_drop_speed_mps > 0.0 && sparse_reward(achieved, desired, task.tolerance) > 0.5;
+}
+
 bool in_forbidden_sphere(const TaskConfig& task, const physics::PlateFrame& plate, const Eigen::Vector3d& p_W) {
   const Eigen::Vector3d centre = plate.p_WP_W - task.forbidden_radius_m * plate.normal_W();
   return (p_W - centre).norm() < task.forbidden_radius_m;

@@ -109,6 +109,25 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 [[nodiscard]] Eigen::Vector2d residual_action(const Eigen::Vector2d& a_demo, const Eigen::Vector2d& a_policy,
                                               double scale);
 
+// --- Learning reward ---------------------------------------------------------------------------
+
+/// The learning reward's tolerances: the contract's, with position and velocity × `tolerance_scale`
+/// (the tolerance curriculum, TaskConfig::tolerance_scale_final: these two set how hard the perch
+/// commit drops the drone; tilt and rate keep the contract's).
+[[nodiscard]] GoalTolerance learning_goal_tolerance(const TaskConfig& task, double tolerance_scale);
+/// The sparse learning reward (eq. 6.1–6.2) of `achieved` towards `desired` under
+/// learning_goal_tolerance, and with task.commit_drop_speed_mps > 0 only where the perch commit's
+/// idle drop would meet the plate no faster than that (commit_drop_speed). 1 or 0. The benchmark
+/// never uses it: it judges the contract (sparse_reward with task.tolerance).
+[[nodiscard]] double learning_reward(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                     const Eigen::Ref<const Eigen::VectorXd>& desired, double tolerance_scale);
+
+/// Whether `achieved` ends a learning episode towards `desired` whatever its reward: with
+/// task.commit_drop_speed_mps > 0, inside the contract's goal box, where the benchmark's perch
+/// commit fires (a failure there unless learning_reward is 1). false when the rule is off.
+[[nodiscard]] bool learning_goal_ends(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                      const Eigen::Ref<const Eigen::VectorXd>& desired);
+
 // --- Start -------------------------------------------------------------------------------------
 
 /// Draws an episode start: the incline (from the task's range when `angle_rad` < 0), the start

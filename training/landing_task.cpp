@@ -8,14 +8,6 @@
 namespace perch::training {
 namespace {
 
-// The curriculum tightens position and velocity, the two that set how hard the perch commit
-// drops the drone; tilt and rate keep the contract's.
-GoalTolerance scaled_tolerance(GoalTolerance t, double scale) {
-  t.position_m *= scale;
-  t.velocity_mps *= scale;
-  return t;
-}
-
 // The hover demonstrator: control's direct one, steering the position error only.
 control::DemonstratorParams direct_demonstrator_params() {
   control::DemonstratorParams p;
@@ -27,7 +19,7 @@ control::DemonstratorParams direct_demonstrator_params() {
 }  // namespace
 
 GoalTolerance LandingTask::learning_tolerance() const {
-  return scaled_tolerance(task_.tolerance, tolerance_scale_->load());
+  return learning_goal_tolerance(task_, tolerance_scale_->load());
 }
 
 void LandingTask::set_progress(double f) {
@@ -70,14 +62,22 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   spec_.obs_dim = landing_obs_dim(task);
   spec_.action_dim = 2;
   spec_.privileged_dim = static_cast<int>(physics::DynamicsParams::names().size());
-  const GoalTolerance tolerance = task.tolerance;
-  spec_.reward = [tolerance, scale = tolerance_scale_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                                                       const Eigen::Ref<const Eigen::VectorXd>& desired) {
-    return sparse_reward(achieved, desired, scaled_tolerance(tolerance, scale->load()));
+  // The benchmark's reward is the contract's: no curriculum (its scale stays 1), no drop rule.
+  TaskConfig rule = task;
+  if (mode == Mode::kBenchmark) rule.commit_drop_speed_mps = 0.0;
+  spec_.reward = [task = rule, scale = tolerance_scale_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                                         const Eigen::Ref<const Eigen::VectorXd>& desired) {
+    return learning_reward(task, achieved, desired, scale->load());
   };
   spec_.observe = [task](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
                          Eigen::Ref<Eigen::VectorXd> obs) { task_observation(task, f, g, obs); };
   spec_.goal_is_terminal = true;
+  if (mode == Mode::kLearning && task.commit_drop_speed_mps > 0.0) {
+    spec_.ends = [task](const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                        const Eigen::Ref<const Eigen::VectorXd>& desired) {
+      return learning_goal_ends(task, achieved, desired);
+    };
+  }
 }
 
 LandingTask::~LandingTask() = default;
@@ -168,7 +168,7 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
   }
   // The goal reached in flight: with verify_landing, it counts only if the perch commit lands.
   if (mode_ == Mode::kLearning && task_.verify_landing && progress_ >= task_.verify_landing_from &&
-      sparse_reward(achieved_goal(), goal_, learning_tolerance()) > 0.5) {
+      learning_reward(task_, achieved_goal(), goal_, tolerance_scale_->load()) > 0.5) {
     frozen_features_ = features();
     frozen_achieved_ = achieved_goal();
     goal_state_frozen_ = true;

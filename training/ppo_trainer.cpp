@@ -105,7 +105,8 @@ void PpoTrainer::step_slot(Slot& slot, const Eigen::VectorXd& action, Eigen::Ind
   double r = env.has_step_reward() ? env.step_reward() : (goal ? 1.0 : 0.0);
   slot.episode_return += r;
   slot.goal_reached = slot.goal_reached || goal;
-  const bool terminal = status == StepStatus::kTerminal || (goal && spec.goal_is_terminal) || !counts;
+  const bool ended = counts && !goal && spec.ends && spec.ends(env.achieved_goal(), slot.start.goal);
+  const bool terminal = status == StepStatus::kTerminal || (goal && spec.goal_is_terminal) || !counts || ended;
   const bool truncated = !terminal && (status == StepStatus::kTimeLimit || slot.t >= env.max_steps());
   if (truncated) {
     // A time limit is not a terminal state: bootstrap from V(s_{t+1}) (SB3's rule).

@@ -79,6 +79,9 @@ RolloutResult run_episode(GoalEnv& env, const EpisodeStart& start, const ActionS
     if (counts && spec.reward(achieved.back(), start.goal) > 0.5) {
       result.goal_reached = true;
       if (spec.goal_is_terminal) break;
+    } else if (counts && spec.ends && spec.ends(achieved.back(), start.goal)) {
+      result.episode.end = EpisodeEnd::kTerminal;  // the goal's end without its reward: a failure
+      break;
     }
     if (status == StepStatus::kTerminal) {
       result.episode.end = EpisodeEnd::kTerminal;

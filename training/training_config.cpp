@@ -66,6 +66,8 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "verify_landing_from", t.verify_landing_from, unit);
   v.field("task", "tolerance_scale_final", t.tolerance_scale_final,
           [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
+  v.field("task", "commit_drop_speed_mps", t.commit_drop_speed_mps,
+          [](double x) { return x >= 0.0 && x < 100.0 ? "" : "must be in [0, 100) m/s (0 = off)"; });
   v.field("task", "angle_curriculum_until", t.angle_curriculum_until, unit);
   v.field("task", "angle_curriculum_start_rad", t.angle_curriculum_start_rad, angle);
   v.field("task", "residual", t.residual, any);

@@ -73,6 +73,13 @@ struct TaskConfig {
   /// the late policy aims inside the contract's box, not at its edge where the perch commit
   /// drops it too hard. The benchmark always judges the contract's tolerances. (0, 1]; 1 = off.
   double tolerance_scale_final = 1.0;
+  /// Learning: a state counts as a goal only if, besides the tolerances, the perch commit's idle
+  /// drop from it would meet the plate no faster than this (commit_drop_speed, landing_goal.h),
+  /// so the reward asks for the goal states the benchmark's commit lands from. Relabelled goals are
+  /// judged by the same rule (it is a function of the achieved and the desired goal), which
+  /// verify_landing, flown only for the episode's own goal, is not. The benchmark always judges
+  /// the contract. m/s, ≥ 0; 0 = off.
+  double commit_drop_speed_mps = 0.0;
   /// Learning: an incline curriculum (Bengio et al. 2009). Training episodes draw the incline
   /// uniformly from [angle_min_rad, m(f)], m rising linearly from angle_curriculum_start_rad to
   /// angle_max_rad over the first angle_curriculum_until of the budget, so the learner meets

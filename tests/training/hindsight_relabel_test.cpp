@@ -95,6 +95,38 @@ TEST(HindsightRelabelTest, TruncationBootstrapsTerminalDoesNot) {
   EXPECT_EQ(label_transition(spec, {&truncated, 1}, Eigen::VectorXd::Constant(1, 2.0), true).bootstrap, 1.0);
 }
 
+// GoalTaskSpec::ends: a state the spec ends without a reward is a failed terminal under that goal,
+// own or relabelled; where the reward is 1 it is the goal.
+TEST(HindsightRelabelTest, AStateThatEndsTheGoalWithoutItsRewardIsAFailedTerminal) {
+  GoalTaskSpec spec = line_spec(true);
+  // Within 2 of the goal ends it; only within 0.5 is it reached (the reward).
+  spec.ends = [](const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& d) {
+    return std::abs(a[0] - d[0]) < 2.0;
+  };
+  Episode ep = line_episode(10, EpisodeEnd::kTruncated);
+  const ReturnParams three{3, 0.9};
+  // Goal 6 from t = 2: s_3 is 3 away, s_4 2 (not < 2), s_5 1: ended on the third step, without
+  // a reward.
+  RelabelledTransition tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 6.0), true, three);
+  EXPECT_EQ(tr.steps, 3);
+  EXPECT_DOUBLE_EQ(tr.reward, 0.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Goal 4.2: s_3 is 1.2 away (ends, no reward) on the first step.
+  tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 4.2), true, three);
+  EXPECT_EQ(tr.steps, 1);
+  EXPECT_DOUBLE_EQ(tr.reward, 0.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Goal 3: s_3 reaches it, reward 1.
+  tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 3.0), true, three);
+  EXPECT_EQ(tr.steps, 1);
+  EXPECT_DOUBLE_EQ(tr.reward, 1.0);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.0);
+  // Far from every goal, nothing ends: bootstrap γ² after three steps.
+  tr = label_transition(spec, {&ep, 2}, Eigen::VectorXd::Constant(1, 1000.0), false, three);
+  EXPECT_EQ(tr.steps, 3);
+  EXPECT_DOUBLE_EQ(tr.bootstrap, 0.9 * 0.9);
+}
+
 // n-step returns on a known chain (states 0..L, goal k reached at s_k; γ = 0.9).
 TEST(HindsightRelabelTest, NStepReturnsOnAKnownChain) {
   const GoalTaskSpec spec = line_spec(true);

@@ -56,5 +56,30 @@ TEST(LandingGoalTest, RewardIsTheProductOfEveryComponent) {
   EXPECT_EQ(sparse_reward(nan, desired, tol), 0.0);
 }
 
+// commit_drop_speed: free fall from the achieved velocity through the vertical gap d_n / n_z.
+TEST(LandingGoalTest, CommitDropSpeedIsAFreeFallThroughTheVerticalGap) {
+  const double g = 9.80665;
+  for (double angle : {0.0, M_PI / 8, M_PI / 4}) {
+    Goal desired = Goal::Zero();
+    desired.segment<3>(GoalLayout::kPosition) = Eigen::Vector3d(0.0, -2.0, 1.7);
+    const Eigen::Vector3d n(0.0, -std::sin(angle), std::cos(angle));
+    desired.segment<3>(GoalLayout::kZAxis) = n;
+    Goal achieved = desired;
+    EXPECT_DOUBLE_EQ(commit_drop_speed(achieved, desired), 0.0) << angle;
+    // 5 cm off the plate along its normal, sinking at 0.2 m/s: the fall is 0.05 / cos(angle).
+    achieved.segment<3>(GoalLayout::kPosition) += 0.05 * n;
+    achieved[GoalLayout::kVelocity + 2] = -0.2;
+    EXPECT_NEAR(commit_drop_speed(achieved, desired), std::sqrt(0.04 + 2 * g * 0.05 / std::cos(angle)), 1e-12) << angle;
+    // An offset along the plate closes no gap; below the landing point there is no fall left.
+    Goal along = desired;
+    along.segment<3>(GoalLayout::kPosition) += Eigen::Vector3d(0.08, 0.0, 0.0);
+    EXPECT_DOUBLE_EQ(commit_drop_speed(along, desired), 0.0) << angle;
+    Goal below = desired;
+    below.segment<3>(GoalLayout::kPosition) -= 0.02 * n;
+    below[GoalLayout::kVelocity] = 0.3;
+    EXPECT_DOUBLE_EQ(commit_drop_speed(below, desired), 0.3) << angle;
+  }
+}
+
 }  // namespace
 }  // namespace perch::training

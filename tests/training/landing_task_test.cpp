@@ -1,9 +1,13 @@
 #include "training/landing_task.h"
 
 #include <cmath>
+#include <utility>
 
 #include <gtest/gtest.h>
 
+#include "physics/airframe.h"
+#include "physics/twin.h"
+#include "training/landing_rules.h"
 #include "training/rollout.h"
 
 namespace perch::training {
@@ -227,6 +231,106 @@ TEST(LandingTaskTest, ToleranceCurriculumTightensTheLearningReward) {
   // The benchmark never hears of the curriculum: its reward is the contract's.
   LandingTask bench(t, LandingTask::Mode::kBenchmark);
   EXPECT_EQ(bench.spec().reward(off, g), 1.0);
+}
+
+// commit_drop_speed_mps: a state inside every tolerance counts as a learning goal only where the
+// perch commit's drop from it would be soft; relabelled goals follow the same rule, the benchmark
+// never does.
+TEST(LandingTaskTest, CommitDropSpeedLimitsTheLearningGoal) {
+  TaskConfig t = quick_task();
+  t.commit_drop_speed_mps = 0.8;
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  const GoalTaskSpec copy = task.spec();
+  for (double angle : {0.0, M_PI / 4}) {
+    const Goal g = task.goal_for_angle(angle);
+    Goal high = g;  // 9 cm up along the normal, sinking at 0.28 m/s: inside the contract, a hard drop
+    high.head<3>() += 0.09 * g.segment<3>(GoalLayout::kZAxis);
+    high[GoalLayout::kVelocity + 2] = -0.28;
+    ASSERT_GT(sparse_reward(high, g, t.tolerance), 0.5);
+    EXPECT_GT(commit_drop_speed(high, g), 0.8);
+    EXPECT_EQ(copy.reward(high, g), 0.0) << angle;
+    Goal low = g;  // 1 cm up, sinking at 0.2 m/s
+    low.head<3>() += 0.01 * g.segment<3>(GoalLayout::kZAxis);
+    low[GoalLayout::kVelocity + 2] = -0.2;
+    EXPECT_EQ(copy.reward(low, g), 1.0) << angle;
+    // A hindsight goal: the same rule about whatever goal it is judged against.
+    EXPECT_EQ(copy.reward(high, high), 1.0);
+    EXPECT_EQ(copy.reward(g, g), 1.0);
+    // The benchmark's reward is the contract's.
+    LandingTask bench(t, LandingTask::Mode::kBenchmark);
+    EXPECT_EQ(bench.spec().reward(high, g), 1.0);
+    // Off (0), the rule is gone.
+    TaskConfig off = t;
+    off.commit_drop_speed_mps = 0.0;
+    EXPECT_EQ(LandingTask(off, LandingTask::Mode::kLearning).spec().reward(high, g), 1.0);
+  }
+}
+
+// With commit_drop_speed_mps, the contract's goal box ends a learning episode (the benchmark's
+// commit fires there): a hard entry is a failed terminal, a soft one the goal. Not in the
+// benchmark, nor with the rule off.
+TEST(LandingTaskTest, AHardEntryIntoTheGoalBoxEndsALearningEpisode) {
+  TaskConfig t = quick_task();
+  t.commit_drop_speed_mps = 0.9;
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  const double angle = 0.0;  // level at rest is then a state the zero action holds
+  std::mt19937_64 rng(7);
+  const Goal g = task.goal_for_angle(angle);
+  auto at_goal = [&](double above_m, double vz) {
+    EpisodeStart s = task.sample_start(rng, angle);
+    s.features.head<3>() = g.head<3>() + above_m * g.segment<3>(GoalLayout::kZAxis);
+    s.features[LandingFeatures::kVelocity + 2] = vz;
+    return s;
+  };
+  const ActionSource zero = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return Eigen::VectorXd(Eigen::Vector2d::Zero());
+  };
+  ASSERT_TRUE(task.spec().ends);
+  const RolloutResult hard = run_episode(task, at_goal(0.08, -0.2), zero);
+  EXPECT_FALSE(hard.goal_reached);
+  EXPECT_EQ(hard.episode.end, EpisodeEnd::kTerminal);
+  EXPECT_EQ(hard.episode.length(), 1);
+  const RolloutResult soft = run_episode(task, at_goal(0.005, 0.0), zero);
+  EXPECT_TRUE(soft.goal_reached);
+  EXPECT_EQ(soft.episode.length(), 1);
+  EXPECT_FALSE(LandingTask(t, LandingTask::Mode::kBenchmark).spec().ends);
+  TaskConfig off = t;
+  off.commit_drop_speed_mps = 0.0;
+  LandingTask plain(off, LandingTask::Mode::kLearning);
+  EXPECT_FALSE(plain.spec().ends);
+  EXPECT_TRUE(run_episode(plain, at_goal(0.08, -0.2), zero).goal_reached);  // the contract's box alone
+}
+
+// commit_drop_speed bounds the perch commit's touchdown from above, closely: the twin starts at
+// the goal attitude, `above_m` off the plate along its normal, sinking, the rotors at hover speed,
+// and gets the commit's idle command from the first step; the judge's touchdown speed is a little
+// below the free-fall prediction (the thrust, decaying through the motor lag, pushes away from the
+// plate).
+TEST(LandingTaskTest, CommitDropSpeedBoundsTheCommitsTouchdown) {
+  const TaskConfig t = quick_task();
+  const physics::Airframe airframe = physics::load_airframe_by_name(t.airframe);
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  physics::Twin twin(airframe, physics::SceneParams{}, task_twin_options(t));
+  const Eigen::VectorXd idle = idle_command(airframe);
+  for (double angle : {0.0, M_PI / 8, M_PI / 4}) {
+    for (const auto& [above_m, vn] : {std::pair{0.02, 0.1}, std::pair{0.05, 0.2}, std::pair{0.08, 0.25}}) {
+      const Goal g = task.goal_for_angle(angle);
+      const Eigen::Vector3d n = g.segment<3>(GoalLayout::kZAxis);
+      physics::RigidBodyState s;
+      s.p_WB_W = g.head<3>() + above_m * n;
+      s.v_WB_W = -vn * n;
+      s.q_WB = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n);
+      const double predicted = commit_drop_speed(achieved_goal(s), g);
+      twin.set_plate_angle(angle);
+      twin.reset(s);
+      for (int k = 0; k < 1000 && twin.judge().touchdown_speed_mps < 0.0; ++k) (void)twin.step(idle);
+      const double measured = twin.judge().touchdown_speed_mps;
+      ASSERT_GT(measured, 0.0) << angle << " " << above_m;  // a first contact, soft or not
+      // Measured here: 90-95 % of the prediction, 80 % once (π/8, 8 cm).
+      EXPECT_LT(measured, predicted + 0.01) << angle << " " << above_m;
+      EXPECT_GT(measured, 0.75 * predicted) << angle << " " << above_m;
+    }
+  }
 }
 
 // An episode reset to a mid-way state at t0 ends when its clock reaches episode_time, so the

@@ -90,6 +90,9 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   EXPECT_NE(error_of("[demos]\nq_filter_margin = -1\n").find("demos.q_filter_margin"), std::string::npos);
   EXPECT_NE(error_of("[exploration]\nnoise_free_probability = 2\n").find("noise_free_probability"), std::string::npos);
   EXPECT_NE(error_of("[task]\nangle_curriculum_until = 1.5\n").find("task.angle_curriculum_until"), std::string::npos);
+  EXPECT_NE(error_of("[task]\ncommit_drop_speed_mps = -0.5\n").find("task.commit_drop_speed_mps must be in [0, 100)"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[task]\ncommit_drop_speed_mps = 0.8\n"), "");
   EXPECT_NE(error_of("[task]\nangle_max_rad = 0.5\nangle_curriculum_until = 0.5\nangle_curriculum_start_rad = 0.7\n")
                 .find("task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad]"),
             std::string::npos);

@@ -172,15 +172,20 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     achieved.push_back(training::achieved_goal(sn));
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
-    // the first contact, so only the tick's last state can be one). Not mirrored here (partial):
-    // TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's goal is judged
-    // with the config's tolerances, unverified, as if both were off — and the incline
-    // curriculum (the twins draw their inclines from the whole range).
+    // the first contact, so only the tick's last state can be one). The learning reward is the
+    // in-process one (commit_drop_speed_mps included) at the contract's tolerances. Not mirrored
+    // here (partial): TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's
+    // goal is judged unverified and unscaled, as if both were off — and the incline curriculum
+    // (the twins draw their inclines from the whole range).
     const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
     if (!counts) last_counts = false;
-    if (counts && training::sparse_reward(achieved.back(), goal, task_.tolerance) > 0.5) {
+    if (counts && training::learning_reward(task_, achieved.back(), goal, 1.0) > 0.5) {
       goal_reached = true;
       end = training::EpisodeEnd::kTruncated;  // run_episode breaks before marking it terminal
+      break;
+    }
+    if (counts && training::learning_goal_ends(task_, achieved.back(), goal)) {
+      end = training::EpisodeEnd::kTerminal;  // run_episode's failed end at the goal box
       break;
     }
     if (end == training::EpisodeEnd::kTerminal) break;
