@@ -222,7 +222,8 @@ double learning_reward(const TaskConfig& task, const Eigen::Ref<const Eigen::Vec
 
 bool learning_goal_ends(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
                         const Eigen::Ref<const Eigen::VectorXd>& desired) {
-  return task.commit_drop_speed_mps > 0.0 && sparse_reward(achieved, desired, task.tolerance) > 0.5;
+  return task.commit_drop_speed_mps > 0.0 && sparse_reward(achieved, desired, task.tolerance) > 0.5 &&
+         commit_drop_speed(achieved, desired) > task.commit_drop_speed_mps;
 }
 
 bool in_forbidden_sphere(const TaskConfig& task, const physics::PlateFrame& plate, const Eigen::Vector3d& p_W) {

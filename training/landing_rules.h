@@ -122,9 +122,10 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 [[nodiscard]] double learning_reward(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
                                      const Eigen::Ref<const Eigen::VectorXd>& desired, double tolerance_scale);
 
-/// Whether `achieved` ends a learning episode towards `desired` whatever its reward: with
-/// task.commit_drop_speed_mps > 0, inside the contract's goal box, where the benchmark's perch
-/// commit fires (a failure there unless learning_reward is 1). false when the rule is off.
+/// Whether `achieved` ends a learning episode towards `desired` as a failure: with
+/// task.commit_drop_speed_mps > 0, a state inside the contract's goal box, where the benchmark's
+/// perch commit fires, whose drop would be harder than the limit. A soft state in the box outside
+/// the (curriculum-scaled) learning tolerances goes on. false when the rule is off.
 [[nodiscard]] bool learning_goal_ends(const TaskConfig& task, const Eigen::Ref<const Eigen::VectorXd>& achieved,
                                       const Eigen::Ref<const Eigen::VectorXd>& desired);
 

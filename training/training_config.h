@@ -75,10 +75,11 @@ struct TaskConfig {
   double tolerance_scale_final = 1.0;
   /// Learning: a state counts as a goal only if, besides the tolerances, the perch commit's idle
   /// drop from it would meet the plate no faster than this (commit_drop_speed, landing_goal.h),
-  /// so the reward asks for the goal states the benchmark's commit lands from. Relabelled goals are
-  /// judged by the same rule (it is a function of the achieved and the desired goal), which
-  /// verify_landing, flown only for the episode's own goal, is not. The benchmark always judges
-  /// the contract. m/s, ≥ 0; 0 = off.
+  /// and a state in the contract's goal box whose drop would be harder ends the episode as a
+  /// failure (the benchmark's commit would fire there and crash). Relabelled goals are judged by
+  /// the same rule (a function of the achieved and the desired goal), which verify_landing, flown
+  /// only for the episode's own goal, is not. The benchmark always judges the contract. m/s, ≥ 0;
+  /// 0 = off. Measured worse on the residual recipe; a lead for thesis.toml (docs/results.md).
   double commit_drop_speed_mps = 0.0;
   /// Learning: an incline curriculum (Bengio et al. 2009). Training episodes draw the incline
   /// uniformly from [angle_min_rad, m(f)], m rising linearly from angle_curriculum_start_rad to
