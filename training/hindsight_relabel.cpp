@@ -71,8 +71,11 @@ RelabelledTransition label_transition(const GoalTaskSpec& spec, TransitionRef re
     sum += discount * r;
     ++k;
     const bool reached_terminal = spec.goal_is_terminal && r > 0.5;
-    const bool failed_terminal = (next == length && ep.end == EpisodeEnd::kTerminal) ||
-                                 (!own && counts && spec.ends && spec.ends(ep.achieved_goal.col(next), goal));
+    // A state the goal ends without its reward (GoalTaskSpec::ends) is judged only where the
+    // reward did not already end the return.
+    const bool failed_terminal =
+        (next == length && ep.end == EpisodeEnd::kTerminal) ||
+        (!reached_terminal && !own && counts && spec.ends && spec.ends(ep.achieved_goal.col(next), goal));
     if (reached_terminal || failed_terminal) {
       terminal = true;
       break;

@@ -23,7 +23,6 @@ Prints one line per trial and a table; exit 1 if any trial broke the contract.
 import argparse
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -31,21 +30,22 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from kill_campaign import ROOT, trial_rng  # noqa: E402  (the same seeded plan per trial)
+from kill_campaign import ROOT, Set, trial_rng  # noqa: E402  (the same seeded plan per trial)
 
 WEIGHTS = os.path.join(ROOT, "policy/models/landing_px4_residual_mlp_seed12.pnw")
 TILT_DEG = "%.4f" % (1.2 * 180 / 3.141592653589793)  # the policy's MPC_TILTMAX_AIR (task.max_tilt_rad)
 SAFE = ("landed", "timeout")
 
 
-class Flight:
-    """px4-sim + px4-bridge + policy of one trial, each writing its log to a file."""
+class Flight(Set):
+    """px4-sim + px4-bridge + policy of one trial, each writing its log to a file (Set's log,
+    wait_line and stop_all)."""
 
     def __init__(self, perch, domain, angle, seed, workdir, params=()):
-        self.perch, self.domain, self.angle, self.seed, self.dir = perch, str(domain), str(angle), seed, workdir
+        super().__init__(perch, "realtime", domain, seed, workdir)
+        self.angle = str(angle)
         self.params = [x for p in params for x in ("--param", p)]
-        self.procs, self.bridges = {}, 0
-        self.env = dict(os.environ, PERCH_DDS_PROFILE="perch_participant_udp")
+        self.bridges = 0
 
     def start(self, role, flights=2):
         if role == "bridge":
@@ -60,26 +60,14 @@ class Flight:
             name, args = role, ["px4-sim", "--domain", self.domain, "--px4-version", "1.15", "--plate-angle",
                                 self.angle, "--flights", str(flights), "--seed", str(self.seed),
                                 "--param", "MPC_TILTMAX_AIR=" + TILT_DEG, *self.params, "--results", self.results()]
-        log = open(os.path.join(self.dir, name + ".log"), "w")
-        self.procs[name] = subprocess.Popen([self.perch, *args], stdout=log, stderr=subprocess.STDOUT, env=self.env)
+        self.logs[name] = os.path.join(self.dir, name + ".log")
+        env = dict(os.environ, PERCH_DDS_PROFILE="perch_participant_udp")
+        self.procs[name] = subprocess.Popen([self.perch, *args], stdout=open(self.logs[name], "w"),
+                                            stderr=subprocess.STDOUT, env=env)
         return self.procs[name]
 
     def results(self):
         return os.path.join(self.dir, "flights.jsonl")
-
-    def log(self, name):
-        with open(os.path.join(self.dir, name + ".log")) as f:
-            return f.read()
-
-    def wait_line(self, name, pattern, timeout_s):
-        end = time.time() + timeout_s
-        while time.time() < end:
-            if re.search(pattern, self.log(name)):
-                return True
-            if self.procs[name].poll() is not None:
-                return bool(re.search(pattern, self.log(name)))
-            time.sleep(0.01)
-        return False
 
     def outcomes(self):
         if not os.path.exists(self.results()):
@@ -89,25 +77,12 @@ class Flight:
 
     def finish(self, timeout_s):
         """Waits for px4-sim, then SIGINTs the rest: {name: exit code} ("hung": did not exit)."""
-        codes = {}
         try:
-            codes["sim"] = self.procs["sim"].wait(timeout=timeout_s)
+            self.procs["sim"].wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
             self.procs["sim"].kill()
-            codes["sim"] = "hung"
-        for name, p in self.procs.items():
-            if name != "sim" and p.poll() is None:
-                p.send_signal(signal.SIGCONT)
-                p.send_signal(signal.SIGINT)
-        for name, p in self.procs.items():
-            if name == "sim":
-                continue
-            try:
-                codes[name] = p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                codes[name] = "hung"
-        return codes
+            self.procs["sim"].wait()
+        return self.stop_all()
 
 
 def undisturbed(perch, domain, angle, seed, params):

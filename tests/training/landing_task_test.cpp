@@ -19,6 +19,21 @@ TaskConfig quick_task() {
   return t;
 }
 
+// A start level at the goal pose of `angle`, `above_m` off the plate along its normal, sinking at
+// vz (at angle 0 level at rest is a state the zero action holds).
+EpisodeStart start_at_goal(LandingTask& task, std::mt19937_64& rng, double angle, double above_m, double vz) {
+  const Goal g = task.goal_for_angle(angle);
+  EpisodeStart s = task.sample_start(rng, angle);
+  s.features.head<3>() = g.head<3>() + above_m * g.segment<3>(GoalLayout::kZAxis);
+  s.features[LandingFeatures::kVelocity + 2] = vz;
+  return s;
+}
+
+// The zero action: hold the position the policy sees.
+const ActionSource kZeroAction = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+  return Eigen::VectorXd(Eigen::Vector2d::Zero());
+};
+
 // The goal is the CoM with the feet resting on the plate, z_B along its normal.
 TEST(LandingTaskTest, GoalPutsTheFeetOnThePlate) {
   LandingTask task(quick_task(), LandingTask::Mode::kLearning);
@@ -182,15 +197,8 @@ TEST(LandingTaskTest, VerifiedGoalsCountOnlyWhenTheCommitLands) {
   std::mt19937_64 rng(5);
   const Goal g = task.goal_for_angle(angle);
   // The drone starts level at the goal pose, `above_m` off the plate, sinking at vz.
-  auto at_goal = [&](double above_m, double vz) {
-    EpisodeStart s = task.sample_start(rng, angle);
-    s.features.head<3>() = g.head<3>() + above_m * g.segment<3>(GoalLayout::kZAxis);
-    s.features[LandingFeatures::kVelocity + 2] = vz;
-    return s;
-  };
-  const ActionSource zero = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
-    return Eigen::VectorXd(Eigen::Vector2d::Zero());
-  };
+  auto at_goal = [&](double above_m, double vz) { return start_at_goal(task, rng, angle, above_m, vz); };
+  const ActionSource& zero = kZeroAction;
   // Near the plate and slow: the drop lands, the goal counts.
   RolloutResult soft = run_episode(task, at_goal(0.01, 0.0), zero);
   EXPECT_TRUE(soft.goal_reached);
@@ -275,16 +283,8 @@ TEST(LandingTaskTest, AHardEntryIntoTheGoalBoxEndsALearningEpisode) {
   LandingTask task(t, LandingTask::Mode::kLearning);
   const double angle = 0.0;  // level at rest is then a state the zero action holds
   std::mt19937_64 rng(7);
-  const Goal g = task.goal_for_angle(angle);
-  auto at_goal = [&](double above_m, double vz) {
-    EpisodeStart s = task.sample_start(rng, angle);
-    s.features.head<3>() = g.head<3>() + above_m * g.segment<3>(GoalLayout::kZAxis);
-    s.features[LandingFeatures::kVelocity + 2] = vz;
-    return s;
-  };
-  const ActionSource zero = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
-    return Eigen::VectorXd(Eigen::Vector2d::Zero());
-  };
+  auto at_goal = [&](double above_m, double vz) { return start_at_goal(task, rng, angle, above_m, vz); };
+  const ActionSource& zero = kZeroAction;
   ASSERT_TRUE(task.spec().ends);
   const RolloutResult hard = run_episode(task, at_goal(0.08, -0.2), zero);
   EXPECT_FALSE(hard.goal_reached);
@@ -345,9 +345,7 @@ TEST(LandingTaskTest, ResetEpisodesEndOnTheTasksClock) {
     EpisodeStart s = task.sample_start(rng, 0.0);
     const double t0 = 6.0;  // of 8 s
     s.features[LandingFeatures::kTime] = t0;
-    const ActionSource hover = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
-      return Eigen::VectorXd(Eigen::Vector2d::Zero());
-    };
+    const ActionSource& hover = kZeroAction;
     const RolloutResult r = run_episode(task, s, hover);
     EXPECT_EQ(r.episode.end, EpisodeEnd::kTruncated);
     const int expected =
@@ -423,9 +421,7 @@ TEST(LandingTaskTest, ObservationNoiseHasTheStandardDeviationsOfMu) {
   }
   EXPECT_EQ(fly(task, s, 300).second, seen);
 
-  const ActionSource hover = [](GoalEnv&, const Eigen::VectorXd&, const Eigen::VectorXd&) {
-    return Eigen::VectorXd(Eigen::Vector2d::Zero());
-  };
+  const ActionSource& hover = kZeroAction;
   const Episode noisy = run_episode(task, s, hover).episode;
   ASSERT_EQ(noisy.observed_features.cols(), noisy.features.cols());
   EXPECT_GT((noisy.observed_features - noisy.features).cwiseAbs().maxCoeff(), 1e-3);
