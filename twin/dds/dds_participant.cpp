@@ -60,6 +60,20 @@ bool add_security(const DdsParticipantOptions& o, dds::DomainParticipantQos& qos
   return true;
 }
 
+// Whether a participant is created enabled is the factory's QoS (process-wide): every perch
+// participant is created under one lock, with the factory's autoenable set for it.
+dds::DomainParticipant* create_participant(const DdsParticipantOptions& o, const dds::DomainParticipantQos& qos) {
+  static std::mutex mutex;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantFactoryQos factory_qos;
+  factory->get_qos(factory_qos);
+  factory_qos.entity_factory().autoenable_created_entities = o.enabled;
+  factory->set_qos(factory_qos);
+  return o.listener == nullptr ? factory->create_participant(o.domain_id, qos)
+                               : factory->create_participant(o.domain_id, qos, o.listener, dds::StatusMask::none());
+}
+
 }  // namespace
 
 DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
@@ -99,14 +113,8 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
     make_discovery_client(qos, servers);
   }
   secure_ = add_security(options, qos);
-  participant_ = options.listener == nullptr
-                     ? factory->create_participant(options.domain_id, qos)
-                     : factory->create_participant(options.domain_id, qos, options.listener, dds::StatusMask::none());
-  if (participant_ == nullptr) {
-    throw std::runtime_error("DDS: cannot create participant '" + options.name + "' in domain " +
-                             std::to_string(options.domain_id) +
-                             (secure_ ? " with DDS Security (Fast DDS's log above says why)" : ""));
-  }
+  participant_ = create_participant(options, qos);
+  if (participant_ == nullptr) throw std::runtime_error(cannot_create());
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = publisher_ == nullptr ? nullptr : participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -116,6 +124,16 @@ DdsParticipant::DdsParticipant(const DdsParticipantOptions& options)
 }
 
 DdsParticipant::~DdsParticipant() { destroy(); }
+
+std::string DdsParticipant::cannot_create() const {
+  return "DDS: cannot create participant '" + name_ + "' in domain " + std::to_string(domain_id_) +
+         (secure_ ? " with DDS Security (Fast DDS's log above says why)" : "");
+}
+
+void DdsParticipant::enable() {
+  if (participant_->is_enabled()) return;
+  if (participant_->enable() != ReturnCode_t::RETCODE_OK) throw std::runtime_error(cannot_create());
+}
 
 void DdsParticipant::destroy() noexcept {
   if (participant_ == nullptr) return;

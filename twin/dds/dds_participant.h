@@ -49,7 +49,20 @@ struct DdsParticipantOptions {
   /// Told of every remote participant found and lost (non-owning, must outlive the participant;
   /// only participant discovery is unmasked). Null: none.
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  /// false: the participant and everything created on it stay disabled (no discovery, no traffic)
+  /// until DdsParticipant::enable(). A participant with several readers should create them all
+  /// first: Fast DDS 2.9's liveliness protocol walks its list of local readers on a receive thread
+  /// without the lock that guards adding to it, so a reader created while data already flows to
+  /// another one can crash the process (WLP::sub_liveliness_changed; seen under TSan when a
+  /// control participant restarted beside a running twin, realtime_watchdog_test).
+  bool enabled = true;
 };
+
+/// `options` with `enabled = false` (for a participant's member initialiser list).
+[[nodiscard]] inline DdsParticipantOptions disabled_until_enable(DdsParticipantOptions options) {
+  options.enabled = false;
+  return options;
+}
 
 /// The QoS file's UDP-loopback-only participant profile (no shared memory), for domains where a
 /// participant may be killed (SIGKILL) beside the others, e.g. real-time sets: a killed process
@@ -68,6 +81,13 @@ class DdsParticipant {
   ~DdsParticipant();
   DdsParticipant(const DdsParticipant&) = delete;
   DdsParticipant& operator=(const DdsParticipant&) = delete;
+
+  /// Enables a participant created with `enabled = false`, with every reader and writer created on
+  /// it so far, in one step before any discovery; endpoints created later are enabled at once.
+  /// A no-op when already enabled. Throws std::runtime_error when Fast DDS refuses (e.g. DDS
+  /// Security rejects the identity).
+  void enable();
+  [[nodiscard]] bool enabled() const { return participant_->is_enabled(); }
 
   /// The topic `name` of type `PubSubType` (a fastddsgen *_PubSubType), created on first use and
   /// owned by this participant. Throws when the name is already used with another type.
@@ -89,6 +109,7 @@ class DdsParticipant {
   eprosima::fastdds::dds::Topic& topic_of_type(const std::string& name, const std::string& type_name,
                                                eprosima::fastdds::dds::TypeSupport (*make_type)());
   void destroy() noexcept;
+  [[nodiscard]] std::string cannot_create() const;
 
   int domain_id_ = 0;
   std::string name_;

@@ -60,7 +60,7 @@ class ControlRunner {
         shutdown_(shutdown),
         airframe_(physics::load_airframe_by_name(o.airframe)),
         controller_(airframe_, controller_params(o)),
-        dds_({o.domain_id, "perch_control_" + o.ns, "control"}),
+        dds_(disabled_until_enable({o.domain_id, "perch_control_" + o.ns, "control"})),
         states_(dds_, set_topic(o.ns, kDroneStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),
@@ -70,6 +70,7 @@ class ControlRunner {
     waiter_.attach(goals_.data_condition());
     waiter_.attach(setpoints_.data_condition());
     waiter_.attach(shutdown_.condition());
+    dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
   int run() {

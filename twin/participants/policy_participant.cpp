@@ -70,7 +70,7 @@ class PolicyRunner {
         shutdown_(shutdown),
         task_config_(training::task_config_for_weights(o.weights, o.task_config)),
         rotor_count_(physics::load_airframe_by_name(task_config_.airframe).rotors.size()),
-        dds_({o.domain_id, "perch_policy_" + o.ns, "policy"}),
+        dds_(disabled_until_enable({o.domain_id, "perch_policy_" + o.ns, "policy"})),
         // What the policy sees: the twin's observation channel, or the real drone's estimate.
         states_(dds_, set_topic(o.ns, kObservedStateTopic), "flight_reader"),
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
@@ -102,6 +102,7 @@ class PolicyRunner {
     waiter_.attach(goals_.data_condition());
     waiter_.attach(weights_.data_condition());
     waiter_.attach(shutdown_.condition());
+    dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
   int run() {

@@ -43,7 +43,7 @@ class TwinRunner {
         twin_(make_twin(o)),
         watchdog_(twin_.nominal_airframe(), control::load_controller_params_by_name(o.airframe),
                   SafeStateParams{o.command_timeout_s, o.safe_descent_mps, o.hold_after_s}),
-        dds_({o.domain_id, "perch_twin_" + o.ns, "twin"}),
+        dds_(disabled_until_enable({o.domain_id, "perch_twin_" + o.ns, "twin"})),
         states_(dds_, o.ns),
         goal_writer_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_writer"),
         commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_reader"),
@@ -56,6 +56,7 @@ class TwinRunner {
     rotor_count_ = twin_.nominal_airframe().rotors.size();
     rtt_us_.reserve(static_cast<std::size_t>(o.physics.time_limit_s / o.physics.dt_s) + 16);
     command_ = twin_.rotor_speeds();
+    dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
   // Before the participant is destroyed: let trainers receive (and repair) the whole stream.

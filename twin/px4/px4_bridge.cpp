@@ -85,7 +85,7 @@ class BridgeRunner {
         task_(o.task_config.empty() ? training::TaskConfig{} : training::load_training_config(o.task_config).task),
         session_(session_options(o, task_)),
         period_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.heartbeat_rate_hz))),
-        dds_({o.domain_id, "perch_px4_bridge_" + o.ns, "bridge"}),
+        dds_(disabled_until_enable({o.domain_id, "perch_px4_bridge_" + o.ns, "bridge"})),
         px4_dds_(px4_participant(o)),
         odometry_(px4_side(), px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_reader"),
         land_(px4_side(), px4_topic(o.px4_ns, "out", "vehicle_land_detected"), "px4_reader"),
@@ -128,6 +128,9 @@ class BridgeRunner {
     waiter_.attach(shutdown_.condition());
     state_msg_.rotor_speed_radps().assign(static_cast<std::size_t>(o.rotor_count), 0.0);
     state_msg_.in_contact(false);
+    // Every endpoint exists (DdsParticipantOptions::enabled).
+    dds_.enable();
+    if (px4_dds_) px4_dds_->enable();
   }
 
   int run() {
@@ -432,6 +435,7 @@ class BridgeRunner {
           "there can command the vehicle (fmu/in/*); keep it on loopback (docs/security.md)",
           o.ns, p.profile);
     }
+    p.enabled = false;
     return std::make_unique<DdsParticipant>(p);
   }
   DdsParticipant& px4_side() { return px4_dds_ ? *px4_dds_ : dds_; }

@@ -118,7 +118,8 @@ class SimRunner {
         task_(o.task_config.empty() ? training::TaskConfig{} : training::load_training_config(o.task_config).task),
         airframe_(physics::load_airframe_by_name(task_.airframe)),
         vehicle_(airframe_, physics::SceneParams{}, vehicle_options(o)),
-        dds_({o.domain_id, "perch_px4_sim" + (o.px4_ns.empty() ? std::string() : "_" + o.px4_ns), "px4-sim"}),
+        dds_(disabled_until_enable(
+            {o.domain_id, "perch_px4_sim" + (o.px4_ns.empty() ? std::string() : "_" + o.px4_ns), "px4-sim"})),
         odometry_(dds_, px4_topic(o.px4_ns, "out", "vehicle_odometry"), "px4_writer"),
         land_(dds_, px4_topic(o.px4_ns, "out", "vehicle_land_detected"), "px4_writer"),
         heartbeat_(dds_, px4_topic(o.px4_ns, "in", "offboard_control_mode"), "px4_reader"),
@@ -134,6 +135,7 @@ class SimRunner {
       results_.open(o.results_file);
       if (!results_) throw std::runtime_error("px4-sim: cannot write --results " + o.results_file);
     }
+    dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
   int run() {

@@ -86,10 +86,11 @@ class DdsTrainerRunner {
                    return std::make_unique<training::LandingTask>(task, training::LandingTask::Mode::kLearning);
                  }),
         source_(o.config.task),
-        dds_({o.domain_id, "perch_trainer", "trainer"}),
+        dds_(disabled_until_enable({o.domain_id, "perch_trainer", "trainer"})),
         collector_(dds_, o.ns_allow, resume_.state.source_cursors),
         weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
     collector_.attach_stop(shutdown_.condition());
+    dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
     t0_ = Clock::now();
   }
 
