@@ -25,6 +25,7 @@ GoalTolerance LandingTask::learning_tolerance() const {
 void LandingTask::set_progress(double f) {
   progress_ = std::clamp(f, 0.0, 1.0);
   tolerance_scale_->store(1.0 + progress_ * (task_.tolerance_scale_final - 1.0));
+  drop_rule_on_->store(progress_ >= task_.commit_drop_from);
 }
 
 std::vector<double> benchmark_angles() {
@@ -38,7 +39,8 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
       action_params_(task_action_params(task)),
       demonstrator_(direct_demonstrator_params(), action_params_),
       idle_command_(idle_command(airframe_)),
-      max_steps_(max_policy_steps(task, mode)) {
+      max_steps_(max_policy_steps(task, mode)),
+      drop_rule_on_(std::make_shared<std::atomic<bool>>(task.commit_drop_from <= 0.0)) {
   control::GeometricControllerParams gains = task_controller_params(task);
   if (task.residual && task.demonstrator != "perching") {
     throw std::invalid_argument("landing task: task.residual needs demonstrator = \"perching\", got \"" +
@@ -65,17 +67,20 @@ LandingTask::LandingTask(const TaskConfig& task, Mode mode)
   // The benchmark's reward is the contract's: no curriculum (its scale stays 1), no drop rule.
   TaskConfig rule = task;
   if (mode == Mode::kBenchmark) rule.commit_drop_speed_mps = 0.0;
-  spec_.reward = [task = rule, scale = tolerance_scale_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                                                         const Eigen::Ref<const Eigen::VectorXd>& desired) {
-    return learning_reward(task, achieved, desired, scale->load());
+  TaskConfig no_drop = rule;
+  no_drop.commit_drop_speed_mps = 0.0;
+  spec_.reward = [rule, no_drop, scale = tolerance_scale_, on = drop_rule_on_](
+                     const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                     const Eigen::Ref<const Eigen::VectorXd>& desired) {
+    return learning_reward(on->load() ? rule : no_drop, achieved, desired, scale->load());
   };
   spec_.observe = [task](const Eigen::Ref<const Eigen::VectorXd>& f, const Eigen::Ref<const Eigen::VectorXd>& g,
                          Eigen::Ref<Eigen::VectorXd> obs) { task_observation(task, f, g, obs); };
   spec_.goal_is_terminal = true;
   if (mode == Mode::kLearning && task.commit_drop_speed_mps > 0.0) {
-    spec_.ends = [task](const Eigen::Ref<const Eigen::VectorXd>& achieved,
-                        const Eigen::Ref<const Eigen::VectorXd>& desired) {
-      return learning_goal_ends(task, achieved, desired);
+    spec_.ends = [task, on = drop_rule_on_](const Eigen::Ref<const Eigen::VectorXd>& achieved,
+                                            const Eigen::Ref<const Eigen::VectorXd>& desired) {
+      return on->load() && learning_goal_ends(task, achieved, desired);
     };
   }
 }

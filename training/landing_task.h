@@ -119,6 +119,8 @@ class LandingTask final : public GoalEnv {
   bool contact_this_step_ = false;  // the last learning step touched something
   // The curriculum's tolerance scale, shared with the reward of spec_ (and its copies).
   std::shared_ptr<std::atomic<double>> tolerance_scale_ = std::make_shared<std::atomic<double>>(1.0);
+  // Whether the commit-drop rule applies yet (TaskConfig::commit_drop_from), shared the same way.
+  std::shared_ptr<std::atomic<bool>> drop_rule_on_;
   double progress_ = 0.0;
   // verify_landing: the goal was reached and its commit flown on; features() and achieved_goal()
   // report the goal state saved here, and commit_failed_ says the judge did not call it landed.

@@ -68,6 +68,8 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
           [](double x) { return x > 0.0 && x <= 1.0 ? "" : "must be in (0, 1]"; });
   v.field("task", "commit_drop_speed_mps", t.commit_drop_speed_mps,
           [](double x) { return x >= 0.0 && x < 100.0 ? "" : "must be in [0, 100) m/s (0 = off)"; });
+  v.field("task", "commit_drop_from", t.commit_drop_from,
+          [](double x) { return x >= 0.0 && x < 1.0 ? "" : "must be in [0, 1)"; });
   v.field("task", "angle_curriculum_until", t.angle_curriculum_until, unit);
   v.field("task", "angle_curriculum_start_rad", t.angle_curriculum_start_rad, angle);
   v.field("task", "residual", t.residual, any);

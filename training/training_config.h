@@ -81,6 +81,11 @@ struct TaskConfig {
   /// only for the episode's own goal, is not. The benchmark always judges the contract. m/s, ≥ 0;
   /// 0 = off. Measured worse on the residual recipe; a lead for thesis.toml (docs/results.md).
   double commit_drop_speed_mps = 0.0;
+  /// commit_drop_speed_mps applies from this fraction of the budget on, [0, 1) (a curriculum:
+  /// first reach the goal at all, then reach it where the commit lands softly). Before it, the
+  /// goal is the tolerances alone. Replayed transitions are judged at each update's point, so the
+  /// whole buffer is judged by the rule once it is on.
+  double commit_drop_from = 0.0;
   /// Learning: an incline curriculum (Bengio et al. 2009). Training episodes draw the incline
   /// uniformly from [angle_min_rad, m(f)], m rising linearly from angle_curriculum_start_rad to
   /// angle_max_rad over the first angle_curriculum_until of the budget, so the learner meets

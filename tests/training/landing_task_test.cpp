@@ -301,6 +301,31 @@ TEST(LandingTaskTest, AHardEntryIntoTheGoalBoxEndsALearningEpisode) {
   EXPECT_TRUE(run_episode(plain, at_goal(0.08, -0.2), zero).goal_reached);  // the contract's box alone
 }
 
+// commit_drop_from: before that point of the budget the goal is the tolerances alone (reward and
+// episode end); from it on, the drop rule judges every goal, copies of the spec included.
+TEST(LandingTaskTest, CommitDropRuleAppliesFromItsPointOfTheBudget) {
+  TaskConfig t = quick_task();
+  t.commit_drop_speed_mps = 0.8;
+  t.commit_drop_from = 0.5;
+  LandingTask task(t, LandingTask::Mode::kLearning);
+  const GoalTaskSpec copy = task.spec();
+  const Goal g = task.goal_for_angle(M_PI / 8);
+  Goal high = g;  // inside the contract, a hard drop (as in CommitDropSpeedLimitsTheLearningGoal)
+  high.head<3>() += 0.09 * g.segment<3>(GoalLayout::kZAxis);
+  high[GoalLayout::kVelocity + 2] = -0.28;
+  ASSERT_TRUE(copy.ends);
+  EXPECT_EQ(copy.reward(high, g), 1.0);
+  EXPECT_FALSE(copy.ends(high, g));
+  task.set_progress(0.49);
+  EXPECT_EQ(copy.reward(high, g), 1.0);
+  task.set_progress(0.5);
+  EXPECT_EQ(copy.reward(high, g), 0.0);
+  EXPECT_TRUE(copy.ends(high, g));
+  task.set_progress(0.2);  // a resumed or replayed schedule follows the progress both ways
+  EXPECT_EQ(copy.reward(high, g), 1.0);
+  EXPECT_FALSE(copy.ends(high, g));
+}
+
 // commit_drop_speed bounds the perch commit's touchdown from above, closely: the twin starts at
 // the goal attitude, `above_m` off the plate along its normal, sinking, the rotors at hover speed,
 // and gets the commit's idle command from the first step; the judge's touchdown speed is a little

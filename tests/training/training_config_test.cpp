@@ -93,6 +93,9 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   EXPECT_NE(error_of("[task]\ncommit_drop_speed_mps = -0.5\n").find("task.commit_drop_speed_mps must be in [0, 100)"),
             std::string::npos);
   EXPECT_EQ(error_of("[task]\ncommit_drop_speed_mps = 0.8\n"), "");
+  EXPECT_NE(error_of("[task]\ncommit_drop_from = 1.0\n").find("task.commit_drop_from must be in [0, 1)"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[task]\ncommit_drop_from = 0.5\n"), "");
   EXPECT_NE(error_of("[task]\nangle_max_rad = 0.5\nangle_curriculum_until = 0.5\nangle_curriculum_start_rad = 0.7\n")
                 .find("task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad]"),
             std::string::npos);

@@ -175,7 +175,8 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     // the first contact, so only the tick's last state can be one). The learning reward is the
     // in-process one (commit_drop_speed_mps included) at the contract's tolerances. Not mirrored
     // here (partial): TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's
-    // goal is judged unverified and unscaled, as if both were off — and the incline curriculum
+    // goal is judged unverified and unscaled, as if both were off —, commit_drop_from (the drop
+    // rule, when set, judges a DDS episode from the start) and the incline curriculum
     // (the twins draw their inclines from the whole range).
     const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
     if (!counts) last_counts = false;
