@@ -189,6 +189,7 @@ TEST(PolicyParticipant, LstmPolicyCarriesItsWindowAcrossTicksAsInProcess) {
   policy::save_weights(actor, weights);
   std::ofstream(dir / "lstm.config.toml") << training::to_toml(config);
   expect_dds_episode_equals_in_process(weights.string(), "lstm");
+  std::filesystem::remove_all(dir);
 }
 
 // The test plays the twin: it publishes the goal and states, and reads the setpoints.
