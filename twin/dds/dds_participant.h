@@ -3,7 +3,8 @@
 // participant with its publisher and subscriber, the topics, and typed writers and readers
 // (dds_endpoint.h). Entities are created in a fixed order (QoS profiles, participant, publisher,
 // subscriber, then types and topics on demand) and every creation is checked; a failed
-// constructor throws naming what failed and leaks nothing, and destruction runs in reverse.
+// constructor throws naming what failed and leaks nothing, and destruction runs in reverse. A
+// participant may be created disabled and enabled once its endpoints exist (the options' enabled).
 
 #include <filesystem>
 #include <map>
