@@ -61,17 +61,24 @@ bool add_security(const DdsParticipantOptions& o, dds::DomainParticipantQos& qos
 }
 
 // Whether a participant is created enabled is the factory's QoS (process-wide): every perch
-// participant is created under one lock, with the factory's autoenable set for it.
+// participant is created under one lock, with the factory's autoenable set for that creation and
+// put back after it (code that uses the factory directly, e.g. a test's forged participant, gets
+// the factory as it was).
 dds::DomainParticipant* create_participant(const DdsParticipantOptions& o, const dds::DomainParticipantQos& qos) {
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantFactoryQos factory_qos;
   factory->get_qos(factory_qos);
+  const bool before = factory_qos.entity_factory().autoenable_created_entities;
   factory_qos.entity_factory().autoenable_created_entities = o.enabled;
   factory->set_qos(factory_qos);
-  return o.listener == nullptr ? factory->create_participant(o.domain_id, qos)
-                               : factory->create_participant(o.domain_id, qos, o.listener, dds::StatusMask::none());
+  dds::DomainParticipant* p = o.listener == nullptr
+                                  ? factory->create_participant(o.domain_id, qos)
+                                  : factory->create_participant(o.domain_id, qos, o.listener, dds::StatusMask::none());
+  factory_qos.entity_factory().autoenable_created_entities = before;
+  factory->set_qos(factory_qos);
+  return p;
 }
 
 }  // namespace

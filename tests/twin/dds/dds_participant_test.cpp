@@ -8,6 +8,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include "perch_msgs/LandingGoalPubSubTypes.h"
 #include "tests/twin/dds/dds_test_support.h"
@@ -46,8 +47,11 @@ TEST(DdsParticipant, ADisabledParticipantJoinsOnlyWhenEnabled) {
   ASSERT_TRUE(test::eventually([&] { return reader.take(got) == TakeResult::kSample; }, 10s));
   EXPECT_EQ(got.episode_id(), 7u);
 
-  // The factory's autoenable was set for that one creation only: a default participant made
-  // after it is enabled and matches at once.
+  // The factory's autoenable was set for that one creation only: the factory is as it was, and a
+  // default participant made after it is enabled and matches at once.
+  eprosima::fastdds::dds::DomainParticipantFactoryQos factory_qos;
+  eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->get_qos(factory_qos);
+  EXPECT_TRUE(factory_qos.entity_factory().autoenable_created_entities);
   DdsParticipant next({test::test_domain_id(), "test_next"});
   EXPECT_TRUE(next.enabled());
   DdsReader<GoalType> next_reader(next, kTopic, "latched_reader");
