@@ -171,9 +171,10 @@ StepStatus LandingTask::step(const Eigen::VectorXd& action) {
       r.step_status == physics::StepStatus::kRejectedCommand) {
     return StepStatus::kTerminal;
   }
-  // The goal reached in flight: with verify_landing, it counts only if the perch commit lands.
+  // The goal reached in flight (the spec's learning reward, its curricula included): with
+  // verify_landing, it counts only if the perch commit lands.
   if (mode_ == Mode::kLearning && task_.verify_landing && progress_ >= task_.verify_landing_from &&
-      learning_reward(task_, achieved_goal(), goal_, tolerance_scale_->load()) > 0.5) {
+      spec_.reward(achieved_goal(), goal_) > 0.5) {
     frozen_features_ = features();
     frozen_achieved_ = achieved_goal();
     goal_state_frozen_ = true;
