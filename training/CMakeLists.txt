@@ -4,6 +4,7 @@ add_library(perch_training STATIC
   batch_assembly.cpp
   checkpoint_selection.cpp
   hindsight_relabel.cpp
+  incline_sampler.cpp
   landing_benchmark.cpp
   landing_goal.cpp
   landing_rules.cpp

@@ -47,8 +47,9 @@ using ActionSource =
 
 struct RolloutResult {
   Episode episode;
-  bool goal_reached = false;    ///< the sparse reward was 1 at some step
-  double episode_return = 0.0;  ///< Σ of the task's own rewards (GoalEnv::has_step_reward), else 0
+  bool goal_reached = false;     ///< the sparse reward was 1 at some step
+  double episode_return = 0.0;   ///< Σ of the task's own rewards (GoalEnv::has_step_reward), else 0
+  bool from_demo_state = false;  ///< started from a demonstration state (Trainer, §4.2.3), not a fresh draw
 };
 
 /// Runs one episode from `start` until the goal is reached (the task's goal_is_terminal), a

@@ -74,6 +74,11 @@ Trainer::Trainer(const TrainingConfig& config, EnvFactory make_env)
   // [0, 1] bounds the returns only where reaching the goal ends the episode.
   td3.clip_targets = td3.clip_targets && spec_.goal_is_terminal;
   td3_ = std::make_unique<Td3>(td3, dims_, config.seed * 7919 + 17);
+  const TaskConfig& task = config_.task;
+  if (task.incline_bins > 0) {
+    inclines_ = std::make_unique<InclineSampler>(task.angle_min_rad, task.angle_max_rad, task.incline_bins,
+                                                 task.incline_window, task.incline_floor);
+  }
   publish_snapshot();
 }
 
@@ -165,6 +170,7 @@ EpisodeStart Trainer::draw_start(GoalEnv& env, std::mt19937_64& rng, double f, b
     return resets[pick_t(rng)];
   }
   const TaskConfig& task = config_.task;
+  if (inclines_) return env.sample_start(rng, inclines_->draw(rng));
   if (task.angle_curriculum_until > 0.0) {
     const double angle = std::uniform_real_distribution<double>(task.angle_min_rad, curriculum_angle_max(task, f))(rng);
     return env.sample_start(rng, angle);
@@ -211,7 +217,9 @@ RolloutResult Trainer::collect_episode(GoalEnv& env, const ActorSnapshot& snapsh
     return e.demonstrator_action();
   };
   const bool label = config_.demos.dagger && demos_ != nullptr && !from_demo;
-  return run_episode(env, start, source, label ? &expert : nullptr);
+  RolloutResult result = run_episode(env, start, source, label ? &expert : nullptr);
+  result.from_demo_state = from_demo;
+  return result;
 }
 
 void Trainer::add_episode(RolloutResult result) {
@@ -221,6 +229,10 @@ void Trainer::add_episode(RolloutResult result) {
   if (recent_goal_.size() > 100) recent_goal_.pop_front();
   recent_return_.push_back(result.episode_return);
   if (recent_return_.size() > 100) recent_return_.pop_front();
+  // The incline curriculum learns from fresh starts only: a demo reset starts next to its goal.
+  if (inclines_ && !result.from_demo_state && result.episode.context.size() > 0) {
+    inclines_->record(result.episode.context(0), result.goal_reached);
+  }
   if (demos_ && result.episode.expert_action.cols() > 0 && result.episode.length() > 0 && demos_->add(result.episode)) {
     status_.demo_transitions = demos_->size();
   }
@@ -255,6 +267,10 @@ void Trainer::refresh_status() {
   double sum = 0.0;
   for (double r : recent_return_) sum += r;
   status_.recent_return = recent_return_.empty() ? 0.0 : sum / static_cast<double>(recent_return_.size());
+  if (inclines_) {
+    status_.incline_success = inclines_->bin_success();
+    status_.incline_probability = inclines_->bin_probabilities();
+  }
 }
 
 void Trainer::adapt_parameter_noise() {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "training/goal_env.h"
+#include "training/incline_sampler.h"
 #include "training/replay_buffer.h"
 #include "training/rollout.h"
 #include "training/td3.h"
@@ -41,6 +42,9 @@ struct TrainerStatus {
   double mean_critic_loss = 0.0;       ///< since the previous callback
   double mean_q = 0.0;                 ///< since the previous callback
   double bc_active_fraction = 0.0;     ///< Q-filter pass rate since the previous callback
+  /// With the success-driven incline curriculum (TaskConfig::incline_bins): each bin's goal rate
+  /// over its window and its draw probability now; empty when it is off.
+  std::vector<double> incline_success, incline_probability;
 };
 
 /// Policy dims of a task under a config (MLP or LSTM window, μ only with the omniscient critic).
@@ -88,7 +92,7 @@ class Trainer {
  private:
   struct Shared;
   // A training episode's start at progress f: a demo state (reset_probability) or a fresh draw,
-  // its incline from the task's curriculum (TaskConfig::angle_curriculum_until).
+  // its incline from the task's curriculum (TaskConfig::angle_curriculum_until or incline_bins).
   [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, double f, bool& from_demo);
   // Fraction of the budget (schedule.updates) done after `updates`, in [0, 1].
   [[nodiscard]] double progress(std::int64_t updates) const;
@@ -123,6 +127,8 @@ class Trainer {
   // Per demonstration, the states a training episode may start from (§4.2.3); immutable
   // after collect_demonstrations().
   std::vector<std::vector<EpisodeStart>> demo_resets_;
+  // The success-driven incline curriculum (TaskConfig::incline_bins > 0), else null.
+  std::unique_ptr<InclineSampler> inclines_;
   HerParams her_;
   Td3Batch batch_, demo_batch_;
   std::mt19937_64 rng_;

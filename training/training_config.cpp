@@ -72,6 +72,11 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
           [](double x) { return x >= 0.0 && x < 1.0 ? "" : "must be in [0, 1)"; });
   v.field("task", "angle_curriculum_until", t.angle_curriculum_until, unit);
   v.field("task", "angle_curriculum_start_rad", t.angle_curriculum_start_rad, angle);
+  v.field("task", "incline_bins", t.incline_bins,
+          [](int n) { return n >= 0 && n <= 64 ? "" : "must be in [0, 64] (0 = off)"; });
+  v.field("task", "incline_window", t.incline_window,
+          [](int n) { return n >= 1 && n <= 10000 ? "" : "must be in [1, 10000]"; });
+  v.field("task", "incline_floor", t.incline_floor, unit);
   v.field("task", "residual", t.residual, any);
   v.field("task", "residual_scale", t.residual_scale,
           [](double x) { return x > 0.0 && x <= 2.0 ? "" : "must be in (0, 2]"; });
@@ -334,6 +339,16 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
     throw std::runtime_error(
         origin + ": task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad] = [" +
         as_text(t.angle_min_rad) + ", " + as_text(t.angle_max_rad) + "], got " + as_text(t.angle_curriculum_start_rad));
+  }
+  if (t.incline_bins > 0 && config.env != "landing") {
+    throw std::runtime_error(origin + ": task.incline_bins is for env = \"landing\" (the inclines), got env = \"" +
+                             config.env + "\"");
+  }
+  if (t.incline_bins > 0 && t.angle_curriculum_until > 0.0) {
+    throw std::runtime_error(origin +
+                             ": task.incline_bins (the success-driven incline curriculum) and "
+                             "task.angle_curriculum_until (the widening one) exclude each other, got " +
+                             std::to_string(t.incline_bins) + " and " + as_text(t.angle_curriculum_until));
   }
   const double steps = 1.0 / (config.task.policy_rate_hz * config.task.physics_dt_s);
   if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1) {

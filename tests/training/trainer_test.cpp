@@ -309,6 +309,77 @@ TEST(TrainerTest, InclineCurriculumWidensTheTrainingInclinesOverTheBudget) {
   for (const auto& start : starts) EXPECT_LT(start.second, 0.0);
 }
 
+// A point mass on an "incline" it can always reach below 0.45 rad and never above: the
+// success-driven incline curriculum (TaskConfig::incline_bins) must move the fresh draws to the
+// steep bin and report each bin's record.
+class SplitInclineEnv final : public GoalEnv {
+ public:
+  explicit SplitInclineEnv(std::vector<double>* angles) : angles_(angles) {}
+  const GoalTaskSpec& spec() const override { return inner_.spec(); }
+  int max_steps() const override { return inner_.max_steps(); }
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override {
+    angles_->push_back(a);
+    EpisodeStart s = inner_.sample_start(rng, a);
+    s.context = Eigen::VectorXd::Constant(1, a);
+    return s;
+  }
+  void reset(const EpisodeStart& s) override {
+    inner_.reset(s);
+    reachable_ = s.context.size() > 0 && s.context(0) < 0.45;
+    goal_ = s.goal;
+  }
+  StepStatus step(const Eigen::VectorXd& a) override { return inner_.step(a); }
+  Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
+  Eigen::VectorXd features() const override { return inner_.features(); }
+  // Below 0.45 rad the goal itself is achieved; above, a point no goal is ever drawn at.
+  Eigen::VectorXd achieved_goal() const override {
+    return reachable_ ? goal_ : Eigen::VectorXd(Eigen::Vector2d(9.0, 9.0));
+  }
+
+ private:
+  testing::PointMassEnv inner_;
+  std::vector<double>* angles_;
+  bool reachable_ = false;
+  Eigen::VectorXd goal_;
+};
+
+TEST(TrainerTest, SuccessDrivenInclineCurriculumDrawsWhereTheGoalIsMissed) {
+  TrainingConfig c = point_mass_config();
+  c.schedule.updates = 2400;
+  c.task.angle_min_rad = 0.0;
+  c.task.angle_max_rad = 0.9;
+  c.task.incline_bins = 2;
+  c.task.incline_window = 20;
+  c.task.incline_floor = 0.2;
+  std::vector<double> angles;
+  Trainer trainer(c, [&] { return std::make_unique<SplitInclineEnv>(&angles); });
+  trainer.run(2400, nullptr, 2400, nullptr);
+  ASSERT_GT(angles.size(), 100u);
+  for (double a : angles) {
+    EXPECT_GE(a, 0.0);
+    EXPECT_LE(a, 0.9);
+  }
+  // Once each bin has its window, the steep (always missed) bin is drawn with p = 0.1 + 0.8 = 0.9.
+  int late = 0, late_steep = 0;
+  for (std::size_t i = angles.size() / 2; i < angles.size(); ++i, ++late) late_steep += angles[i] >= 0.45;
+  EXPECT_GT(late_steep, 0.8 * late) << late_steep << " of " << late;
+  const TrainerStatus& s = trainer.status();
+  ASSERT_EQ(s.incline_success.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.incline_success[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.incline_success[1], 0.0);
+  ASSERT_EQ(s.incline_probability.size(), 2u);
+  EXPECT_NEAR(s.incline_probability[0], 0.1, 1e-12);
+  EXPECT_NEAR(s.incline_probability[1], 0.9, 1e-12);
+  // Off: the status carries no bins and the task draws its own inclines (angle < 0).
+  c.task.incline_bins = 0;
+  angles.clear();
+  Trainer plain(c, [&] { return std::make_unique<SplitInclineEnv>(&angles); });
+  plain.run(100, nullptr, 100, nullptr);
+  EXPECT_TRUE(plain.status().incline_success.empty());
+  ASSERT_FALSE(angles.empty());
+  for (double a : angles) EXPECT_LT(a, 0.0);
+}
+
 TEST(TrainerTest, StopFlagEndsTheRunEarly) {
   std::atomic<bool> stop{true};
   Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });

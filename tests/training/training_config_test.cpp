@@ -99,6 +99,18 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   EXPECT_NE(error_of("[task]\nangle_max_rad = 0.5\nangle_curriculum_until = 0.5\nangle_curriculum_start_rad = 0.7\n")
                 .find("task.angle_curriculum_start_rad must be in [angle_min_rad, angle_max_rad]"),
             std::string::npos);
+  EXPECT_NE(error_of("[task]\nincline_bins = 65\n").find("task.incline_bins must be in [0, 64] (0 = off), got 65"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("[task]\nincline_bins = 9\nincline_window = 0\n").find("task.incline_window must be in [1, 10000]"),
+      std::string::npos);
+  EXPECT_NE(error_of("[task]\nincline_floor = 1.5\n").find("task.incline_floor must be in [0, 1]"), std::string::npos);
+  EXPECT_EQ(error_of("[task]\nincline_bins = 9\nincline_window = 40\nincline_floor = 0.25\n"), "");
+  EXPECT_NE(error_of("[task]\nincline_bins = 9\nangle_curriculum_until = 0.5\n").find("exclude each other"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("env = \"pendulum\"\n[task]\nincline_bins = 4\n").find("task.incline_bins is for env = \"landing\""),
+      std::string::npos);
   EXPECT_NE(error_of("env = \"pendulum\"\n[task]\nangle_curriculum_until = 0.5\n")
                 .find("task.angle_curriculum_until is for env = \"landing\""),
             std::string::npos);

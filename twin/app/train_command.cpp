@@ -151,6 +151,14 @@ void print_progress(const TrainerStatus& s, std::int64_t target, const std::vect
       static_cast<long long>(s.updates), static_cast<long long>(target), static_cast<long long>(s.env_steps),
       100 * eval[0].goal_reached_rate, 100 * eval[0].landed_rate, 100 * eval[1].goal_reached_rate,
       100 * eval[1].landed_rate, 100 * s.recent_goal_rate, s.mean_q, s.parameter_noise_sigma, ups, eta);
+  if (!s.incline_success.empty()) {
+    // The success-driven incline curriculum (TaskConfig::incline_bins), low to high incline.
+    std::printf("  incline bins, train goal %% / draw %%:");
+    for (std::size_t b = 0; b < s.incline_success.size(); ++b) {
+      std::printf(" %.0f/%.0f", 100 * s.incline_success[b], 100 * s.incline_probability[b]);
+    }
+    std::printf("\n");
+  }
   std::fflush(stdout);
 }
 
