@@ -8,8 +8,8 @@
 
 namespace perch::training {
 
-InclineSampler::InclineSampler(double min_rad, double max_rad, int bins, int window, double floor)
-    : min_rad_(min_rad), max_rad_(max_rad), window_(window), floor_(floor) {
+InclineSampler::InclineSampler(double min_rad, double max_rad, int bins, int window, double floor, Weighting weighting)
+    : min_rad_(min_rad), max_rad_(max_rad), window_(window), floor_(floor), weighting_(weighting) {
   if (!(std::isfinite(min_rad) && std::isfinite(max_rad) && min_rad <= max_rad)) {
     throw std::invalid_argument("InclineSampler: need min_rad <= max_rad, got [" + std::to_string(min_rad) + ", " +
                                 std::to_string(max_rad) + "]");
@@ -31,17 +31,19 @@ int InclineSampler::bin_of(double angle_rad) const {
 
 std::vector<double> InclineSampler::probabilities_locked() const {
   const std::size_t n = record_.size();
-  std::vector<double> miss(n, 1.0);
+  std::vector<double> w(n);
   for (std::size_t b = 0; b < n; ++b) {
     const std::deque<bool>& r = record_[b];
-    if (r.empty()) continue;  // no record yet: counts as missed, so it is explored
-    const double hits = static_cast<double>(std::count(r.begin(), r.end(), true));
-    miss[b] = 1.0 - hits / static_cast<double>(r.size());
+    // No record yet: missed (miss) or even odds (frontier), so the bin is explored either way.
+    const double s = r.empty()
+                         ? (weighting_ == Weighting::kMiss ? 0.0 : 0.5)
+                         : static_cast<double>(std::count(r.begin(), r.end(), true)) / static_cast<double>(r.size());
+    w[b] = weighting_ == Weighting::kMiss ? 1.0 - s : s * (1.0 - s);
   }
-  const double total = std::accumulate(miss.begin(), miss.end(), 0.0);
+  const double total = std::accumulate(w.begin(), w.end(), 0.0);
   std::vector<double> p(n);
   for (std::size_t b = 0; b < n; ++b) {
-    const double adaptive = total > 0.0 ? miss[b] / total : 1.0 / static_cast<double>(n);
+    const double adaptive = total > 0.0 ? w[b] / total : 1.0 / static_cast<double>(n);
     p[b] = floor_ / static_cast<double>(n) + (1.0 - floor_) * adaptive;
   }
   return p;

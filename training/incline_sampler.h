@@ -10,9 +10,14 @@
 //   bins     [angle_min, angle_max] cut into B equal bins
 //   record   each bin remembers whether the goal was reached in its last W fresh training episodes
 //            (episodes reset to a demonstration state are not fresh and are not recorded)
-//   draw     bin b with p_b = floor / B + (1 − floor) · m_b / Σ m, m_b = 1 − ŝ_b the bin's miss
-//            rate (a bin with no record yet counts as missed); when every bin is mastered
-//            (Σ m = 0) the draw is uniform; the incline uniform inside the bin
+//   draw     bin b with p_b = floor / B + (1 − floor) · w_b / Σ w, the incline uniform inside it;
+//            w_b by the weighting:
+//              miss      w_b = 1 − ŝ_b, the bin's miss rate (a bin with no record counts as missed)
+//              frontier  w_b = ŝ_b (1 − ŝ_b), largest where the goal is reached half the time (the
+//                        "goals of intermediate difficulty" of Florensa et al.; a bin with no
+//                        record counts as ŝ = 1/2)
+//            when Σ w = 0 (every bin mastered, or with frontier every bin all or nothing) the
+//            draw is uniform
 //
 // Thread-safe: the rollout thread draws while the learner thread records (Trainer::run with
 // threads = 2). No DDS, no physics: a pure sampler.
@@ -26,9 +31,12 @@ namespace perch::training {
 
 class InclineSampler {
  public:
+  enum class Weighting { kMiss, kFrontier };
+
   /// [min_rad, max_rad] with min ≤ max, bins ≥ 1, window ≥ 1, floor ∈ [0, 1]; throws
   /// std::invalid_argument naming the bad value otherwise.
-  InclineSampler(double min_rad, double max_rad, int bins, int window, double floor);
+  InclineSampler(double min_rad, double max_rad, int bins, int window, double floor,
+                 Weighting weighting = Weighting::kMiss);
 
   /// An incline in [min_rad, max_rad], its bin drawn by the miss rates (header).
   [[nodiscard]] double draw(std::mt19937_64& rng) const;
@@ -48,6 +56,7 @@ class InclineSampler {
   double min_rad_, max_rad_;
   int window_;
   double floor_;
+  Weighting weighting_;
   mutable std::mutex mutex_;
   std::vector<std::deque<bool>> record_;  // per bin, the last `window_` outcomes
 };

@@ -76,8 +76,9 @@ Trainer::Trainer(const TrainingConfig& config, EnvFactory make_env)
   td3_ = std::make_unique<Td3>(td3, dims_, config.seed * 7919 + 17);
   const TaskConfig& task = config_.task;
   if (task.incline_bins > 0) {
-    inclines_ = std::make_unique<InclineSampler>(task.angle_min_rad, task.angle_max_rad, task.incline_bins,
-                                                 task.incline_window, task.incline_floor);
+    inclines_ = std::make_unique<InclineSampler>(
+        task.angle_min_rad, task.angle_max_rad, task.incline_bins, task.incline_window, task.incline_floor,
+        task.incline_weighting == "frontier" ? InclineSampler::Weighting::kFrontier : InclineSampler::Weighting::kMiss);
   }
   publish_snapshot();
 }

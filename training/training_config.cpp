@@ -77,6 +77,9 @@ void visit_task_fields(TaskConfig& t, Visitor& v) {
   v.field("task", "incline_window", t.incline_window,
           [](int n) { return n >= 1 && n <= 10000 ? "" : "must be in [1, 10000]"; });
   v.field("task", "incline_floor", t.incline_floor, unit);
+  v.field("task", "incline_weighting", t.incline_weighting, [](const std::string& s) {
+    return s == "miss" || s == "frontier" ? "" : "must be \"miss\" or \"frontier\"";
+  });
   v.field("task", "residual", t.residual, any);
   v.field("task", "residual_scale", t.residual_scale,
           [](double x) { return x > 0.0 && x <= 2.0 ? "" : "must be in (0, 2]"; });

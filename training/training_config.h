@@ -97,10 +97,13 @@ struct TaskConfig {
   /// episodes draw their incline's bin (of incline_bins over [angle_min_rad, angle_max_rad]) by
   /// the learner's miss rate there over its last incline_window fresh episodes, mixed with
   /// incline_floor of uniform draws. [0, 64]; 0 = off. Excludes angle_curriculum_until.
-  /// Demonstrations, demo resets and the benchmark draw their inclines as without.
+  /// Demonstrations, demo resets and the benchmark draw their inclines as without; the DDS
+  /// trainer's sets draw their own; a resumed run (--resume) starts the record afresh.
   int incline_bins = 0;
   int incline_window = 50;     ///< fresh training episodes each bin remembers, [1, 10000]
   double incline_floor = 0.3;  ///< the uniform share of the draw, [0, 1]
+  /// How a bin's record weighs its draw: "miss" (1 − ŝ) or "frontier" (ŝ (1 − ŝ)), incline_sampler.h.
+  std::string incline_weighting = "miss";
   /// Residual policy learning (Silver et al. 2018, "Residual policy learning"; Johannink et al.
   /// 2019, "Residual reinforcement learning for robot control"): the policy's action is a
   /// correction to the perching demonstrator's, a = clip(a_demo + residual_scale · a_π), and the

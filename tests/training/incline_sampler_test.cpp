@@ -44,6 +44,29 @@ TEST(InclineSamplerTest, BinsAreDrawnByTheirMissRateAboveTheUniformFloor) {
   for (int b = 0; b < 3; ++b) EXPECT_NEAR(counts[b] / 30000.0, p[b], 0.02) << "bin " << b;
 }
 
+TEST(InclineSamplerTest, FrontierWeightingFavoursBinsReachedHalfTheTime) {
+  InclineSampler s(0.0, 0.9, 3, 4, 0.3, InclineSampler::Weighting::kFrontier);
+  // No record: each bin counts as ŝ = 1/2, so the draw starts uniform.
+  for (double p : s.bin_probabilities()) EXPECT_NEAR(p, 1.0 / 3.0, 1e-12);
+  // ŝ = 1, 1/2, 1/4: weights 0, 1/4, 3/16 (Σ 7/16).
+  for (int i = 0; i < 4; ++i) {
+    s.record(0.1, true);
+    s.record(0.4, i % 2 == 0);
+    s.record(0.8, i == 0);
+  }
+  const std::vector<double> p = s.bin_probabilities();
+  EXPECT_NEAR(p[0], 0.1, 1e-12);
+  EXPECT_NEAR(p[1], 0.1 + 0.7 * (4.0 / 7.0), 1e-12);
+  EXPECT_NEAR(p[2], 0.1 + 0.7 * (3.0 / 7.0), 1e-12);
+  // All or nothing everywhere: no frontier, uniform.
+  InclineSampler edge(0.0, 1.0, 2, 2, 0.0, InclineSampler::Weighting::kFrontier);
+  for (int i = 0; i < 2; ++i) {
+    edge.record(0.2, true);
+    edge.record(0.7, false);
+  }
+  for (double q : edge.bin_probabilities()) EXPECT_DOUBLE_EQ(q, 0.5);
+}
+
 TEST(InclineSamplerTest, TheWindowForgetsOldOutcomes) {
   InclineSampler s(0.0, 1.0, 1, 3, 0.0);
   for (int i = 0; i < 3; ++i) s.record(0.5, false);

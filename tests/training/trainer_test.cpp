@@ -237,25 +237,34 @@ TEST(TrainerTest, BcWeightAnnealsToItsFinalValue) {
 // The trainer tells the task how far through the budget it is (GoalEnv::set_progress), before
 // every episode it flies and every update it labels, so task curricula follow the budget.
 // It also records the incline each fresh start was drawn with, beside the progress last told.
-class ProgressRecorder final : public GoalEnv {
+// A PointMassEnv seen through GoalEnv, every call forwarded: the test envs below override only
+// what they observe or change.
+class PointMassWrapper : public GoalEnv {
  public:
-  explicit ProgressRecorder(std::vector<double>* seen, std::vector<std::pair<double, double>>* starts = nullptr)
-      : seen_(seen), starts_(starts) {}
   const GoalTaskSpec& spec() const override { return inner_.spec(); }
   int max_steps() const override { return inner_.max_steps(); }
-  EpisodeStart sample_start(std::mt19937_64& rng, double a) override {
-    if (starts_) starts_->emplace_back(seen_->empty() ? -1.0 : seen_->back(), a);
-    return inner_.sample_start(rng, a);
-  }
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override { return inner_.sample_start(rng, a); }
   void reset(const EpisodeStart& s) override { inner_.reset(s); }
   StepStatus step(const Eigen::VectorXd& a) override { return inner_.step(a); }
   Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
   Eigen::VectorXd features() const override { return inner_.features(); }
   Eigen::VectorXd achieved_goal() const override { return inner_.achieved_goal(); }
-  void set_progress(double f) override { seen_->push_back(f); }
 
  private:
   testing::PointMassEnv inner_;
+};
+
+class ProgressRecorder final : public PointMassWrapper {
+ public:
+  explicit ProgressRecorder(std::vector<double>* seen, std::vector<std::pair<double, double>>* starts = nullptr)
+      : seen_(seen), starts_(starts) {}
+  EpisodeStart sample_start(std::mt19937_64& rng, double a) override {
+    if (starts_) starts_->emplace_back(seen_->empty() ? -1.0 : seen_->back(), a);
+    return PointMassWrapper::sample_start(rng, a);
+  }
+  void set_progress(double f) override { seen_->push_back(f); }
+
+ private:
   std::vector<double>* seen_;
   std::vector<std::pair<double, double>>* starts_;
 };
@@ -312,32 +321,26 @@ TEST(TrainerTest, InclineCurriculumWidensTheTrainingInclinesOverTheBudget) {
 // A point mass on an "incline" it can always reach below 0.45 rad and never above: the
 // success-driven incline curriculum (TaskConfig::incline_bins) must move the fresh draws to the
 // steep bin and report each bin's record.
-class SplitInclineEnv final : public GoalEnv {
+class SplitInclineEnv final : public PointMassWrapper {
  public:
   explicit SplitInclineEnv(std::vector<double>* angles) : angles_(angles) {}
-  const GoalTaskSpec& spec() const override { return inner_.spec(); }
-  int max_steps() const override { return inner_.max_steps(); }
   EpisodeStart sample_start(std::mt19937_64& rng, double a) override {
     angles_->push_back(a);
-    EpisodeStart s = inner_.sample_start(rng, a);
+    EpisodeStart s = PointMassWrapper::sample_start(rng, a);
     s.context = Eigen::VectorXd::Constant(1, a);
     return s;
   }
   void reset(const EpisodeStart& s) override {
-    inner_.reset(s);
+    PointMassWrapper::reset(s);
     reachable_ = s.context.size() > 0 && s.context(0) < 0.45;
     goal_ = s.goal;
   }
-  StepStatus step(const Eigen::VectorXd& a) override { return inner_.step(a); }
-  Eigen::VectorXd demonstrator_action() override { return inner_.demonstrator_action(); }
-  Eigen::VectorXd features() const override { return inner_.features(); }
   // Below 0.45 rad the goal itself is achieved; above, a point no goal is ever drawn at.
   Eigen::VectorXd achieved_goal() const override {
     return reachable_ ? goal_ : Eigen::VectorXd(Eigen::Vector2d(9.0, 9.0));
   }
 
  private:
-  testing::PointMassEnv inner_;
   std::vector<double>* angles_;
   bool reachable_ = false;
   Eigen::VectorXd goal_;

@@ -106,6 +106,10 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
       std::string::npos);
   EXPECT_NE(error_of("[task]\nincline_floor = 1.5\n").find("task.incline_floor must be in [0, 1]"), std::string::npos);
   EXPECT_EQ(error_of("[task]\nincline_bins = 9\nincline_window = 40\nincline_floor = 0.25\n"), "");
+  EXPECT_NE(error_of("[task]\nincline_weighting = \"hard\"\n")
+                .find("task.incline_weighting must be \"miss\" or \"frontier\""),
+            std::string::npos);
+  EXPECT_EQ(error_of("[task]\nincline_bins = 9\nincline_weighting = \"frontier\"\n"), "");
   EXPECT_NE(error_of("[task]\nincline_bins = 9\nangle_curriculum_until = 0.5\n").find("exclude each other"),
             std::string::npos);
   EXPECT_NE(
