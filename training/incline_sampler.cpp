@@ -7,6 +7,15 @@
 #include <string>
 
 namespace perch::training {
+namespace {
+
+// The goal rate of a bin's window; `empty` where it has no record yet.
+double goal_rate(const std::deque<bool>& r, double empty) {
+  if (r.empty()) return empty;
+  return static_cast<double>(std::count(r.begin(), r.end(), true)) / static_cast<double>(r.size());
+}
+
+}  // namespace
 
 InclineSampler::InclineSampler(double min_rad, double max_rad, int bins, int window, double floor, Weighting weighting)
     : min_rad_(min_rad), max_rad_(max_rad), window_(window), floor_(floor), weighting_(weighting) {
@@ -33,11 +42,8 @@ std::vector<double> InclineSampler::probabilities_locked() const {
   const std::size_t n = record_.size();
   std::vector<double> w(n);
   for (std::size_t b = 0; b < n; ++b) {
-    const std::deque<bool>& r = record_[b];
     // No record yet: missed (miss) or even odds (frontier), so the bin is explored either way.
-    const double s = r.empty()
-                         ? (weighting_ == Weighting::kMiss ? 0.0 : 0.5)
-                         : static_cast<double>(std::count(r.begin(), r.end(), true)) / static_cast<double>(r.size());
+    const double s = goal_rate(record_[b], weighting_ == Weighting::kMiss ? 0.0 : 0.5);
     w[b] = weighting_ == Weighting::kMiss ? 1.0 - s : s * (1.0 - s);
   }
   const double total = std::accumulate(w.begin(), w.end(), 0.0);
@@ -76,11 +82,8 @@ std::vector<double> InclineSampler::bin_probabilities() const {
 
 std::vector<double> InclineSampler::bin_success() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::vector<double> s(record_.size(), 0.0);
-  for (std::size_t b = 0; b < record_.size(); ++b) {
-    const std::deque<bool>& r = record_[b];
-    if (!r.empty()) s[b] = static_cast<double>(std::count(r.begin(), r.end(), true)) / static_cast<double>(r.size());
-  }
+  std::vector<double> s(record_.size());
+  for (std::size_t b = 0; b < record_.size(); ++b) s[b] = goal_rate(record_[b], 0.0);
   return s;
 }
 

@@ -38,7 +38,7 @@ class InclineSampler {
   InclineSampler(double min_rad, double max_rad, int bins, int window, double floor,
                  Weighting weighting = Weighting::kMiss);
 
-  /// An incline in [min_rad, max_rad], its bin drawn by the miss rates (header).
+  /// An incline in [min_rad, max_rad], its bin drawn by the weighting's p_b (header).
   [[nodiscard]] double draw(std::mt19937_64& rng) const;
   /// One fresh training episode at `angle_rad` (clamped into the range) reached the goal or not.
   void record(double angle_rad, bool goal_reached);
