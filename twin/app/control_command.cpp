@@ -36,9 +36,14 @@ CommandRun control_command(CLI::App& sub) {
                  "setpoint)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
+  sub.add_option("--brake-after", o->brake_after_s,
+                 "Real time, --setpoint policy: no new setpoint for this long -> fly to rest where the drone is "
+                 "until one comes again, s (>= --setpoint-timeout: no brake)")
+      ->capture_default_str();
   sub.add_option("--setpoint-timeout", o->setpoint_timeout_s,
-                 "Real time, --setpoint policy: no new setpoint for this long (the policy died or stalled) -> hold "
-                 "the position reached, at rest, for the rest of the episode, s")
+                 "Real time, --setpoint policy: no new setpoint for this long (the policy died or stalled), or the "
+                 "twin in its safe state -> hold the position where the brake began, at rest, for the rest of the "
+                 "episode, s")
       ->capture_default_str();
   sub.add_option("--wait-timeout", o->wait_timeout_s, "Lockstep: give up waiting for a goal or setpoint, s")
       ->capture_default_str();

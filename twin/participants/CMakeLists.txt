@@ -6,6 +6,7 @@ add_library(perch_participants STATIC
   twin_log.cpp
   policy_participant.cpp
   safe_state_watchdog.cpp
+  setpoint_guard.cpp
   state_answering.cpp
   twin_participant.cpp
   twin_participant_options.cpp

@@ -20,6 +20,7 @@
 #include "twin/dds/dds_endpoint.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
+#include "twin/participants/setpoint_guard.h"
 #include "twin/participants/state_answering.h"
 
 namespace perch::twin {
@@ -36,11 +37,15 @@ void ControlParticipantOptions::validate() const {
   if (!goal_offset_W.allFinite()) bad("goal offset must be finite");
   if (!(wait_timeout_s > 0)) bad("wait timeout must be > 0 s, got " + std::to_string(wait_timeout_s));
   if (!(setpoint_timeout_s > 0)) bad("setpoint timeout must be > 0 s, got " + std::to_string(setpoint_timeout_s));
+  if (!(brake_after_s > 0)) bad("brake-after must be > 0 s, got " + std::to_string(brake_after_s));
   if (max_tilt_rad && !(*max_tilt_rad > 0 && *max_tilt_rad < M_PI / 2))
     bad("max tilt must be in (0, pi/2) rad, got " + std::to_string(*max_tilt_rad));
 }
 
 namespace {
+
+// Brakes logged per episode (a loaded machine can brake often; the count is in the log's last line).
+constexpr int kLoggedBrakes = 3;
 
 // The airframe's gains, with the tilt limit if one is given (--max-tilt, or the task's:
 // training::task_controller_params).
@@ -65,7 +70,8 @@ class ControlRunner {
         goals_(dds_, set_topic(o.ns, kLandingGoalTopic), "latched_reader"),
         setpoints_(dds_, set_topic(o.ns, kPositionSetpointTopic), "flight_reader"),
         commands_(dds_, set_topic(o.ns, kRotorCommandTopic), "flight_writer"),
-        reject_log_("control " + o.ns) {
+        reject_log_("control " + o.ns),
+        guard_({o.dt_s, o.brake_after_s, o.setpoint_timeout_s}) {
     waiter_.attach(states_.data_condition());
     waiter_.attach(goals_.data_condition());
     waiter_.attach(setpoints_.data_condition());
@@ -142,7 +148,8 @@ class ControlRunner {
       // setpoint held yet; setpoints of older episodes, and a previous run's beyond this step, go.
       controller_.reset();
       has_setpoint_ = false;
-      holding_ = false;
+      guard_.reset();
+      brakes_ = 0;
       start_hold_.reset();
       next_tick_ = 0;
       setpoints_by_step_.erase(setpoints_by_step_.begin(), setpoints_by_step_.lower_bound({episode_id_, 0}));
@@ -177,12 +184,17 @@ class ControlRunner {
         setpoints_by_step_.erase(setpoints_by_step_.begin(), std::next(it));
       }
     }
-    if (!o_.lockstep && o_.source == SetpointSource::kPolicy && has_setpoint_) hold_if_stale(s, k);
+    if (!o_.lockstep && o_.source == SetpointSource::kPolicy && has_setpoint_) guard(s, k);
+    const bool policy =
+        o_.source == SetpointSource::kPolicy && has_setpoint_ && guard_.mode() == SetpointGuard::Mode::kFollow;
+    const bool guarded = o_.source == SetpointSource::kPolicy && has_setpoint_ && !policy;
+    control::PositionSetpoint flown = setpoint_;
+    if (guarded) flown = rest_at(guard_.rest_position_W(), setpoint_.yaw_des);
     RotorCommandMsg& c = command_msg_;
     c.episode_id(episode_id_);
     c.step(k);
     if (has_setpoint_) {
-      const control::ControlOutput out = controller_.update(body_state(s), setpoint_, o_.dt_s);
+      const control::ControlOutput out = controller_.update(body_state(s), flown, o_.dt_s);
       c.rotor_speed_radps().assign(out.rotor_speed_radps.data(),
                                    out.rotor_speed_radps.data() + out.rotor_speed_radps.size());
       c.controller_ok(out.status == control::ControllerStatus::kOk ||
@@ -192,48 +204,61 @@ class ControlRunner {
       // state seen, closed loop. (Open-loop hover thrust, as before, drifted: a policy stalled
       // before its first setpoint let the drone fly out of bounds in the kill campaign.)
       if (!start_hold_) {
-        start_hold_ = hold_at(s, control::yaw_of(body_state(s).q_WB));
+        start_hold_ = rest_at(position(s), control::yaw_of(body_state(s).q_WB));
       }
-      const control::ControlOutput out = controller_.update(body_state(s), *start_hold_, o_.dt_s);
+      flown = *start_hold_;
+      const control::ControlOutput out = controller_.update(body_state(s), flown, o_.dt_s);
       c.rotor_speed_radps().assign(out.rotor_speed_radps.data(),
                                    out.rotor_speed_radps.data() + out.rotor_speed_radps.size());
       c.controller_ok(false);  // not the policy's command
     }
     c.setpoint_step(setpoint_step_);
-    c.p_des_W({setpoint_.p_des_W.x(), setpoint_.p_des_W.y(), setpoint_.p_des_W.z()});
-    c.v_des_W({setpoint_.v_des_W.x(), setpoint_.v_des_W.y(), setpoint_.v_des_W.z()});
-    const bool policy = o_.source == SetpointSource::kPolicy && has_setpoint_ && !holding_;
+    c.p_des_W({flown.p_des_W.x(), flown.p_des_W.y(), flown.p_des_W.z()});
+    c.v_des_W({flown.v_des_W.x(), flown.v_des_W.y(), flown.v_des_W.z()});
     c.has_action(policy);
     c.action(policy ? setpoint_msg_.action() : std::array<double, 2>{0.0, 0.0});
     if (!commands_.write(c)) spdlog::warn("control {}: rotor_command of step {} not published", o_.ns, k);
     return 0;
   }
 
-  // Real time: a setpoint is meant for one policy tick. When none newer has come for
-  // setpoint_timeout_s of state time, hold the position the drone is at then (at rest, the last
-  // heading) for the rest of the episode: a dead policy's last setpoint, flown on, can be on or
-  // under the plate.
-  void hold_if_stale(const DroneStateMsg& s, std::uint64_t k) {
-    const bool stale = k > setpoint_step_ && static_cast<double>(k - setpoint_step_) * o_.dt_s > o_.setpoint_timeout_s;
-    if (stale && !holding_) {
-      holding_ = true;
-      hold_ = hold_at(s, setpoint_.yaw_des);
-      spdlog::warn(
-          "control {}: no policy setpoint for {:.0f} ms (last for step {}): holding position ({:.2f}, {:.2f}, "
-          "{:.2f}) for the rest of the episode",
-          o_.ns, o_.setpoint_timeout_s * 1e3, setpoint_step_, hold_.p_des_W.x(), hold_.p_des_W.y(), hold_.p_des_W.z());
+  // Real time, policy setpoints: follow, brake or hold (setpoint_guard.h), logged as it changes.
+  void guard(const DroneStateMsg& s, std::uint64_t k) {
+    const bool twin_safe = s.twin_mode() == msg::TWIN_MODE_SAFE;
+    switch (guard_.update(k, setpoint_step_, twin_safe, position(s))) {
+      case SetpointGuard::Change::kNone: break;
+      case SetpointGuard::Change::kBrakeStarted:
+        ++brakes_;
+        if (brakes_ <= kLoggedBrakes) {
+          spdlog::warn("control {}: episode {}: no policy setpoint for {:.0f} ms (last for step {}): braking{}", o_.ns,
+                       episode_id_, o_.brake_after_s * 1e3, setpoint_step_,
+                       brakes_ == kLoggedBrakes ? " (further brakes of this episode not logged)" : "");
+        }
+        break;
+      case SetpointGuard::Change::kBrakeEnded:
+        if (brakes_ <= kLoggedBrakes) {
+          spdlog::info("control {}: episode {}: policy setpoints again (one {:.0f} ms late): following", o_.ns,
+                       episode_id_, guard_.last_brake_age_s() * 1e3);
+        }
+        break;
+      case SetpointGuard::Change::kHeld: {
+        const Eigen::Vector3d& p = guard_.rest_position_W();
+        spdlog::warn(
+            "control {}: {} (last setpoint for step {}): holding position ({:.2f}, {:.2f}, {:.2f}) for the rest "
+            "of the episode",
+            o_.ns, guard_.reason(), setpoint_step_, p.x(), p.y(), p.z());
+        break;
+      }
     }
-    // Latched for the rest of the episode: a policy that went silent mid-flight and speaks again
-    // acts on a stale history from wherever the hold left the drone; in the kill campaign half of
-    // such resumptions flew out of bounds (docs/reliability.md). The bridge latches the same way
-    // (px4_offboard_session.h). The next episode follows the policy again.
-    if (holding_) setpoint_ = hold_;
   }
 
-  // At rest where state `s` is, heading `yaw`: what both holds fly.
-  static control::PositionSetpoint hold_at(const DroneStateMsg& s, double yaw) {
+  static Eigen::Vector3d position(const DroneStateMsg& s) {
+    return Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
+  }
+
+  // At rest at p_W, heading `yaw`: what the start hold, the brake and the hold fly.
+  static control::PositionSetpoint rest_at(const Eigen::Vector3d& p_W, double yaw) {
     control::PositionSetpoint hold;
-    hold.p_des_W = Eigen::Vector3d(s.p_WB_W()[0], s.p_WB_W()[1], s.p_WB_W()[2]);
+    hold.p_des_W = p_W;
     hold.yaw_des = yaw;
     return hold;
   }
@@ -274,9 +299,9 @@ class ControlRunner {
   control::PositionSetpoint setpoint_;
   PositionSetpointMsg setpoint_msg_;
   std::uint64_t setpoint_step_ = 0;
-  bool holding_ = false;                                 // real time: the policy went silent, hold_ is flown
+  SetpointGuard guard_;                                  // real time: follow, brake or hold
+  int brakes_ = 0;                                       // brakes this episode
   std::optional<control::PositionSetpoint> start_hold_;  // real time: before the policy's first setpoint
-  control::PositionSetpoint hold_;
   RotorCommandMsg command_msg_;
 };
 

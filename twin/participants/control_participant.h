@@ -33,11 +33,16 @@ struct ControlParticipantOptions {
   bool lockstep = true;          ///< answer every state in order and wait for policy setpoints
   Eigen::Vector3d goal_offset_W = Eigen::Vector3d::Zero();  ///< goal source: p_des = goal + this, m
   double wait_timeout_s = 10.0;  ///< lockstep: give up waiting for a goal or setpoint, s (exit 2)
-  /// Real time, policy setpoints: after this much state time without a new setpoint (the policy
-  /// killed, stopped or cut off), hold the position the drone is at then, at rest, for the rest of
-  /// the episode, instead of flying the last one open-endedly (issue 19's kill campaign: a policy
-  /// killed on the final approach crashed the drone into the plate; one that resumed after a stall
-  /// flew it out of bounds). s, > 0.
+  /// Real time, policy setpoints (setpoint_guard.h): after this much state time without a new
+  /// setpoint, fly to rest where the drone is, until a setpoint comes again, s, > 0;
+  /// >= setpoint_timeout_s: no brake. (Issue 19's kill campaign: a policy killed on the final
+  /// approach, its last setpoint flown on for the 0.25 s before the hold, touched the plate at
+  /// 1.02–1.05 m/s.)
+  double brake_after_s = 0.1;
+  /// ... and after this much, or once the twin reports its safe state after the policy had flown,
+  /// hold the position where the brake began, at rest, for the rest of the episode, instead of
+  /// flying the last setpoint open-endedly or a resumed policy's (one that resumed after a stall,
+  /// or acted from where the twin's safe descent left the drone, flew it out of bounds). s, > 0.
   double setpoint_timeout_s = 0.25;
   /// Overrides the gains' tilt limit, rad, (0, π/2): the landing task sets its own
   /// (TaskConfig::max_tilt_rad, see LandingTask's constructor).

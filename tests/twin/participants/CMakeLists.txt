@@ -1,5 +1,6 @@
 # twin/participants: the twin, control and policy participants across processes.
 perch_add_test(safe_state_watchdog_test SOURCES safe_state_watchdog_test.cpp LIBS perch_participants TIMEOUT 30)
+perch_add_test(setpoint_guard_test SOURCES setpoint_guard_test.cpp LIBS perch_participants TIMEOUT 30)
 perch_add_test(state_answering_test SOURCES state_answering_test.cpp LIBS perch_participants TIMEOUT 30)
 perch_add_test(twin_participant_test SOURCES twin_participant_test.cpp LIBS perch_participants perch_app TIMEOUT 120)
 add_dependencies(twin_participant_test perch)

@@ -2,6 +2,7 @@
 // (tests/bench/kill_campaign.py, docs/reliability.md): in real time a policy that dies mid-flight
 // leaves the drone held where it was, not flown on its last setpoint; and a twin started again
 // beside a running control and policy (episode ids from 1 again) is flown by them.
+#include <csignal>
 #include <cstdlib>
 #include <regex>
 #include <thread>
@@ -59,6 +60,36 @@ TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
   ASSERT_TRUE(std::regex_search(twin_out, m,
                                 std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
       << twin_out;
+  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
+  unsetenv("PERCH_DDS_PROFILE");
+}
+
+// Given the same flight, when the control participant is stopped for 0.4 s (the twin's watchdog
+// trips its safe state after 0.1 s) and continued, then control does not hand the drone back to
+// the policy (whose setpoints now act from wherever the safe descent left it: in the kill
+// campaign that flew it out of bounds) but holds where it is for the rest of the episode.
+TEST(ControlParticipant, RealTimeHoldsAfterTheTwinsSafeState) {
+  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is stopped: UDP only
+  auto control = test::start_perch(
+      {"control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights});
+  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
+  auto t = twin("realtime", "900002");
+  std::string twin_out, control_out;
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
+  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
+  std::this_thread::sleep_for(500ms);
+  ASSERT_EQ(::kill(control->pid(), SIGSTOP), 0);
+  std::this_thread::sleep_for(400ms);
+  ASSERT_EQ(::kill(control->pid(), SIGCONT), 0);
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 30s)) << twin_out;
+  EXPECT_NE(twin_out.find("safe state"), std::string::npos) << twin_out;
+  EXPECT_TRUE(wait_for(*control, control_out, "for the rest of the episode", 2s)) << control_out;
+  EXPECT_NE(control_out.find("the twin entered its safe state"), std::string::npos) << control_out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(twin_out, m,
+                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
+      << twin_out;
+  EXPECT_NE(m[1].str(), "out_of_bounds") << twin_out;
   EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
   unsetenv("PERCH_DDS_PROFILE");
 }
