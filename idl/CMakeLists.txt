@@ -9,6 +9,7 @@ set(PERCH_IDL_FILES
   EpisodeEvent.idl
   EpisodeStep.idl
   PolicyWeights.idl
+  TrainerDemand.idl
 )
 set(PERCH_QOS_PROFILES ${CMAKE_CURRENT_SOURCE_DIR}/qos_profiles.xml CACHE INTERNAL "")
 

@@ -186,14 +186,22 @@ double Trainer::progress(std::int64_t updates) const {
 
 ExplorationNoise Trainer::exploration_noise(double sigma, std::int64_t updates, std::mt19937_64& rng) const {
   const ExplorationConfig& e = config_.exploration;
+  // Before the first update: uniform random actions where asked (SB3's learning_starts), no coin.
+  if (e.uniform_warmup && updates == 0) return exploration_at(sigma, updates);
+  // Some episodes show the deterministic actor (the coin is drawn only when the option is on).
+  if (e.noise_free_probability > 0.0 && std::bernoulli_distribution(e.noise_free_probability)(rng)) {
+    return ExplorationNoise{};
+  }
+  return exploration_at(sigma, updates);
+}
+
+ExplorationNoise Trainer::exploration_at(double sigma, std::int64_t updates) const {
+  const ExplorationConfig& e = config_.exploration;
   ExplorationNoise noise;
-  // Before the first update: uniform random actions where asked (SB3's learning_starts).
   if (e.uniform_warmup && updates == 0) {
     noise.random_action_probability = 1.0;
     return noise;
   }
-  // Some episodes show the deterministic actor (the coin is drawn only when the option is on).
-  if (e.noise_free_probability > 0.0 && std::bernoulli_distribution(e.noise_free_probability)(rng)) return noise;
   const double f = progress(updates);
   noise.action_noise =
       e.action_noise_final >= 0.0 ? (1.0 - f) * e.action_noise + f * e.action_noise_final : e.action_noise;

@@ -88,6 +88,10 @@ class Trainer {
   /// schedule (ExplorationConfig::action_noise_final), parameter noise σ, and with
   /// noise_free_probability none at all (the coin drawn from rng only when that is > 0).
   [[nodiscard]] ExplorationNoise exploration_noise(double sigma, std::int64_t updates, std::mt19937_64& rng) const;
+  /// The same without the noise-free coin: what a noisy episode after `updates` flies with
+  /// (uniform actions before the first update, with exploration.uniform_warmup). What the DDS
+  /// trainer asks its sets to fly (twin/dds/trainer_demand_message.h), the coin drawn there.
+  [[nodiscard]] ExplorationNoise exploration_at(double sigma, std::int64_t updates) const;
 
  private:
   struct Shared;

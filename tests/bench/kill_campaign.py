@@ -55,6 +55,7 @@ TRAIN_CONFIG = os.path.join(ROOT, "tests/cluster/cluster_train.toml")  # small a
 LOCKSTEP_TIMEOUT_S = 2.0
 COMMAND_TIMEOUT_S = 0.1
 TRIP_BOUND_S = COMMAND_TIMEOUT_S + 0.15
+POLICY_PERIOD_STEPS = 10  # the shipped policy's task: 50 Hz over the twin's 2 ms physics step
 STAMP = re.compile(r"\[(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3})\]")
 
 
@@ -194,8 +195,16 @@ def check_contract(s, clock, victim, sig, stop_s, t_kill, seed, reference, probl
     interrupted = sig == "KILL" or (clock == "lockstep" and stop_s > LOCKSTEP_TIMEOUT_S) or (
         clock == "realtime" and victim == "control" and stop_s > COMMAND_TIMEOUT_S)
     if clock == "lockstep":
-        done = re.search(r".*episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", s.log("twin"))
-        if done and done.group(1) != "aborted" and (stamp_of(done.group(0)) or 0) <= t_kill + 0.005:
+        log = s.log("twin")
+        done = re.search(r".*episode 1 finished after \d+ steps \([\d.]+ s\): (\w+)", log)
+        # The log stamps have ms resolution; and a policy is asked only at its ticks (every
+        # POLICY_PERIOD_STEPS physics steps): killed after the last one, the episode needs nothing
+        # more from it and ends as if untouched.
+        grace = 0.005
+        timing = re.search(r"lockstep timing: steps=\d+ wall_s=[\d.]+ steps_per_s=([\d.]+)", log)
+        if victim == "policy" and timing:
+            grace += POLICY_PERIOD_STEPS / float(timing.group(1))
+        if done and done.group(1) != "aborted" and (stamp_of(done.group(0)) or 0) <= t_kill + grace:
             return "ended first"
         if interrupted:
             m = s.wait_line("twin", r"no rotor_command for step \d+ within [\d.]+ s: aborting", LOCKSTEP_TIMEOUT_S + 8)

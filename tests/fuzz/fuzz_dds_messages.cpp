@@ -2,8 +2,8 @@
 // each type perch reads (fastddsgen's deserialize, the same code Fast DDS runs on a received
 // sample) and then through the reading participant's validation: the sample checks of
 // twin/dds/dds_convert.h, the policy's weight acceptance, the twin's RESET rules and the bridge's
-// odometry conversion. The first byte picks the type; the rest is the serialized payload
-// (encapsulation header first). Seed corpus: one valid sample of each type, written by
+// odometry conversion, the policy's trainer-demand exploration. The first byte picks the type; the rest is the
+// serialized payload (encapsulation header first). Seed corpus: one valid sample of each type, written by
 // tests/fuzz/make_fuzz_corpus.cpp (.ci/fuzz runs it).
 #include <cstring>
 
@@ -15,6 +15,7 @@
 #include "perch_msgs/PolicyWeightsPubSubTypes.h"
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
+#include "perch_msgs/TrainerDemandPubSubTypes.h"
 #include "perch_msgs/TwinControlPubSubTypes.h"
 #include "policy/weight_file.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
@@ -22,6 +23,7 @@
 #include "tests/fuzz/fuzz_input.h"
 #include "twin/dds/dds_convert.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/dds/trainer_demand_message.h"
 #include "twin/participants/episode_spec.h"
 #include "twin/px4/px4_frames.h"
 #include "twin/px4/px4_odometry_message.h"
@@ -67,7 +69,7 @@ const perch::policy::NetworkSpec& expected_spec() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const std::uint8_t kind = data[0] % 9;
+  const std::uint8_t kind = data[0] % 10;
   ++data, --size;
   switch (kind) {
     case 0:
@@ -111,6 +113,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const tw::px4::Px4Odometry od = tw::px4::odometry_of(m);  // the bridge's own conversion
         perch::physics::RigidBodyState s;
         (void)tw::px4::odometry_to_world(od, tw::px4::WorldAlignment{}, s);
+      });
+      break;
+    case 9:
+      fuzz<msg::TrainerDemand_PubSubType>(data, size, [](const auto& m) {
+        std::mt19937_64 rng(1);
+        if (tw::check(m).empty()) (void)tw::episode_exploration(m, rng);
       });
       break;
     default: {

@@ -15,10 +15,12 @@
 #include "perch_msgs/PolicyWeightsPubSubTypes.h"
 #include "perch_msgs/PositionSetpointPubSubTypes.h"
 #include "perch_msgs/RotorCommandPubSubTypes.h"
+#include "perch_msgs/TrainerDemandPubSubTypes.h"
 #include "perch_msgs/TwinControlPubSubTypes.h"
 #include "px4_msgs/VehicleOdometryPubSubTypes.h"
 #include "px4_msgs/VehicleStatusPubSubTypes.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/dds/trainer_demand_message.h"
 #include "viewer/episode_file.h"
 
 namespace {
@@ -68,6 +70,10 @@ void write_dds(const fs::path& dir) {
   odometry.q({1.0f, 0.0f, 0.0f, 0.0f});
   write_sample<px4msg::VehicleOdometry_PubSubType>(dir / "vehicle_odometry.bin", 7, odometry);
   write_sample<px4msg::VehicleStatus_PubSubType>(dir / "vehicle_status.bin", 8, px4msg::VehicleStatus_{});
+  perch::training::ExplorationNoise noise;
+  noise.action_noise = 0.1;
+  write_sample<msg::TrainerDemand_PubSubType>(dir / "trainer_demand.bin", 9,
+                                              perch::twin::to_message(100, 200, true, noise, 0.1));
 }
 
 void write_episode(const fs::path& dir) {

@@ -33,6 +33,11 @@ CommandRun policy_command(CLI::App& sub) {
   sub.add_option("--parameter-noise", o->exploration.parameter_noise_sigma,
                  "Training sets: σ of a perturbed actor drawn each episode (fixed; 0: none)")
       ->capture_default_str();
+  sub.add_flag(
+      "--exploration-from-trainer", o->exploration_from_trainer,
+      "Training sets: fly each new episode with the exploration the trainer asks for (rt/perch/trainer_demand: "
+      "annealed action noise, adapted parameter noise, warm-up, noise-free share); --action-noise and "
+      "--parameter-noise until it has spoken");
   sub.add_option("--explore-seed", o->exploration_seed, "Seed of the exploration draws")->capture_default_str();
   sub.footer("Exit codes: 0 done, 2 lockstep wait timed out, 128+N on signal N.");
   return [o, clock] {

@@ -52,6 +52,9 @@ CommandRun twin_command(CLI::App& sub) {
                  "fresh one or the watchdog trips (>= --command-timeout: replay until the trip), s")
       ->capture_default_str();
   sub.add_flag("!--no-stream", o->stream_episodes, "Do not stream episode steps to trainers");
+  sub.add_flag("--await-demand", o->await_demand,
+               "Start each episode only while a trainer asks for data (rt/perch/trainer_demand; perch train --source "
+               "dds): fly no faster than it learns");
   sub.add_option("--task-config", *task_config,
                  "Fly benchmark episodes of the landing task of this training config TOML (airframe, dt, time "
                  "limit from it, overriding those options): episode i starts as run_benchmark_episode with seed+i "

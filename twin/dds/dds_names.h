@@ -23,6 +23,7 @@ inline constexpr std::string_view kTwinControlTopic = "twin_control";
 inline constexpr std::string_view kEpisodeEventTopic = "episode_event";
 inline constexpr std::string_view kEpisodeStepTopic = "episode_step";
 inline constexpr std::string_view kPolicyWeightsTopic = "policy_weights";
+inline constexpr std::string_view kTrainerDemandTopic = "trainer_demand";
 
 /// Throws std::invalid_argument naming the value unless `ns` is a valid ROS 2 name token:
 /// 1–63 characters of [a-z0-9_], starting with a letter (e.g. "twin0", "uav_1").

@@ -7,6 +7,7 @@ add_library(perch_participants STATIC
   policy_participant.cpp
   safe_state_watchdog.cpp
   setpoint_guard.cpp
+  trainer_demand_reader.cpp
   state_answering.cpp
   twin_participant.cpp
   twin_participant_options.cpp

@@ -30,6 +30,7 @@
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
 #include "twin/participants/state_answering.h"
+#include "twin/participants/trainer_demand_reader.h"
 
 namespace perch::twin {
 
@@ -93,7 +94,8 @@ class PolicyRunner {
                                std::to_string(action_dim) + " (late input 0)");
     }
     rng_.seed(o.exploration_seed);
-    runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
+    episode_noise_ = o_.exploration;
+    runner_ = std::make_unique<training::ActorRunner>(actor_, episode_noise_, rng_);
     version_ = o.weights_version;
     period_steps_ = static_cast<std::uint64_t>(training::physics_steps_per_action(task_config_));
     action_params_ = training::task_action_params(task_config_);
@@ -102,6 +104,7 @@ class PolicyRunner {
     waiter_.attach(goals_.data_condition());
     waiter_.attach(weights_.data_condition());
     waiter_.attach(shutdown_.condition());
+    if (o.exploration_from_trainer) demand_.emplace(dds_, "policy " + o.ns);
     dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
@@ -157,7 +160,7 @@ class PolicyRunner {
         continue;
       }
       actor_.params = std::move(decoded.params);
-      runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
+      runner_ = std::make_unique<training::ActorRunner>(actor_, episode_noise_, rng_);
       version_ = decoded.version;
       ++weights_accepted_;
       spdlog::info("policy {}: weights version {} accepted ({} parameters)", o_.ns, version_, actor_.params.size());
@@ -185,8 +188,12 @@ class PolicyRunner {
     if (change == EpisodeChange::kNew) {
       // A new episode: a_{t−1} = 0 (LandingTask::reset), a fresh recurrent window (and a fresh
       // perturbed actor under parameter noise, as in-process).
-      if (o_.exploration.parameter_noise_sigma > 0) {
-        runner_ = std::make_unique<training::ActorRunner>(actor_, o_.exploration, rng_);
+      // With --exploration-from-trainer: the exploration the trainer asks for now, its noise-free
+      // coin drawn here, as an in-process episode's (trainer_demand_message.h).
+      const std::optional<TrainerDemandMsg>* demand = demand_ ? &demand_->latest() : nullptr;
+      if (demand != nullptr && demand->has_value()) episode_noise_ = episode_exploration(**demand, rng_);
+      if (episode_noise_.parameter_noise_sigma > 0 || demand != nullptr) {
+        runner_ = std::make_unique<training::ActorRunner>(actor_, episode_noise_, rng_);
       }
       runner_->reset();
       a_prev_.setZero();
@@ -260,7 +267,9 @@ class PolicyRunner {
 
   training::ActorSnapshot actor_;
   std::unique_ptr<training::ActorRunner> runner_;
-  std::mt19937_64 rng_{0};  // exploration draws (the deterministic actor draws nothing from it)
+  training::ExplorationNoise episode_noise_;   // this episode's exploration
+  std::optional<TrainerDemandReader> demand_;  // --exploration-from-trainer
+  std::mt19937_64 rng_{0};                     // exploration draws (the deterministic actor draws nothing from it)
   std::uint64_t version_ = 0;
   std::uint64_t period_steps_ = 1;
   control::PolicyActionParams action_params_;

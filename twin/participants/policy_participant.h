@@ -41,9 +41,12 @@ struct PolicyParticipantOptions {
   double wait_timeout_s = 10.0;       ///< lockstep: give up waiting for an episode's goal, s (exit 2)
   /// A set that feeds a trainer explores as in-process rollouts do (training/rollout.h): Gaussian
   /// noise on each action and, with parameter_noise_sigma > 0, a perturbed actor drawn afresh each
-  /// episode (at a fixed σ: the in-process trainer's adaptation of σ is not sent over DDS).
-  /// Default: none, the deterministic actor.
+  /// episode. Default: none, the deterministic actor.
   training::ExplorationNoise exploration;
+  /// Fly each new episode with the exploration the trainer asks for (TrainerDemand_: its annealed
+  /// action noise, adapted parameter-noise σ, uniform warm-up and noise-free share, the coin drawn
+  /// here), as the in-process trainer's episodes; `exploration` until a demand has arrived.
+  bool exploration_from_trainer = false;
   std::uint64_t exploration_seed = 0;  ///< seed of the exploration draws
 
   /// Throws std::invalid_argument naming the bad field and value.

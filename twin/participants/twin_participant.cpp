@@ -21,6 +21,7 @@
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/episode_spec.h"
 #include "twin/participants/safe_state_watchdog.h"
+#include "twin/participants/trainer_demand_reader.h"
 #include "twin/participants/twin_episode_stream.h"
 #include "twin/participants/twin_log.h"
 #include "twin/participants/twin_state_publisher.h"
@@ -50,6 +51,7 @@ class TwinRunner {
         control_(dds_, set_topic(o.ns, kTwinControlTopic), "latched_reader"),
         reject_log_("twin " + o.ns) {
     if (o.stream_episodes) stream_.emplace(o.domain_id, o.ns);
+    if (o.await_demand) demand_.emplace(dds_, "twin " + o.ns);
     waiter_.attach(commands_.data_condition());
     waiter_.attach(control_.data_condition());
     waiter_.attach(shutdown_.condition());
@@ -59,9 +61,11 @@ class TwinRunner {
     dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
   }
 
-  // Before the participant is destroyed: let trainers receive (and repair) the whole stream.
-  void flush_stream() {
+  // Before the participant is destroyed: let trainers receive (and repair) the whole stream; say
+  // how long the set waited for its trainer (--await-demand).
+  void finish() {
     if (stream_) stream_->flush(o_.expected_trainers);
+    if (demand_) spdlog::info("twin {}: waited {:.1f} s for the trainer's demand", o_.ns, demand_->waited_s());
   }
 
   int run(std::vector<TwinEpisodeSummary>* summaries) {
@@ -73,6 +77,7 @@ class TwinRunner {
         pending_reset_.reset();
       } else if (self_driven < o_.episodes) {
         if (!wait_for_peers()) return shutdown_.requested() ? exit_code_on_shutdown() : 3;
+        if (demand_ && !demand_->wait_for_data(shutdown_, episode_id_ + 1)) return exit_code_on_shutdown();
         spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task,
                                 o_.plate_angle_rad);
       } else if (o_.episodes > 0) {
@@ -455,7 +460,8 @@ class TwinRunner {
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;
   DdsReader<msg::RotorCommand_PubSubType> commands_;
   DdsReader<msg::TwinControl_PubSubType> control_;
-  std::optional<TwinEpisodeStream> stream_;  // on a DDS participant of its own (see its header)
+  std::optional<TwinEpisodeStream> stream_;    // on a DDS participant of its own (see its header)
+  std::optional<TrainerDemandReader> demand_;  // --await-demand: episodes only while the trainer wants data
   DdsWaiter waiter_;
   RejectLog reject_log_;
 
@@ -479,7 +485,7 @@ int run_twin_participant(const TwinParticipantOptions& options, ShutdownSignal& 
   options.validate();
   TwinRunner runner(options, shutdown);
   const int rc = runner.run(summaries);
-  runner.flush_stream();
+  runner.finish();
   return rc;
 }
 

@@ -62,6 +62,10 @@ struct TwinParticipantOptions {
   double hold_after_s = 0.02;
 
   bool stream_episodes = true;  ///< publish EpisodeStep_/EpisodeEvent_ for trainers
+  /// Before each self-driven episode, wait until a trainer's TrainerDemand_ asks for data
+  /// (idl/TrainerDemand.idl): sets fly no faster than the trainer learns, at its schedule's ratio
+  /// of policy steps to updates (issue 18).
+  bool await_demand = false;
 
   /// Fly the landing task of a training config (`perch twin --task-config`,
   /// training/landing_rules.h): self-driven episode i starts as run_benchmark_episode's with

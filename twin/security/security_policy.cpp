@@ -25,7 +25,7 @@ std::vector<Role> make_roles() {
        "reads rotor commands",
        {per_set("drone_state"), per_set("observed_state"), per_set("landing_goal"), shared("episode_step"),
         shared("episode_event")},
-       {per_set("rotor_command"), per_set("twin_control")}},
+       {per_set("rotor_command"), per_set("twin_control"), shared("trainer_demand")}},
       {"control",
        "the flight controller: reads the state, the goal and the policy's setpoints; publishes rotor commands",
        {per_set("rotor_command")},
@@ -34,11 +34,11 @@ std::vector<Role> make_roles() {
        "the policy: reads what it may see, the goal and new weights; the only role that publishes position "
        "setpoints",
        {per_set("position_setpoint")},
-       {per_set("observed_state"), per_set("landing_goal"), shared("policy_weights")}},
+       {per_set("observed_state"), per_set("landing_goal"), shared("policy_weights"), shared("trainer_demand")}},
       {"trainer",
        "the trainer (and `perch publish-weights`): reads episode streams; the only role that publishes policy "
-       "weights",
-       {shared("policy_weights")},
+       "weights and what it asks of the sets",
+       {shared("policy_weights"), shared("trainer_demand")},
        {shared("episode_step"), shared("episode_event")}},
       {"bridge",
        "the PX4 bridge: reads PX4's outputs and the policy's setpoints; the only perch role that publishes PX4 "
@@ -65,6 +65,7 @@ std::vector<TopicProtection> make_protections() {
       {per_set("twin_control"), kE, kE, "starts and stops twin episodes"},
       {kPx4In, kE, kE, "commands PX4 (setpoints, offboard heartbeat, arm/disarm)"},
       {shared("policy_weights"), kE, kE, "replaces the policy that flies"},
+      {shared("trainer_demand"), kE, kE, "decides when training sets fly and how they explore"},
       // Payload ENCRYPT, not SIGN: Fast DDS 2.9.1 drops every SIGN-only payload (security_policy.h).
       {"*", Protection::kSign, kE,
        "telemetry, goals and episode streams: signed submessages, readable by permitted roles"},

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "perch_msgs/PolicyWeightsPubSubTypes.h"
+#include "perch_msgs/TrainerDemandPubSubTypes.h"
 #include "policy/weight_file.h"
 #include "training/landing_task.h"
 #include "training/trainer.h"
@@ -17,6 +18,7 @@
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
+#include "twin/dds/trainer_demand_message.h"
 #include "twin/trainer/dds_episode_source.h"
 
 namespace perch::twin {
@@ -41,6 +43,8 @@ namespace {
 
 // Updates per chunk between polls: a few ms of work, so the stream readers are drained often.
 constexpr std::int64_t kUpdateChunk = 25;
+// A trainer demand is re-published at least this often while it trains (the noise anneals).
+constexpr std::int64_t kDemandEveryUpdates = 500;
 
 // Where a resumed run goes on from: its newest checkpoint, and the last weights version it
 // published (final/ is written at every publication, the checkpoint less often).
@@ -88,7 +92,8 @@ class DdsTrainerRunner {
         source_(o.config.task),
         dds_(disabled_until_enable({o.domain_id, "perch_trainer", "trainer"})),
         collector_(dds_, o.ns_allow, resume_.state.source_cursors),
-        weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer") {
+        weights_(dds_, shared_topic(kPolicyWeightsTopic), "latched_writer"),
+        demand_(dds_, shared_topic(kTrainerDemandTopic), "latched_writer") {
     collector_.attach_stop(shutdown_.condition());
     dds_.enable();  // every endpoint exists (DdsParticipantOptions::enabled)
     t0_ = Clock::now();
@@ -134,6 +139,7 @@ class DdsTrainerRunner {
       const std::int64_t n =
           std::min({kUpdateChunk, allowed_updates() - r.updates, sch.updates - r.updates, next_publish - r.updates});
       if (n > 0) r.updates += trainer_.update_external(n);
+      publish_demand(r);
       if (r.updates >= next_publish) {
         publish(r);
         next_publish = (r.updates / o_.publish_every_updates + 1) * o_.publish_every_updates;
@@ -148,6 +154,7 @@ class DdsTrainerRunner {
       }
     }
     if (r.weights_published == 0 || r.last_version_updates != r.updates) publish(r);
+    publish_demand(r, /*done=*/true);
     if (run_ && last_checkpoint_ != r.updates) save_checkpoint(r);  // the run's last state, as perch train
     r.collector = collector_.stats();
     // Latched: policies matched now receive the last weights before the trainer goes away.
@@ -155,6 +162,11 @@ class DdsTrainerRunner {
     if (weights_.matched_readers() > 0 &&
         weights_.raw().wait_for_acknowledgments(ack) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       spdlog::warn("train --source dds: last weights not acknowledged by every policy within 2 s");
+    }
+    // ... and waiting sets learn that no more data is wanted (else they fly on as if it were).
+    if (demand_.matched_readers() > 0 &&
+        demand_.raw().wait_for_acknowledgments(ack) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      spdlog::warn("train --source dds: the last trainer demand not acknowledged by every set within 2 s");
     }
     return shutdown_.signal_number() == 0 ? 0 : 128 + shutdown_.signal_number();
   }
@@ -207,6 +219,26 @@ class DdsTrainerRunner {
                  s.episode.end == training::EpisodeEnd::kTerminal ? "terminal" : "truncated",
                  s.goal_reached ? ", goal reached" : "");
     trainer_.add_external_episode(std::move(s.episode), s.goal_reached);
+  }
+
+  // TrainerDemand_ (idl/TrainerDemand.idl): data wanted while the trainer is data-bound (the
+  // in-process schedule: no update allowed until more policy steps arrive), and the exploration
+  // an in-process episode would fly with now. Written when "data wanted" flips, and every
+  // kDemandEveryUpdates updates for the annealed noise; at the end, no more data.
+  void publish_demand(DdsTrainReport& r, bool done = false) {
+    const bool more = !done && r.updates < o_.config.schedule.updates && r.updates >= allowed_updates();
+    if (last_more_ && *last_more_ == more && r.updates - last_demand_updates_ < kDemandEveryUpdates) return;
+    const training::TrainerStatus& s = trainer_.status();
+    const TrainerDemandMsg m =
+        to_message(r.updates, s.env_steps, more, trainer_.exploration_at(s.parameter_noise_sigma, r.updates),
+                   o_.config.exploration.noise_free_probability);
+    if (!demand_.write(m)) {
+      spdlog::warn("train --source dds: trainer demand at {} updates not published", r.updates);
+      return;
+    }
+    if (more && (!last_more_ || !*last_more_)) ++r.data_requests;
+    last_more_ = more;
+    last_demand_updates_ = r.updates;
   }
 
   void publish(DdsTrainReport& r) {
@@ -271,6 +303,9 @@ class DdsTrainerRunner {
   DdsParticipant dds_;
   EpisodeCollector collector_;
   DdsWriter<msg::PolicyWeights_PubSubType> weights_;
+  DdsWriter<msg::TrainerDemand_PubSubType> demand_;
+  std::optional<bool> last_more_;         // "data wanted" as last published
+  std::int64_t last_demand_updates_ = 0;  // updates at the last published demand
 };
 
 }  // namespace

@@ -64,6 +64,7 @@ struct DdsTrainReport {
   std::uint64_t steps_received = 0;     ///< physics steps of every collected episode
   std::uint64_t steps_used = 0;         ///< physics steps the accepted episodes' rows cover
   std::int64_t transitions = 0;         ///< policy steps stored in R
+  std::uint64_t data_requests = 0;      ///< times the trainer asked its sets for data again (TrainerDemand_)
   std::int64_t updates = 0;
   std::uint64_t weights_published = 0;
   std::uint64_t last_version = 0;                       ///< version of the last weights message (0: none)

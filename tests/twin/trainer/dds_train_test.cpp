@@ -425,6 +425,65 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   fs::remove_all(out);
 }
 
+// Given a trainer whose whole budget is smaller than one episode's updates, and a set that would
+// fly six episodes but waits for the trainer's demand (perch twin --await-demand), when the
+// trainer has spent its budget (it then asks for no more data), then the set flies no further
+// episode: at most the one it started while the trainer took in the first (a set runs at most one
+// episode ahead of the demand), and it waits, saying so at its end.
+TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
+  ShutdownSignal shutdown;
+  DdsTrainOptions o;
+  o.domain_id = test::test_domain_id();
+  o.ns_allow = {"thr"};
+  o.config = small_config();
+  o.config.schedule.updates = 10;  // one 0.5 s episode gives 24 transitions, so 24 updates
+  o.publish_every_updates = 5;
+  o.idle_timeout_s = 40;
+  o.quiet = true;
+  DdsTrainReport report;
+  int rc = -1;
+  std::string trainer_error;
+  std::atomic<bool> done{false};
+  std::thread trainer([&] {
+    try {
+      rc = run_dds_trainer(o, shutdown, &report);
+    } catch (const std::exception& e) {
+      trainer_error = e.what();
+    }
+    done = true;
+  });
+  struct Joiner {
+    std::thread& t;
+    ShutdownSignal& s;
+    ~Joiner() {
+      if (t.joinable()) {
+        s.request();
+        t.join();
+      }
+    }
+  } joiner{trainer, shutdown};
+
+  auto control = test::start_perch({"control", "--ns", "thr", "--goal-offset", "0,0,1"});
+  auto twin = test::start_perch(
+      {"twin", "--ns", "thr", "--episodes", "6", "--seed", "31", "--time-limit", "0.5", "--await-demand"});
+  ASSERT_TRUE(test::eventually([&] { return done.load(); }, 40s)) << "the trainer did not end";
+  trainer.join();
+  ASSERT_EQ(trainer_error, "");
+  ASSERT_EQ(rc, 0);
+  EXPECT_EQ(report.updates, 10);
+  EXPECT_GE(report.episodes_accepted, 1u);
+  EXPECT_GE(report.data_requests, 1u);
+  std::this_thread::sleep_for(3s);  // time for several more 0.5 s episodes, were the set not waiting
+  EXPECT_FALSE(twin->poll().has_value()) << "the set ended instead of waiting for the trainer";
+  twin->terminate();
+  control->terminate();
+  const std::string log = twin->drain_output();
+  const auto steps = finished_steps(log);
+  EXPECT_GE(steps.size(), 1u) << log;
+  EXPECT_LE(steps.size(), 2u) << log;
+  EXPECT_NE(log.find("for the trainer's demand"), std::string::npos) << log;
+}
+
 // Runs `perch <args...>` to its end; returns the exit code and the merged output.
 std::pair<int, std::string> run_perch(std::vector<std::string> args) {
   args.insert(args.begin(), test::perch_binary());
