@@ -123,7 +123,7 @@ void fill_rows(const std::vector<Eigen::VectorXd>& features, const std::vector<E
 
 }  // namespace
 
-std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out) const {
+std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out, double tolerance_scale) const {
   const std::string who = in.twin_ns + " episode " + std::to_string(in.episode_id) + ": ";
   const std::size_t N = static_cast<std::size_t>(period_);
   if (const std::string why = episode_problem(in, N); !why.empty()) return who + why;
@@ -173,14 +173,14 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
     last_state = next;
     // A state in contact never counts as a goal (LandingTask::goal_counts; terminal_at stopped at
     // the first contact, so only the tick's last state can be one). The learning reward is the
-    // in-process one (commit_drop_speed_mps included) at the contract's tolerances. Not mirrored
-    // here (partial): TaskConfig::verify_landing and the tolerance curriculum — a DDS episode's
-    // goal is judged unverified and unscaled, as if both were off —, commit_drop_from (the drop
+    // in-process one (commit_drop_speed_mps included) at the curriculum's tolerances
+    // (tolerance_scale, from the trainer's progress). Not mirrored here (partial):
+    // TaskConfig::verify_landing — a DDS episode's goal is judged unverified —, commit_drop_from (the drop
     // rule, when set, judges a DDS episode from the start) and the incline curriculum
     // (the twins draw their inclines from the whole range).
     const bool counts = !(task_.reward_before_contact && in.steps[next].in_contact());
     if (!counts) last_counts = false;
-    if (counts && training::learning_reward(task_, achieved.back(), goal, 1.0) > 0.5) {
+    if (counts && training::learning_reward(task_, achieved.back(), goal, tolerance_scale) > 0.5) {
       goal_reached = true;
       end = training::EpisodeEnd::kTruncated;  // run_episode breaks before marking it terminal
       break;

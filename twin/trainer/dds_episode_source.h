@@ -57,7 +57,11 @@ class DdsEpisodeSource {
   /// a step count that disagrees with FINISHED, non-finite values, an action outside [−1, 1],
   /// μ of another length or order than physics::DynamicsParams, no goal, a plate angle out of
   /// (−π/2, π/2), fewer than one full policy tick. Never throws for a bad episode.
-  [[nodiscard]] std::string convert(const CollectedEpisode& in, SourcedEpisode& out) const;
+  /// `tolerance_scale`: the learning goal's position and velocity tolerances × this where the
+  /// episode is cut at the goal (the tolerance curriculum, TaskConfig::tolerance_scale_final, at
+  /// the trainer's progress: LandingTask::set_progress).
+  [[nodiscard]] std::string convert(const CollectedEpisode& in, SourcedEpisode& out,
+                                    double tolerance_scale = 1.0) const;
 
   [[nodiscard]] int period_steps() const { return period_; }
 

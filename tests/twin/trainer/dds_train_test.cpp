@@ -194,6 +194,30 @@ TEST(DdsEpisodeSource, ReachingTheGoalStopsTheEpisode) {
   EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated);  // as run_episode leaves it
 }
 
+// The tolerance curriculum (TaskConfig::tolerance_scale_final) as the in-process LandingTask
+// applies it: a state 0.75 × the position tolerance off the goal is the goal at scale 1, not at
+// the trainer's later scale 0.5.
+TEST(DdsEpisodeSource, TheGoalIsJudgedAtTheCurriculumsTolerance) {
+  CollectedEpisode in = make_episode(60);
+  physics::SceneParams scene;
+  scene.plate_angle_rad = 0.3;
+  const Eigen::Quaterniond q(physics::plate_frame(scene).R_WP);
+  const training::TaskConfig task = task_config();
+  const double off = 0.75 * task.tolerance.position_m;
+  for (std::size_t k = 20; k < in.steps.size(); ++k) {
+    in.steps[k].p_WB_W({in.started.goal_p_W()[0] + off, in.started.goal_p_W()[1], in.started.goal_p_W()[2]});
+    in.steps[k].q_WB({q.w(), q.x(), q.y(), q.z()});
+  }
+  const DdsEpisodeSource source(task);
+  SourcedEpisode loose, tight;
+  ASSERT_EQ(source.convert(in, loose, 1.0), "");
+  ASSERT_EQ(source.convert(in, tight, 0.5), "");
+  EXPECT_TRUE(loose.goal_reached);
+  EXPECT_EQ(loose.episode.length(), 2);
+  EXPECT_FALSE(tight.goal_reached);
+  EXPECT_GT(tight.episode.length(), 2);
+}
+
 TEST(DdsEpisodeSource, BadEpisodesAreRejectedWithAReason) {
   const DdsEpisodeSource source(task_config());
   SourcedEpisode out;
