@@ -151,17 +151,22 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   std::size_t last_state = 0;
   for (int t = 0; t < max_ticks_; ++t) {
     const std::size_t k = static_cast<std::size_t>(t) * N;
-    if (k + N >= n) break;  // the next tick's state was not streamed: end at this tick
-    const Eigen::Vector2d a = tick_action(in.steps[k], action_params);
+    if (k + 1 >= n) break;  // no step of this tick was streamed: end at this tick
     // The physics steps of this tick; a terminal one cuts the transition short (LandingTask::step).
+    // A stream ends at the twin's judge, often at that very step (a crash into the ground ends
+    // the twin's episode there), so the steps of a last, partial tick are searched too.
     std::size_t next = k + N;
-    for (std::size_t j = k + 1; j <= k + N; ++j) {
+    bool cut = false;
+    for (std::size_t j = k + 1; j <= std::min(k + N, n - 1); ++j) {
       if (terminal_at(j)) {
         next = j;
-        end = training::EpisodeEnd::kTerminal;
+        cut = true;
         break;
       }
     }
+    if (!cut && k + N >= n) break;  // the tick's end was not streamed, nothing in it terminal: end here
+    if (cut) end = training::EpisodeEnd::kTerminal;
+    const Eigen::Vector2d a = tick_action(in.steps[k], action_params);
     const physics::RigidBodyState sn = body_state(in.steps[next]);
     actions.push_back(a);
     // The episode clock counts policy steps taken (LandingTask::step counts the tick first, also

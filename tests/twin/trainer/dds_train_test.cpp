@@ -177,6 +177,26 @@ TEST(DdsEpisodeSource, ContactMidTickEndsTerminalAtThatState) {
   EXPECT_DOUBLE_EQ(out.episode.features(1, 3), 1e-3 * 25);
 }
 
+// The twin's stream ends at its judge: a crash into the ground ends the twin's episode at the
+// contact step, mid-tick. That contact is the episode's terminal state, as in process; it was
+// dropped (the partial tick cut, the episode truncated and bootstrapped) until 2026-12-25, so a
+// DDS-fed learner never saw a crash.
+TEST(DdsEpisodeSource, AStreamEndingAtAContactMidTickEndsTerminalThere) {
+  CollectedEpisode in = make_episode(26);  // steps 0..25; the twin ended the episode at step 25
+  in.steps[25].in_contact(true);
+  SourcedEpisode out;
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  ASSERT_EQ(out.episode.length(), 3);  // 0 → 10, 10 → 20, 20 → the contact at 25
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
+  EXPECT_EQ(out.steps_used, 26u);
+  // Without a contact the partial tick is not a transition: two, truncated at step 20.
+  in.steps[25].in_contact(false);
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  EXPECT_EQ(out.episode.length(), 2);
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated);
+  EXPECT_EQ(out.steps_used, 21u);
+}
+
 TEST(DdsEpisodeSource, ReachingTheGoalStopsTheEpisode) {
   CollectedEpisode in = make_episode(60);
   // At rest on the goal, z_B along the plate normal, from step 20 on.
