@@ -151,6 +151,16 @@ class ControlRunner {
       guard_.reset();
       brakes_ = 0;
       start_hold_.reset();
+      // Real time, joining an episode mid-way while the twin is in its safe state (this control
+      // was restarted after it died): the policy's setpoints would act from wherever the descent
+      // left the drone, so hold where it is (at step 0 the twin is in it until the first command).
+      if (!o_.lockstep && o_.source == SetpointSource::kPolicy && k > 0 && s.twin_mode() == msg::TWIN_MODE_SAFE) {
+        guard_.hold_now(position(s), "joined episode " + std::to_string(episode_id_) + " at step " + std::to_string(k) +
+                                         " in the twin's safe state");
+        const Eigen::Vector3d& p = guard_.rest_position_W();
+        spdlog::warn("control {}: {}: holding position ({:.2f}, {:.2f}, {:.2f}) for the rest of the episode", o_.ns,
+                     guard_.reason(), p.x(), p.y(), p.z());
+      }
       next_tick_ = 0;
       setpoints_by_step_.erase(setpoints_by_step_.begin(), setpoints_by_step_.lower_bound({episode_id_, 0}));
       setpoints_by_step_.erase(setpoints_by_step_.upper_bound({episode_id_, k}),

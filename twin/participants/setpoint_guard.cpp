@@ -21,6 +21,12 @@ void SetpointGuard::reset() {
   last_brake_age_s_ = 0.0;
 }
 
+void SetpointGuard::hold_now(const Eigen::Vector3d& p_W, std::string reason) {
+  rest_W_ = p_W;
+  reason_ = std::move(reason);
+  mode_ = Mode::kHold;
+}
+
 SetpointGuard::Change SetpointGuard::update(std::uint64_t k, std::uint64_t setpoint_step, bool twin_safe,
                                             const Eigen::Vector3d& p_W) {
   if (mode_ == Mode::kHold) return Change::kNone;  // latched for the rest of the episode

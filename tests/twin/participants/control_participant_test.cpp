@@ -94,6 +94,35 @@ TEST(ControlParticipant, RealTimeHoldsAfterTheTwinsSafeState) {
   unsetenv("PERCH_DDS_PROFILE");
 }
 
+// Given the same flight, when the control participant is killed mid-flight (the twin's watchdog
+// trips its safe state) and a new one is started, then the new one is picked up by the twin but
+// does not fly the policy's setpoints from wherever the descent left the drone: it holds.
+TEST(ControlParticipant, RealTimeARestartedControlJoiningTheSafeStateHolds) {
+  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is killed: UDP only
+  const std::vector<std::string> control_args{
+      "control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights};
+  auto control = test::start_perch(control_args);
+  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
+  auto t = twin("realtime", "900003");
+  std::string twin_out, control_out, restarted_out;
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
+  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
+  std::this_thread::sleep_for(500ms);
+  control->kill_now();
+  ASSERT_TRUE(wait_for(*t, twin_out, "safe state", 5s)) << twin_out;
+  auto restarted = test::start_perch(control_args);
+  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 40s)) << twin_out;
+  EXPECT_TRUE(wait_for(*restarted, restarted_out, "in the twin's safe state", 2s)) << restarted_out;
+  EXPECT_NE(restarted_out.find("for the rest of the episode"), std::string::npos) << restarted_out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(twin_out, m,
+                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
+      << twin_out;
+  EXPECT_NE(m[1].str(), "out_of_bounds") << twin_out;
+  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
+  unsetenv("PERCH_DDS_PROFILE");
+}
+
 // Given a lockstep control and policy that flew a twin's episode 1 to its end, when a twin is
 // started again (the same seed: its episode 1 from step 0), then they fly it too and it lands as
 // the first did. Before, the new state 0 was taken for the first twin's handshake repeat and never

@@ -92,6 +92,18 @@ TEST(SetpointGuard, TheTwinsSafeStateBeforeThePolicyFlewDoesNotHold) {
   EXPECT_EQ(g.update(6, 0, true, kA), Change::kHeld);
 }
 
+TEST(SetpointGuard, HoldNowHoldsForTheRestOfTheEpisode) {
+  SetpointGuard g = guard();
+  g.hold_now(kB, "joined episode 3 at step 900 in the twin's safe state");
+  EXPECT_EQ(g.mode(), Mode::kHold);
+  EXPECT_EQ(g.rest_position_W(), kB);
+  EXPECT_EQ(g.update(901, 900, false, kC), Change::kNone) << "fresh setpoints do not end it";
+  EXPECT_EQ(g.mode(), Mode::kHold);
+  EXPECT_EQ(g.reason(), "joined episode 3 at step 900 in the twin's safe state");
+  g.reset();
+  EXPECT_EQ(g.mode(), Mode::kFollow);
+}
+
 TEST(SetpointGuard, ABrakeAfterAtOrPastTheTimeoutNeverBrakes) {
   SetpointGuard g({0.002, 0.25, 0.25});
   EXPECT_EQ(g.update(100, 100, false, kA), Change::kNone);
