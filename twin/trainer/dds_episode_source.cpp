@@ -149,12 +149,21 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   training::EpisodeEnd end = training::EpisodeEnd::kTruncated;
   bool goal_reached = false, last_counts = true;
   std::size_t last_state = 0;
+  // The twin's judge ended the episode by a contact or the bounds (its FINISHED outcome): what
+  // ends the learning episode as terminal (LandingTask::step), though the state that did it, the
+  // one after the last streamed step, is not streamed.
+  const std::string outcome = in.finished.outcome().to_string();
+  const bool judged_terminal = outcome != "timeout" && outcome != "aborted" && outcome != "in_flight";
   for (int t = 0; t < max_ticks_; ++t) {
     const std::size_t k = static_cast<std::size_t>(t) * N;
-    if (k + 1 >= n) break;  // no step of this tick was streamed: end at this tick
+    // No step of this tick was streamed: end at this tick — terminal if the twin's judge ended
+    // the episode on the next step (below).
+    if (k + 1 >= n) {
+      if (judged_terminal && !actions.empty()) end = training::EpisodeEnd::kTerminal;
+      break;
+    }
     // The physics steps of this tick; a terminal one cuts the transition short (LandingTask::step).
-    // A stream ends at the twin's judge, often at that very step (a crash into the ground ends
-    // the twin's episode there), so the steps of a last, partial tick are searched too.
+    // The steps of a last, partial tick are searched too.
     std::size_t next = k + N;
     bool cut = false;
     for (std::size_t j = k + 1; j <= std::min(k + N, n - 1); ++j) {
@@ -164,7 +173,15 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
         break;
       }
     }
-    if (!cut && k + N >= n) break;  // the tick's end was not streamed, nothing in it terminal: end here
+    if (!cut && k + N >= n) {
+      // The tick's end was not streamed. If the judge ended the episode by a contact or the
+      // bounds, that came on the step after the last one streamed (a crash ends the twin's
+      // episode at its first contact, and that state is not streamed): the episode ends there,
+      // terminal, its last state the one streamed 1 physics step before. Otherwise end here.
+      if (!judged_terminal) break;
+      next = n - 1;
+      cut = true;
+    }
     if (cut) end = training::EpisodeEnd::kTerminal;
     const Eigen::Vector2d a = tick_action(in.steps[k], action_params);
     const physics::RigidBodyState sn = body_state(in.steps[next]);

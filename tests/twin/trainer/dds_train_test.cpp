@@ -177,20 +177,36 @@ TEST(DdsEpisodeSource, ContactMidTickEndsTerminalAtThatState) {
   EXPECT_DOUBLE_EQ(out.episode.features(1, 3), 1e-3 * 25);
 }
 
-// The twin's stream ends at its judge: a crash into the ground ends the twin's episode at the
-// contact step, mid-tick. That contact is the episode's terminal state, as in process; it was
-// dropped (the partial tick cut, the episode truncated and bootstrapped) until 2026-12-25, so a
-// DDS-fed learner never saw a crash.
-TEST(DdsEpisodeSource, AStreamEndingAtAContactMidTickEndsTerminalThere) {
-  CollectedEpisode in = make_episode(26);  // steps 0..25; the twin ended the episode at step 25
-  in.steps[25].in_contact(true);
+// The twin's stream ends at its judge: a crash ends the twin's episode at the first contact, and
+// that state (the one after the last streamed step) is not streamed; the FINISHED outcome says
+// what ended it. As in process, the episode ends terminal there (its last state the last one
+// streamed); until 2026-12-25 the partial tick was cut and the episode truncated and
+// bootstrapped, so a DDS-fed learner never saw a crash (found by the in-process-vs-DDS run of
+// docs/dds.md: a 6 % training goal rate over DDS against 43 % in process).
+TEST(DdsEpisodeSource, AStreamThatTheJudgeEndedByAContactEndsTerminal) {
+  CollectedEpisode in = make_episode(26);  // steps 0..25 streamed, the crash at 26 not
+  in.finished.outcome("crashed");
   SourcedEpisode out;
   ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
-  ASSERT_EQ(out.episode.length(), 3);  // 0 → 10, 10 → 20, 20 → the contact at 25
+  ASSERT_EQ(out.episode.length(), 3);  // 0 → 10, 10 → 20, 20 → 25 (the last streamed)
   EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
   EXPECT_EQ(out.steps_used, 26u);
-  // Without a contact the partial tick is not a transition: two, truncated at step 20.
-  in.steps[25].in_contact(false);
+  // A contact streamed in the last, partial tick ends it there too.
+  in = make_episode(26);
+  in.steps[23].in_contact(true);
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  ASSERT_EQ(out.episode.length(), 3);
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
+  EXPECT_EQ(out.steps_used, 24u);
+  // Ended at a tick's state (steps 0..20): the last transition, 10 → 20, is the terminal one.
+  in = make_episode(21);
+  in.finished.outcome("out_of_bounds");
+  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
+  ASSERT_EQ(out.episode.length(), 2);
+  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
+  // Ended by the time limit: the partial tick is no transition, and the episode is truncated.
+  in = make_episode(26);
+  ASSERT_EQ(in.finished.outcome().to_string(), "timeout");
   ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
   EXPECT_EQ(out.episode.length(), 2);
   EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated);
