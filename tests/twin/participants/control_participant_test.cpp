@@ -35,33 +35,53 @@ bool wait_for(ChildProcess& p, std::string& out, const std::string& pattern, std
   return false;
 }
 
+const std::vector<std::string> kRealtimeControl{
+    "control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights};
+
+// A real-time set (control, policy, twin at π/8) whose control flies the policy's setpoints: the
+// start of every real-time case below. A peer is hit, so UDP only (kUdpOnlyProfile).
+struct RealtimeSet {
+  explicit RealtimeSet(const std::string& seed) {
+    EXPECT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);
+    control = test::start_perch(kRealtimeControl);
+    policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
+    t = twin("realtime", seed);
+  }
+  ~RealtimeSet() { unsetenv("PERCH_DDS_PROFILE"); }
+  // Until control flies the policy's setpoints (under ASan the first can come later than a second in).
+  bool flying() {
+    return wait_for(*t, twin_out, "episode 1 started", 30s) &&
+           wait_for(*control, control_out, "flying the policy's setpoints", 30s);
+  }
+  std::unique_ptr<ChildProcess> control, policy, t;
+  std::string twin_out, control_out;
+};
+
+// The episode's end in the twin's log: not out of bounds, no touchdown faster than the judge's 1 m/s.
+void expect_safe_end(const std::string& twin_out) {
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(twin_out, m,
+                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
+      << twin_out;
+  EXPECT_NE(m[1].str(), "out_of_bounds") << twin_out;
+  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
+}
+
 // Given a real-time benchmark flight at π/8, when the policy is killed one second after the control
 // flies its first setpoint, then the control participant holds the position reached (after
 // --setpoint-timeout) for the rest of the episode, and the drone does not fly the dead policy's last
 // setpoint into the plate: no touchdown faster than the judge's 1 m/s. (Whether the twin's watchdog also trips once is
 // load-dependent — a control answer late by 100 ms on a busy CI machine — and not asserted.)
 TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
-  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is killed: UDP only
-  auto control = test::start_perch(
-      {"control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights});
-  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
-  auto t = twin("realtime", "900001");
-  std::string twin_out, control_out;
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
-  // Killed once it flies: a policy that never spoke leaves the start hold, a case of its own
-  // (under ASan the policy's first setpoint can come later than a second in).
-  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
+  RealtimeSet set("900001");
+  // Killed once it flies: a policy that never spoke leaves the start hold, a case of its own.
+  ASSERT_TRUE(set.flying()) << set.twin_out << set.control_out;
   std::this_thread::sleep_for(1s);
-  policy->kill_now();
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 30s)) << twin_out;
-  EXPECT_TRUE(wait_for(*control, control_out, "for the rest of the episode", 2s)) << control_out;
-  EXPECT_NE(control_out.find("holding position"), std::string::npos) << control_out;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(twin_out, m,
-                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
-      << twin_out;
-  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
-  unsetenv("PERCH_DDS_PROFILE");
+  set.policy->kill_now();
+  ASSERT_TRUE(wait_for(*set.t, set.twin_out, "episode 1 finished", 30s)) << set.twin_out;
+  EXPECT_TRUE(wait_for(*set.control, set.control_out, "for the rest of the episode", 2s)) << set.control_out;
+  EXPECT_NE(set.control_out.find("holding position"), std::string::npos) << set.control_out;
+  expect_safe_end(set.twin_out);
 }
 
 // Given the same flight, when the control participant is stopped for 0.4 s (the twin's watchdog
@@ -69,58 +89,34 @@ TEST(ControlParticipant, RealTimeHoldsThePositionWhenThePolicyDies) {
 // the policy (whose setpoints now act from wherever the safe descent left it: in the kill
 // campaign that flew it out of bounds) but holds where it is for the rest of the episode.
 TEST(ControlParticipant, RealTimeHoldsAfterTheTwinsSafeState) {
-  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is stopped: UDP only
-  auto control = test::start_perch(
-      {"control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights});
-  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
-  auto t = twin("realtime", "900002");
-  std::string twin_out, control_out;
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
-  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
+  RealtimeSet set("900002");
+  ASSERT_TRUE(set.flying()) << set.twin_out << set.control_out;
   std::this_thread::sleep_for(500ms);
-  ASSERT_EQ(::kill(control->pid(), SIGSTOP), 0);
+  ASSERT_EQ(::kill(set.control->pid(), SIGSTOP), 0);
   std::this_thread::sleep_for(400ms);
-  ASSERT_EQ(::kill(control->pid(), SIGCONT), 0);
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 30s)) << twin_out;
-  EXPECT_NE(twin_out.find("safe state"), std::string::npos) << twin_out;
-  EXPECT_TRUE(wait_for(*control, control_out, "for the rest of the episode", 2s)) << control_out;
-  EXPECT_NE(control_out.find("the twin entered its safe state"), std::string::npos) << control_out;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(twin_out, m,
-                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
-      << twin_out;
-  EXPECT_NE(m[1].str(), "out_of_bounds") << twin_out;
-  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
-  unsetenv("PERCH_DDS_PROFILE");
+  ASSERT_EQ(::kill(set.control->pid(), SIGCONT), 0);
+  ASSERT_TRUE(wait_for(*set.t, set.twin_out, "episode 1 finished", 30s)) << set.twin_out;
+  EXPECT_NE(set.twin_out.find("safe state"), std::string::npos) << set.twin_out;
+  EXPECT_TRUE(wait_for(*set.control, set.control_out, "for the rest of the episode", 2s)) << set.control_out;
+  EXPECT_NE(set.control_out.find("the twin entered its safe state"), std::string::npos) << set.control_out;
+  expect_safe_end(set.twin_out);
 }
 
 // Given the same flight, when the control participant is killed mid-flight (the twin's watchdog
 // trips its safe state) and a new one is started, then the new one is picked up by the twin but
 // does not fly the policy's setpoints from wherever the descent left the drone: it holds.
 TEST(ControlParticipant, RealTimeARestartedControlJoiningTheSafeStateHolds) {
-  ASSERT_EQ(setenv("PERCH_DDS_PROFILE", kUdpOnlyProfile, 1), 0);  // a peer is killed: UDP only
-  const std::vector<std::string> control_args{
-      "control", "--ns", "cpt", "--clock", "realtime", "--setpoint", "policy", "--task-of-weights", kWeights};
-  auto control = test::start_perch(control_args);
-  auto policy = test::start_perch({"policy", "--ns", "cpt", "--clock", "realtime", "--weights", kWeights});
-  auto t = twin("realtime", "900003");
-  std::string twin_out, control_out, restarted_out;
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 started", 30s)) << twin_out;
-  ASSERT_TRUE(wait_for(*control, control_out, "flying the policy's setpoints", 30s)) << control_out;
+  RealtimeSet set("900003");
+  ASSERT_TRUE(set.flying()) << set.twin_out << set.control_out;
   std::this_thread::sleep_for(500ms);
-  control->kill_now();
-  ASSERT_TRUE(wait_for(*t, twin_out, "safe state", 5s)) << twin_out;
-  auto restarted = test::start_perch(control_args);
-  ASSERT_TRUE(wait_for(*t, twin_out, "episode 1 finished", 40s)) << twin_out;
+  set.control->kill_now();
+  ASSERT_TRUE(wait_for(*set.t, set.twin_out, "safe state", 5s)) << set.twin_out;
+  auto restarted = test::start_perch(kRealtimeControl);
+  std::string restarted_out;
+  ASSERT_TRUE(wait_for(*set.t, set.twin_out, "episode 1 finished", 40s)) << set.twin_out;
   EXPECT_TRUE(wait_for(*restarted, restarted_out, "in the twin's safe state", 2s)) << restarted_out;
   EXPECT_NE(restarted_out.find("for the rest of the episode"), std::string::npos) << restarted_out;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(twin_out, m,
-                                std::regex(R"(finished after \d+ steps \([\d.]+ s\): (\w+).*touchdown ([-\d.]+) m/s)")))
-      << twin_out;
-  EXPECT_NE(m[1].str(), "out_of_bounds") << twin_out;
-  EXPECT_LE(std::stod(m[2].str()), 1.0) << "outcome " << m[1].str() << "\n" << twin_out;
-  unsetenv("PERCH_DDS_PROFILE");
+  expect_safe_end(set.twin_out);
 }
 
 // Given a lockstep control and policy that flew a twin's episode 1 to its end, when a twin is

@@ -320,6 +320,33 @@ std::vector<std::uint64_t> finished_steps(const std::string& log) {
   return out;
 }
 
+// The DDS trainer on a thread of the test: its report, exit code and error once `done`; on
+// destruction (a failed assertion) it is asked to stop and joined.
+struct TrainerThread {
+  TrainerThread(const DdsTrainOptions& o, ShutdownSignal& shutdown) : shutdown(shutdown) {
+    thread = std::thread([this, o] {
+      try {
+        rc = run_dds_trainer(o, this->shutdown, &report);
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      done = true;
+    });
+  }
+  ~TrainerThread() {
+    if (thread.joinable()) {
+      shutdown.request();
+      thread.join();
+    }
+  }
+  ShutdownSignal& shutdown;
+  DdsTrainReport report;
+  int rc = -1;
+  std::string error;
+  std::atomic<bool> done{false};
+  std::thread thread;
+};
+
 TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   ShutdownSignal shutdown;  // first, so that every DDS thread inherits the blocked signals
   const fs::path out = fs::path(testing::TempDir()) / ("dds_train_" + std::to_string(test::test_domain_id()));
@@ -340,28 +367,12 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   DdsReader<msg::PolicyWeights_PubSubType> weights(observer, shared_topic(kPolicyWeightsTopic), "latched_reader");
   EpisodeStreamWriter bad(observer, "twin1");
 
-  DdsTrainReport report;
-  int rc = -1;
-  std::string trainer_error;
-  std::atomic<bool> done{false};
-  std::thread trainer([&] {
-    try {
-      rc = run_dds_trainer(o, shutdown, &report);
-    } catch (const std::exception& e) {
-      trainer_error = e.what();
-    }
-    done = true;
-  });
-  struct Joiner {
-    std::thread& t;
-    ShutdownSignal& s;
-    ~Joiner() {
-      if (t.joinable()) {
-        s.request();
-        t.join();
-      }
-    }
-  } joiner{trainer, shutdown};
+  TrainerThread trainer_thread(o, shutdown);
+  std::thread& trainer = trainer_thread.thread;
+  DdsTrainReport& report = trainer_thread.report;
+  int& rc = trainer_thread.rc;
+  std::string& trainer_error = trainer_thread.error;
+  std::atomic<bool>& done = trainer_thread.done;
 
   // Bad episodes first: a gap (episode 1000) and a NaN state (1001), caught by the collector, and
   // one without a goal (1002), caught by the episode source.
@@ -500,28 +511,12 @@ TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
   o.publish_every_updates = 5;
   o.idle_timeout_s = 40;
   o.quiet = true;
-  DdsTrainReport report;
-  int rc = -1;
-  std::string trainer_error;
-  std::atomic<bool> done{false};
-  std::thread trainer([&] {
-    try {
-      rc = run_dds_trainer(o, shutdown, &report);
-    } catch (const std::exception& e) {
-      trainer_error = e.what();
-    }
-    done = true;
-  });
-  struct Joiner {
-    std::thread& t;
-    ShutdownSignal& s;
-    ~Joiner() {
-      if (t.joinable()) {
-        s.request();
-        t.join();
-      }
-    }
-  } joiner{trainer, shutdown};
+  TrainerThread trainer_thread(o, shutdown);
+  std::thread& trainer = trainer_thread.thread;
+  DdsTrainReport& report = trainer_thread.report;
+  int& rc = trainer_thread.rc;
+  std::string& trainer_error = trainer_thread.error;
+  std::atomic<bool>& done = trainer_thread.done;
 
   auto control = test::start_perch({"control", "--ns", "thr", "--goal-offset", "0,0,1"});
   auto twin = test::start_perch(
