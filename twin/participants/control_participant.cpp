@@ -44,7 +44,7 @@ void ControlParticipantOptions::validate() const {
 
 namespace {
 
-// Brakes logged per episode (a loaded machine can brake often; the count is in the log's last line).
+// Brakes logged per episode: a loaded machine can brake often, and only the first few are logged.
 constexpr int kLoggedBrakes = 3;
 
 // The airframe's gains, with the tilt limit if one is given (--max-tilt, or the task's:
