@@ -206,6 +206,10 @@ TaskEpisodeStart benchmark_episode_start(const TaskConfig& task, double angle_ra
   return out;
 }
 
+double curriculum_tolerance_scale(const TaskConfig& task, double f) {
+  return 1.0 + std::clamp(f, 0.0, 1.0) * (task.tolerance_scale_final - 1.0);
+}
+
 GoalTolerance learning_goal_tolerance(const TaskConfig& task, double tolerance_scale) {
   GoalTolerance t = task.tolerance;
   t.position_m *= tolerance_scale;

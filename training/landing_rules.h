@@ -115,6 +115,9 @@ void task_observation(const TaskConfig& task, const Eigen::Ref<const Eigen::Vect
 /// (the tolerance curriculum, TaskConfig::tolerance_scale_final: these two set how hard the perch
 /// commit drops the drone; tilt and rate keep the contract's).
 [[nodiscard]] GoalTolerance learning_goal_tolerance(const TaskConfig& task, double tolerance_scale);
+/// The tolerance curriculum's scale at training progress f in [0, 1] (clamped): 1 at the start,
+/// task.tolerance_scale_final at the end, linear between.
+[[nodiscard]] double curriculum_tolerance_scale(const TaskConfig& task, double f);
 /// The sparse learning reward (eq. 6.1–6.2) of `achieved` towards `desired` under
 /// learning_goal_tolerance, and with task.commit_drop_speed_mps > 0 only where the perch commit's
 /// idle drop would meet the plate no faster than that (commit_drop_speed). 1 or 0. The benchmark

@@ -24,7 +24,7 @@ GoalTolerance LandingTask::learning_tolerance() const {
 
 void LandingTask::set_progress(double f) {
   progress_ = std::clamp(f, 0.0, 1.0);
-  tolerance_scale_->store(1.0 + progress_ * (task_.tolerance_scale_final - 1.0));
+  tolerance_scale_->store(curriculum_tolerance_scale(task_, progress_));
   drop_rule_on_->store(progress_ >= task_.commit_drop_from);
 }
 

@@ -92,14 +92,15 @@ class Trainer {
   /// (uniform actions before the first update, with exploration.uniform_warmup). What the DDS
   /// trainer asks its sets to fly (twin/dds/trainer_demand_message.h), the coin drawn there.
   [[nodiscard]] ExplorationNoise exploration_at(double sigma, std::int64_t updates) const;
+  /// Fraction of the budget (schedule.updates) done after `updates`, in [0, 1]: where every
+  /// schedule and curriculum stands.
+  [[nodiscard]] double progress(std::int64_t updates) const;
 
  private:
   struct Shared;
   // A training episode's start at progress f: a demo state (reset_probability) or a fresh draw,
   // its incline from the task's curriculum (TaskConfig::angle_curriculum_until or incline_bins).
   [[nodiscard]] EpisodeStart draw_start(GoalEnv& env, std::mt19937_64& rng, double f, bool& from_demo);
-  // Fraction of the budget (schedule.updates) done after `updates`, in [0, 1].
-  [[nodiscard]] double progress(std::int64_t updates) const;
   [[nodiscard]] RolloutResult collect_episode(GoalEnv& env, const ActorSnapshot& snapshot, double sigma,
                                               std::int64_t updates, std::mt19937_64& rng);
   void learn_step(std::mt19937_64& rng);

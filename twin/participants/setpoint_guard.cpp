@@ -32,18 +32,16 @@ SetpointGuard::Change SetpointGuard::update(std::uint64_t k, std::uint64_t setpo
   if (mode_ == Mode::kHold) return Change::kNone;  // latched for the rest of the episode
   const double age_s = k > setpoint_step ? static_cast<double>(k - setpoint_step) * params_.dt_s : 0.0;
   char buf[128];
+  // The hold rests where a running brake began, else where the drone is.
+  const Eigen::Vector3d rest = mode_ == Mode::kBrake ? rest_W_ : p_W;
   if (twin_safe && flown_) {
-    if (mode_ != Mode::kBrake) rest_W_ = p_W;
     std::snprintf(buf, sizeof buf, "the twin entered its safe state (newest setpoint %.0f ms old)", age_s * 1e3);
-    reason_ = buf;
-    mode_ = Mode::kHold;
+    hold_now(rest, buf);
     return Change::kHeld;
   }
   if (age_s > params_.hold_after_s) {
-    if (mode_ != Mode::kBrake) rest_W_ = p_W;
     std::snprintf(buf, sizeof buf, "no policy setpoint for %.0f ms", params_.hold_after_s * 1e3);
-    reason_ = buf;
-    mode_ = Mode::kHold;
+    hold_now(rest, buf);
     return Change::kHeld;
   }
   const bool late = age_s > params_.brake_after_s && params_.brake_after_s < params_.hold_after_s;

@@ -206,10 +206,8 @@ class DdsTrainerRunner {
     r.steps_by_ns[e.twin_ns] += e.steps.size();
     SourcedEpisode s;
     // The tolerance curriculum at the trainer's progress, as LandingTask::set_progress.
-    const training::TaskConfig& task = o_.config.task;
-    const double f =
-        std::clamp(static_cast<double>(r.updates) / std::max<double>(o_.config.schedule.updates, 1.0), 0.0, 1.0);
-    if (const std::string why = source_.convert(e, s, 1.0 + f * (task.tolerance_scale_final - 1.0)); !why.empty()) {
+    const double scale = training::curriculum_tolerance_scale(o_.config.task, trainer_.progress(r.updates));
+    if (const std::string why = source_.convert(e, s, scale); !why.empty()) {
       ++r.episodes_rejected;
       spdlog::warn("train --source dds: rejected {}", why);
       return;

@@ -204,13 +204,16 @@ TEST(DdsEpisodeSource, AStreamThatTheJudgeEndedByAContactEndsTerminal) {
   ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
   ASSERT_EQ(out.episode.length(), 2);
   EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTerminal);
-  // Ended by the time limit: the partial tick is no transition, and the episode is truncated.
-  in = make_episode(26);
-  ASSERT_EQ(in.finished.outcome().to_string(), "timeout");
-  ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "");
-  EXPECT_EQ(out.episode.length(), 2);
-  EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated);
-  EXPECT_EQ(out.steps_used, 21u);
+  // Ended by the time limit, or by the twin itself (no verdict of the judge): the partial tick is
+  // no transition, and the episode is truncated.
+  for (const char* twin_end : {"timeout", "aborted", "diverged", "rejected_command"}) {
+    in = make_episode(26);
+    in.finished.outcome(twin_end);
+    ASSERT_EQ(DdsEpisodeSource(task_config()).convert(in, out), "") << twin_end;
+    EXPECT_EQ(out.episode.length(), 2) << twin_end;
+    EXPECT_EQ(out.episode.end, training::EpisodeEnd::kTruncated) << twin_end;
+    EXPECT_EQ(out.steps_used, 21u) << twin_end;
+  }
 }
 
 TEST(DdsEpisodeSource, ReachingTheGoalStopsTheEpisode) {
@@ -339,6 +342,7 @@ struct TrainerThread {
       thread.join();
     }
   }
+  void join() { thread.join(); }
   ShutdownSignal& shutdown;
   DdsTrainReport report;
   int rc = -1;
@@ -367,17 +371,12 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   DdsReader<msg::PolicyWeights_PubSubType> weights(observer, shared_topic(kPolicyWeightsTopic), "latched_reader");
   EpisodeStreamWriter bad(observer, "twin1");
 
-  TrainerThread trainer_thread(o, shutdown);
-  std::thread& trainer = trainer_thread.thread;
-  DdsTrainReport& report = trainer_thread.report;
-  int& rc = trainer_thread.rc;
-  std::string& trainer_error = trainer_thread.error;
-  std::atomic<bool>& done = trainer_thread.done;
+  TrainerThread trainer(o, shutdown);
 
   // Bad episodes first: a gap (episode 1000) and a NaN state (1001), caught by the collector, and
   // one without a goal (1002), caught by the episode source.
-  ASSERT_TRUE(test::eventually([&] { return bad.matched_trainers() == 1 || done.load(); }, 20s));
-  ASSERT_FALSE(done.load()) << "the trainer ended early: " << trainer_error;
+  ASSERT_TRUE(test::eventually([&] { return bad.matched_trainers() == 1 || trainer.done.load(); }, 20s));
+  ASSERT_FALSE(trainer.done.load()) << "the trainer ended early: " << trainer.error;
   const auto publish = [&](std::uint64_t id, int steps, bool goal, int skip, int nan_at) {
     msg::LandingGoal_ g;
     g.p_W({0.0, -2.0, 1.2});
@@ -422,29 +421,29 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
     }
   }
   trainer.join();
-  ASSERT_EQ(trainer_error, "");
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(trainer.error, "");
+  ASSERT_EQ(trainer.rc, 0);
 
   // Every step of every real episode exactly once, per set.
-  EXPECT_EQ(report.episodes_accepted, 4u);
-  EXPECT_EQ(report.episodes_by_ns["twin0"], 2u);
-  EXPECT_EQ(report.episodes_by_ns["twin1"], 2u);
-  EXPECT_EQ(report.steps_by_ns["twin0"], twin_steps["twin0"]);
+  EXPECT_EQ(trainer.report.episodes_accepted, 4u);
+  EXPECT_EQ(trainer.report.episodes_by_ns["twin0"], 2u);
+  EXPECT_EQ(trainer.report.episodes_by_ns["twin1"], 2u);
+  EXPECT_EQ(trainer.report.steps_by_ns["twin0"], twin_steps["twin0"]);
   // twin1's count also holds the bad episode 1002 (collected, then rejected by the source).
-  EXPECT_EQ(report.steps_by_ns["twin1"], twin_steps["twin1"] + 40);
-  EXPECT_EQ(report.collector.duplicate_steps, 0u);
+  EXPECT_EQ(trainer.report.steps_by_ns["twin1"], twin_steps["twin1"] + 40);
+  EXPECT_EQ(trainer.report.collector.duplicate_steps, 0u);
   // The bad ones: the gap (steps 0..11 taken, step 12 missing, episode dropped), the NaN (step 20
   // malformed, so a gap at step 21, episode dropped), no goal (collected, rejected by the source).
-  EXPECT_EQ(report.collector.steps_accepted, twin_steps["twin0"] + twin_steps["twin1"] + 12 + 20 + 40);
-  EXPECT_EQ(report.collector.missing_steps, 2u);
-  EXPECT_EQ(report.collector.malformed, 1u);
-  EXPECT_EQ(report.collector.incomplete_episodes, 2u);
-  EXPECT_EQ(report.episodes_rejected, 1u);
+  EXPECT_EQ(trainer.report.collector.steps_accepted, twin_steps["twin0"] + twin_steps["twin1"] + 12 + 20 + 40);
+  EXPECT_EQ(trainer.report.collector.missing_steps, 2u);
+  EXPECT_EQ(trainer.report.collector.malformed, 1u);
+  EXPECT_EQ(trainer.report.collector.incomplete_episodes, 2u);
+  EXPECT_EQ(trainer.report.episodes_rejected, 1u);
 
   // Updates: one per transition (env_steps_per_update = 1, no warm-up).
-  EXPECT_EQ(report.transitions, static_cast<std::int64_t>(expected_transitions));
-  EXPECT_EQ(report.updates, report.transitions);
-  EXPECT_GE(report.weights_published, 2u);
+  EXPECT_EQ(trainer.report.transitions, static_cast<std::int64_t>(expected_transitions));
+  EXPECT_EQ(trainer.report.updates, trainer.report.transitions);
+  EXPECT_GE(trainer.report.weights_published, 2u);
 
   // The newest weights message: its header describes the actor and its blob loads.
   PolicyWeightsMsg w;
@@ -456,10 +455,10 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
           w = s;
           got = true;
         }
-        return got && w.version() == report.last_version;
+        return got && w.version() == trainer.report.last_version;
       },
       5s))
-      << "newest version seen " << w.version() << ", trainer's last " << report.last_version;
+      << "newest version seen " << w.version() << ", trainer's last " << trainer.report.last_version;
   EXPECT_EQ(w.architecture(), "mlp");
   EXPECT_EQ(w.obs_dim(), static_cast<std::uint32_t>(training::GoalLayout::kDim + training::kLandingObsDim));
   EXPECT_EQ(w.act_dim(), 2u);
@@ -470,12 +469,12 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
   EXPECT_TRUE(fs::exists(out / "checkpoints" / "latest"));
   // Checkpoints on the schedule (every schedule.checkpoint_every_updates) and at the end, not one per
   // publication: this short run publishes several times and keeps one checkpoint, its last state.
-  ASSERT_LT(report.updates, o.config.schedule.checkpoint_every_updates);
-  EXPECT_GT(report.weights_published, 1u);
+  ASSERT_LT(trainer.report.updates, o.config.schedule.checkpoint_every_updates);
+  EXPECT_GT(trainer.report.weights_published, 1u);
   int checkpoints = 0;
   for (const fs::directory_entry& e : fs::directory_iterator(out / "checkpoints")) checkpoints += e.is_directory();
   EXPECT_EQ(checkpoints, 1);
-  EXPECT_TRUE(fs::is_directory(out / "checkpoints" / ("u" + std::to_string(report.updates))));
+  EXPECT_TRUE(fs::is_directory(out / "checkpoints" / ("u" + std::to_string(trainer.report.updates))));
   std::ifstream metrics(out / "metrics.csv");
   std::string header, row;
   ASSERT_TRUE(std::getline(metrics, header));
@@ -511,23 +510,18 @@ TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
   o.publish_every_updates = 5;
   o.idle_timeout_s = 40;
   o.quiet = true;
-  TrainerThread trainer_thread(o, shutdown);
-  std::thread& trainer = trainer_thread.thread;
-  DdsTrainReport& report = trainer_thread.report;
-  int& rc = trainer_thread.rc;
-  std::string& trainer_error = trainer_thread.error;
-  std::atomic<bool>& done = trainer_thread.done;
+  TrainerThread trainer(o, shutdown);
 
   auto control = test::start_perch({"control", "--ns", "thr", "--goal-offset", "0,0,1"});
   auto twin = test::start_perch(
       {"twin", "--ns", "thr", "--episodes", "6", "--seed", "31", "--time-limit", "0.5", "--await-demand"});
-  ASSERT_TRUE(test::eventually([&] { return done.load(); }, 40s)) << "the trainer did not end";
+  ASSERT_TRUE(test::eventually([&] { return trainer.done.load(); }, 40s)) << "the trainer did not end";
   trainer.join();
-  ASSERT_EQ(trainer_error, "");
-  ASSERT_EQ(rc, 0);
-  EXPECT_EQ(report.updates, 10);
-  EXPECT_GE(report.episodes_accepted, 1u);
-  EXPECT_GE(report.data_requests, 1u);
+  ASSERT_EQ(trainer.error, "");
+  ASSERT_EQ(trainer.rc, 0);
+  EXPECT_EQ(trainer.report.updates, 10);
+  EXPECT_GE(trainer.report.episodes_accepted, 1u);
+  EXPECT_GE(trainer.report.data_requests, 1u);
   std::this_thread::sleep_for(3s);  // time for several more 0.5 s episodes, were the set not waiting
   EXPECT_FALSE(twin->poll().has_value()) << "the set ended instead of waiting for the trainer";
   twin->terminate();
