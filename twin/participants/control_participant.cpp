@@ -151,12 +151,14 @@ class ControlRunner {
       guard_.reset();
       brakes_ = 0;
       start_hold_.reset();
-      // Real time, joining an episode mid-way while the twin is in its safe state (this control
-      // was restarted after it died): the policy's setpoints would act from wherever the descent
-      // left the drone, so hold where it is (at step 0 the twin is in it until the first command).
-      if (!o_.lockstep && o_.source == SetpointSource::kPolicy && k > 0 && s.twin_mode() == msg::TWIN_MODE_SAFE) {
+      // Real time, joining an episode mid-flight: the twin's clock starts with the first command,
+      // so another control flew steps 0..k−1 and is gone (this one was restarted after it died).
+      // The policy's setpoints would act from wherever the twin's safe descent left the drone:
+      // hold where it is. (Not the state's twin_mode: the first state answered can be one of the
+      // drone_state writer's transient-local history, from before the safe state.)
+      if (!o_.lockstep && o_.source == SetpointSource::kPolicy && k > 0) {
         guard_.hold_now(position(s), "joined episode " + std::to_string(episode_id_) + " at step " + std::to_string(k) +
-                                         " in the twin's safe state");
+                                         ", mid-flight");
         const Eigen::Vector3d& p = guard_.rest_position_W();
         spdlog::warn("control {}: {}: holding position ({:.2f}, {:.2f}, {:.2f}) for the rest of the episode", o_.ns,
                      guard_.reason(), p.x(), p.y(), p.z());

@@ -44,7 +44,7 @@ class SetpointGuard {
   /// New episode: no setpoint yet, following.
   void reset();
   /// Hold at p_W for the rest of the episode now, for `reason` (a control participant that joins
-  /// an episode while the twin is in its safe state: restarted after it died mid-flight).
+  /// an episode mid-flight: restarted after another control died), and by update() itself.
   void hold_now(const Eigen::Vector3d& p_W, std::string reason);
   /// One answered state: step k at position p_W, the newest setpoint's step, whether the twin
   /// reports its safe state. Call only once the policy has given a setpoint this episode.

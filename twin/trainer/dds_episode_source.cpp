@@ -7,6 +7,7 @@
 
 #include "control/policy_action.h"
 #include "physics/dynamics_params.h"
+#include "physics/landing_judge.h"
 #include "physics/observation_model.h"
 #include "physics/rigid_body_state.h"
 #include "physics/scene.h"
@@ -121,6 +122,17 @@ void fill_rows(const std::vector<Eigen::VectorXd>& features, const std::vector<E
   }
 }
 
+// FINISHED's outcome is one of the judge's verdicts (a contact or the bounds decided it), not the
+// twin's own "timeout", "aborted", "diverged" or "rejected_command" (twin_participant.cpp).
+bool judged_by_contact_or_bounds(const std::string& outcome) {
+  using physics::Outcome;
+  for (Outcome o :
+       {Outcome::kLanded, Outcome::kCrashed, Outcome::kSlidOff, Outcome::kTippedOver, Outcome::kOutOfBounds}) {
+    if (outcome == physics::to_string(o)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode& out, double tolerance_scale) const {
@@ -152,8 +164,7 @@ std::string DdsEpisodeSource::convert(const CollectedEpisode& in, SourcedEpisode
   // The twin's judge ended the episode by a contact or the bounds (its FINISHED outcome): what
   // ends the learning episode as terminal (LandingTask::step), though the state that did it, the
   // one after the last streamed step, is not streamed.
-  const std::string outcome = in.finished.outcome().to_string();
-  const bool judged_terminal = outcome != "timeout" && outcome != "aborted" && outcome != "in_flight";
+  const bool judged_terminal = judged_by_contact_or_bounds(in.finished.outcome().to_string());
   for (int t = 0; t < max_ticks_; ++t) {
     const std::size_t k = static_cast<std::size_t>(t) * N;
     // No step of this tick was streamed: end at this tick — terminal if the twin's judge ended

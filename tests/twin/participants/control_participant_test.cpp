@@ -105,7 +105,7 @@ TEST(ControlParticipant, RealTimeHoldsAfterTheTwinsSafeState) {
 // Given the same flight, when the control participant is killed mid-flight (the twin's watchdog
 // trips its safe state) and a new one is started, then the new one is picked up by the twin but
 // does not fly the policy's setpoints from wherever the descent left the drone: it holds.
-TEST(ControlParticipant, RealTimeARestartedControlJoiningTheSafeStateHolds) {
+TEST(ControlParticipant, RealTimeARestartedControlJoiningMidFlightHolds) {
   RealtimeSet set("900003");
   ASSERT_TRUE(set.flying()) << set.twin_out << set.control_out;
   std::this_thread::sleep_for(500ms);
@@ -114,7 +114,7 @@ TEST(ControlParticipant, RealTimeARestartedControlJoiningTheSafeStateHolds) {
   auto restarted = test::start_perch(kRealtimeControl);
   std::string restarted_out;
   ASSERT_TRUE(wait_for(*set.t, set.twin_out, "episode 1 finished", 40s)) << set.twin_out;
-  EXPECT_TRUE(wait_for(*restarted, restarted_out, "in the twin's safe state", 2s)) << restarted_out;
+  EXPECT_TRUE(wait_for(*restarted, restarted_out, ", mid-flight", 2s)) << restarted_out;
   EXPECT_NE(restarted_out.find("for the rest of the episode"), std::string::npos) << restarted_out;
   expect_safe_end(set.twin_out);
 }

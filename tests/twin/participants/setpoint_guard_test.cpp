@@ -94,12 +94,12 @@ TEST(SetpointGuard, TheTwinsSafeStateBeforeThePolicyFlewDoesNotHold) {
 
 TEST(SetpointGuard, HoldNowHoldsForTheRestOfTheEpisode) {
   SetpointGuard g = guard();
-  g.hold_now(kB, "joined episode 3 at step 900 in the twin's safe state");
+  g.hold_now(kB, "joined episode 3 at step 900, mid-flight");
   EXPECT_EQ(g.mode(), Mode::kHold);
   EXPECT_EQ(g.rest_position_W(), kB);
   EXPECT_EQ(g.update(901, 900, false, kC), Change::kNone) << "fresh setpoints do not end it";
   EXPECT_EQ(g.mode(), Mode::kHold);
-  EXPECT_EQ(g.reason(), "joined episode 3 at step 900 in the twin's safe state");
+  EXPECT_EQ(g.reason(), "joined episode 3 at step 900, mid-flight");
   g.reset();
   EXPECT_EQ(g.mode(), Mode::kFollow);
 }
