@@ -203,6 +203,8 @@ class PerchCommit {
   /// After every physics step of the twin.
   void after_step(const physics::Twin& twin);
   [[nodiscard]] bool committed() const { return goal_.reached(); }
+  /// It will cut the motors once the goal is reached (task.commit_at_goal).
+  [[nodiscard]] bool armed() const { return active_; }
   /// Every rotor at its minimum speed: the command once committed.
   [[nodiscard]] const Eigen::VectorXd& idle_command() const { return idle_; }
 

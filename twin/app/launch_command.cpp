@@ -154,6 +154,9 @@ void start_set(const SetSpec& s, std::size_t i, const std::string& perch, const 
                                 "--expect-readers",
                                 with_policy ? "2" : "1"};
   if (with_policy) twin.insert(twin.end(), {"--task-of-weights", s.policy});
+  // A trainer's sets fly learning episodes: a benchmark episode's perch commit would cut the
+  // motors inside the trainer's rows.
+  if (with_policy && trained) twin.insert(twin.end(), "--learning-episodes");
   if (trained) twin.insert(twin.end(), {"--expect-trainers", "1"});
   twin.insert(twin.end(), s.twin_args.begin(), s.twin_args.end());
   add_proc(procs, s.ns + "/twin", i, true, twin);

@@ -23,7 +23,7 @@ EpisodeStreamWriter::EpisodeStreamWriter(DdsParticipant& participant, const std:
 
 bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t seed,
                                         const std::vector<std::string>& mu_names, const std::vector<double>& mu,
-                                        const msg::LandingGoal_* goal) {
+                                        const msg::LandingGoal_* goal, bool perch_commit) {
   if (mu_names.size() != mu.size() || mu.size() > 32) {
     throw std::invalid_argument("episode stream: " + std::to_string(mu_names.size()) + " μ names for " +
                                 std::to_string(mu.size()) + " values (at most 32)");
@@ -35,6 +35,7 @@ bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t 
   e.seed(seed);
   for (const auto& name : mu_names) e.mu_names().emplace_back(name);
   e.mu(mu);
+  e.perch_commit(perch_commit);
   if (goal != nullptr) {
     e.plate_angle_rad(goal->plate_angle_rad());
     e.goal_p_W(goal->p_W());

@@ -33,7 +33,7 @@ perch_msgs::msg::dds_::LandingGoal_ episode_goal(const EpisodeSpec& spec, const 
 }
 
 EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Eigen::Vector3d& start_p_WB_W,
-                             const std::optional<training::TaskConfig>& task, double plate_angle_rad) {
+                             const std::optional<training::TaskConfig>& task, double plate_angle_rad, bool learning) {
   EpisodeSpec s;
   s.episode_id = static_cast<std::uint64_t>(i) + 1;
   s.seed = seed + static_cast<std::uint64_t>(i);
@@ -48,7 +48,13 @@ EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Ei
     LandingGoalMsg g;
     to_msg(t.goal, g);
     s.goal = g;
-    s.commit_goal = t.goal;
+    if (learning) {
+      s.max_steps = static_cast<std::uint64_t>(training::max_policy_steps(*task, training::TaskMode::kLearning)) *
+                        static_cast<std::uint64_t>(training::physics_steps_per_action(*task)) +
+                    1;
+    } else {
+      s.commit_goal = t.goal;
+    }
     s.observation_seed = t.observation_seed;
   }
   return s;

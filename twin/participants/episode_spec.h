@@ -30,17 +30,20 @@ struct EpisodeSpec {
   /// Goal; when absent, the landing point of the plate with z along its normal, at rest.
   std::optional<perch_msgs::msg::dds_::LandingGoal_> goal;
   std::optional<physics::DynamicsParams> mu;  ///< given μ (task episodes) instead of a draw
-  std::optional<training::Goal> commit_goal;  ///< task episodes: the perch commit's goal
+  std::optional<training::Goal> commit_goal;  ///< benchmark task episodes: the perch commit's goal
   /// Task episodes: the seed of μ's observation noise, as the in-process episode draws it
   /// (training::observation_seed); otherwise observation_seed_of_episode(seed).
   std::optional<std::uint64_t> observation_seed;
 };
 
 /// Self-driven episode i (0-based): id i + 1, seed + i, at rest at `start_p_WB_W`; with a task,
-/// the benchmark episode's start, μ, goal and step cap at `plate_angle_rad` (< 0: drawn).
+/// the benchmark episode's start, μ, goal, perch commit and step cap at `plate_angle_rad` (< 0:
+/// drawn) — with `learning`, the same start, μ and goal as the learning task flies them: no perch
+/// commit, and steps to one past the learning time limit (the last tick's end state is streamed).
 [[nodiscard]] EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize,
                                            const Eigen::Vector3d& start_p_WB_W,
-                                           const std::optional<training::TaskConfig>& task, double plate_angle_rad);
+                                           const std::optional<training::TaskConfig>& task, double plate_angle_rad,
+                                           bool learning = false);
 
 /// The episode's μ: the given one, a draw from `seed` over the whole randomization range, or
 /// the nominal one.

@@ -79,7 +79,7 @@ class TwinRunner {
         if (!wait_for_peers()) return shutdown_.requested() ? exit_code_on_shutdown() : 3;
         if (demand_ && !demand_->wait_for_data(shutdown_, episode_id_ + 1)) return exit_code_on_shutdown();
         spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task,
-                                o_.plate_angle_rad);
+                                o_.plate_angle_rad, o_.learning_episodes);
       } else if (o_.episodes > 0) {
         return 0;  // self-driven episodes done
       } else {
@@ -158,7 +158,7 @@ class TwinRunner {
     if (!goal_writer_.write(goal))
       spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
-    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal);
+    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal, commit_.armed());
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
                  mu.to_vector() == physics::DynamicsParams{}.to_vector() ? "nominal dynamics" : "randomized dynamics",
                  twin_.scene().plate_angle_rad);

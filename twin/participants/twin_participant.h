@@ -73,6 +73,12 @@ struct TwinParticipantOptions {
   /// motors go to idle once the goal is reached in flight. Use with_task() to set the airframe
   /// and physics options from it too.
   std::optional<training::TaskConfig> task;
+  /// With `task`: fly the task's learning episodes instead (the same start, μ and goal for the
+  /// seed; no perch commit, since the trainer's reward decides the goal, training/landing_task.cpp
+  /// in learning mode; cut one physics step after the learning time limit). For sets that feed
+  /// `perch train --source dds`: a benchmark episode's motor cut would enter the trainer's rows as
+  /// the policy's doing (issue 18).
+  bool learning_episodes = false;
 
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;

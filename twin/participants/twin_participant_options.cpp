@@ -19,6 +19,7 @@ void TwinParticipantOptions::validate() const {
   if (expected_readers < 1) bad("expected readers must be >= 1, got " + std::to_string(expected_readers));
   if (expected_trainers < 0) bad("expected trainers must be >= 0, got " + std::to_string(expected_trainers));
   if (expected_trainers > 0 && !stream_episodes) bad("expected trainers need the episode stream (drop --no-stream)");
+  if (learning_episodes && !task) bad("--learning-episodes needs the task (--task-config or --task-of-weights)");
   if (await_demand && !stream_episodes) bad("--await-demand needs the episode stream (drop --no-stream)");
   if (!(discovery_timeout_s > 0)) bad("discovery timeout must be > 0 s, got " + std::to_string(discovery_timeout_s));
   if (!(lockstep_timeout_s > 0)) bad("lockstep timeout must be > 0 s, got " + std::to_string(lockstep_timeout_s));

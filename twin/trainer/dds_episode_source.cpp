@@ -44,6 +44,12 @@ bool finite(const std::array<double, N>& a) {
 std::string episode_problem(const CollectedEpisode& in, std::size_t period) {
   const msg::EpisodeEvent_& st = in.started;
   if (st.kind() != msg::EPISODE_STARTED) return "start event of kind " + std::to_string(st.kind());
+  // Motors cut once the goal was reached in flight: the steps after it are not the policy's doing,
+  // and the learning reward (the curriculum's tolerances, at policy ticks) is not the commit's.
+  if (st.perch_commit()) {
+    return "flown as a benchmark episode, the perch commit armed (motors cut at the goal): start the set's twin "
+           "with --learning-episodes (perch launch does for its trainer's sets)";
+  }
   if (in.finished.step_count() != in.steps.size()) {
     return std::to_string(in.steps.size()) + " steps, FINISHED announced " + std::to_string(in.finished.step_count());
   }

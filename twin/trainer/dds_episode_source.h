@@ -53,7 +53,8 @@ class DdsEpisodeSource {
   explicit DdsEpisodeSource(const training::TaskConfig& task);
 
   /// Converts one collected episode. Returns "" and fills `out`, or the reason the episode is
-  /// rejected (naming the set, the episode and the bad value): steps out of order or missing,
+  /// rejected (naming the set, the episode and the bad value): a benchmark episode (the perch
+  /// commit armed: perch twin --learning-episodes flies the learning ones), steps out of order or missing,
   /// a step count that disagrees with FINISHED, non-finite values, an action outside [−1, 1],
   /// μ of another length or order than physics::DynamicsParams, no goal, a plate angle out of
   /// (−π/2, π/2), fewer than one full policy tick. Never throws for a bad episode.

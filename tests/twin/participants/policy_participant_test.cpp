@@ -102,6 +102,7 @@ void expect_dds_episode_equals_in_process(const std::string& weights, const std:
   ASSERT_TRUE(rc.has_value()) << "the twin did not exit\n" << twin_log << peers_log;
   EXPECT_EQ(*rc, 0) << twin_log << peers_log;
   const CollectedEpisode& dds = episodes[0];
+  EXPECT_EQ(dds.started.perch_commit(), task.commit_at_goal) << "a benchmark episode arms the task's commit";
 
   // Step count and outcome.
   EXPECT_EQ(dds.finished.step_count(), steps_local);

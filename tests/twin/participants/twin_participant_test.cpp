@@ -324,5 +324,20 @@ TEST(TwinParticipantOptions, HoldAfterMustBePositiveAndLongerThanTwoWallPeriods)
   EXPECT_NO_THROW(o.validate());
 }
 
+// Learning episodes are the task's: without one they are refused, naming the options that give it.
+TEST(TwinParticipantOptions, LearningEpisodesNeedTheTask) {
+  TwinParticipantOptions o;
+  o.learning_episodes = true;
+  try {
+    o.validate();
+    ADD_FAILURE() << "learning episodes without a task accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--learning-episodes needs the task (--task-config"), std::string::npos)
+        << e.what();
+  }
+  o.with_task(training::TaskConfig{});
+  EXPECT_NO_THROW(o.validate());
+}
+
 }  // namespace
 }  // namespace perch::twin

@@ -288,6 +288,12 @@ TEST(DdsEpisodeSource, BadEpisodesAreRejectedWithAReason) {
   action.steps[3].action({1.5, 0.0});
   EXPECT_NE(reason(action).find("action 1.5"), std::string::npos) << reason(action);
 
+  // A benchmark episode (the twin's perch commit armed) would put its motor cut into the rows.
+  CollectedEpisode committed = make_episode(40);
+  committed.started.perch_commit(true);
+  EXPECT_NE(reason(committed).find("perch commit armed"), std::string::npos) << reason(committed);
+  EXPECT_NE(reason(committed).find("--learning-episodes"), std::string::npos) << reason(committed);
+
   CollectedEpisode shortie = make_episode(10);
   EXPECT_NE(reason(shortie).find("too short: 10 steps"), std::string::npos) << reason(shortie);
 

@@ -1,0 +1,120 @@
+// A learning episode flown by a twin set over DDS becomes the trainer's replay rows exactly as
+// the in-process learning rollout records the same flight (issue 18): twin (--learning-episodes)
+// + control + policy, three processes under lockstep, collected here and converted by
+// DdsEpisodeSource, against training::run_episode on LandingTask in learning mode from the same
+// start with the same deterministic actor: every feature, achieved goal and action bit for bit,
+// the same length, end and goal verdict. One episode that reaches the goal (π/8) and one that
+// ends on a contact (1.0 rad, past what the model lands). The hand-made cases of the source are in
+// dds_train_test.cpp.
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "policy/weight_file.h"
+#include "tests/twin/participants/participant_test_support.h"
+#include "training/landing_benchmark.h"
+#include "training/landing_task.h"
+#include "training/rollout.h"
+#include "training/training_config.h"
+#include "twin/dds/episode_stream.h"
+#include "twin/trainer/dds_episode_source.h"
+
+namespace perch::twin {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw";
+
+std::string exact(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The learning episode of seed `seed` at `angle`, in-process and over DDS, row by row.
+void expect_learning_episode_rows_equal(double angle, std::uint64_t seed, const std::string& ns, bool expect_goal) {
+  const training::TaskConfig task = training::task_config_for_weights(kWeights);
+  ASSERT_FALSE(task.residual);
+
+  // In-process: the learning task from the start the twin draws for this seed (benchmark_episode_start's
+  // draw), flown by the deterministic actor.
+  training::ActorSnapshot actor;
+  actor.params = policy::read_weights(kWeights, actor.spec);
+  training::LandingTask env(task, training::LandingTask::Mode::kLearning);
+  std::mt19937_64 start_rng(seed);
+  const training::EpisodeStart start = env.sample_start(start_rng, angle);
+  std::mt19937_64 rng(1);
+  training::ActorRunner runner(actor, training::ExplorationNoise{}, rng);
+  const training::ActionSource source = [&](training::GoalEnv&, const Eigen::VectorXd& goal,
+                                            const Eigen::VectorXd& obs) { return runner.act(goal, obs, rng); };
+  const training::RolloutResult local = training::run_episode(env, start, source);
+  ASSERT_EQ(local.goal_reached, expect_goal) << "the in-process episode is not the case this test is for";
+
+  // Over DDS: the twin flies the learning episode of the same seed.
+  DdsParticipant trainer({test::test_domain_id(), "test_trainer"});
+  EpisodeCollector collector(trainer, {ns});
+  auto policy = test::start_perch({"policy", "--ns", ns, "--weights", kWeights});
+  auto control = test::start_perch({"control", "--ns", ns, "--task-of-weights", kWeights, "--setpoint", "policy"});
+  auto twin = test::start_perch({"twin", "--ns", ns, "--task-of-weights", kWeights, "--learning-episodes",
+                                 "--plate-angle", exact(angle), "--seed", std::to_string(seed), "--episodes", "1",
+                                 "--expect-readers", "2", "--expect-trainers", "1"});
+  std::vector<CollectedEpisode> episodes;
+  const auto deadline = std::chrono::steady_clock::now() + 50s;
+  while (episodes.empty() && std::chrono::steady_clock::now() < deadline && !twin->poll()) {
+    for (auto& e : collector.poll(100ms)) episodes.push_back(std::move(e));
+  }
+  for (auto& e : collector.poll(500ms)) episodes.push_back(std::move(e));
+  const auto rc = twin->wait_for(10s);
+  const std::string log = twin->drain_output() + control->drain_output() + policy->drain_output();
+  ASSERT_EQ(episodes.size(), 1u) << log;
+  ASSERT_TRUE(rc.has_value() && *rc == 0) << log;
+  EXPECT_FALSE(episodes[0].started.perch_commit()) << "a learning episode arms no perch commit";
+  // No commit: the twin flies to one physics step past the learning time limit, or its judge's end.
+  const int period = training::physics_steps_per_action(task);
+  EXPECT_LE(episodes[0].steps.size(),
+            static_cast<std::size_t>(training::max_policy_steps(task, training::TaskMode::kLearning) * period + 1));
+
+  const DdsEpisodeSource dds_source(task);
+  SourcedEpisode dds;
+  ASSERT_EQ(dds_source.convert(episodes[0], dds), "");
+  const training::Episode& a = local.episode;
+  const training::Episode& b = dds.episode;
+  EXPECT_EQ(dds.goal_reached, local.goal_reached);
+  EXPECT_EQ(b.end, a.end);
+  EXPECT_EQ(b.last_state_counts, a.last_state_counts);
+  ASSERT_EQ(b.length(), a.length()) << "in-process " << a.length() << " transitions, over DDS " << b.length();
+  ASSERT_EQ(b.features.rows(), a.features.rows());
+  for (int t = 0; t <= a.length(); ++t) {
+    for (int i = 0; i < a.features.rows(); ++i)
+      ASSERT_EQ(b.features(i, t), a.features(i, t)) << "feature " << i << ", tick " << t;
+    for (int i = 0; i < a.achieved_goal.rows(); ++i)
+      ASSERT_EQ(b.achieved_goal(i, t), a.achieved_goal(i, t)) << "achieved " << i << ", tick " << t;
+    if (t < a.length()) {
+      ASSERT_EQ(b.action(0, t), a.action(0, t)) << "tick " << t;
+      ASSERT_EQ(b.action(1, t), a.action(1, t)) << "tick " << t;
+    }
+  }
+  EXPECT_EQ(b.goal, a.goal);
+  EXPECT_EQ(b.privileged, a.privileged);
+  EXPECT_EQ(b.context, a.context);
+  EXPECT_EQ(b.observed_features.cols(), a.observed_features.cols());
+  std::printf("learning episode at %.4f rad: %d transitions, %s%s, %zu steps streamed\n", angle, a.length(),
+              a.end == training::EpisodeEnd::kTerminal ? "terminal" : "truncated",
+              local.goal_reached ? ", goal reached" : "", episodes[0].steps.size());
+}
+
+TEST(DdsEpisodeSource, ALearningEpisodeThatReachesTheGoalGivesTheInProcessRows) {
+  expect_learning_episode_rows_equal(M_PI / 8.0, 20261225, "lrn", /*expect_goal=*/true);
+}
+
+TEST(DdsEpisodeSource, ALearningEpisodeThatEndsOnAContactGivesTheInProcessRows) {
+  expect_learning_episode_rows_equal(1.0, 20261226, "lrc", /*expect_goal=*/false);
+}
+
+}  // namespace
+}  // namespace perch::twin
