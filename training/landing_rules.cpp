@@ -263,4 +263,27 @@ void PerchCommit::after_step(const physics::Twin& twin) {
   goal_.observe(twin.step_index(), twin.state(), twin.camera_contact() || twin.judge().touched_down);
 }
 
+LearningEnd::LearningEnd(const TaskConfig& task, const Goal& goal, const physics::PlateFrame& plate,
+                         const Eigen::Vector3d& p_start_W, std::optional<double> tolerance_scale)
+    : active_(true),
+      task_(task),
+      goal_(goal),
+      plate_(plate),
+      p_start_W_(p_start_W),
+      scale_(tolerance_scale),
+      period_steps_(static_cast<std::uint64_t>(physics_steps_per_action(task))) {}
+
+std::string LearningEnd::after_step(std::uint64_t step_index, const physics::RigidBodyState& state, bool in_contact) {
+  if (!active_ || !ended_.empty()) return ended_;
+  // LandingTask::after_physics_step: a terminal physics step cuts the tick short.
+  if (learning_terminal(task_, plate_, state.p_WB_W, p_start_W_, in_contact)) return ended_ = "learning_terminal";
+  if (step_index % period_steps_ != 0) return "";
+  // run_episode at the tick's end: no contact in this tick (it would have been terminal), so the
+  // state counts; the reward at the trainer's scale, then the goal box's failed end.
+  const Goal achieved = achieved_goal(state);
+  if (scale_ && learning_reward(task_, achieved, goal_, *scale_) > 0.5) return ended_ = "learning_goal";
+  if (learning_goal_ends(task_, achieved, goal_)) return ended_ = "learning_terminal";
+  return "";
+}
+
 }  // namespace perch::training

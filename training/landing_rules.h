@@ -18,7 +18,9 @@
 //                step, the motors are cut to idle for the rest of the episode (PerchCommit)
 
 #include <cstdint>
+#include <optional>
 #include <random>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -212,6 +214,36 @@ class PerchCommit {
   bool active_ = false;
   GoalInFlight goal_;
   Eigen::VectorXd idle_;
+};
+
+/// Where a learning rollout stops (LandingTask in learning mode under run_episode), fed one
+/// physics step at a time: for a twin flying learning episodes for a DDS trainer, which ends each
+/// where the trainer's rows end (twin/trainer/dds_episode_source.h) instead of flying on.
+class LearningEnd {
+ public:
+  /// Inactive: never ends an episode.
+  LearningEnd() = default;
+  /// An episode from `p_start_W` towards `goal` on `plate`. `tolerance_scale`: the learning
+  /// reward's curriculum scale (curriculum_tolerance_scale) the trainer judges with now; without
+  /// it only terminal states end the episode, the goal does not.
+  LearningEnd(const TaskConfig& task, const Goal& goal, const physics::PlateFrame& plate,
+              const Eigen::Vector3d& p_start_W, std::optional<double> tolerance_scale);
+
+  /// After the physics step into `state` (twin step index ≥ 1, any contact in that step). Returns
+  /// why the learning episode ends at this state, "" while it goes on: "learning_terminal"
+  /// (learning_terminal, or the goal box's failed end learning_goal_ends at a policy tick) or
+  /// "learning_goal" (the learning reward at a policy tick). Latched: once ended, the same reason.
+  std::string after_step(std::uint64_t step_index, const physics::RigidBodyState& state, bool in_contact);
+
+ private:
+  bool active_ = false;
+  TaskConfig task_;
+  Goal goal_ = Goal::Zero();
+  physics::PlateFrame plate_;
+  Eigen::Vector3d p_start_W_ = Eigen::Vector3d::Zero();
+  std::optional<double> scale_;
+  std::uint64_t period_steps_ = 1;
+  std::string ended_;
 };
 
 /// Every rotor of `airframe` at its minimum speed (the perch commit's command).

@@ -73,7 +73,7 @@ void write_dds(const fs::path& dir) {
   perch::training::ExplorationNoise noise;
   noise.action_noise = 0.1;
   write_sample<msg::TrainerDemand_PubSubType>(dir / "trainer_demand.bin", 9,
-                                              perch::twin::to_message(100, 200, true, noise, 0.1));
+                                              perch::twin::to_message(100, 200, true, noise, 0.1, 1.0));
 }
 
 void write_episode(const fs::path& dir) {

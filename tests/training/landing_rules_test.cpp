@@ -1,6 +1,6 @@
 // The landing task's rules (training/landing_rules.h), which LandingTask and the DDS participants
 // share: the benchmark start as run_benchmark_episode draws it, the twin options, the goal, the
-// observation, the learning-terminal test and the perch commit.
+// observation, the learning-terminal test, the perch commit and the learning end.
 #include "training/landing_rules.h"
 
 #include <cmath>
@@ -147,6 +147,43 @@ TEST(LandingRules, LearningTerminalOnContactSphereAndDistance) {
   EXPECT_TRUE(learning_terminal(task, plate, start, start, true));
   EXPECT_TRUE(learning_terminal(task, plate, centre, start, false));
   EXPECT_TRUE(learning_terminal(task, plate, start + Eigen::Vector3d(0, 0, task.out_of_bounds_m + 0.1), start, false));
+}
+
+// Where a learning episode ends, step by step: a terminal state at any physics step, the goal only
+// at a policy tick and at the trainer's tolerance scale, never without one; latched.
+TEST(LandingRules, LearningEndAtTerminalStatesAndAtTheScaledGoalOnTicks) {
+  TaskConfig task;  // N = 10 physics steps per tick
+  ASSERT_EQ(physics_steps_per_action(task), 10);
+  const physics::PlateFrame plate = physics::plate_frame(physics::SceneParams{});
+  const Goal goal = landing_goal(physics::load_airframe_by_name(task.airframe), 0.0);
+  const Eigen::Vector3d start(0.0, 0.0, 1.8);
+  physics::RigidBodyState at_goal;
+  at_goal.p_WB_W = goal.segment<3>(GoalLayout::kPosition);
+  physics::RigidBodyState near_goal = at_goal;  // inside the contract's box, outside half of it
+  near_goal.p_WB_W.y() += 0.75 * task.tolerance.position_m;
+  physics::RigidBodyState flying;
+  flying.p_WB_W = start;
+
+  EXPECT_EQ(LearningEnd().after_step(10, at_goal, true), "") << "inactive";
+
+  LearningEnd scaled(task, goal, plate, start, 1.0);
+  EXPECT_EQ(scaled.after_step(5, at_goal, false), "") << "not a policy tick";
+  EXPECT_EQ(scaled.after_step(10, flying, false), "");
+  EXPECT_EQ(scaled.after_step(20, at_goal, false), "learning_goal");
+  EXPECT_EQ(scaled.after_step(21, flying, false), "learning_goal") << "latched";
+
+  LearningEnd half(task, goal, plate, start, 0.5);
+  EXPECT_EQ(half.after_step(10, near_goal, false), "") << "outside the curriculum's box";
+  LearningEnd full(task, goal, plate, start, 1.0);
+  EXPECT_EQ(full.after_step(10, near_goal, false), "learning_goal");
+
+  LearningEnd unscaled(task, goal, plate, start, std::nullopt);
+  EXPECT_EQ(unscaled.after_step(10, at_goal, false), "") << "no scale: the goal does not end it";
+  EXPECT_EQ(unscaled.after_step(13, flying, true), "learning_terminal") << "a contact, mid-tick";
+  LearningEnd far(task, goal, plate, start, std::nullopt);
+  physics::RigidBodyState away = flying;
+  away.p_WB_W.z() += task.out_of_bounds_m + 0.1;
+  EXPECT_EQ(far.after_step(7, away, false), "learning_terminal");
 }
 
 TEST(LandingRules, BenchmarkEpisodesRunTheirRunOn) {

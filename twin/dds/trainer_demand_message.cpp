@@ -5,7 +5,8 @@
 namespace perch::twin {
 
 TrainerDemandMsg to_message(std::int64_t updates, std::int64_t policy_steps, bool more_data,
-                            const training::ExplorationNoise& exploration, double noise_free_probability) {
+                            const training::ExplorationNoise& exploration, double noise_free_probability,
+                            double tolerance_scale) {
   TrainerDemandMsg m;
   m.updates(static_cast<std::uint64_t>(std::max<std::int64_t>(updates, 0)));
   m.policy_steps(static_cast<std::uint64_t>(std::max<std::int64_t>(policy_steps, 0)));
@@ -14,6 +15,7 @@ TrainerDemandMsg to_message(std::int64_t updates, std::int64_t policy_steps, boo
   m.parameter_noise_sigma(exploration.parameter_noise_sigma);
   m.random_action_probability(exploration.random_action_probability);
   m.noise_free_probability(noise_free_probability);
+  m.tolerance_scale(tolerance_scale);
   return m;
 }
 
@@ -31,6 +33,9 @@ std::string check(const TrainerDemandMsg& msg) {
         probability("random_action_probability", msg.random_action_probability()),
         probability("noise_free_probability", msg.noise_free_probability())}) {
     if (!why.empty()) return why;
+  }
+  if (!(std::isfinite(msg.tolerance_scale()) && msg.tolerance_scale() > 0.0)) {
+    return "tolerance_scale must be finite and > 0, got " + std::to_string(msg.tolerance_scale());
   }
   return "";
 }

@@ -15,12 +15,14 @@ using TrainerDemandMsg = perch_msgs::msg::dds_::TrainerDemand_;
 
 /// The demand of a trainer at `updates` updates and `policy_steps` policy steps learned from,
 /// waiting for data or not, whose new episodes fly with `exploration` (Trainer::exploration_at),
-/// a `noise_free_probability` share of them with the deterministic actor.
+/// a `noise_free_probability` share of them with the deterministic actor, judged at the learning
+/// goal's `tolerance_scale` (training::curriculum_tolerance_scale at the trainer's progress).
 [[nodiscard]] TrainerDemandMsg to_message(std::int64_t updates, std::int64_t policy_steps, bool more_data,
-                                          const training::ExplorationNoise& exploration, double noise_free_probability);
+                                          const training::ExplorationNoise& exploration, double noise_free_probability,
+                                          double tolerance_scale);
 
 /// Empty if the demand is valid; otherwise what is wrong, naming the field and value (noise
-/// levels finite and >= 0, probabilities in [0, 1]).
+/// levels finite and >= 0, probabilities in [0, 1], the tolerance scale finite and > 0).
 [[nodiscard]] std::string check(const TrainerDemandMsg& msg);
 
 /// One new episode's exploration under a (checked) demand, drawn as the in-process trainer draws

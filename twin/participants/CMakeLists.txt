@@ -9,6 +9,7 @@ add_library(perch_participants STATIC
   setpoint_guard.cpp
   trainer_demand_reader.cpp
   state_answering.cpp
+  task_episode_rules.cpp
   twin_participant.cpp
   twin_participant_options.cpp
   twin_state_publisher.cpp

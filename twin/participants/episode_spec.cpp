@@ -48,12 +48,12 @@ EpisodeSpec self_driven_spec(int i, std::uint64_t seed, bool randomize, const Ei
     LandingGoalMsg g;
     to_msg(t.goal, g);
     s.goal = g;
+    s.task_goal = t.goal;
+    s.learning = learning;
     if (learning) {
       s.max_steps = static_cast<std::uint64_t>(training::max_policy_steps(*task, training::TaskMode::kLearning)) *
                         static_cast<std::uint64_t>(training::physics_steps_per_action(*task)) +
                     1;
-    } else {
-      s.commit_goal = t.goal;
     }
     s.observation_seed = t.observation_seed;
   }

@@ -30,7 +30,8 @@ struct EpisodeSpec {
   /// Goal; when absent, the landing point of the plate with z along its normal, at rest.
   std::optional<perch_msgs::msg::dds_::LandingGoal_> goal;
   std::optional<physics::DynamicsParams> mu;  ///< given μ (task episodes) instead of a draw
-  std::optional<training::Goal> commit_goal;  ///< benchmark task episodes: the perch commit's goal
+  std::optional<training::Goal> task_goal;  ///< task episodes: the goal of the perch commit or the learning end
+  bool learning = false;                    ///< a task's learning episode (no perch commit; training::LearningEnd)
   /// Task episodes: the seed of μ's observation noise, as the in-process episode draws it
   /// (training::observation_seed); otherwise observation_seed_of_episode(seed).
   std::optional<std::uint64_t> observation_seed;

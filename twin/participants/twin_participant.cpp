@@ -21,6 +21,7 @@
 #include "twin/dds/dds_waiter.h"
 #include "twin/participants/episode_spec.h"
 #include "twin/participants/safe_state_watchdog.h"
+#include "twin/participants/task_episode_rules.h"
 #include "twin/participants/trainer_demand_reader.h"
 #include "twin/participants/twin_episode_stream.h"
 #include "twin/participants/twin_log.h"
@@ -146,8 +147,10 @@ class TwinRunner {
     const physics::DynamicsParams mu = episode_mu(spec);
     twin_.reset(spec.s0, mu);
     states_.reset(mu, twin_.state(), spec.observation_seed.value_or(observation_seed_of_episode(spec.seed)));
-    commit_ = spec.commit_goal && o_.task ? training::PerchCommit(*o_.task, *spec.commit_goal, twin_.nominal_airframe())
-                                          : training::PerchCommit();
+    // At a learning episode's goal only with the trainer's scale (TaskEpisodeRules).
+    std::optional<double> scale;
+    if (demand_ && demand_->latest()) scale = demand_->latest()->tolerance_scale();
+    rules_ = TaskEpisodeRules(o_.task, spec, twin_, scale);
     episode_id_ = spec.episode_id;
     max_steps_ = spec.max_steps;
     command_ = twin_.rotor_speeds();
@@ -158,7 +161,7 @@ class TwinRunner {
     if (!goal_writer_.write(goal))
       spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
-    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal, commit_.armed());
+    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal, rules_.perch_commit());
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
                  mu.to_vector() == physics::DynamicsParams{}.to_vector() ? "nominal dynamics" : "randomized dynamics",
                  twin_.scene().plate_angle_rad);
@@ -291,13 +294,15 @@ class TwinRunner {
   }
 
   bool ended(physics::StepStatus st) const {
-    return st != physics::StepStatus::kRunning || (max_steps_ != 0 && twin_.step_index() >= max_steps_);
+    return st != physics::StepStatus::kRunning || (max_steps_ != 0 && twin_.step_index() >= max_steps_) ||
+           rules_.ends(twin_);
   }
 
   std::string outcome_of(physics::StepStatus st) const {
     if (st == physics::StepStatus::kDiverged) return "diverged";
     if (st == physics::StepStatus::kRejectedCommand) return "rejected_command";
-    if (twin_.judge().outcome == physics::Outcome::kInFlight) return "timeout";
+    if (twin_.judge().outcome == physics::Outcome::kInFlight)
+      return rules_.ends(twin_) ? rules_.end_reason() : "timeout";
     return physics::to_string(twin_.judge().outcome);
   }
 
@@ -322,10 +327,10 @@ class TwinRunner {
       }
       command_ = Eigen::Map<const Eigen::VectorXd>(cmd.rotor_speed_radps().data(),
                                                    static_cast<Eigen::Index>(cmd.rotor_speed_radps().size()));
-      if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
+      command_ = rules_.command(command_);  // the perch commit: motors cut
       record_step(&cmd);
       const physics::StepStatus st = step_twin();
-      commit_.after_step(twin_);
+      rules_.after_step(twin_);
       if (ended(st)) {
         log_lockstep_timing(o_.ns, rtt_us_, Clock::now() - episode_start);
         finish(outcome_of(st));
@@ -430,10 +435,10 @@ class TwinRunner {
         command_ = Eigen::Map<const Eigen::VectorXd>(last_cmd_.rotor_speed_radps().data(),
                                                      static_cast<Eigen::Index>(last_cmd_.rotor_speed_radps().size()));
       }
-      if (commit_.committed()) command_ = commit_.idle_command();  // the perch commit: motors cut
+      command_ = rules_.command(command_);  // the perch commit: motors cut
       record_step(own ? nullptr : &last_cmd_);
       const physics::StepStatus st = step_twin();
-      commit_.after_step(twin_);
+      rules_.after_step(twin_);
       publish_state(safe ? msg::TWIN_MODE_SAFE : msg::TWIN_MODE_REALTIME);
       if (ended(st)) {
         finish(outcome_of(st));
@@ -453,8 +458,8 @@ class TwinRunner {
   TwinParticipantOptions o_;
   ShutdownSignal& shutdown_;
   physics::Twin twin_;
-  SafeStateWatchdog watchdog_;    // real time: command age and liveliness → the safe state
-  training::PerchCommit commit_;  // task episodes: the landing task's perch commit (inactive otherwise)
+  SafeStateWatchdog watchdog_;  // real time: command age and liveliness → the safe state
+  TaskEpisodeRules rules_;      // task episodes: the perch commit, or where a learning episode ends
   DdsParticipant dds_;
   TwinStatePublisher states_;  // drone_state and observed_state (μ's observation channel)
   DdsWriter<msg::LandingGoal_PubSubType> goal_writer_;

@@ -233,7 +233,8 @@ class DdsTrainerRunner {
     const training::TrainerStatus& s = trainer_.status();
     const TrainerDemandMsg m =
         to_message(r.updates, s.env_steps, more, trainer_.exploration_at(s.parameter_noise_sigma, r.updates),
-                   o_.config.exploration.noise_free_probability);
+                   o_.config.exploration.noise_free_probability,
+                   training::curriculum_tolerance_scale(o_.config.task, trainer_.progress(r.updates)));
     if (!demand_.write(m)) {
       spdlog::warn("train --source dds: trainer demand at {} updates not published", r.updates);
       return;

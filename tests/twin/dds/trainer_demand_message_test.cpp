@@ -20,7 +20,7 @@ training::ExplorationNoise noise(double action, double parameter, double random)
 }
 
 TEST(TrainerDemandMessage, CarriesTheCountersTheRequestAndTheExploration) {
-  const TrainerDemandMsg m = to_message(1200, 2500, true, noise(0.08, 0.05, 0.01), 0.1);
+  const TrainerDemandMsg m = to_message(1200, 2500, true, noise(0.08, 0.05, 0.01), 0.1, 0.75);
   EXPECT_EQ(m.updates(), 1200u);
   EXPECT_EQ(m.policy_steps(), 2500u);
   EXPECT_TRUE(m.more_data());
@@ -28,25 +28,30 @@ TEST(TrainerDemandMessage, CarriesTheCountersTheRequestAndTheExploration) {
   EXPECT_DOUBLE_EQ(m.parameter_noise_sigma(), 0.05);
   EXPECT_DOUBLE_EQ(m.random_action_probability(), 0.01);
   EXPECT_DOUBLE_EQ(m.noise_free_probability(), 0.1);
+  EXPECT_DOUBLE_EQ(m.tolerance_scale(), 0.75);
   EXPECT_EQ(check(m), "");
 }
 
 TEST(TrainerDemandMessage, BadFieldsAreNamed) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto why = [](TrainerDemandMsg m) { return check(m); };
-  TrainerDemandMsg m = to_message(0, 0, true, noise(0.1, 0.0, 0.0), 0.0);
+  TrainerDemandMsg m = to_message(0, 0, true, noise(0.1, 0.0, 0.0), 0.0, 1.0);
   m.action_noise(nan);
   EXPECT_NE(why(m).find("action_noise must be finite and >= 0, got nan"), std::string::npos) << why(m);
-  m = to_message(0, 0, true, noise(0.1, -0.2, 0.0), 0.0);
+  m = to_message(0, 0, true, noise(0.1, -0.2, 0.0), 0.0, 1.0);
   EXPECT_NE(why(m).find("parameter_noise_sigma must be finite and >= 0, got -0.2"), std::string::npos) << why(m);
-  m = to_message(0, 0, true, noise(0.1, 0.0, 1.5), 0.0);
+  m = to_message(0, 0, true, noise(0.1, 0.0, 1.5), 0.0, 1.0);
   EXPECT_NE(why(m).find("random_action_probability must be in [0, 1], got 1.5"), std::string::npos) << why(m);
-  m = to_message(0, 0, true, noise(0.1, 0.0, 0.0), nan);
+  m = to_message(0, 0, true, noise(0.1, 0.0, 0.0), nan, 1.0);
   EXPECT_NE(why(m).find("noise_free_probability must be in [0, 1], got nan"), std::string::npos) << why(m);
+  m = to_message(0, 0, true, noise(0.1, 0.0, 0.0), 0.0, 0.0);
+  EXPECT_NE(why(m).find("tolerance_scale must be finite and > 0, got 0"), std::string::npos) << why(m);
+  m.tolerance_scale(nan);
+  EXPECT_NE(why(m).find("tolerance_scale must be finite and > 0, got nan"), std::string::npos) << why(m);
 }
 
 TEST(TrainerDemandMessage, EpisodesAreNoiseFreeAtTheDemandsShare) {
-  const TrainerDemandMsg m = to_message(100, 200, true, noise(0.1, 0.05, 0.0), 0.3);
+  const TrainerDemandMsg m = to_message(100, 200, true, noise(0.1, 0.05, 0.0), 0.3, 1.0);
   std::mt19937_64 rng(7);
   int noise_free = 0;
   constexpr int kEpisodes = 20000;
@@ -65,7 +70,7 @@ TEST(TrainerDemandMessage, EpisodesAreNoiseFreeAtTheDemandsShare) {
 }
 
 TEST(TrainerDemandMessage, WarmUpEpisodesAreUniformAndNeverNoiseFree) {
-  const TrainerDemandMsg m = to_message(0, 0, true, noise(0.0, 0.0, 1.0), 1.0);
+  const TrainerDemandMsg m = to_message(0, 0, true, noise(0.0, 0.0, 1.0), 1.0, 1.0);
   std::mt19937_64 rng(3);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(episode_exploration(m, rng).random_action_probability, 1.0);
 }
@@ -73,7 +78,7 @@ TEST(TrainerDemandMessage, WarmUpEpisodesAreUniformAndNeverNoiseFree) {
 TEST(TrainerDemandMessage, NoNoiseFreeShareDrawsNothing) {
   // As in-process: the coin is drawn only when the share is > 0, so the stream of draws is the
   // same as without the option.
-  const TrainerDemandMsg m = to_message(5, 5, true, noise(0.2, 0.0, 0.0), 0.0);
+  const TrainerDemandMsg m = to_message(5, 5, true, noise(0.2, 0.0, 0.0), 0.0, 1.0);
   std::mt19937_64 rng(11), untouched(11);
   EXPECT_DOUBLE_EQ(episode_exploration(m, rng).action_noise, 0.2);
   EXPECT_EQ(rng(), untouched());
