@@ -48,12 +48,6 @@ namespace msg = perch_msgs::msg::dds_;
 
 const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw";
 
-std::string exact(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // Reads a child's output until `pattern` appears or `timeout` passes; all output so far goes to `log`.
 bool output_contains(ChildProcess& child, std::string& log, const std::string& needle, std::chrono::seconds timeout) {
   return test::eventually(
@@ -86,15 +80,10 @@ void expect_dds_episode_equals_in_process(const std::string& weights, const std:
   EpisodeCollector collector(trainer, {ns});
   auto policy = test::start_perch({"policy", "--ns", ns, "--weights", weights});
   auto control = test::start_perch({"control", "--ns", ns, "--task-of-weights", weights, "--setpoint", "policy"});
-  auto twin =
-      test::start_perch({"twin", "--ns", ns, "--task-of-weights", weights, "--plate-angle", exact(angle), "--seed",
-                         std::to_string(kSeed), "--episodes", "1", "--expect-readers", "2", "--expect-trainers", "1"});
-  std::vector<CollectedEpisode> episodes;
-  const auto deadline = std::chrono::steady_clock::now() + 50s;
-  while (episodes.empty() && std::chrono::steady_clock::now() < deadline && !twin->poll()) {
-    for (auto& e : collector.poll(100ms)) episodes.push_back(std::move(e));
-  }
-  for (auto& e : collector.poll(500ms)) episodes.push_back(std::move(e));
+  auto twin = test::start_perch({"twin", "--ns", ns, "--task-of-weights", weights, "--plate-angle", test::exact(angle),
+                                 "--seed", std::to_string(kSeed), "--episodes", "1", "--expect-readers", "2",
+                                 "--expect-trainers", "1"});
+  const std::vector<CollectedEpisode> episodes = test::collect_first_episodes(collector, *twin, 50s);
   const auto rc = twin->wait_for(10s);
   const std::string twin_log = twin->drain_output();
   const std::string peers_log = control->drain_output() + policy->drain_output();
@@ -366,7 +355,7 @@ TEST(PolicyParticipant, LaunchWithPolicyFliesTheSet) {
       "twin lpa: episode 1 finished after " + std::to_string(env.twin().step_index()) + " steps";
   const std::string outcome = std::string(physics::to_string(local.report.outcome)) + " (";
   auto launch = test::start_perch({"launch", "--ns", "lpa", "--seed", "20260106", "--policy", kWeights,
-                                   "--twin-args=--plate-angle " + exact(M_PI / 8.0)});
+                                   "--twin-args=--plate-angle " + test::exact(M_PI / 8.0)});
   const auto rc = launch->wait_for(60s);
   const std::string log = launch->drain_output();
   ASSERT_TRUE(rc.has_value()) << log;

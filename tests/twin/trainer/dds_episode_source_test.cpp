@@ -36,12 +36,6 @@ using namespace std::chrono_literals;
 
 const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/landing_mlp_seed1.pnw";
 
-std::string exact(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // The learning episode of seed `seed` at `angle`, in-process and over DDS, row by row. With
 // `demand`, a trainer's demand (data wanted, tolerance scale 1) is published and the twin waits
 // for it (--await-demand). Returns the number of steps the twin streamed (0 after a failure).
@@ -75,18 +69,14 @@ std::size_t expect_learning_episode_rows_equal(double angle, std::uint64_t seed,
     EXPECT_TRUE(demands.write(to_message(0, 0, /*more_data=*/true, none, 0.0, /*tolerance_scale=*/1.0)));
   }
   std::vector<std::string> twin_args{"twin", "--ns", ns, "--task-of-weights", kWeights, "--learning-episodes"};
-  twin_args.insert(twin_args.end(), {"--plate-angle", exact(angle), "--seed", std::to_string(seed), "--episodes", "1"});
+  twin_args.insert(twin_args.end(),
+                   {"--plate-angle", test::exact(angle), "--seed", std::to_string(seed), "--episodes", "1"});
   twin_args.insert(twin_args.end(), {"--expect-readers", "2", "--expect-trainers", "1"});
   if (demand) twin_args.push_back("--await-demand");
   auto policy = test::start_perch({"policy", "--ns", ns, "--weights", kWeights});
   auto control = test::start_perch({"control", "--ns", ns, "--task-of-weights", kWeights, "--setpoint", "policy"});
   auto twin = test::start_perch(twin_args);
-  std::vector<CollectedEpisode> episodes;
-  const auto deadline = std::chrono::steady_clock::now() + 50s;
-  while (episodes.empty() && std::chrono::steady_clock::now() < deadline && !twin->poll()) {
-    for (auto& e : collector.poll(100ms)) episodes.push_back(std::move(e));
-  }
-  for (auto& e : collector.poll(500ms)) episodes.push_back(std::move(e));
+  const std::vector<CollectedEpisode> episodes = test::collect_first_episodes(collector, *twin, 50s);
   const auto rc = twin->wait_for(10s);
   const std::string log = twin->drain_output() + control->drain_output() + policy->drain_output();
   EXPECT_EQ(episodes.size(), 1u) << log;
