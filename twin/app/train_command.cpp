@@ -397,7 +397,8 @@ CommandRun train_command(CLI::App& sub) {
   dds->add_option("--domain", o->dds.domain_id, "DDS domain id, 0..232")->capture_default_str();
   add_dds_options(*dds);
   dds->add_option("--ns-allow", o->ns_allow, "comma-separated twin-set namespaces to accept (default: every set)");
-  dds->add_option("--publish-every", o->dds.publish_every_updates, "publish the actor every K updates")
+  dds->add_option("--publish-every", o->dds.publish_every_updates,
+                  "publish the actor every K updates (and whenever the trainer asks its sets for data after updating)")
       ->capture_default_str();
   dds->add_option("--episodes", o->dds.max_episodes, "stop after this many accepted episodes (0: no limit)")
       ->capture_default_str();

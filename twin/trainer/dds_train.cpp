@@ -139,6 +139,13 @@ class DdsTrainerRunner {
       const std::int64_t n =
           std::min({kUpdateChunk, allowed_updates() - r.updates, sch.updates - r.updates, next_publish - r.updates});
       if (n > 0) r.updates += trainer_.update_external(n);
+      // The trainer starts asking for data: the actor goes out first, so that the episodes it asks
+      // for fly the actor of their start, as an in-process episode does (the weights' lag cost a
+      // throttled DDS run most of what it learned: docs/dds.md).
+      if (starts_asking(r) && r.updates != r.last_version_updates && r.updates > 0) {
+        publish(r);
+        next_publish = (r.updates / o_.publish_every_updates + 1) * o_.publish_every_updates;
+      }
       publish_demand(r);
       if (r.updates >= next_publish) {
         publish(r);
@@ -223,12 +230,19 @@ class DdsTrainerRunner {
     trainer_.add_external_episode(std::move(s.episode), s.goal_reached);
   }
 
+  // Data wanted now (the in-process schedule: no update allowed until more policy steps arrive).
+  bool wants_data(const DdsTrainReport& r) const {
+    return r.updates < o_.config.schedule.updates && r.updates >= allowed_updates();
+  }
+  // It wants data now and did not say so last.
+  bool starts_asking(const DdsTrainReport& r) const { return wants_data(r) && !(last_more_ && *last_more_); }
+
   // TrainerDemand_ (idl/TrainerDemand.idl): data wanted while the trainer is data-bound (the
   // in-process schedule: no update allowed until more policy steps arrive), and the exploration
   // an in-process episode would fly with now. Written when "data wanted" flips, and every
   // kDemandEveryUpdates updates for the annealed noise; at the end, no more data.
   void publish_demand(DdsTrainReport& r, bool done = false) {
-    const bool more = !done && r.updates < o_.config.schedule.updates && r.updates >= allowed_updates();
+    const bool more = !done && wants_data(r);
     if (last_more_ && *last_more_ == more && r.updates - last_demand_updates_ < kDemandEveryUpdates) return;
     const training::TrainerStatus& s = trainer_.status();
     const TrainerDemandMsg m =

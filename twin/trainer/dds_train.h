@@ -34,12 +34,14 @@ namespace perch::twin {
 class ShutdownSignal;
 
 struct DdsTrainOptions {
-  int domain_id = 0;                          ///< DDS domain, 0..232
-  std::set<std::string> ns_allow;             ///< accept only these twin sets (empty: every set)
-  training::TrainingConfig config;            ///< task, TD3, HER, demos, schedule (schedule.threads unused)
-  std::int64_t publish_every_updates = 1000;  ///< K: weights published every K updates, ≥ 1
-  std::int64_t max_episodes = 0;              ///< stop after this many accepted episodes (0: no limit)
-  double idle_timeout_s = 0.0;                ///< stop when no episode arrived for this long, s (0: never)
+  int domain_id = 0;                ///< DDS domain, 0..232
+  std::set<std::string> ns_allow;   ///< accept only these twin sets (empty: every set)
+  training::TrainingConfig config;  ///< task, TD3, HER, demos, schedule (schedule.threads unused)
+  /// K: weights published every K updates (≥ 1), and whenever the trainer starts asking for data
+  /// after updating (TrainerDemand_): new episodes fly the actor of their start.
+  std::int64_t publish_every_updates = 1000;
+  std::int64_t max_episodes = 0;  ///< stop after this many accepted episodes (0: no limit)
+  double idle_timeout_s = 0.0;    ///< stop when no episode arrived for this long, s (0: never)
   /// If set: a run directory as `perch train` writes (training/run_directory.h: config.toml, seed,
   /// command, git_revision, metrics.csv): a metrics row and final/ at each publication, a checkpoint
   /// every schedule.checkpoint_every_updates and at the end.

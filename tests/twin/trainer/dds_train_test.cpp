@@ -539,6 +539,39 @@ TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
   EXPECT_NE(log.find("for the trainer's demand"), std::string::npos) << log;
 }
 
+// The actor goes out whenever the trainer starts asking for data after updating, whatever
+// --publish-every says: the episodes it asks for fly the actor of their start, as in-process.
+TEST(DdsTrain, WeightsGoOutWheneverTheTrainerAsksForData) {
+  ShutdownSignal shutdown;
+  DdsTrainOptions o;
+  o.domain_id = test::test_domain_id();
+  o.ns_allow = {"wod"};
+  o.config = small_config();
+  // 0.5 s episodes of 24 transitions allow 240 updates each, which take longer than the set's next
+  // episode: the trainer runs out of data, asks, learns; at least twice in 600 updates.
+  o.config.schedule.env_steps_per_update = 0.1;
+  o.config.schedule.updates = 600;
+  o.publish_every_updates = 100000;  // never by the count
+  o.idle_timeout_s = 40;
+  o.quiet = true;
+  TrainerThread trainer(o, shutdown);
+  auto control = test::start_perch({"control", "--ns", "wod", "--goal-offset", "0,0,1"});
+  auto twin = test::start_perch(
+      {"twin", "--ns", "wod", "--episodes", "10", "--seed", "41", "--time-limit", "0.5", "--await-demand"});
+  ASSERT_TRUE(test::eventually([&] { return trainer.done.load(); }, 40s)) << "the trainer did not end";
+  trainer.join();
+  twin->terminate();
+  control->terminate();
+  ASSERT_EQ(trainer.error, "");
+  ASSERT_EQ(trainer.rc, 0);
+  EXPECT_EQ(trainer.report.updates, 600);
+  EXPECT_GE(trainer.report.data_requests, 2u);
+  // One publication at each request after the first (at 0 updates the sets fly their own file),
+  // and the last one at the end of the budget.
+  EXPECT_EQ(trainer.report.weights_published, trainer.report.data_requests);
+  EXPECT_EQ(trainer.report.last_version_updates, 600);
+}
+
 // Runs `perch <args...>` to its end; returns the exit code and the merged output.
 std::pair<int, std::string> run_perch(std::vector<std::string> args) {
   args.insert(args.begin(), test::perch_binary());
