@@ -23,7 +23,8 @@ EpisodeStreamWriter::EpisodeStreamWriter(DdsParticipant& participant, const std:
 
 bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t seed,
                                         const std::vector<std::string>& mu_names, const std::vector<double>& mu,
-                                        const msg::LandingGoal_* goal, bool perch_commit) {
+                                        const msg::LandingGoal_* goal, bool perch_commit,
+                                        std::optional<std::uint64_t> observation_seed) {
   if (mu_names.size() != mu.size() || mu.size() > 32) {
     throw std::invalid_argument("episode stream: " + std::to_string(mu_names.size()) + " μ names for " +
                                 std::to_string(mu.size()) + " values (at most 32)");
@@ -36,6 +37,7 @@ bool EpisodeStreamWriter::publish_start(std::uint64_t episode_id, std::uint64_t 
   for (const auto& name : mu_names) e.mu_names().emplace_back(name);
   e.mu(mu);
   e.perch_commit(perch_commit);
+  e.observation_seed(observation_seed.value_or(observation_seed_of_episode(seed)));
   if (goal != nullptr) {
     e.plate_angle_rad(goal->plate_angle_rad());
     e.goal_p_W(goal->p_W());

@@ -39,11 +39,12 @@ class EpisodeStreamWriter {
 
   /// EPISODE_STARTED with the seed and μ (names and values, same length ≤ 32), and the plate
   /// angle and goal of `goal` (the episode's LandingGoal_; NaN fields when null); `perch_commit`:
-  /// the twin cuts the motors once the goal is reached in flight (a benchmark episode).
+  /// the twin cuts the motors once the goal is reached in flight (a benchmark episode);
+  /// `observation_seed`: the seed of μ's observation channel (none: observation_seed_of_episode(seed)).
   [[nodiscard]] bool publish_start(std::uint64_t episode_id, std::uint64_t seed,
                                    const std::vector<std::string>& mu_names, const std::vector<double>& mu,
-                                   const perch_msgs::msg::dds_::LandingGoal_* goal = nullptr,
-                                   bool perch_commit = false);
+                                   const perch_msgs::msg::dds_::LandingGoal_* goal = nullptr, bool perch_commit = false,
+                                   std::optional<std::uint64_t> observation_seed = {});
   /// One step; twin_ns is overwritten with this writer's namespace.
   [[nodiscard]] bool publish_step(EpisodeStepMsg& step);
   /// EPISODE_FINISHED: `event` carries the outcome fields; kind, twin_ns and episode_id are set here.

@@ -12,8 +12,10 @@ TwinEpisodeStream::TwinEpisodeStream(int domain_id, const std::string& ns)
     : ns_(ns), dds_({domain_id, "perch_twin_" + ns + "_stream", "twin"}), writer_(dds_, ns) {}
 
 void TwinEpisodeStream::start(std::uint64_t episode_id, std::uint64_t seed, const physics::DynamicsParams& mu,
-                              const perch_msgs::msg::dds_::LandingGoal_& goal, bool perch_commit) {
-  if (!writer_.publish_start(episode_id, seed, physics::DynamicsParams::names(), mu.to_vector(), &goal, perch_commit)) {
+                              const perch_msgs::msg::dds_::LandingGoal_& goal, bool perch_commit,
+                              std::uint64_t observation_seed) {
+  if (!writer_.publish_start(episode_id, seed, physics::DynamicsParams::names(), mu.to_vector(), &goal, perch_commit,
+                             observation_seed)) {
     spdlog::warn("twin {}: episode {} start event not published", ns_, episode_id);
   }
 }

@@ -28,10 +28,10 @@ class TwinEpisodeStream {
   /// Trainers matched on both stream topics.
   [[nodiscard]] int matched_trainers() const { return writer_.matched_trainers(); }
 
-  /// EPISODE_STARTED (seed, μ, plate angle and goal; whether the perch commit is armed). Warns
-  /// when it was not written.
+  /// EPISODE_STARTED (seed, μ, plate angle and goal; whether the perch commit is armed; the seed
+  /// of μ's observation channel). Warns when it was not written.
   void start(std::uint64_t episode_id, std::uint64_t seed, const physics::DynamicsParams& mu,
-             const perch_msgs::msg::dds_::LandingGoal_& goal, bool perch_commit);
+             const perch_msgs::msg::dds_::LandingGoal_& goal, bool perch_commit, std::uint64_t observation_seed);
   /// One step: state k as published, the rotor command applied from k to k+1, and the command
   /// message behind it (null: the twin flew the step itself). Warns when it was not written.
   void step(const DroneStateMsg& state, const Eigen::VectorXd& rotor_command, const RotorCommandMsg* cmd);

@@ -52,7 +52,7 @@ class TwinRunner {
         control_(dds_, set_topic(o.ns, kTwinControlTopic), "latched_reader"),
         reject_log_("twin " + o.ns) {
     if (o.stream_episodes) stream_.emplace(o.domain_id, o.ns);
-    if (o.await_demand) demand_.emplace(dds_, "twin " + o.ns);
+    if (o.await_demand || o.learning_episodes) demand_.emplace(dds_, "twin " + o.ns);  // learning: its scale
     waiter_.attach(commands_.data_condition());
     waiter_.attach(control_.data_condition());
     waiter_.attach(shutdown_.condition());
@@ -66,7 +66,7 @@ class TwinRunner {
   // how long the set waited for its trainer (--await-demand).
   void finish() {
     if (stream_) stream_->flush(o_.expected_trainers);
-    if (demand_) spdlog::info("twin {}: waited {:.1f} s for the trainer's demand", o_.ns, demand_->waited_s());
+    if (o_.await_demand) spdlog::info("twin {}: waited {:.1f} s for the trainer's demand", o_.ns, demand_->waited_s());
   }
 
   int run(std::vector<TwinEpisodeSummary>* summaries) {
@@ -78,7 +78,7 @@ class TwinRunner {
         pending_reset_.reset();
       } else if (self_driven < o_.episodes) {
         if (!wait_for_peers()) return shutdown_.requested() ? exit_code_on_shutdown() : 3;
-        if (demand_ && !demand_->wait_for_data(shutdown_, episode_id_ + 1)) return exit_code_on_shutdown();
+        if (o_.await_demand && !demand_->wait_for_data(shutdown_, episode_id_ + 1)) return exit_code_on_shutdown();
         spec = self_driven_spec(self_driven++, o_.seed, o_.randomize_dynamics, o_.start_p_WB_W, o_.task,
                                 o_.plate_angle_rad, o_.learning_episodes);
       } else if (o_.episodes > 0) {
@@ -146,7 +146,8 @@ class TwinRunner {
     if (spec.plate_angle_rad) twin_.set_plate_angle(*spec.plate_angle_rad);
     const physics::DynamicsParams mu = episode_mu(spec);
     twin_.reset(spec.s0, mu);
-    states_.reset(mu, twin_.state(), spec.observation_seed.value_or(observation_seed_of_episode(spec.seed)));
+    const std::uint64_t observation_seed = spec.observation_seed.value_or(observation_seed_of_episode(spec.seed));
+    states_.reset(mu, twin_.state(), observation_seed);
     // At a learning episode's goal only with the trainer's scale (TaskEpisodeRules).
     std::optional<double> scale;
     if (demand_ && demand_->latest()) scale = demand_->latest()->tolerance_scale();
@@ -161,7 +162,7 @@ class TwinRunner {
     if (!goal_writer_.write(goal))
       spdlog::warn("twin {}: landing goal of episode {} not published", o_.ns, episode_id_);
     goal_msg_ = goal;
-    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal, rules_.perch_commit());
+    if (stream_) stream_->start(episode_id_, spec.seed, mu, goal, rules_.perch_commit(), observation_seed);
     spdlog::info("twin {}: episode {} started (seed {}, {}, plate {:.4f} rad)", o_.ns, episode_id_, spec.seed,
                  mu.to_vector() == physics::DynamicsParams{}.to_vector() ? "nominal dynamics" : "randomized dynamics",
                  twin_.scene().plate_angle_rad);
@@ -301,8 +302,10 @@ class TwinRunner {
   std::string outcome_of(physics::StepStatus st) const {
     if (st == physics::StepStatus::kDiverged) return "diverged";
     if (st == physics::StepStatus::kRejectedCommand) return "rejected_command";
-    if (twin_.judge().outcome == physics::Outcome::kInFlight)
-      return rules_.ends(twin_) ? rules_.end_reason() : "timeout";
+    // A learning end first: a judge's verdict on the step after it would make the source end the
+    // rows terminal at a state that the trainer's tighter scale may not count as the goal.
+    if (rules_.ends(twin_)) return rules_.end_reason();
+    if (twin_.judge().outcome == physics::Outcome::kInFlight) return "timeout";
     return physics::to_string(twin_.judge().outcome);
   }
 
@@ -466,7 +469,7 @@ class TwinRunner {
   DdsReader<msg::RotorCommand_PubSubType> commands_;
   DdsReader<msg::TwinControl_PubSubType> control_;
   std::optional<TwinEpisodeStream> stream_;    // on a DDS participant of its own (see its header)
-  std::optional<TrainerDemandReader> demand_;  // --await-demand: episodes only while the trainer wants data
+  std::optional<TrainerDemandReader> demand_;  // episodes only while the trainer wants data; learning goal's scale
   DdsWaiter waiter_;
   RejectLog reject_log_;
 

@@ -98,12 +98,13 @@ Eigen::Vector2d tick_action(const EpisodeStepMsg& at, const control::PolicyActio
 }
 
 // What the policy saw at each streamed step (observed_state), rebuilt from the truth with the
-// twin's observation channel and seed (twin/dds/episode_stream.h); empty when μ has no noise and
+// twin's observation channel and the seed STARTED names (twin/dds/episode_stream.h: for task
+// episodes training::observation_seed, as in-process); empty when μ has no noise and
 // no latency (the policy saw the truth).
 std::vector<physics::RigidBodyState> observed_states(const CollectedEpisode& in, const Eigen::VectorXd& mu) {
   const physics::RigidBodyState s0 = body_state(in.steps[0]);
   physics::ObservationChannel channel;
-  channel.reset(physics::DynamicsParams::from_vector(mu), s0, observation_seed_of_episode(in.started.seed()));
+  channel.reset(physics::DynamicsParams::from_vector(mu), s0, in.started.observation_seed());
   if (channel.passes_truth()) return {};
   std::vector<physics::RigidBodyState> seen{s0};
   for (std::size_t k = 1; k < in.steps.size(); ++k) {

@@ -25,7 +25,7 @@ TEST(TwinEpisodeStream, AnEpisodeReachesTheTrainerWholeFromItsOwnParticipant) {
   perch_msgs::msg::dds_::LandingGoal_ goal;
   goal.plate_angle_rad(0.3927);
   goal.p_W({0.0, 0.25, 1.5});
-  stream.start(7, 4242, mu, goal, /*perch_commit=*/true);
+  stream.start(7, 4242, mu, goal, /*perch_commit=*/true, /*observation_seed=*/99);
   constexpr int kSteps = 300;
   DroneStateMsg state;
   state.episode_id(7);
@@ -55,6 +55,7 @@ TEST(TwinEpisodeStream, AnEpisodeReachesTheTrainerWholeFromItsOwnParticipant) {
   EXPECT_DOUBLE_EQ(e.started.plate_angle_rad(), 0.3927);
   EXPECT_EQ(e.started.goal_p_W()[1], 0.25);
   EXPECT_TRUE(e.started.perch_commit());
+  EXPECT_EQ(e.started.observation_seed(), 99u);
   EXPECT_EQ(e.finished.outcome(), "landed");
   EXPECT_DOUBLE_EQ(e.finished.touchdown_speed_mps(), 0.4);
   EXPECT_TRUE(std::isnan(e.finished.tilt_error_rad()));  // the judge had none

@@ -38,9 +38,12 @@ const std::string kWeights = std::string(PERCH_SOURCE_DIR) + "/policy/models/lan
 
 // The learning episode of seed `seed` at `angle`, in-process and over DDS, row by row. With
 // `demand`, a trainer's demand (data wanted, tolerance scale 1) is published and the twin waits
-// for it (--await-demand). Returns the number of steps the twin streamed (0 after a failure).
+// for it (--await-demand). `outcome`: the twin's FINISHED outcome; at a learning end the twin
+// streams exactly the states the rows use, no more (the rows' last state is the last streamed; the
+// twin's one extra physics step after it is not streamed). Returns the number
+// of steps the twin streamed (0 after a failure).
 std::size_t expect_learning_episode_rows_equal(double angle, std::uint64_t seed, const std::string& ns,
-                                               bool expect_goal, bool demand) {
+                                               bool expect_goal, bool demand, const std::string& outcome) {
   const training::TaskConfig task = training::task_config_for_weights(kWeights);
   EXPECT_FALSE(task.residual);
 
@@ -91,6 +94,8 @@ std::size_t expect_learning_episode_rows_equal(double angle, std::uint64_t seed,
   const DdsEpisodeSource dds_source(task);
   SourcedEpisode dds;
   EXPECT_EQ(dds_source.convert(episodes[0], dds), "");
+  EXPECT_EQ(episodes[0].finished.outcome().to_string(), outcome);
+  if (outcome.rfind("learning_", 0) == 0) EXPECT_EQ(episodes[0].steps.size(), dds.steps_used);
   const training::Episode& a = local.episode;
   const training::Episode& b = dds.episode;
   EXPECT_EQ(dds.goal_reached, local.goal_reached);
@@ -128,10 +133,11 @@ TEST(DdsEpisodeSource, ALearningEpisodeThatReachesTheGoalGivesTheInProcessRows) 
                                                      training::physics_steps_per_action(task)) +
                             1;
   // Without a trainer's scale the goal does not end it: the twin flies to the learning limit.
-  EXPECT_EQ(expect_learning_episode_rows_equal(M_PI / 8.0, 20261225, "lrn", /*expect_goal=*/true, false), limit);
+  EXPECT_EQ(expect_learning_episode_rows_equal(M_PI / 8.0, 20261225, "lrn", /*expect_goal=*/true, false, "timeout"),
+            limit);
   // With it, the episode ends one step after the goal's tick (the rows' last state streamed).
-  const std::size_t with_demand =
-      expect_learning_episode_rows_equal(M_PI / 8.0, 20261225, "lrd", /*expect_goal=*/true, /*demand=*/true);
+  const std::size_t with_demand = expect_learning_episode_rows_equal(M_PI / 8.0, 20261225, "lrd", /*expect_goal=*/true,
+                                                                     /*demand=*/true, "learning_goal");
   EXPECT_GT(with_demand, 0u);
   EXPECT_LT(with_demand, limit);
   EXPECT_EQ((with_demand - 1) % static_cast<std::size_t>(training::physics_steps_per_action(task)), 0u)
@@ -139,8 +145,8 @@ TEST(DdsEpisodeSource, ALearningEpisodeThatReachesTheGoalGivesTheInProcessRows) 
 }
 
 TEST(DdsEpisodeSource, ALearningEpisodeThatEndsOnAContactGivesTheInProcessRows) {
-  const std::size_t steps =
-      expect_learning_episode_rows_equal(1.0, 20261226, "lrc", /*expect_goal=*/false, /*demand=*/false);
+  const std::size_t steps = expect_learning_episode_rows_equal(1.0, 20261226, "lrc", /*expect_goal=*/false,
+                                                               /*demand=*/false, "learning_terminal");
   EXPECT_GT(steps, 0u);
 }
 

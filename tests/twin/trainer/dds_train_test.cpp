@@ -24,6 +24,7 @@
 
 #include "perch_msgs/PolicyWeightsPubSubTypes.h"
 #include "physics/dynamics_params.h"
+#include "physics/observation_model.h"
 #include "physics/scene.h"
 #include "policy/policy_inference.h"
 #include "policy/weight_file.h"
@@ -31,6 +32,7 @@
 #include "training/landing_goal.h"
 #include "training/landing_task.h"
 #include "training/training_config.h"
+#include "twin/dds/dds_convert.h"
 #include "twin/dds/dds_names.h"
 #include "twin/dds/dds_waiter.h"
 #include "twin/dds/policy_weights_message.h"
@@ -150,6 +152,33 @@ TEST(DdsEpisodeSource, ObservedFeaturesAreTheTruthThroughTheChannelOfMu) {
   training::TaskConfig residual = task_config();
   residual.residual = true;
   EXPECT_THROW(DdsEpisodeSource{residual}, std::invalid_argument);
+}
+
+// The observation noise is rebuilt with the seed STARTED names (a task episode's is
+// training::observation_seed, not the episode seed's): the same draws as the twin's channel.
+TEST(DdsEpisodeSource, ObservationNoiseIsRebuiltWithTheSeedTheTwinUsed) {
+  const DdsEpisodeSource source(task_config());
+  CollectedEpisode in = make_episode(95);
+  physics::DynamicsParams mu;
+  mu.position_noise_std_m = 0.01;
+  in.started.mu(mu.to_vector());
+  in.started.seed(77);
+  in.started.observation_seed(123456789);
+  SourcedEpisode out;
+  ASSERT_EQ(source.convert(in, out), "");
+  physics::ObservationChannel channel;  // the twin's, from the seed it announced
+  channel.reset(mu, body_state(in.steps[0]), 123456789);
+  std::vector<physics::RigidBodyState> seen{body_state(in.steps[0])};
+  for (std::size_t k = 1; k < in.steps.size(); ++k) {
+    channel.push(body_state(in.steps[k]));
+    seen.push_back(channel.observed(body_state(in.steps[k])));
+  }
+  const training::Episode& ep = out.episode;
+  ASSERT_EQ(ep.observed_features.cols(), ep.features.cols());
+  for (int t = 1; t < ep.features.cols(); ++t) {
+    EXPECT_EQ(ep.observed_features(1, t), seen[static_cast<std::size_t>(t) * 10].p_WB_W.y()) << "tick " << t;
+    EXPECT_NE(ep.observed_features(1, t), ep.features(1, t)) << "tick " << t << ": no noise";
+  }
 }
 
 TEST(DdsEpisodeSource, PolicyActionsAreTakenAsSent) {
