@@ -535,17 +535,23 @@ TEST(DdsTrain, TwoTwinSetsEveryStepOnceUpdatesAndWeights) {
 // trainer has spent its budget (it then asks for no more data), then the set flies no further
 // episode: at most the one it started while the trainer took in the first (a set runs at most one
 // episode ahead of the demand), and it waits, saying so at its end.
-TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
-  ShutdownSignal shutdown;
+// A quiet trainer of small_config() for the one set `ns`, `updates` in all.
+DdsTrainOptions one_set_trainer(const std::string& ns, std::int64_t updates, std::int64_t publish_every) {
   DdsTrainOptions o;
   o.domain_id = test::test_domain_id();
-  o.ns_allow = {"thr"};
+  o.ns_allow = {ns};
   o.config = small_config();
-  o.config.schedule.updates = 10;  // one 0.5 s episode gives 24 transitions, so 24 updates
-  o.publish_every_updates = 5;
+  o.config.schedule.updates = updates;
+  o.publish_every_updates = publish_every;
   o.idle_timeout_s = 40;
   o.quiet = true;
-  TrainerThread trainer(o, shutdown);
+  return o;
+}
+
+TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
+  ShutdownSignal shutdown;
+  // One 0.5 s episode gives 24 transitions, so 24 updates: more than the budget.
+  TrainerThread trainer(one_set_trainer("thr", 10, 5), shutdown);
 
   auto control = test::start_perch({"control", "--ns", "thr", "--goal-offset", "0,0,1"});
   auto twin = test::start_perch(
@@ -572,17 +578,10 @@ TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
 // --publish-every says: the episodes it asks for fly the actor of their start, as in-process.
 TEST(DdsTrain, WeightsGoOutWheneverTheTrainerAsksForData) {
   ShutdownSignal shutdown;
-  DdsTrainOptions o;
-  o.domain_id = test::test_domain_id();
-  o.ns_allow = {"wod"};
-  o.config = small_config();
+  DdsTrainOptions o = one_set_trainer("wod", 600, /*publish_every=*/100000);  // never by the count
   // 0.5 s episodes of 24 transitions allow 240 updates each, which take longer than the set's next
   // episode: the trainer runs out of data, asks, learns; at least twice in 600 updates.
   o.config.schedule.env_steps_per_update = 0.1;
-  o.config.schedule.updates = 600;
-  o.publish_every_updates = 100000;  // never by the count
-  o.idle_timeout_s = 40;
-  o.quiet = true;
   TrainerThread trainer(o, shutdown);
   auto control = test::start_perch({"control", "--ns", "wod", "--goal-offset", "0,0,1"});
   auto twin = test::start_perch(
