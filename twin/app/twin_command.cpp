@@ -63,10 +63,11 @@ CommandRun twin_command(CLI::App& sub) {
   sub.add_option("--task-of-weights", *task_weights,
                  "Like --task-config, with the config that trained these weights (NAME.config.toml beside NAME.pnw)")
       ->check(CLI::ExistingFile);
-  sub.add_flag("--learning-episodes", o->learning_episodes,
-               "With the task: fly its learning episodes for perch train --source dds (the same starts, no perch "
-               "commit; each ends one step after the trainer's rows do: a terminal state, the learning goal with "
-               "--await-demand, or the learning time limit); perch launch sets it for its trainer's policy sets");
+  sub.add_flag(
+      "--learning-episodes", o->learning_episodes,
+      "With the task: fly its learning episodes for perch train --source dds (the same starts, no perch "
+      "commit; each ends one step after the trainer's rows do: a terminal state, the learning goal at the "
+      "scale of the trainer's demand, or the learning time limit); perch launch sets it for its trainer's policy sets");
   return [o, clock, start, task_config, task_weights] {
     if (!task_config->empty() || !task_weights->empty()) {
       o->with_task(task_config->empty() ? training::task_config_for_weights(*task_weights)

@@ -75,7 +75,9 @@ struct TwinParticipantOptions {
   std::optional<training::TaskConfig> task;
   /// With `task`: fly the task's learning episodes instead (the same start, μ and goal for the
   /// seed; no perch commit, since the trainer's reward decides the goal, training/landing_task.cpp
-  /// in learning mode; cut one physics step after the learning time limit). For sets that feed
+  /// in learning mode; each ends one physics step after the state where the trainer's rows end,
+  /// training::LearningEnd: a terminal state, the learning goal at the scale of the trainer's
+  /// demand when one was read, or the learning time limit). For sets that feed
   /// `perch train --source dds`: a benchmark episode's motor cut would enter the trainer's rows as
   /// the policy's doing (issue 18).
   bool learning_episodes = false;

@@ -212,9 +212,7 @@ class DdsTrainerRunner {
     r.steps_received += e.steps.size();
     r.steps_by_ns[e.twin_ns] += e.steps.size();
     SourcedEpisode s;
-    // The tolerance curriculum at the trainer's progress, as LandingTask::set_progress.
-    const double scale = training::curriculum_tolerance_scale(o_.config.task, trainer_.progress(r.updates));
-    if (const std::string why = source_.convert(e, s, scale); !why.empty()) {
+    if (const std::string why = source_.convert(e, s, tolerance_scale(r)); !why.empty()) {
       ++r.episodes_rejected;
       spdlog::warn("train --source dds: rejected {}", why);
       return;
@@ -228,6 +226,12 @@ class DdsTrainerRunner {
                  s.episode.end == training::EpisodeEnd::kTerminal ? "terminal" : "truncated",
                  s.goal_reached ? ", goal reached" : "");
     trainer_.add_external_episode(std::move(s.episode), s.goal_reached);
+  }
+
+  // The learning goal's tolerance scale now (the curriculum at the trainer's progress, as
+  // LandingTask::set_progress): the source cuts episodes at it, and the demand tells the sets.
+  double tolerance_scale(const DdsTrainReport& r) const {
+    return training::curriculum_tolerance_scale(o_.config.task, trainer_.progress(r.updates));
   }
 
   // Data wanted now (the in-process schedule: no update allowed until more policy steps arrive).
@@ -247,8 +251,7 @@ class DdsTrainerRunner {
     const training::TrainerStatus& s = trainer_.status();
     const TrainerDemandMsg m =
         to_message(r.updates, s.env_steps, more, trainer_.exploration_at(s.parameter_noise_sigma, r.updates),
-                   o_.config.exploration.noise_free_probability,
-                   training::curriculum_tolerance_scale(o_.config.task, trainer_.progress(r.updates)));
+                   o_.config.exploration.noise_free_probability, tolerance_scale(r));
     if (!demand_.write(m)) {
       spdlog::warn("train --source dds: trainer demand at {} updates not published", r.updates);
       return;
