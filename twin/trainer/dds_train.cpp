@@ -129,10 +129,15 @@ class DdsTrainerRunner {
       const std::int64_t allowed = allowed_updates();
       const bool can_update = r.updates < allowed;
       // Wait for data only when there is nothing to learn from yet.
+      bool ingested = false;
       for (CollectedEpisode& e : collector_.poll(can_update ? std::chrono::nanoseconds(0) : 100ms)) {
         ingest(e, r);
         last_episode = Clock::now();
+        ingested = true;
       }
+      // Enough data now: the sets hear it before the next chunk of updates, not after it (each
+      // set still flies at most the one episode it started before this demand reaches it).
+      if (ingested) publish_demand(r);
       if (o_.max_episodes > 0 && r.episodes_accepted >= static_cast<std::uint64_t>(o_.max_episodes)) {
         episodes_done = true;
       }

@@ -578,9 +578,11 @@ TEST(DdsTrain, ThrottledSetsFlyNoFasterThanTheTrainerLearns) {
 // --publish-every says: the episodes it asks for fly the actor of their start, as in-process.
 TEST(DdsTrain, WeightsGoOutWheneverTheTrainerAsksForData) {
   ShutdownSignal shutdown;
-  DdsTrainOptions o = one_set_trainer("wod", 600, /*publish_every=*/100000);  // never by the count
-  // 0.5 s episodes of 24 transitions allow 240 updates each, which take longer than the set's next
-  // episode: the trainer runs out of data, asks, learns; at least twice in 600 updates.
+  DdsTrainOptions o = one_set_trainer("wod", 1200, /*publish_every=*/100000);  // never by the count
+  // 0.5 s episodes of 24 transitions allow 240 updates each: the budget needs 5 of them. A set
+  // flies on until the trainer's "enough" reaches it, which it can do only after receiving the
+  // episode, so one request can bring 2 episodes (3 on a slow build such as TSan's), never 5: the
+  // trainer runs out of data, asks, learns; at least twice in 1200 updates.
   o.config.schedule.env_steps_per_update = 0.1;
   TrainerThread trainer(o, shutdown);
   auto control = test::start_perch({"control", "--ns", "wod", "--goal-offset", "0,0,1"});
@@ -592,12 +594,12 @@ TEST(DdsTrain, WeightsGoOutWheneverTheTrainerAsksForData) {
   control->terminate();
   ASSERT_EQ(trainer.error, "");
   ASSERT_EQ(trainer.rc, 0);
-  EXPECT_EQ(trainer.report.updates, 600);
+  EXPECT_EQ(trainer.report.updates, 1200);
   EXPECT_GE(trainer.report.data_requests, 2u);
   // One publication at each request after the first (at 0 updates the sets fly their own file),
   // and the last one at the end of the budget.
   EXPECT_EQ(trainer.report.weights_published, trainer.report.data_requests);
-  EXPECT_EQ(trainer.report.last_version_updates, 600);
+  EXPECT_EQ(trainer.report.last_version_updates, 1200);
 }
 
 // Runs `perch <args...>` to its end; returns the exit code and the merged output.
