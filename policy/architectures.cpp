@@ -12,6 +12,9 @@ void validate(const PolicyDims& d) {
   if (d.act_dim < 1) fail("act_dim must be >= 1, got " + std::to_string(d.act_dim));
   if (d.privileged_dim < 0) fail("privileged_dim must be >= 0, got " + std::to_string(d.privileged_dim));
   if (d.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(d.hidden));
+  if (d.last_hidden < 0) fail("last_hidden must be >= 0 (0: hidden), got " + std::to_string(d.last_hidden));
+  if (d.layers != 2 && d.layers != 3) fail("layers must be 2 or 3, got " + std::to_string(d.layers));
+  if (d.recurrent && d.layers != 3) fail("layers must be 3 for the LSTM networks (the LSTM is layer 2, Fig. B.1)");
   if (d.window < 1) fail("window must be >= 1, got " + std::to_string(d.window));
   if (!d.recurrent && d.window != 1) fail("window must be 1 for the MLP networks, got " + std::to_string(d.window));
   if (d.recurrent && d.critic_action_at_input)
@@ -25,6 +28,8 @@ NetworkSpec actor_spec(const PolicyDims& d) {
   s.goal_dim = d.goal_dim;
   s.late_input_dim = 0;
   s.hidden = d.hidden;
+  s.last_hidden = d.last_hidden;
+  s.layers = d.layers;
   s.output_dim = d.act_dim;
   s.window = d.window;
   s.recurrent = d.recurrent;
@@ -40,6 +45,8 @@ NetworkSpec critic_spec(const PolicyDims& d) {
   s.goal_dim = d.goal_dim;
   s.late_input_dim = d.act_dim;  // a_t
   s.hidden = d.hidden;
+  s.last_hidden = d.last_hidden;
+  s.layers = d.layers;
   s.output_dim = 1;
   s.window = d.window;
   s.recurrent = d.recurrent;

@@ -23,6 +23,8 @@ struct PolicyDims {
   int act_dim = 2;               ///< a ∈ [−1, 1]^act_dim (§6.1.3: 2)
   int privileged_dim = 0;        ///< μ, critic only, ≥ 0
   int hidden = 128;              ///< Fig. B.1: 128
+  int last_hidden = 0;           ///< the last hidden layer's width (the head's input); 0: hidden
+  int layers = 3;                ///< hidden layers: 3 (Fig. B.1), or 2 (MLP: SB3's net_arch [hidden, last_hidden])
   int window = 8;                ///< T (Table A.1 "Recurrent Steps": 8); must be 1 when !recurrent
   bool recurrent = true;         ///< LSTM (Fig. B.1) or the MLP variant
   bool actor_layer_norm = true;  ///< LayerNorm in the actor (Appendix B.2, for parameter noise)

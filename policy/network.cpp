@@ -17,6 +17,10 @@ void validate(const NetworkSpec& spec) {
          std::to_string(spec.goal_dim));
   if (spec.late_input_dim < 0) fail("late_input_dim must be >= 0, got " + std::to_string(spec.late_input_dim));
   if (spec.hidden < 1) fail("hidden must be >= 1, got " + std::to_string(spec.hidden));
+  if (spec.last_hidden < 0) fail("last_hidden must be >= 0 (0: hidden), got " + std::to_string(spec.last_hidden));
+  if (spec.layers != 2 && spec.layers != 3) fail("layers must be 2 or 3, got " + std::to_string(spec.layers));
+  if (spec.layers == 2 && spec.recurrent)
+    fail("layers 2 is for non-recurrent networks (the LSTM is the second layer, Fig. B.1)");
   if (spec.output_dim < 1) fail("output_dim must be >= 1, got " + std::to_string(spec.output_dim));
   if (spec.window < 1) fail("window must be >= 1, got " + std::to_string(spec.window));
   if (!spec.recurrent && spec.window != 1)
@@ -28,6 +32,12 @@ void validate(const NetworkSpec& spec) {
     fail("late_at_input is for non-recurrent networks (the LSTM critic takes a_t after its trunk, Fig. B.1)");
   if (spec.head != Head::kLinear && spec.head != Head::kTanh)
     fail("head must be 0 (linear) or 1 (tanh), got " + std::to_string(static_cast<std::uint32_t>(spec.head)));
+}
+
+std::vector<int> hidden_widths(const NetworkSpec& spec) {
+  std::vector<int> w(static_cast<std::size_t>(spec.layers), spec.hidden);
+  w.back() = last_hidden_width(spec);
+  return w;
 }
 
 namespace {
@@ -42,9 +52,10 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
     : spec_((validate(spec), spec)),
       max_batch_(checked_batch(max_batch)),
       l1_(spec.step_input_dim + (spec.late_at_input ? spec.late_input_dim : 0), spec.hidden),
-      l3_(spec.hidden + (spec.late_at_input ? 0 : spec.late_input_dim), spec.hidden),
-      head_(spec.hidden, spec.output_dim) {
+      l3_(spec.hidden + (spec.late_at_input ? 0 : spec.late_input_dim), last_hidden_width(spec)),
+      head_(last_hidden_width(spec), spec.output_dim) {
   const int H = spec.hidden;
+  const int H3 = last_hidden_width(spec);
   const int T = spec.window;
   const int B = max_batch;
   // Layers, in the order their tensors appear in the flat vector (and in weight files).
@@ -54,14 +65,14 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
   if (spec.recurrent) {
     l2_lstm_ = std::make_unique<Lstm<S>>(H, H, T, B);
     l2_lstm_->declare(layout_);
-  } else {
+  } else if (spec.layers == 3) {
     l2_dense_ = std::make_unique<Dense<S>>(H, H);
     l2_dense_->declare(layout_);
     if (spec.layer_norm) ln2_ = std::make_unique<LayerNorm<S>>(H, B);
     if (ln2_) ln2_->declare(layout_);
   }
   l3_.declare(layout_);
-  if (spec.layer_norm) ln3_ = std::make_unique<LayerNorm<S>>(H, B);
+  if (spec.layer_norm) ln3_ = std::make_unique<LayerNorm<S>>(H3, B);
   if (ln3_) ln3_->declare(layout_);
   head_.declare(layout_);
 
@@ -86,18 +97,18 @@ Network<S>::Network(const NetworkSpec& spec, int max_batch)
   d_x_.resize(spec.step_input_dim + L_in, L_in > 0 ? B : 0);
   pre1_.resize(H, spec.layer_norm ? TB : 0);
   a1_.resize(H, TB);
-  pre2_.resize(H, spec.layer_norm && !spec.recurrent ? B : 0);
-  a2_.resize(H, spec.recurrent ? TB : B);
+  pre2_.resize(H, ln2_ ? B : 0);
+  a2_.resize(H, spec.recurrent ? TB : (l2_dense_ ? B : 0));
   joined_.resize(H + L, B);
-  pre3_.resize(H, spec.layer_norm ? B : 0);
-  a3_.resize(H, B);
+  pre3_.resize(H3, spec.layer_norm ? B : 0);
+  a3_.resize(H3, B);
   y_.resize(spec.output_dim, B);
   d_y_.resize(spec.output_dim, B);
-  d_a3_.resize(H, B);
-  d_pre3_.resize(H, spec.layer_norm ? B : 0);
+  d_a3_.resize(H3, B);
+  d_pre3_.resize(H3, spec.layer_norm ? B : 0);
   d_joined_.resize(H + L, B);
-  d_a2_.resize(H, spec.recurrent ? 0 : B);
-  d_pre2_.resize(H, spec.layer_norm && !spec.recurrent ? B : 0);
+  d_a2_.resize(H, l2_dense_ ? B : 0);
+  d_pre2_.resize(H, ln2_ ? B : 0);
   d_a1_.resize(H, TB);
   d_pre1_.resize(H, spec.layer_norm ? TB : 0);
 }
@@ -113,7 +124,7 @@ void Network<S>::init(std::mt19937_64& rng) {
   l3_.init(rng, S(1));
   if (ln3_) ln3_->init();
   // Small head so initial actions and values start near zero (DDPG, Lillicrap et al.: ±3e-3).
-  head_.init(rng, static_cast<S>(3e-3 * std::sqrt(static_cast<double>(spec_.hidden))));
+  head_.init(rng, static_cast<S>(3e-3 * std::sqrt(static_cast<double>(last_hidden_width(spec_)))));
 }
 
 template <class S>
@@ -184,15 +195,16 @@ void Network<S>::run_trunk() {
     l2_lstm_->forward(a1_.leftCols(n), spec_.window, batch, a2_.leftCols(n));
     flops_ += l2_lstm_->forward_flops(spec_.window, batch);
     joined_.topRows(H).leftCols(batch) = a2_.middleCols(n - batch, batch);
-  } else {
+  } else if (l2_dense_) {
     hidden_forward(*l2_dense_, ln2_.get(), a1_.leftCols(batch), pre2_.leftCols(ln2_ ? batch : 0), a2_.leftCols(batch));
     joined_.topRows(H).leftCols(batch) = a2_.leftCols(batch);
+  } else {
+    joined_.topRows(H).leftCols(batch) = a1_.leftCols(batch);  // layers = 2: z is layer 1's output
   }
 }
 
 template <class S>
 void Network<S>::forward_head(CRef<S> late, MRef<S> y) {
-  const int H = spec_.hidden;
   const int B = batch_;
   if (late.rows() != spec_.late_input_dim || late.cols() != B || y.rows() != spec_.output_dim || y.cols() != B)
     throw std::invalid_argument("network: head input " + std::to_string(late.rows()) + "x" +
@@ -208,7 +220,7 @@ void Network<S>::forward_head(CRef<S> late, MRef<S> y) {
   hidden_forward(l3_, ln3_.get(), joined_.leftCols(B), pre3_.leftCols(ln3_ ? B : 0), a3_.leftCols(B));
   auto yy = y_.leftCols(B);
   head_.forward(a3_.leftCols(B), yy);
-  flops_ += gemm_flops(head_.out_dim(), H, B);
+  flops_ += gemm_flops(head_.out_dim(), head_.in_dim(), B);
   if (spec_.head == Head::kTanh) Tanh<S>::forward(yy, yy);
   y = yy;
 }
@@ -221,21 +233,21 @@ void Network<S>::forward(CRef<S> x, CRef<S> late, int batch, MRef<S> y) {
 
 template <class S>
 void Network<S>::head_backward(CRef<S> dy, bool param_grads) {
-  const int H = spec_.hidden;
+  const int H3 = head_.in_dim();
   const int B = batch_;
   auto d_y = d_y_.leftCols(B);
   d_y = dy;
   if (spec_.head == Head::kTanh) Tanh<S>::backward(y_.leftCols(B), d_y, d_y);
   if (param_grads) {
     head_.accumulate_grads(a3_.leftCols(B), d_y);
-    flops_ += gemm_flops(head_.out_dim(), B, H);
+    flops_ += gemm_flops(head_.out_dim(), B, H3);
   }
   head_.backward_input(d_y, d_a3_.leftCols(B));
-  flops_ += gemm_flops(H, head_.out_dim(), B);
+  flops_ += gemm_flops(H3, head_.out_dim(), B);
   MRef<S> g = hidden_backward(l3_, ln3_.get(), joined_.leftCols(B), a3_.leftCols(B), d_a3_.leftCols(B),
                               d_pre3_.leftCols(ln3_ ? B : 0), param_grads);
   l3_.backward_input(g, d_joined_.leftCols(B));
-  flops_ += gemm_flops(l3_.in_dim(), H, B);
+  flops_ += gemm_flops(l3_.in_dim(), H3, B);
 }
 
 template <class S>
@@ -247,13 +259,15 @@ MRef<S> Network<S>::trunk_backward(bool param_grads) {
   if (l2_lstm_) {
     l2_lstm_->backward(d_joined_.topRows(H).leftCols(B), d_a1_.leftCols(n));
     flops_ += l2_lstm_->backward_flops(spec_.window, B);
-  } else {
+  } else if (l2_dense_) {
     auto d_a2 = d_a2_.leftCols(B);
     d_a2 = d_joined_.topRows(H).leftCols(B);
     MRef<S> g = hidden_backward(*l2_dense_, ln2_.get(), a1_.leftCols(B), a2_.leftCols(B), d_a2,
                                 d_pre2_.leftCols(ln2_ ? B : 0), param_grads);
     l2_dense_->backward_input(g, d_a1_.leftCols(B));
     flops_ += gemm_flops(H, H, B);
+  } else {
+    d_a1_.leftCols(B) = d_joined_.topRows(H).leftCols(B);  // layers = 2: z is layer 1's output
   }
   // Layer 1, up to its pre-activation gradient.
   return hidden_backward(l1_, ln1_.get(), x_.leftCols(n), a1_.leftCols(n), d_a1_.leftCols(n),

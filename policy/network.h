@@ -4,7 +4,10 @@
 //   trunk:  x_t → Dense → [LayerNorm] → ReLU → (LSTM over the window | Dense → [LN] → ReLU) → z
 //   head:   [z; late] → Dense → [LayerNorm] → ReLU → Dense → (tanh | linear) → y
 //
-// or, with late_at_input (MLP only), x = [x_t; late] and the head takes z alone.
+// or, with late_at_input (MLP only), x = [x_t; late] and the head takes z alone. With layers = 2
+// (MLP only) the trunk's second layer is left out (z is the first layer's output): the two-layer
+// MLPs of TD3's and SB3's reference code (net_arch [400, 300] with last_hidden). The last hidden
+// layer, the head's input, is last_hidden wide; every other hidden layer is `hidden` wide.
 //
 // x_t are the per-step inputs of a time-major window of T steps (T = 1 for the MLP); z is the
 // second layer's output at the window's last step; `late` is concatenated after the trunk (the
@@ -18,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "policy/dense.h"
 #include "policy/layer_norm.h"
@@ -34,7 +38,9 @@ struct NetworkSpec {
   int step_input_dim = 0;   ///< features fed at every step of the window, ≥ 1
   int goal_dim = 0;         ///< leading rows of the per-step input that are the goal g, in [0, step_input_dim]
   int late_input_dim = 0;   ///< features joined to the trunk output (critic: act_dim), ≥ 0
-  int hidden = 128;         ///< width of every hidden layer (Fig. B.1: 128), ≥ 1
+  int hidden = 128;         ///< width of the hidden layers before the last (Fig. B.1: 128), ≥ 1
+  int last_hidden = 0;      ///< width of the last hidden layer (the head's input), ≥ 1; 0: `hidden`
+  int layers = 3;           ///< hidden layers: 3 (Fig. B.1), or 2 (non-recurrent: no second layer)
   int output_dim = 1;       ///< head size (actor: act_dim; critic: 1), ≥ 1
   int window = 1;           ///< T, steps per window (thesis Table A.1: 8); 1 for the MLP
   bool recurrent = false;   ///< second layer is an LSTM (Fig. B.1) instead of Dense+ReLU
@@ -50,6 +56,10 @@ struct NetworkSpec {
 
 /// Throws std::invalid_argument naming the bad field and value.
 void validate(const NetworkSpec& spec);
+/// The last hidden layer's width: last_hidden, or hidden where it is 0.
+inline int last_hidden_width(const NetworkSpec& spec) { return spec.last_hidden > 0 ? spec.last_hidden : spec.hidden; }
+/// Hidden layer widths, input to output (the PolicyWeights_ message's `hidden`).
+std::vector<int> hidden_widths(const NetworkSpec& spec);
 
 template <class S>
 class Network {
@@ -122,9 +132,9 @@ class Network {
   Mat<S> x_;          // (step_input [+ late]) × T·B: copy of the trunk input
   Mat<S> d_x_;        // its gradient, late_at_input only
   Mat<S> pre1_, a1_;  // hidden × T·B
-  Mat<S> pre2_, a2_;  // hidden × T·B (LSTM: a2_ holds h_t of every step)
+  Mat<S> pre2_, a2_;  // hidden × T·B (LSTM: a2_ holds h_t of every step); empty with layers = 2
   Mat<S> joined_;     // (hidden + late) × B: [z; late]
-  Mat<S> pre3_, a3_;  // hidden × B
+  Mat<S> pre3_, a3_;  // last hidden × B
   Mat<S> y_;          // output × B
   // Gradients of the activations.
   Mat<S> d_y_, d_a3_, d_pre3_, d_joined_, d_a2_, d_pre2_, d_a1_, d_pre1_;

@@ -13,10 +13,19 @@ static_assert(std::endian::native == std::endian::little, "weight files are litt
 
 namespace {
 
-// Version 1: nine 32-bit architecture fields; version 2 adds late_at_input. A network without
-// late_at_input is written as version 1, so its files stay what they were.
+// Version 1: nine 32-bit architecture fields; version 2 adds late_at_input; version 3 adds layers
+// and last_hidden. Each file is written in the oldest version that can hold its network, so the
+// files of networks without the newer fields stay what they were.
 constexpr std::uint32_t kArchBytesV1 = 36;
 constexpr std::uint32_t kArchBytesV2 = 40;
+constexpr std::uint32_t kArchBytesV3 = 48;
+constexpr std::uint32_t arch_bytes_of(std::uint32_t version) {
+  return version == 1 ? kArchBytesV1 : version == 2 ? kArchBytesV2 : kArchBytesV3;
+}
+std::uint32_t version_for(const NetworkSpec& s) {
+  if (s.layers != 3 || s.last_hidden != 0) return 3;
+  return s.late_at_input ? 2 : 1;
+}
 // magic 8, version 4, arch size 4, arch, count 8
 constexpr std::size_t header_bytes(std::uint32_t arch_bytes) { return 24 + arch_bytes; }
 
@@ -53,7 +62,8 @@ std::string describe(const NetworkSpec& s) {
          ", late_input_dim " + std::to_string(s.late_input_dim) + ", hidden " + std::to_string(s.hidden) +
          ", output_dim " + std::to_string(s.output_dim) + ", window " + std::to_string(s.window) + ", recurrent " +
          std::to_string(s.recurrent) + ", layer_norm " + std::to_string(s.layer_norm) + ", head " +
-         std::to_string(static_cast<std::uint32_t>(s.head)) + ", late_at_input " + std::to_string(s.late_at_input);
+         std::to_string(static_cast<std::uint32_t>(s.head)) + ", late_at_input " + std::to_string(s.late_at_input) +
+         ", layers " + std::to_string(s.layers) + ", last_hidden " + std::to_string(s.last_hidden);
 }
 
 }  // namespace
@@ -67,12 +77,12 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t cr
 
 std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<float>& params) {
   validate(spec);
-  const bool v2 = spec.late_at_input;
-  const std::uint32_t arch_bytes = v2 ? kArchBytesV2 : kArchBytesV1;
+  const std::uint32_t version = version_for(spec);
+  const std::uint32_t arch_bytes = arch_bytes_of(version);
   std::vector<std::uint8_t> out;
   out.reserve(header_bytes(arch_bytes) + 4 * static_cast<std::size_t>(params.size()) + 4);
   put_bytes(out, kWeightFileMagic, 8);
-  put<std::uint32_t>(out, v2 ? 2u : 1u);
+  put<std::uint32_t>(out, version);
   put<std::uint32_t>(out, arch_bytes);
   put<std::int32_t>(out, spec.step_input_dim);
   put<std::int32_t>(out, spec.goal_dim);
@@ -83,7 +93,11 @@ std::vector<std::uint8_t> encode_weights(const NetworkSpec& spec, const Vec<floa
   put<std::uint32_t>(out, spec.recurrent ? 1u : 0u);
   put<std::uint32_t>(out, spec.layer_norm ? 1u : 0u);
   put<std::uint32_t>(out, static_cast<std::uint32_t>(spec.head));
-  if (v2) put<std::uint32_t>(out, 1u);
+  if (version >= 2) put<std::uint32_t>(out, spec.late_at_input ? 1u : 0u);
+  if (version >= 3) {
+    put<std::int32_t>(out, spec.layers);
+    put<std::int32_t>(out, spec.last_hidden);
+  }
   put<std::uint64_t>(out, static_cast<std::uint64_t>(params.size()));
   put_bytes(out, params.data(), 4 * static_cast<std::size_t>(params.size()));
   put<std::uint32_t>(out, crc32(out.data(), out.size()));
@@ -103,7 +117,7 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
     fail("unsupported format version " + std::to_string(version) + " (this build reads 1 to " +
          std::to_string(kWeightFileVersion) + ")");
   const auto arch_bytes = get<std::uint32_t>(in, 12);
-  const std::uint32_t want_arch = version == 1 ? kArchBytesV1 : kArchBytesV2;
+  const std::uint32_t want_arch = arch_bytes_of(version);
   if (arch_bytes != want_arch)
     fail("architecture block of " + std::to_string(arch_bytes) + " bytes, expected " + std::to_string(want_arch) +
          " for version " + std::to_string(version));
@@ -142,6 +156,11 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   if (version == 2 && late_at_input != 1)
     fail("invalid architecture: version 2 is written only for late_at_input networks, got late_at_input 0");
   spec.late_at_input = late_at_input == 1;
+  spec.layers = version >= 3 ? get<std::int32_t>(in, 56) : 3;
+  spec.last_hidden = version >= 3 ? get<std::int32_t>(in, 60) : 0;
+  if (version == 3 && spec.layers == 3 && spec.last_hidden == 0)
+    fail("invalid architecture: version 3 is written only for networks with layers 2 or a last_hidden, got layers 3 "
+         "and last_hidden 0");
   spec.recurrent = recurrent == 1;
   spec.layer_norm = layer_norm == 1;
   spec.head = static_cast<Head>(head);

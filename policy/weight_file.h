@@ -14,9 +14,10 @@
 namespace perch::policy {
 
 inline constexpr char kWeightFileMagic[8] = {'P', 'E', 'R', 'C', 'H', 'N', 'N', '\0'};
-/// The newest format version this build reads and writes. A network without late_at_input is
-/// written as version 1 (docs/networks.md), so such files are what they always were.
-inline constexpr std::uint32_t kWeightFileVersion = 2;
+/// The newest format version this build reads and writes. Each file is written in the oldest
+/// version that holds its network (docs/networks.md): 1, 2 for late_at_input, 3 for layers or
+/// last_hidden, so the files of older networks are what they always were.
+inline constexpr std::uint32_t kWeightFileVersion = 3;
 
 /// Raised by every load failure; what() names the file and what was wrong.
 class WeightFileError : public std::runtime_error {

@@ -14,6 +14,8 @@ policy::NetworkSpec ppo_spec(const GoalTaskSpec& spec, const TrainingConfig& con
   s.goal_dim = spec.goal_dim;
   s.late_input_dim = 0;
   s.hidden = config.network.hidden;
+  s.last_hidden = config.network.last_hidden;
+  s.layers = config.network.layers;
   s.output_dim = output_dim;
   s.window = config.network.history;
   s.recurrent = config.network.kind == "lstm";

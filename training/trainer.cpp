@@ -22,6 +22,8 @@ policy::PolicyDims policy_dims(const GoalTaskSpec& spec, const TrainingConfig& c
   dims.act_dim = spec.action_dim;
   dims.privileged_dim = config.network.omniscient_critic ? spec.privileged_dim : 0;
   dims.hidden = config.network.hidden;
+  dims.last_hidden = config.network.last_hidden;
+  dims.layers = config.network.layers;
   dims.recurrent = config.network.kind == "lstm";
   dims.window = config.network.history;
   dims.actor_layer_norm = config.network.layer_norm;

@@ -126,6 +126,9 @@ void visit_learner_fields(NetworkConfig& n, Td3Config& p, Visitor& v) {
   v.field("network", "kind", n.kind,
           [](const std::string& s) { return s == "mlp" || s == "lstm" ? "" : "must be \"mlp\" or \"lstm\""; });
   v.field("network", "hidden", n.hidden, [](int h) { return h >= 1 && h <= 4096 ? "" : "must be in [1, 4096]"; });
+  v.field("network", "last_hidden", n.last_hidden,
+          [](int h) { return h >= 0 && h <= 4096 ? "" : "must be in [0, 4096] (0: hidden)"; });
+  v.field("network", "layers", n.layers, [](int l) { return l == 2 || l == 3 ? "" : "must be 2 or 3"; });
   v.field("network", "history", n.history, [](int h) { return h >= 1 && h <= 64 ? "" : "must be in [1, 64]"; });
   v.field("network", "omniscient_critic", n.omniscient_critic, any);
   v.field("network", "layer_norm", n.layer_norm, any);
@@ -371,6 +374,10 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
     throw std::runtime_error(origin +
                              ": network.critic_action_at_input is for network.kind = \"mlp\" (the LSTM critic takes "
                              "a_t after its trunk, Fig. B.1)");
+  }
+  if (config.network.kind == "lstm" && config.network.layers != 3) {
+    throw std::runtime_error(origin + ": network.layers must be 3 for network.kind = \"lstm\" (the LSTM is layer 2, "
+                             "Fig. B.1), got " + std::to_string(config.network.layers));
   }
   return config;
 }

@@ -166,7 +166,9 @@ struct DemoConfig {
 
 struct NetworkConfig {
   std::string kind = "mlp";        ///< "mlp" (this issue) | "lstm" (eq. 5.1–5.8, later)
-  int hidden = 128;                ///< width of every hidden layer (Fig. B.1)
+  int hidden = 128;                ///< width of the hidden layers (Fig. B.1), the last one's too unless last_hidden
+  int last_hidden = 0;             ///< width of the last hidden layer; 0: hidden
+  int layers = 3;                  ///< hidden layers: 3 (Fig. B.1), or 2 (MLP: SB3's net_arch [hidden, last_hidden])
   int history = 1;                 ///< history window T of the sample layout (LSTM: 8, Table A.1), [1, 64]
   bool omniscient_critic = false;  ///< the critic sees μ (thesis §3.1.2)
   bool layer_norm = true;          ///< layer-normalized actor for parameter noise (Appendix B.2)

@@ -124,6 +124,81 @@ TEST(Network, ActionAtTheInputWithLayerNormAndATanhHeadGradients) {
   check_network_gradients(spec, 25);
 }
 
+// The reference suite's two-layer MLPs (SB3's net_arch [400, 300]): hidden, then last_hidden.
+PolicyDims two_layer_dims() {
+  PolicyDims d = small_dims(false);
+  d.layers = 2;
+  d.hidden = 7;
+  d.last_hidden = 5;
+  return d;
+}
+
+TEST(Network, TwoLayerActorAndCriticGradients) {
+  PolicyDims d = two_layer_dims();
+  check_network_gradients(actor_spec(d), 26);  // with LayerNorm and the tanh head
+  check_network_gradients(critic_spec(d), 27);  // the action after the first layer
+  d.critic_action_at_input = true;
+  check_network_gradients(critic_spec(d), 28);  // the action at the input
+}
+
+TEST(Network, TwoLayersAreFcHiddenThenFcLastHidden) {
+  PolicyDims d = two_layer_dims();
+  d.critic_action_at_input = true;
+  const NetworkSpec spec = critic_spec(d);
+  EXPECT_EQ(hidden_widths(spec), (std::vector<int>{7, 5}));
+  EXPECT_EQ(hidden_widths(critic_spec(small_dims(false))), (std::vector<int>{6, 6, 6}));
+  Network<double> net(spec, 2);
+  // Layer 1 W (7 × in) b; layer 3 W (5 × 7) b; head W (1 × 5) b: each tensor starts at a multiple of 16.
+  const auto padded = [](int n) { return (n + 15) / 16 * 16; };
+  const int in = spec.step_input_dim + spec.late_input_dim;
+  EXPECT_EQ(net.params().size(), padded(7 * in) + padded(7) + padded(5 * 7) + padded(5) + padded(5) + 1);
+  // Q = w_h · relu(W3 · relu(W1 [x; a] + b1) + b3) + b_h, written out.
+  std::mt19937_64 rng(9);
+  net.init(rng);
+  net.mutable_params() += testing::random_matrix(static_cast<int>(net.params().size()), 1, rng, 0.3);
+  const Mat<double> x = testing::random_matrix(spec.step_input_dim, 2, rng);
+  const Mat<double> a = testing::random_matrix(spec.late_input_dim, 2, rng);
+  Mat<double> y(1, 2);
+  net.forward(x, a, 2, y);
+  const Vec<double>& p = net.params();
+  int at = 0;
+  auto take = [&](int rows, int cols) {
+    Mat<double> m = Eigen::Map<const Mat<double>>(p.data() + at, rows, cols);
+    at += padded(rows * cols);
+    return m;
+  };
+  const Mat<double> W1 = take(7, in), b1 = take(7, 1), W3 = take(5, 7), b3 = take(5, 1), Wh = take(1, 5),
+                    bh = take(1, 1);
+  Mat<double> xa(in, 2);
+  xa << x, a;
+  const Mat<double> h1 = ((W1 * xa).colwise() + b1.col(0)).cwiseMax(0.0);
+  const Mat<double> h3 = ((W3 * h1).colwise() + b3.col(0)).cwiseMax(0.0);
+  const Mat<double> q = (Wh * h3).colwise() + bh.col(0);
+  EXPECT_LT((q - y).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Network, TwoLayersOnlyForAnMlp) {
+  PolicyDims d = small_dims(true);
+  d.layers = 2;
+  try {
+    (void)actor_spec(d);
+    FAIL() << "accepted layers 2 for the LSTM";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("layers"), std::string::npos) << e.what();
+  }
+  NetworkSpec spec = actor_spec(small_dims(false));
+  for (int layers : {1, 4}) {
+    spec.layers = layers;
+    try {
+      Network<float> net(spec, 1);
+      FAIL() << "accepted layers " << layers;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("layers must be 2 or 3, got " + std::to_string(layers)), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(Network, ActionAtTheInputOnlyForAnMlpWithALateInput) {
   NetworkSpec spec = critic_spec(small_dims(true));
   spec.late_at_input = true;
@@ -165,10 +240,14 @@ TEST(Network, RejectsBadSpecNamingTheField) {
 
 TEST(Network, ForwardAndBackwardDoNotAllocate) {
   if (!testing::kCountsAllocations) GTEST_SKIP() << "AddressSanitizer owns malloc: allocations not counted";
-  for (int variant : {0, 1, 2}) {
+  for (int variant : {0, 1, 2, 3}) {
     const bool recurrent = variant == 1;
     PolicyDims d = small_dims(recurrent);
     d.critic_action_at_input = variant == 2;
+    if (variant == 3) {  // two layers, 128 then 96
+      d.layers = 2;
+      d.last_hidden = 96;
+    }
     d.hidden = 128;
     d.window = recurrent ? 8 : 1;
     const NetworkSpec spec = critic_spec(d);

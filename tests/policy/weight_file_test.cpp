@@ -169,6 +169,61 @@ TEST(WeightFile, AnActionAtInputCriticIsVersion2AndEveryOtherNetworkVersion1) {
   EXPECT_NE(error_of(short_arch, nullptr).find("expected 40 for version 2"), std::string::npos);
 }
 
+// Version 3 exists for the two-layer MLPs (layers, last_hidden); the late_at_input flag stays at 52.
+TEST(WeightFile, ATwoLayerNetworkIsVersion3) {
+  PolicyDims d = dims();
+  d.recurrent = false;
+  d.window = 1;
+  d.layers = 2;
+  d.last_hidden = 5;
+  d.critic_action_at_input = true;
+  for (bool critic : {false, true}) {
+    Network<float> net(critic ? critic_spec(d) : actor_spec(d), 1);
+    const std::vector<std::uint8_t> v3 = valid_bytes(net);
+    std::uint32_t version = 0, arch = 0, late = 9;
+    std::int32_t layers = 0, last = 0;
+    std::memcpy(&version, v3.data() + 8, 4);
+    std::memcpy(&arch, v3.data() + 12, 4);
+    std::memcpy(&late, v3.data() + 52, 4);
+    std::memcpy(&layers, v3.data() + 56, 4);
+    std::memcpy(&last, v3.data() + 60, 4);
+    EXPECT_EQ(version, 3u);
+    EXPECT_EQ(arch, 48u);
+    EXPECT_EQ(late, critic ? 1u : 0u);
+    EXPECT_EQ(layers, 2);
+    EXPECT_EQ(last, 5);
+    EXPECT_EQ(v3.size(), 72 + 4 * static_cast<std::size_t>(net.params().size()) + 4);
+    NetworkSpec spec;
+    EXPECT_EQ(decode_weights(v3, "v3.pnw", spec), net.params());
+    EXPECT_EQ(spec, net.spec());
+  }
+  Network<float> net(actor_spec(d), 1);
+  const std::vector<std::uint8_t> good = valid_bytes(net);
+  // A three-layer file of the same widths is another network.
+  PolicyDims d3 = d;
+  d3.layers = 3;
+  Network<float> three(actor_spec(d3), 1);
+  EXPECT_NE(error_of(good, &three.spec()).find("wrong architecture"), std::string::npos);
+  auto bad_layers = good;
+  const std::int32_t four = 4;
+  std::memcpy(bad_layers.data() + 56, &four, 4);
+  reseal(bad_layers);
+  EXPECT_NE(error_of(bad_layers, nullptr).find("layers must be 2 or 3, got 4"), std::string::npos)
+      << error_of(bad_layers, nullptr);
+  auto nothing_new = good;  // layers 3, last_hidden 0: version 1 or 2 would have held it
+  const std::int32_t three_layers = 3, zero = 0;
+  std::memcpy(nothing_new.data() + 56, &three_layers, 4);
+  std::memcpy(nothing_new.data() + 60, &zero, 4);
+  reseal(nothing_new);
+  EXPECT_NE(error_of(nothing_new, nullptr).find("version 3 is written only for"), std::string::npos)
+      << error_of(nothing_new, nullptr);
+  auto v2_size = good;
+  const std::uint32_t forty = 40;
+  std::memcpy(v2_size.data() + 12, &forty, 4);
+  reseal(v2_size);
+  EXPECT_NE(error_of(v2_size, nullptr).find("expected 48 for version 3"), std::string::npos);
+}
+
 // The shipped version-1 files (every actor is written as version 1, before and after version 2
 // existed; landing_mlp_seed1.pnw predates it) decode and re-encode to the same bytes.
 TEST(WeightFile, AShippedVersion1FileReencodesByteForByte) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -388,6 +389,23 @@ TEST(TrainerTest, StopFlagEndsTheRunEarly) {
   Trainer trainer(point_mass_config(), [] { return std::make_unique<testing::PointMassEnv>(); });
   trainer.run(1000, &stop, 100, nullptr);
   EXPECT_EQ(trainer.status().updates, 0);
+}
+
+// network.layers and network.last_hidden shape the actor and both critics (the reference suite's
+// two-layer MLPs, SB3's net_arch [400, 300]), and such a trainer learns the point mass's steps.
+TEST(TrainerTest, TheNetworkConfigShapesTheActorAndCritics) {
+  TrainingConfig c = point_mass_config();
+  c.network.hidden = 40;
+  c.network.last_hidden = 30;
+  c.network.layers = 2;
+  c.network.critic_action_at_input = true;
+  Trainer trainer(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  EXPECT_EQ(policy::hidden_widths(trainer.td3().actor().spec()), (std::vector<int>{40, 30}));
+  EXPECT_EQ(policy::hidden_widths(trainer.td3().critic1().spec()), (std::vector<int>{40, 30}));
+  EXPECT_EQ(policy::hidden_widths(trainer.td3().critic1_target().spec()), (std::vector<int>{40, 30}));
+  trainer.run(200, nullptr, 100, nullptr);
+  EXPECT_EQ(trainer.status().updates, 200);
+  EXPECT_TRUE(std::isfinite(trainer.status().last.critic_loss));
 }
 
 // Issue 14's recurrent recipe in miniature: the LSTM actor and the omniscient critic (it alone

@@ -52,6 +52,11 @@ TEST(TrainingConfigTest, ErrorsNameTheFieldAndValue) {
   EXPECT_NE(error_of("[network]\nkind = \"lstm\"\nhistory = 8\ncritic_action_at_input = true\n")
                 .find("network.critic_action_at_input is for network.kind = \"mlp\""),
             std::string::npos);
+  EXPECT_NE(error_of("[network]\nlayers = 4\n").find("network.layers must be 2 or 3"), std::string::npos);
+  EXPECT_NE(error_of("[network]\nlast_hidden = -1\n").find("network.last_hidden"), std::string::npos);
+  EXPECT_NE(error_of("[network]\nkind = \"lstm\"\nhistory = 8\nlayers = 2\n")
+                .find("network.layers must be 3 for network.kind = \"lstm\""),
+            std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger_capacity = 0\n").find("demos.dagger_capacity"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger = \"yes\"\n").find("demos.dagger"), std::string::npos);
   EXPECT_NE(error_of("[demos]\ndagger = true\nepisodes = 0\n").find("demos.dagger needs demonstrations"),

@@ -9,12 +9,19 @@ namespace perch::twin {
 
 namespace {
 
+// The header's hidden layer sizes, input to output.
+std::vector<std::uint32_t> hidden_sizes(const policy::NetworkSpec& spec) {
+  std::vector<std::uint32_t> out;
+  for (int w : policy::hidden_widths(spec)) out.push_back(static_cast<std::uint32_t>(w));
+  return out;
+}
+
 // Header of the message for a spec (everything but version and blob).
 void fill_header(const policy::NetworkSpec& spec, PolicyWeightsMsg& msg) {
   msg.architecture(architecture_name(spec));
   msg.obs_dim(static_cast<std::uint32_t>(spec.step_input_dim));
   msg.act_dim(static_cast<std::uint32_t>(spec.output_dim));
-  msg.hidden(std::vector<std::uint32_t>(kHiddenLayerCount, static_cast<std::uint32_t>(spec.hidden)));
+  msg.hidden(hidden_sizes(spec));
 }
 
 std::string list(const std::vector<std::uint32_t>& v) {
@@ -64,7 +71,7 @@ std::string check_header(const PolicyWeightsMsg& msg, const policy::NetworkSpec&
     return "obs_dim " + std::to_string(msg.obs_dim()) + ", expected " + std::to_string(expected.step_input_dim);
   if (msg.act_dim() != static_cast<std::uint32_t>(expected.output_dim))
     return "act_dim " + std::to_string(msg.act_dim()) + ", expected " + std::to_string(expected.output_dim);
-  const std::vector<std::uint32_t> hidden(kHiddenLayerCount, static_cast<std::uint32_t>(expected.hidden));
+  const std::vector<std::uint32_t> hidden = hidden_sizes(expected);
   if (msg.hidden() != hidden) return "hidden " + list(msg.hidden()) + ", expected " + list(hidden);
   return "";
 }

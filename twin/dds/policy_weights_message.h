@@ -27,9 +27,6 @@ namespace perch::twin {
 
 using PolicyWeightsMsg = perch_msgs::msg::dds_::PolicyWeights_;
 
-/// Hidden layers of every perch actor/critic (policy/network.h: three of width `hidden`).
-inline constexpr int kHiddenLayerCount = 3;
-
 /// "mlp" or "lstm" for a spec.
 [[nodiscard]] std::string architecture_name(const policy::NetworkSpec& spec);
 

@@ -55,6 +55,18 @@ TEST(PolicyWeightsMessage, RoundTripIsExactAndHeaderDescribesTheNetwork) {
   EXPECT_EQ(architecture_name(small_actor(true)), "lstm");
 }
 
+TEST(PolicyWeightsMessage, TheHeaderListsEachHiddenLayersWidth) {
+  policy::NetworkSpec spec = small_actor();
+  spec.layers = 2;
+  spec.last_hidden = 12;
+  const PolicyWeightsMsg msg = to_message(spec, random_params(spec, 8), 2);
+  EXPECT_EQ(msg.hidden(), (std::vector<std::uint32_t>{16, 12}));
+  EXPECT_EQ(from_message(msg).spec, spec);
+  DecodedWeights out;
+  const std::string why = accept_weights(msg, small_actor(), 1, out);  // the running network has three layers
+  EXPECT_TRUE(contains(why, "hidden [16, 12], expected [16, 16, 16]")) << why;
+}
+
 TEST(PolicyWeightsMessage, ShippedModelFileMakesAMessage) {
   const auto msg = weights_file_message(PERCH_SOURCE_DIR "/policy/models/landing_mlp_seed1.pnw", 1);
   const DecodedWeights w = from_message(msg);
