@@ -159,8 +159,9 @@ Vec<float> decode_weights(const std::vector<std::uint8_t>& in, const std::string
   spec.layers = version >= 3 ? get<std::int32_t>(in, 56) : 3;
   spec.last_hidden = version >= 3 ? get<std::int32_t>(in, 60) : 0;
   if (version == 3 && spec.layers == 3 && spec.last_hidden == 0)
-    fail("invalid architecture: version 3 is written only for networks with layers 2 or a last_hidden, got layers 3 "
-         "and last_hidden 0");
+    fail(
+        "invalid architecture: version 3 is written only for networks with layers 2 or a last_hidden, got layers 3 "
+        "and last_hidden 0");
   spec.recurrent = recurrent == 1;
   spec.layer_norm = layer_norm == 1;
   spec.head = static_cast<Head>(head);

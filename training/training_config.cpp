@@ -376,8 +376,10 @@ TrainingConfig parse_training_config(const std::string& toml_text, const std::st
                              "a_t after its trunk, Fig. B.1)");
   }
   if (config.network.kind == "lstm" && config.network.layers != 3) {
-    throw std::runtime_error(origin + ": network.layers must be 3 for network.kind = \"lstm\" (the LSTM is layer 2, "
-                             "Fig. B.1), got " + std::to_string(config.network.layers));
+    throw std::runtime_error(origin +
+                             ": network.layers must be 3 for network.kind = \"lstm\" (the LSTM is layer 2, "
+                             "Fig. B.1), got " +
+                             std::to_string(config.network.layers));
   }
   return config;
 }

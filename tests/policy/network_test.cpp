@@ -135,7 +135,7 @@ PolicyDims two_layer_dims() {
 
 TEST(Network, TwoLayerActorAndCriticGradients) {
   PolicyDims d = two_layer_dims();
-  check_network_gradients(actor_spec(d), 26);  // with LayerNorm and the tanh head
+  check_network_gradients(actor_spec(d), 26);   // with LayerNorm and the tanh head
   check_network_gradients(critic_spec(d), 27);  // the action after the first layer
   d.critic_action_at_input = true;
   check_network_gradients(critic_spec(d), 28);  // the action at the input
