@@ -5,16 +5,20 @@
 # real time, a loopback domain of its own, under three conditions run one after the other:
 #   idle      nothing else of ours running;
 #   burners   one CPU burner per core (busy loops at ordinary priority) beside bridge and policy;
-#   rt        the same burners, bridge and policy under SCHED_FIFO (--rt-priority 10).
+#   pinned    bridge and policy pinned to CPU 0 together with two burners there (about a third
+#             of a core between them, a scheduler slice's wait for each wake-up);
+#   rt        the pinned condition with bridge and policy under SCHED_FIFO (--rt-priority 10).
+# PERCH_CONDITIONS="idle pinned" runs a subset.
 # On a drone PX4 runs on its own flight controller, which the companion's load cannot reach, so
 # px4-sim runs under SCHED_FIFO 20 (chrt) in every condition: only the companion's side starves.
 # Prints success (px4-sim's judge: landed), mean touchdown speed, px4-sim's p99 age of a
 # trajectory_setpoint at arrival and p99 heartbeat interval, and the bridge's heartbeat stops other
-# than the perch commit's (each a fallback to PX4's offboard-loss failsafe: none is expected here).
+# than the perch commit's during the flights, each with its reason (a fallback to PX4's
+# offboard-loss failsafe: none is expected here).
 #
 #   tests/bench/realtime_starved_px4_bench.sh [FLIGHTS] [ANGLES] [SEED]
 #   defaults: 20, 0.3927,0.7854, 700000. Needs root (SCHED_FIFO). About 6 s per flight
-#   (20 flights x 2 angles x 3 conditions: ~12 minutes).
+#   (20 flights x 2 angles x 4 conditions: ~16 minutes).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 PERCH=${PERCH:-$ROOT/build/perch}
@@ -31,24 +35,30 @@ stop_burners() {
   BURNERS=()
 }
 trap 'stop_burners; kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
+burn() {  # burn CPU: one busy loop on that CPU
+  taskset -c "$1" bash -c 'while :; do :; done' &
+  BURNERS+=($!)
+}
 export PERCH_DDS_PROFILE=perch_participant_udp  # real time: as `perch launch` does
 
 printf "PX4 chain starved-CPU benchmark: %s, %s flights per angle, seed %s, %s CPUs\n" \
   "$(basename "$WEIGHTS")" "$FLIGHTS" "$SEED" "$(nproc)"
 printf "%-9s %-10s %8s %8s %12s %12s %12s %9s\n" condition angle flights success td_speed sp_age_p99 hb_int_p99 hb_stops
-for condition in idle burners rt; do
+for condition in ${PERCH_CONDITIONS:-idle burners pinned rt}; do
   for angle in ${ANGLES//,/ }; do
     DOMAIN=$((DOMAIN + 1))
     rt=()
+    PIN=()
     case $condition in
-      burners) for cpu in $(seq 0 $(($(nproc) - 1))); do taskset -c "$cpu" bash -c 'while :; do :; done' & BURNERS+=($!); done ;;
-      rt) for cpu in $(seq 0 $(($(nproc) - 1))); do taskset -c "$cpu" bash -c 'while :; do :; done' & BURNERS+=($!); done
-          rt=(--rt-priority 10) ;;
+      burners) for cpu in $(seq 0 $(($(nproc) - 1))); do burn "$cpu"; done ;;
+      pinned) burn 0; burn 0; PIN=(taskset -c 0) ;;
+      rt) burn 0; burn 0; PIN=(taskset -c 0); rt=(--rt-priority 10) ;;
+      *) echo "unknown condition $condition (idle, burners, pinned, rt)" >&2; exit 2 ;;
     esac
-    "$PERCH" px4-bridge --domain $DOMAIN --ns starved --px4-version 1.15 --scene-goal --plate-angle "$angle" "${rt[@]}" \
+    "${PIN[@]}" "$PERCH" px4-bridge --domain $DOMAIN --ns starved --px4-version 1.15 --scene-goal --plate-angle "$angle" "${rt[@]}" \
       > "$OUT/bridge.log" 2>&1 &
     bridge=$!
-    "$PERCH" policy --domain $DOMAIN --ns starved --clock realtime --weights "$WEIGHTS" "${rt[@]}" > "$OUT/policy.log" 2>&1 &
+    "${PIN[@]}" "$PERCH" policy --domain $DOMAIN --ns starved --clock realtime --weights "$WEIGHTS" "${rt[@]}" > "$OUT/policy.log" 2>&1 &
     policy=$!
     rm -f "$OUT/flights.jsonl"
     rc=0
@@ -63,7 +73,13 @@ import json, os, re, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()] if os.path.exists(sys.argv[1]) else []
 landed = sum(1 for r in rows if r["outcome"] == "landed")
 td = [r["touchdown_speed_mps"] for r in rows if r["touchdown_speed_mps"] >= 0]
-stops = len([l for l in open(sys.argv[4]) if "offboard heartbeat stopped" in l and "perch commit" not in l])
+bridge = open(sys.argv[4]).read().splitlines()
+# Up to the last episode's end: px4-sim's exit stops the odometry before the bridge gets its SIGINT.
+last = max([i for i, l in enumerate(bridge) if re.search(r"episode \d+ ended", l)], default=len(bridge))
+stopped = [l for l in bridge[:last] if "offboard heartbeat stopped" in l and "perch commit" not in l]
+for l in stopped[:3]:
+    print("  " + sys.argv[2] + " " + sys.argv[3] + ": " + l.split("] ", 2)[-1], file=sys.stderr)
+stops = len(stopped)
 sim = open(sys.argv[5]).read()
 age = re.search(r"trajectory_setpoint age at arrival p50 [\d.]+ ms, p99 ([\d.]+) ms", sim)
 hb = re.search(r"heartbeat interval p50 [\d.]+ ms, p99 ([\d.]+) ms", sim)

@@ -138,6 +138,19 @@ TEST(TrainingConfigTest, ShippedConfigsLoad) {
     ++loaded;
   }
   EXPECT_GE(loaded, 6);
+  int reference = 0;  // the reference suite's (docs/rl-reference.md)
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(PERCH_SOURCE_DIR) + "/training/configs/reference")) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW((void)load_training_config(entry.path())) << entry.path();
+    ++reference;
+  }
+  EXPECT_GE(reference, 10);
+  const TrainingConfig zoo =
+      load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/reference/lunar_td3_zoo.toml");
+  EXPECT_EQ(zoo.network.layers, 2);
+  EXPECT_EQ(zoo.network.hidden, 400);
+  EXPECT_EQ(zoo.network.last_hidden, 300);
   EXPECT_EQ(load_training_config(std::string(PERCH_SOURCE_DIR) + "/training/configs/default.toml").schedule.updates,
             51200);
   EXPECT_THROW((void)load_training_config("/nonexistent.toml"), std::runtime_error);
