@@ -25,18 +25,8 @@ ANGLES=${3:-0.3927,0.7854}
 SEED=${4:-700000}
 DOMAIN=$((100 + $$ % 100))
 OUT=$(mktemp -d)
-BURNERS=()
-stop_burners() {
-  ((${#BURNERS[@]})) && kill "${BURNERS[@]}" 2>/dev/null || true
-  BURNERS=()
-}
+source "$ROOT/tests/bench/cpu_burners.sh"  # burn, stop_burners
 trap 'stop_burners; kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
-burn() {  # burn CPU [CPU...]: one busy loop per CPU given
-  for cpu in "$@"; do
-    taskset -c "$cpu" bash -c 'while :; do :; done' &
-    BURNERS+=($!)
-  done
-}
 export PERCH_DDS_PROFILE=perch_participant_udp  # real time: as `perch launch` does
 
 printf "realtime starved-CPU benchmark: %s, %s episodes per angle, seed %s, %s CPUs, participants %s\n" \

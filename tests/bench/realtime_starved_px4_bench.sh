@@ -29,16 +29,8 @@ SEED=${3:-700000}
 TILT_DEG=$(python3 -c 'print("%.4f" % (1.2 * 180 / 3.141592653589793))')  # the policy's MPC_TILTMAX_AIR
 DOMAIN=$((100 + $$ % 100))
 OUT=$(mktemp -d)
-BURNERS=()
-stop_burners() {
-  ((${#BURNERS[@]})) && kill "${BURNERS[@]}" 2>/dev/null || true
-  BURNERS=()
-}
+source "$ROOT/tests/bench/cpu_burners.sh"  # burn, stop_burners
 trap 'stop_burners; kill $(jobs -p) 2>/dev/null; rm -rf "$OUT"' EXIT
-burn() {  # burn CPU: one busy loop on that CPU
-  taskset -c "$1" bash -c 'while :; do :; done' &
-  BURNERS+=($!)
-}
 export PERCH_DDS_PROFILE=perch_participant_udp  # real time: as `perch launch` does
 
 printf "PX4 chain starved-CPU benchmark: %s, %s flights per angle, seed %s, %s CPUs\n" \
@@ -50,9 +42,9 @@ for condition in ${PERCH_CONDITIONS:-idle burners pinned rt}; do
     rt=()
     PIN=()
     case $condition in
-      burners) for cpu in $(seq 0 $(($(nproc) - 1))); do burn "$cpu"; done ;;
-      pinned) burn 0; burn 0; PIN=(taskset -c 0) ;;
-      rt) burn 0; burn 0; PIN=(taskset -c 0); rt=(--rt-priority 10) ;;
+      burners) burn $(seq 0 $(($(nproc) - 1))) ;;
+      pinned) burn 0 0; PIN=(taskset -c 0) ;;
+      rt) burn 0 0; PIN=(taskset -c 0); rt=(--rt-priority 10) ;;
       *) echo "unknown condition $condition (idle, burners, pinned, rt)" >&2; exit 2 ;;
     esac
     "${PIN[@]}" "$PERCH" px4-bridge --domain $DOMAIN --ns starved --px4-version 1.15 --scene-goal --plate-angle "$angle" "${rt[@]}" \
