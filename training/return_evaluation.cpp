@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -39,7 +40,16 @@ ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& ma
   ReturnStats stats;
   stats.episodes = episodes;
   stats.own_reward = own_reward;
-  for (const RolloutResult& r : results) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const RolloutResult& r = results[i];
+    EpisodeReturn e;
+    e.seed = seed + i;
+    e.episode_return = r.episode_return;
+    e.length = static_cast<int>(r.episode.length());
+    e.truncated = r.episode.end == EpisodeEnd::kTruncated;
+    e.last_reward = r.episode.reward.size() > 0 ? r.episode.reward(r.episode.reward.size() - 1) : 0.0;
+    e.goal_reached = r.goal_reached;
+    stats.per_episode.push_back(e);
     stats.mean += r.episode_return / episodes;
     stats.mean_length += static_cast<double>(r.episode.length()) / episodes;
     stats.goal_rate += (r.goal_reached ? 1.0 : 0.0) / episodes;
@@ -48,6 +58,18 @@ ReturnStats evaluate_returns(const std::function<std::unique_ptr<GoalEnv>()>& ma
   for (const RolloutResult& r : results) var += (r.episode_return - stats.mean) * (r.episode_return - stats.mean);
   stats.std = std::sqrt(var / episodes);
   return stats;
+}
+
+std::string episodes_csv(const ReturnStats& stats) {
+  std::string out = "seed,return,length,end,last_reward,goal\n";
+  char row[160];
+  for (const EpisodeReturn& e : stats.per_episode) {
+    std::snprintf(row, sizeof row, "%llu,%.6f,%d,%s,%.6f,%d\n", static_cast<unsigned long long>(e.seed),
+                  e.episode_return, e.length, e.truncated ? "truncated" : "terminal", e.last_reward,
+                  e.goal_reached ? 1 : 0);
+    out += row;
+  }
+  return out;
 }
 
 }  // namespace perch::training

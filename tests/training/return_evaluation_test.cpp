@@ -1,6 +1,9 @@
 #include "training/return_evaluation.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -73,6 +76,31 @@ TEST(ReturnEvaluation, MeanAndStdOfTheReturnsOfSeededEpisodes) {
   EXPECT_NEAR(two.mean, one.mean, 1e-12);
   EXPECT_NEAR(two.std, one.std, 1e-12);
   EXPECT_THROW((void)evaluate_returns(make, nullptr, 0, 40), std::invalid_argument);
+}
+
+TEST(ReturnEvaluation, RecordsEachEpisodeInSeedOrderAndWritesThemAsCsv) {
+  const auto make = [] { return std::make_unique<ConstantRewardEnv>(); };
+  const int n = 5;
+  const ReturnStats two = evaluate_returns(make, nullptr, n, 40, 2);  // split over two envs, still in order
+  ASSERT_EQ(two.per_episode.size(), static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const EpisodeReturn& e = two.per_episode[static_cast<std::size_t>(i)];
+    std::mt19937_64 rng(40 + i);
+    const double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    EXPECT_EQ(e.seed, static_cast<std::uint64_t>(40 + i));
+    EXPECT_NEAR(e.episode_return, 4.0 * u, 1e-12);
+    EXPECT_EQ(e.length, 4);
+    EXPECT_TRUE(e.truncated);  // the time limit, never a terminal state
+    EXPECT_NEAR(e.last_reward, u, 1e-12);
+    EXPECT_FALSE(e.goal_reached);
+  }
+  const std::string csv = episodes_csv(two);
+  EXPECT_EQ(csv.rfind("seed,return,length,end,last_reward,goal\n", 0), 0u) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), n + 1);
+  char first[96];
+  std::snprintf(first, sizeof first, "\n40,%.6f,4,truncated,%.6f,0\n", two.per_episode[0].episode_return,
+                two.per_episode[0].last_reward);
+  EXPECT_NE(csv.find(first), std::string::npos) << csv;
 }
 
 }  // namespace

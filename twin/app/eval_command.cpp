@@ -37,13 +37,17 @@ struct EvalOptions {
 
 // A reference-suite env: the return of `episodes` episodes from seeds seed, seed + 1, …
 void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, const ActorSnapshot* actor) {
-  if (!o.angles.empty() || o.randomize || o.nominal || !o.episodes_csv.empty()) {
-    throw std::runtime_error(
-        "perch eval: --angles, --randomize, --nominal and --episodes-csv are the landing task's; env \"" + config.env +
-        "\" has none");
+  if (!o.angles.empty() || o.randomize || o.nominal) {
+    throw std::runtime_error("perch eval: --angles, --randomize and --nominal are the landing task's; env \"" +
+                             config.env + "\" has none");
   }
   const ReturnStats r = evaluate_returns(perch::training::reference::env_factory(config), actor, o.episodes,
                                          static_cast<std::uint64_t>(o.seed), o.threads);
+  if (!o.episodes_csv.empty()) {
+    std::ofstream out(o.episodes_csv);
+    out << episodes_csv(r);
+    if (!out) throw std::runtime_error("perch eval: cannot write --episodes-csv " + o.episodes_csv);
+  }
   const std::string who = actor == nullptr ? "the " + config.env + " demonstrator" : o.weights;
   if (o.json) {
     std::printf(
@@ -149,8 +153,8 @@ CommandRun eval_command(CLI::App& sub) {
       ->excludes(randomize);
   sub.add_option("--threads", o->threads, "threads over episodes")->check(CLI::Range(1, 2));
   sub.add_option("--episodes-csv", o->episodes_csv,
-                 "also write one CSV row per episode to this file (seed, goal, outcome, touchdown, closest approach, "
-                 "μ): the landing task's");
+                 "also write one CSV row per episode to this file: the landing task's seed, goal, outcome, touchdown, "
+                 "closest approach and μ; a reference-suite env's seed, return, length, end, last reward, goal");
   return [o] {
     run_eval(*o);
     return 0;

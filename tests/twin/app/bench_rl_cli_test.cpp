@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -73,6 +74,34 @@ TEST_F(BenchRlCliTest, Td3OnPendulumTwoSeedsGivesTheTableSummaryAndCurve) {
       << text;
   const nlohmann::json e = nlohmann::json::parse(text);
   EXPECT_NEAR(e.at("return_mean").get<double>(), s["seeds"][0].at("return_mean").get<double>(), 1e-6);
+  // --episodes-csv: a row per episode, whose returns average to the same mean.
+  const fs::path csv = dir_ / "episodes.csv";
+  ASSERT_EQ(run_command(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() +
+                            " --episodes 3 --seed 20260101 --episodes-csv " + csv.string(),
+                        text),
+            0)
+      << text;
+  std::ifstream rows(csv);
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "seed,return,length,end,last_reward,goal");
+  double sum = 0.0;
+  int count = 0;
+  while (std::getline(rows, line)) {
+    std::stringstream fields(line);
+    std::string seed, ret, length, end;
+    std::getline(fields, seed, ',');
+    std::getline(fields, ret, ',');
+    std::getline(fields, length, ',');
+    std::getline(fields, end, ',');
+    EXPECT_EQ(seed, std::to_string(20260101 + count));
+    EXPECT_EQ(length, "200");  // Pendulum always runs to its time limit
+    EXPECT_EQ(end, "truncated");
+    sum += std::stod(ret);
+    ++count;
+  }
+  EXPECT_EQ(count, 3);
+  EXPECT_NEAR(sum / 3, e.at("return_mean").get<double>(), 1e-5);
   // The landing task's options are refused by name.
   EXPECT_NE(run_command(perch_ + " eval --weights " + (dir_ / "bench/seed1/final/actor.pnw").string() + " --angles 0.3",
                         text),
