@@ -37,6 +37,7 @@ void write_state(const fs::path& file, const CheckpointState& st) {
                    {"wall_s", st.wall_s}};
   if (st.weights_version != 0) j["weights_version"] = st.weights_version;
   if (!st.source_cursors.empty()) j["source_cursors"] = st.source_cursors;
+  if (st.actor_average_steps != 0) j["actor_average_steps"] = st.actor_average_steps;
   write_text(file, j.dump(2) + "\n");
 }
 
@@ -49,6 +50,7 @@ CheckpointState read_state(const fs::path& file) {
     state.parameter_noise_sigma = j.at("parameter_noise_sigma").get<double>();
     state.wall_s = j.value("wall_s", 0.0);
     state.weights_version = j.value("weights_version", std::uint64_t{0});
+    state.actor_average_steps = j.value("actor_average_steps", std::int64_t{0});
     if (j.contains("source_cursors")) {
       state.source_cursors = j.at("source_cursors").get<std::map<std::string, std::uint64_t>>();
     }

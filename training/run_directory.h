@@ -37,6 +37,8 @@ struct CheckpointState {
   /// Written to state.json only when set.
   std::uint64_t weights_version = 0;
   std::map<std::string, std::uint64_t> source_cursors;
+  /// Actor steps in actor_average.pnw (Td3::actor_average_steps); written only when set.
+  std::int64_t actor_average_steps = 0;
 };
 
 class RunDirectory {

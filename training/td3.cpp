@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -33,6 +34,8 @@ void validate(const Td3Config& c) {
   if (!(c.max_grad_norm >= 0)) fail("max_grad_norm must be >= 0", c.max_grad_norm);
   if (!(c.q_filter_margin >= 0)) fail("q_filter_margin must be >= 0", c.q_filter_margin);
   if (c.clip_targets && !(c.target_min <= c.target_max)) fail("target_min must be <= target_max", c.target_min);
+  if (!(c.average_actor_last >= 0 && c.average_actor_last < 1))
+    fail("average_actor_last must be in [0, 1)", c.average_actor_last);
 }
 
 void Td3Batch::resize(const policy::PolicyDims& d, int batch) {
@@ -315,6 +318,26 @@ void Td3::actor_step(const Td3Batch& batch, const Td3Batch* demo, Td3Stats& stat
 
   actor_->backward(d_pi);
   actor_opt_->step(actor_->mutable_params(), actor_->grads());
+  if (averaging_) {
+    // The running mean of the iterates: avg_k = avg_{k−1} + (θ_k − avg_{k−1}) / k.
+    ++average_steps_;
+    auto avg = actor_average_->mutable_params();
+    avg += (actor_->params() - avg) / static_cast<float>(average_steps_);
+  }
+}
+
+void Td3::start_actor_average() {
+  if (!actor_average_) {
+    actor_average_ = std::make_unique<Network<float>>(actor_->spec(), 1);
+    actor_average_->copy_params_from(*actor_);
+  }
+  averaging_ = true;
+}
+
+void Td3::set_actor_average_steps(std::int64_t n) {
+  if (n < 0) throw std::invalid_argument("td3: actor average steps must be >= 0, got " + std::to_string(n));
+  if (n > 0 && !actor_average_) throw std::logic_error("td3: no actor average to go on with (actor_average.pnw)");
+  average_steps_ = n;
 }
 
 void Td3::set_learning_rate_scale(double f) {
@@ -391,6 +414,7 @@ double Td3::perturbation_distance(const Mat<float>& obs, const Mat<float>& goal)
 namespace {
 constexpr const char* kFiles[6] = {"actor.pnw",        "critic1.pnw",        "critic2.pnw",
                                    "actor_target.pnw", "critic1_target.pnw", "critic2_target.pnw"};
+constexpr const char* kAverageFile = "actor_average.pnw";
 }  // namespace
 
 void Td3::save(const std::filesystem::path& dir) const {
@@ -398,6 +422,7 @@ void Td3::save(const std::filesystem::path& dir) const {
   const Network<float>* nets[6] = {actor_.get(),        critic1_.get(),        critic2_.get(),
                                    actor_target_.get(), critic1_target_.get(), critic2_target_.get()};
   for (int i = 0; i < 6; ++i) policy::save_weights(*nets[i], dir / kFiles[i]);
+  if (actor_average_ && average_steps_ > 0) policy::save_weights(*actor_average_, dir / kAverageFile);
 }
 
 void Td3::load(const std::filesystem::path& dir) {
@@ -405,6 +430,10 @@ void Td3::load(const std::filesystem::path& dir) {
                              actor_target_.get(), critic1_target_.get(), critic2_target_.get()};
   for (int i = 0; i < 6; ++i) policy::load_weights(dir / kFiles[i], *nets[i]);
   actor_perturbed_->copy_params_from(*actor_);
+  if (std::filesystem::exists(dir / kAverageFile)) {
+    if (!actor_average_) actor_average_ = std::make_unique<Network<float>>(actor_->spec(), 1);
+    policy::load_weights(dir / kAverageFile, *actor_average_);
+  }
 }
 
 }  // namespace perch::training

@@ -103,10 +103,21 @@ class Td3 {
   /// eq. B.2 distance between the clean and perturbed actor on these samples.
   double perturbation_distance(const Mat<float>& obs, const Mat<float>& goal);
 
+  /// Starts (or goes on with) the uniform average of the actor's weights: from now on every
+  /// actor step adds its result to it (Td3Config::average_actor_last; the trainer calls this).
+  void start_actor_average();
+  /// Actor steps in the average so far (0: none); a resumed run restores it with the file.
+  std::int64_t actor_average_steps() const { return average_steps_; }
+  void set_actor_average_steps(std::int64_t n);
+  /// The average of the actor's weights, or null before start_actor_average().
+  const policy::Network<float>* actor_average() const { return actor_average_.get(); }
+
   /// Writes actor.pnw, critic1.pnw, critic2.pnw and their targets (actor_target.pnw, ...) into
-  /// dir (created). Adam moments are not saved: a resumed run restarts them.
+  /// dir (created), and actor_average.pnw once the average holds a step. Adam moments are not
+  /// saved: a resumed run restarts them.
   void save(const std::filesystem::path& dir) const;
-  /// Reads what save() wrote; throws policy::WeightFileError naming the file and the problem.
+  /// Reads what save() wrote (actor_average.pnw where it is there); throws
+  /// policy::WeightFileError naming the file and the problem.
   void load(const std::filesystem::path& dir);
 
   policy::Network<float>& actor() { return *actor_; }
@@ -146,6 +157,9 @@ class Td3 {
   std::unique_ptr<policy::Network<float>> actor_, critic1_, critic2_;
   std::unique_ptr<policy::Network<float>> actor_target_, critic1_target_, critic2_target_;
   std::unique_ptr<policy::Network<float>> actor_perturbed_;
+  std::unique_ptr<policy::Network<float>> actor_average_;  // created by start_actor_average()
+  bool averaging_ = false;
+  std::int64_t average_steps_ = 0;
   std::unique_ptr<policy::Adam<float>> actor_opt_, critic1_opt_, critic2_opt_;
   std::unique_ptr<Workspace> ws_;
   std::int64_t updates_ = 0;

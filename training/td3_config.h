@@ -45,6 +45,12 @@ struct Td3Config {
   /// it wander from one minibatch's fit to the next's.
   bool anneal_lr = false;
   int n_step = 1;  ///< n-step returns on R samples, [1, 64] (hindsight_relabel.h)
+  /// Keep a uniform average of the actor's weights over the last `average_actor_last` fraction
+  /// of schedule.updates, every actor step (stochastic weight averaging: Izmailov et al. 2018;
+  /// for deep RL, Nikishin et al. 2018), saved as actor_average.pnw beside actor.pnw. TD3's final
+  /// actor swings from one minibatch's fit to the next; the average of its late iterates does
+  /// not. Training is unchanged. [0, 1); 0 = off.
+  double average_actor_last = 0.0;
 };
 
 /// Throws std::invalid_argument naming the bad field and value.

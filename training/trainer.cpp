@@ -294,6 +294,9 @@ void Trainer::adapt_parameter_noise() {
 }
 
 void Trainer::learn_step(std::mt19937_64& rng) {
+  if (config_.td3.average_actor_last > 0.0 && progress(status_.updates) >= 1.0 - config_.td3.average_actor_last) {
+    td3_->start_actor_average();
+  }
   if (config_.td3.anneal_lr) {
     const double n = static_cast<double>(std::max<std::int64_t>(config_.schedule.updates, 1));
     td3_->set_learning_rate_scale(std::max(1.0 - progress(status_.updates), 1.0 / n));

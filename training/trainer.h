@@ -78,6 +78,7 @@ class Trainer {
 
   [[nodiscard]] ActorSnapshot snapshot() const;
   [[nodiscard]] Td3& td3() { return *td3_; }
+  [[nodiscard]] const Td3& td3() const { return *td3_; }
   [[nodiscard]] const TrainerStatus& status() const { return status_; }
   /// Restores counters and σ from a checkpoint (weights via td3().load()).
   void restore(std::int64_t updates, std::int64_t env_steps, double parameter_noise_sigma);

@@ -143,6 +143,8 @@ void visit_learner_fields(NetworkConfig& n, Td3Config& p, Visitor& v) {
   v.field("td3", "batch", p.batch_size, [](int x) { return x >= 1 ? "" : "must be >= 1"; });
   v.field("td3", "anneal_lr", p.anneal_lr, any);
   v.field("td3", "n_step", p.n_step, n_step);
+  v.field("td3", "average_actor_last", p.average_actor_last,
+          [](double x) { return x >= 0.0 && x < 1.0 ? "" : "must be in [0, 1) (0: off)"; });
   v.field("td3", "clip_targets", p.clip_targets, any);
 }
 

@@ -1,6 +1,8 @@
 #include "training/td3.h"
 
 #include <algorithm>
+#include <filesystem>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -207,6 +209,7 @@ TEST(Td3, UpdateDoesNotAllocate) {
   for (int variant : {0, 1, 2}) {
     const auto d = variant_dims(variant);
     Td3 td3(small_config(), d, 12);
+    td3.start_actor_average();  // its running mean is updated in place too
     std::mt19937_64 rng(13);
     const Td3Batch batch = random_batch(d, 8, rng), demo = random_batch(d, 16, rng);
     (void)td3.update(batch, &demo);
@@ -214,6 +217,73 @@ TEST(Td3, UpdateDoesNotAllocate) {
       for (int k = 0; k < 4; ++k) (void)td3.update(batch, &demo);  // critic and actor steps
     });
     EXPECT_EQ(allocations, 0) << "variant " << variant;
+  }
+}
+
+TEST(Td3, TheActorAverageIsTheMeanOfTheIteratesAndLeavesTrainingUnchanged) {
+  const auto d = variant_dims(2);
+  Td3 plain(small_config(), d, 21), averaged(small_config(), d, 21);
+  EXPECT_EQ(averaged.actor_average(), nullptr);
+  std::mt19937_64 rng(22);
+  const Td3Batch batch = random_batch(d, 8, rng), demo = random_batch(d, 16, rng);
+  for (int k = 0; k < 3; ++k) {
+    (void)plain.update(batch, &demo);
+    (void)averaged.update(batch, &demo);
+  }
+  averaged.start_actor_average();
+  policy::Vec<float> sum = policy::Vec<float>::Zero(averaged.actor().params().size());
+  int steps = 0;
+  for (int k = 0; k < 9; ++k) {
+    (void)plain.update(batch, &demo);
+    const Td3Stats s = averaged.update(batch, &demo);
+    if (s.actor_updated) {
+      sum += averaged.actor().params();
+      ++steps;
+    }
+  }
+  ASSERT_EQ(steps, 5);  // policy_delay 2: updates 4, 6, 8, 10, 12
+  EXPECT_EQ(averaged.actor_average_steps(), steps);
+  // Training does not see the average: the actor and critics are bit for bit the plain run's.
+  EXPECT_EQ(averaged.actor().params(), plain.actor().params());
+  EXPECT_EQ(averaged.critic1().params(), plain.critic1().params());
+  const policy::Vec<float> mean = sum / static_cast<float>(steps);
+  ASSERT_NE(averaged.actor_average(), nullptr);
+  EXPECT_LT((averaged.actor_average()->params() - mean).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_GT((averaged.actor_average()->params() - averaged.actor().params()).cwiseAbs().maxCoeff(), 1e-6f);
+
+  // Saved beside the actor, and read back with the count set from the checkpoint.
+  const auto dir = perch::test::temp_path("perch_td3_average_test");
+  plain.save(dir);
+  EXPECT_FALSE(std::filesystem::exists(dir / "actor_average.pnw"));  // no average, no file
+  averaged.save(dir);
+  ASSERT_TRUE(std::filesystem::exists(dir / "actor_average.pnw"));
+  Td3 resumed(small_config(), d, 23);
+  resumed.load(dir);
+  resumed.set_actor_average_steps(steps);
+  ASSERT_NE(resumed.actor_average(), nullptr);
+  EXPECT_EQ(resumed.actor_average()->params(), averaged.actor_average()->params());
+  // Going on, both weigh the next iterate by 1 / 6.
+  resumed.start_actor_average();
+  averaged.start_actor_average();  // a second call goes on with the same average
+  for (int k = 0; k < 2; ++k) {
+    (void)resumed.update(batch, &demo);
+    (void)averaged.update(batch, &demo);
+  }
+  EXPECT_EQ(resumed.actor_average_steps(), steps + 1);
+  EXPECT_EQ(averaged.actor_average_steps(), steps + 1);
+  const policy::Vec<float> expected = (mean * steps + resumed.actor().params()) / static_cast<float>(steps + 1);
+  EXPECT_LT((resumed.actor_average()->params() - expected).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_THROW(Td3(small_config(), d, 24).set_actor_average_steps(3), std::logic_error);  // no file to go on with
+  EXPECT_THROW(resumed.set_actor_average_steps(-1), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+
+  Td3Config bad = small_config();
+  bad.average_actor_last = 1.0;
+  try {
+    Td3 t(bad, d, 25);
+    ADD_FAILURE() << "average_actor_last = 1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("average_actor_last"), std::string::npos) << e.what();
   }
 }
 

@@ -132,6 +132,25 @@ TEST(TrainerTest, AnnealedLearningRateFallsLinearlyOverTheBudget) {
   EXPECT_THROW(constant.td3().set_learning_rate_scale(0.0), std::invalid_argument);
 }
 
+TEST(TrainerTest, TheActorIsAveragedOverTheLastFractionOfTheBudget) {
+  TrainingConfig c = point_mass_config();
+  c.td3.average_actor_last = 0.25;
+  c.schedule.updates = 400;
+  Trainer trainer(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  trainer.run(300, nullptr, 100, nullptr);
+  EXPECT_EQ(trainer.td3().actor_average(), nullptr);  // not before 75 % of the budget
+  trainer.run(400, nullptr, 100, nullptr);
+  // Updates 301–400 (the last quarter), an actor step every second one (policy_delay 2).
+  ASSERT_EQ(c.td3.policy_delay, 2);
+  EXPECT_EQ(trainer.td3().actor_average_steps(), 50);
+  c.td3.average_actor_last = 0.0;
+  Trainer plain(c, [] { return std::make_unique<testing::PointMassEnv>(); });
+  plain.run(300, nullptr, 100, nullptr);
+  plain.run(400, nullptr, 100, nullptr);
+  EXPECT_EQ(plain.td3().actor_average(), nullptr);
+  EXPECT_EQ(plain.td3().actor().params(), trainer.td3().actor().params());  // training unchanged
+}
+
 // The point mass, but an episode whose goal lies right of x = 0.3 ends in a terminal state (a
 // "crash") after 3 steps: the demonstrations of those goals are flown again.
 class CrashyPointMass final : public GoalEnv {

@@ -92,6 +92,9 @@ TEST(TrainingConfigTest, RecipeFixesParseAndAreChecked) {
   EXPECT_FALSE(c.task.reward_before_contact);
   EXPECT_FALSE(c.task.clock_in_range);
   EXPECT_NE(error_of("[td3]\nn_step = 0\n").find("td3.n_step must be in [1, 64], got 0"), std::string::npos);
+  EXPECT_DOUBLE_EQ(parse_training_config("[td3]\naverage_actor_last = 0.1\n", "t.toml").td3.average_actor_last, 0.1);
+  EXPECT_NE(error_of("[td3]\naverage_actor_last = 1.0\n").find("td3.average_actor_last must be in [0, 1) (0: off)"),
+            std::string::npos);
   EXPECT_NE(error_of("[demos]\nq_filter_margin = -1\n").find("demos.q_filter_margin"), std::string::npos);
   EXPECT_NE(error_of("[exploration]\nnoise_free_probability = 2\n").find("noise_free_probability"), std::string::npos);
   EXPECT_NE(error_of("[task]\nangle_curriculum_until = 1.5\n").find("task.angle_curriculum_until"), std::string::npos);

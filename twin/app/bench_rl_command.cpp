@@ -174,6 +174,32 @@ nlohmann::json learning_curve(const std::vector<SeedRun>& runs, const std::strin
   return curve;
 }
 
+// Where the runs kept an average of the actor's weights (td3.average_actor_last), the same
+// episodes flown by it: a second table, the final actor's above stays the benchmark's.
+void evaluate_actor_averages(const BenchRlOptions& o, const TrainingConfig& config, const std::vector<SeedRun>& runs,
+                             nlohmann::json& summary) {
+  std::vector<double> returns;
+  for (const SeedRun& r : runs) {
+    if (!fs::exists(r.dir / "final" / "actor_average.pnw")) return;
+  }
+  std::printf("\nthe average of the actor's weights (final/actor_average.pnw), the same episodes\n%-8s %12s %10s\n",
+              "seed", "return", "± (eps)");
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    ActorSnapshot actor;
+    actor.params = perch::policy::read_weights(runs[i].dir / "final" / "actor_average.pnw", actor.spec);
+    const ReturnStats e = evaluate_returns(reference::env_factory(config), &actor, o.episodes,
+                                           static_cast<std::uint64_t>(o.eval_seed), 2);
+    std::printf("%-8llu %12.1f %10.1f\n", static_cast<unsigned long long>(runs[i].seed), e.mean, e.std);
+    summary["seeds"][i]["average_return_mean"] = e.mean;
+    summary["seeds"][i]["average_return_std"] = e.std;
+    returns.push_back(e.mean);
+  }
+  const auto [mean, std] = mean_std(returns);
+  std::printf("%-8s %12.1f %10.1f   (mean ± std over %zu seeds)\n", "all", mean, std, runs.size());
+  summary["average_return_mean_over_seeds"] = mean;
+  summary["average_return_std_over_seeds"] = std;
+}
+
 int run_bench_rl(const BenchRlOptions& o) {
   const TrainingConfig config = load_training_config(o.config);
   if (!reference::is_reference_env(config)) {
@@ -216,6 +242,7 @@ int run_bench_rl(const BenchRlOptions& o) {
   summary["return_std_over_seeds"] = std;
   summary["goal_rate_mean_over_seeds"] = goal_mean;
   summary["goal_rate_std_over_seeds"] = goal_std;
+  evaluate_actor_averages(o, config, runs, summary);
   const std::string x = config.algo == "ppo" ? "env_steps" : "q_updates";
   // A sparse goal task (no reward of its own): the curve is the goal rate.
   summary["curve_y"] = !runs.front().eval.own_reward ? "eval_goal_rate" : "eval_return_mean";

@@ -207,8 +207,9 @@ void print_reference_progress(const TrainerStatus& s, const ReturnStats& r, cons
 }
 
 // The counters an in-process run checkpoints (no DDS fields).
-CheckpointState checkpoint_of(const TrainerStatus& s, double wall_s) {
+CheckpointState checkpoint_of(const TrainerStatus& s, const perch::training::Td3& td3, double wall_s) {
   CheckpointState c;
+  c.actor_average_steps = td3.actor_average_steps();
   c.updates = s.updates;
   c.env_steps = s.env_steps;
   c.parameter_noise_sigma = s.parameter_noise_sigma;
@@ -227,6 +228,7 @@ int run_train(const TrainOptions& o) {
   fs::path ckpt;
   if (!o.resume.empty() && run->latest_checkpoint(ckpt, state)) {
     trainer.td3().load(ckpt);
+    trainer.td3().set_actor_average_steps(state.actor_average_steps);
     trainer.restore(state.updates, state.env_steps, state.parameter_noise_sigma);
     std::printf("resumed %s at %lld updates\n", ckpt.string().c_str(), static_cast<long long>(state.updates));
   }
@@ -257,7 +259,7 @@ int run_train(const TrainOptions& o) {
     if (!o.quiet && reference_env) print_reference_progress(s, eval.returns, config, ups);
     if (!o.quiet && !reference_env) print_progress(s, config.schedule.updates, eval.landing, ups);
     if (s.updates - last_ckpt >= config.schedule.checkpoint_every_updates) {
-      run->save_checkpoint(trainer.td3(), checkpoint_of(s, elapsed));
+      run->save_checkpoint(trainer.td3(), checkpoint_of(s, trainer.td3(), elapsed));
       last_ckpt = s.updates;
     }
   };
@@ -265,7 +267,7 @@ int run_train(const TrainOptions& o) {
   std::signal(SIGINT, SIG_DFL);
 
   const TrainerStatus& s = trainer.status();
-  const CheckpointState final_state = checkpoint_of(s, wall());
+  const CheckpointState final_state = checkpoint_of(s, trainer.td3(), wall());
   run->save_checkpoint(trainer.td3(), final_state);
   run->save_final(trainer.td3(), final_state);
   std::printf("%s after %lld updates in %.1f s (%.1f updates/s); weights: %s\n", g_stop ? "interrupted" : "done",

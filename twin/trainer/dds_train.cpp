@@ -104,6 +104,7 @@ class DdsTrainerRunner {
     const std::int64_t demo = trainer_.collect_demonstrations();
     if (resume_.have) {
       trainer_.td3().load(resume_.checkpoint);
+      trainer_.td3().set_actor_average_steps(resume_.state.actor_average_steps);
       trainer_.restore(resume_.state.updates, resume_.state.env_steps, resume_.state.parameter_noise_sigma);
       r.updates = resume_.state.updates;
       last_checkpoint_ = r.updates;
@@ -296,6 +297,7 @@ class DdsTrainerRunner {
     c.wall_s = wall0_ + std::chrono::duration<double>(Clock::now() - t0_).count();
     c.weights_version = r.last_version;
     c.source_cursors = collector_.cursors();
+    c.actor_average_steps = trainer_.td3().actor_average_steps();
     return c;
   }
 

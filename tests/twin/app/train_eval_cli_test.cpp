@@ -25,7 +25,7 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   const fs::path config = dir / "tiny.toml";
   std::ofstream(config) << "seed = 5\n[task]\nepisode_time_s = 2.0\n[demos]\nepisodes = 4\n"
                            "[schedule]\nupdates = 40\nwarmup_env_steps = 200\neval_every_updates = 20\n"
-                           "eval_episodes = 2\ncheckpoint_every_updates = 20\n";
+                           "eval_episodes = 2\ncheckpoint_every_updates = 20\n[td3]\naverage_actor_last = 0.5\n";
   const fs::path out = dir / "run";
   std::string text;
   ASSERT_EQ(run_command(perch + " train --config " + config.string() + " --out " + out.string(), text), 0) << text;
@@ -34,6 +34,9 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
        {"config.toml", "seed", "git_revision", "metrics.csv", "checkpoints/latest", "final/actor.pnw"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  // The actor's average over updates 21–40: an actor step every second update, 10 in all.
+  EXPECT_TRUE(fs::exists(out / "final/actor_average.pnw"));
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "final/state.json")).at("actor_average_steps").get<int>(), 10);
   std::ifstream metrics(out / "metrics.csv");
   std::string header, row1, row2;
   std::getline(metrics, header);
@@ -95,6 +98,8 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   ASSERT_EQ(run_command(perch + " train --resume " + out.string() + " --updates 60", text), 0) << text;
   EXPECT_NE(text.find("resumed"), std::string::npos) << text;
   EXPECT_NE(text.find("after 60 updates"), std::string::npos) << text;
+  // The resumed run goes on with the average it had (10 steps) for its 10 more actor steps.
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "final/state.json")).at("actor_average_steps").get<int>(), 20);
 
   // Bad input names the value.
   EXPECT_NE(run_command(perch + " eval --weights " + (out / "final/actor.pnw").string() + " --angles 0,abc", text), 0);
