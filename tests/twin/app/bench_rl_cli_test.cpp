@@ -43,6 +43,7 @@ TEST_F(BenchRlCliTest, Td3OnPendulumTwoSeedsGivesTheTableSummaryAndCurve) {
   const fs::path config = write("pendulum.toml",
                                 "env = \"pendulum\"\n[her]\nstrategy = \"none\"\nk = 0\n[demos]\nepisodes = 0\n"
                                 "[network]\nhidden = 32\nlayer_norm = false\n[td3]\nbatch = 64\nclip_targets = false\n"
+                                "average_actor_last = 0.5\n"
                                 "[exploration]\naction_noise = 0.1\nparameter_noise = false\nuniform_warmup = true\n"
                                 "[schedule]\nupdates = 200\nenv_steps_per_update = 1.0\nwarmup_env_steps = 400\n"
                                 "eval_every_updates = 100\neval_episodes = 2\nthreads = 1\n");
@@ -55,6 +56,17 @@ TEST_F(BenchRlCliTest, Td3OnPendulumTwoSeedsGivesTheTableSummaryAndCurve) {
   EXPECT_NE(text.find("mean ± std over 2 seeds"), std::string::npos) << text;
   const nlohmann::json s = nlohmann::json::parse(std::ifstream(dir_ / "bench" / "summary.json"));
   EXPECT_EQ(s.at("env"), "pendulum");
+  // The runs kept the actor's average (td3.average_actor_last): its own table, the same episodes.
+  EXPECT_NE(text.find("the average of the actor's weights"), std::string::npos) << text;
+  for (int i = 0; i < 2; ++i) {
+    const double r = s["seeds"][i].at("average_return_mean").get<double>();
+    EXPECT_LT(r, 0.0);
+    EXPECT_GT(r, -16.3 * 200);
+  }
+  EXPECT_NEAR(
+      s.at("average_return_mean_over_seeds").get<double>(),
+      (s["seeds"][0]["average_return_mean"].get<double>() + s["seeds"][1]["average_return_mean"].get<double>()) / 2,
+      1e-9);
   EXPECT_EQ(s.at("algo"), "td3");
   ASSERT_EQ(s.at("seeds").size(), 2u);
   for (const auto& seed : s.at("seeds")) {
