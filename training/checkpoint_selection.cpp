@@ -45,7 +45,7 @@ std::vector<SelectionCandidate> selection_candidates(const fs::path& run) {
   std::sort(checkpoints.begin(), checkpoints.end());
   std::vector<SelectionCandidate> out;
   for (const auto& [updates, path] : checkpoints) {
-    for (const char* net : {"actor", "actor_target"}) {
+    for (const char* net : {"actor", "actor_target", "actor_average"}) {
       const fs::path file = path / (std::string(net) + ".pnw");
       if (fs::exists(file)) out.push_back({path.filename().string() + "/" + net, file, updates, {}, 0.0});
     }

@@ -27,8 +27,8 @@ struct SelectionCandidate {
 };
 
 /// The candidates of a run folder (run_directory.h) in training order: each checkpoints/u<N>
-/// (ascending N) with actor.pnw then actor_target.pnw where present, then final/actor.pnw unless
-/// it is the last checkpoint's actor byte for byte.
+/// (ascending N) with actor.pnw, actor_target.pnw and actor_average.pnw (td3.average_actor_last)
+/// where present, then final/actor.pnw unless it is the last checkpoint's actor byte for byte.
 /// Throws std::runtime_error naming the folder when it holds none.
 [[nodiscard]] std::vector<SelectionCandidate> selection_candidates(const std::filesystem::path& run);
 

@@ -25,23 +25,26 @@ TEST(CheckpointSelectionTest, CandidatesAreEveryCheckpointsActorsInTrainingOrder
   fs::remove_all(run);
   write(run / "checkpoints/u10240/actor.pnw", "a10240");
   write(run / "checkpoints/u10240/actor_target.pnw", "t10240");
-  write(run / "checkpoints/u5120/actor.pnw", "a5120");  // 5120 < 10240 although "u5" > "u1"
-  write(run / "checkpoints/u5120/critic1.pnw", "c");    // not an actor
-  write(run / "checkpoints/ubad/actor.pnw", "x");       // not u<N>
+  write(run / "checkpoints/u10240/actor_average.pnw", "m10240");  // td3.average_actor_last
+  write(run / "checkpoints/u5120/actor.pnw", "a5120");            // 5120 < 10240 although "u5" > "u1"
+  write(run / "checkpoints/u5120/critic1.pnw", "c");              // not an actor
+  write(run / "checkpoints/ubad/actor.pnw", "x");                 // not u<N>
   write(run / "checkpoints/latest", "u10240");
   write(run / "final/actor.pnw", "a10240");  // the last checkpoint's actor: no second candidate
   std::vector<SelectionCandidate> c = selection_candidates(run);
-  ASSERT_EQ(c.size(), 3u);
+  ASSERT_EQ(c.size(), 4u);
   EXPECT_EQ(c[0].name, "u5120/actor");
   EXPECT_EQ(c[0].updates, 5120);
   EXPECT_EQ(c[1].name, "u10240/actor");
   EXPECT_EQ(c[2].name, "u10240/actor_target");
   EXPECT_EQ(c[2].path, run / "checkpoints/u10240/actor_target.pnw");
+  EXPECT_EQ(c[3].name, "u10240/actor_average");
+  EXPECT_EQ(c[3].updates, 10240);
   // A final actor of its own (a run interrupted after its last checkpoint) is the last candidate.
   write(run / "final/actor.pnw", "a10300");
   c = selection_candidates(run);
-  ASSERT_EQ(c.size(), 4u);
-  EXPECT_EQ(c[3].name, "final/actor");
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[4].name, "final/actor");
   fs::remove_all(run);
   fs::create_directories(run);
   try {

@@ -1,8 +1,8 @@
 // `perch select`: choose a run's policy among its checkpoints on validation episodes
-// (training/checkpoint_selection.h). Every checkpoint's actor and target actor and the final actor
-// fly the same episodes from a validation seed range (never the benchmark's); the best mean
-// success is copied to RUN/best/actor.pnw, with RUN/best/selection.json saying which and why.
-// `perch eval --weights RUN/best/actor.pnw` then reports it on the benchmark seeds.
+// (training/checkpoint_selection.h). Every checkpoint's actor, target actor and actor average (where
+// the run kept one) and the final actor fly the same episodes from a validation seed range (never the benchmark's); the
+// best mean success is copied to RUN/best/actor.pnw, with RUN/best/selection.json saying which and why. `perch eval
+// --weights RUN/best/actor.pnw` then reports it on the benchmark seeds.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -124,7 +124,8 @@ CommandRun select_command(CLI::App& sub) {
   sub.add_option("--threads", o->threads, "threads over episodes")->capture_default_str()->check(CLI::Range(1, 2));
   sub.add_flag("--dry-run", o->dry_run, "print the table only; write nothing");
   sub.footer(
-      "Candidates: every checkpoint's actor and Polyak-averaged target actor, and the final actor. The best is "
+      "Candidates: every checkpoint's actor, Polyak-averaged target actor and actor average (td3.average_actor_last, "
+      "where the run kept one), and the final actor. The best is "
       "copied to RUN/best/actor.pnw (its config: RUN/config.toml), the table to RUN/best/selection.json. Then "
       "report it with perch eval --weights RUN/best/actor.pnw on the benchmark's seeds.");
   return [o] { return run_select(*o); };

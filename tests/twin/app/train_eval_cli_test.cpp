@@ -86,7 +86,8 @@ TEST(TrainEvalCliTest, TrainThenEvalThenResume) {
   ASSERT_TRUE(fs::exists(out / "best/actor.pnw"));
   std::ifstream selection_file(out / "best/selection.json");
   const nlohmann::json selection = nlohmann::json::parse(selection_file);
-  EXPECT_EQ(selection.at("candidates").size(), 4u) << selection.dump();  // u20, u40: actor and target each
+  // u20, u40: actor and target each, and u40's actor average (updates 21–40)
+  EXPECT_EQ(selection.at("candidates").size(), 5u) << selection.dump();
   EXPECT_EQ(selection.at("seed").get<long long>(), 90000000);
   ASSERT_EQ(
       run_command(perch + " eval --weights " + (out / "best/actor.pnw").string() + " --episodes 1 --angles 0", text),
