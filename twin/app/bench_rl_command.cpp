@@ -174,6 +174,14 @@ nlohmann::json learning_curve(const std::vector<SeedRun>& runs, const std::strin
   return curve;
 }
 
+// An actor weights file flown deterministically on the evaluation episodes (--episodes from --eval-seed).
+ReturnStats evaluate_weights(const BenchRlOptions& o, const TrainingConfig& config, const fs::path& weights) {
+  ActorSnapshot actor;
+  actor.params = perch::policy::read_weights(weights, actor.spec);
+  return evaluate_returns(reference::env_factory(config), &actor, o.episodes, static_cast<std::uint64_t>(o.eval_seed),
+                          2);
+}
+
 // Where the runs kept an average of the actor's weights (td3.average_actor_last), the same
 // episodes flown by it: a second table, the final actor's above stays the benchmark's.
 void evaluate_actor_averages(const BenchRlOptions& o, const TrainingConfig& config, const std::vector<SeedRun>& runs,
@@ -185,10 +193,7 @@ void evaluate_actor_averages(const BenchRlOptions& o, const TrainingConfig& conf
   std::printf("\nthe average of the actor's weights (final/actor_average.pnw), the same episodes\n%-8s %12s %10s\n",
               "seed", "return", "± (eps)");
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    ActorSnapshot actor;
-    actor.params = perch::policy::read_weights(runs[i].dir / "final" / "actor_average.pnw", actor.spec);
-    const ReturnStats e = evaluate_returns(reference::env_factory(config), &actor, o.episodes,
-                                           static_cast<std::uint64_t>(o.eval_seed), 2);
+    const ReturnStats e = evaluate_weights(o, config, runs[i].dir / "final" / "actor_average.pnw");
     std::printf("%-8llu %12.1f %10.1f\n", static_cast<unsigned long long>(runs[i].seed), e.mean, e.std);
     summary["seeds"][i]["average_return_mean"] = e.mean;
     summary["seeds"][i]["average_return_std"] = e.std;
@@ -218,11 +223,8 @@ int run_bench_rl(const BenchRlOptions& o) {
                             {"episodes", o.episodes}, {"eval_seed", o.eval_seed}, {"seeds", nlohmann::json::array()}};
   std::vector<double> returns, goal_rates;
   for (SeedRun& r : runs) {
-    ActorSnapshot actor;
     const fs::path weights = r.dir / "final" / "actor.pnw";
-    actor.params = perch::policy::read_weights(weights, actor.spec);
-    r.eval = evaluate_returns(reference::env_factory(config), &actor, o.episodes,
-                              static_cast<std::uint64_t>(o.eval_seed), 2);
+    r.eval = evaluate_weights(o, config, weights);
     std::printf("%-8llu %12.1f %10.1f %7.0f%% %10.0f\n", static_cast<unsigned long long>(r.seed), r.eval.mean,
                 r.eval.std, 100 * r.eval.goal_rate, r.wall_s);
     returns.push_back(r.eval.mean);

@@ -35,6 +35,13 @@ struct EvalOptions {
   std::string episodes_csv;
 };
 
+// --episodes-csv: the rows, or an error naming the file.
+void write_episodes_csv(const std::string& path, const std::string& rows) {
+  std::ofstream out(path);
+  out << rows;
+  if (!out) throw std::runtime_error("perch eval: cannot write --episodes-csv " + path);
+}
+
 // A reference-suite env: the return of `episodes` episodes from seeds seed, seed + 1, …
 void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, const ActorSnapshot* actor) {
   if (!o.angles.empty() || o.randomize || o.nominal) {
@@ -43,11 +50,7 @@ void run_reference_eval(const EvalOptions& o, const TrainingConfig& config, cons
   }
   const ReturnStats r = evaluate_returns(perch::training::reference::env_factory(config), actor, o.episodes,
                                          static_cast<std::uint64_t>(o.seed), o.threads);
-  if (!o.episodes_csv.empty()) {
-    std::ofstream out(o.episodes_csv);
-    out << episodes_csv(r);
-    if (!out) throw std::runtime_error("perch eval: cannot write --episodes-csv " + o.episodes_csv);
-  }
+  if (!o.episodes_csv.empty()) write_episodes_csv(o.episodes_csv, episodes_csv(r));
   const std::string who = actor == nullptr ? "the " + config.env + " demonstrator" : o.weights;
   if (o.json) {
     std::printf(
@@ -91,11 +94,7 @@ void run_eval(const EvalOptions& o) {
   bo.seed = static_cast<std::uint64_t>(o.seed);
   bo.threads = o.threads;
   const std::vector<AngleResult> results = run_benchmark(task, o.demonstrator ? nullptr : &actor, bo);
-  if (!o.episodes_csv.empty()) {
-    std::ofstream out(o.episodes_csv);
-    out << episodes_csv(task, results, bo.seed);
-    if (!out) throw std::runtime_error("perch eval: cannot write --episodes-csv " + o.episodes_csv);
-  }
+  if (!o.episodes_csv.empty()) write_episodes_csv(o.episodes_csv, episodes_csv(task, results, bo.seed));
   if (o.json) {
     std::printf("%s\n", to_json(results).c_str());
   } else {
